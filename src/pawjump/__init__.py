@@ -1,0 +1,16 @@
+"""pawjump: simulate, optimize and explain jumps of wheeled-leg quadruped robots (default: PAW)."""
+
+from pawjump.parameters import JUMP_PARAMETERS, PARAMETER_NAMES, PRESETS, JumpParams, ParameterError
+
+__version__ = "0.1.0"
+
+__all__ = ["JUMP_PARAMETERS", "PARAMETER_NAMES", "PRESETS", "JumpParams", "ParameterError", "simulate", "simulate_many"]
+
+
+def __getattr__(name: str):
+    # Lazy import: keep `import pawjump` light (MuJoCo and numba load only when simulating).
+    if name in ("simulate", "simulate_many", "JumpResult"):
+        from pawjump import simulation as _sim
+
+        return getattr(_sim, name)
+    raise AttributeError(name)

@@ -1,0 +1,31 @@
+"""pawjump command line (Typer). Each area registers its own commands; this module only wires them."""
+
+from __future__ import annotations
+
+import typer
+
+app = typer.Typer(
+    name="pawjump",
+    help="Simulate, optimize and explain jumps of wheeled-leg quadruped robots (default robot: PAW).",
+    no_args_is_help=True,
+    add_completion=False,
+    pretty_exceptions_enable=False,
+)
+
+
+def _register_commands() -> None:
+    # Each area owns a `commands` module with `register(app)`; imports stay inside so `--help` is quick.
+    from pawjump import commands_sim
+
+    commands_sim.register(app)
+
+
+_register_commands()
+
+
+def main() -> None:
+    app()
+
+
+if __name__ == "__main__":
+    main()

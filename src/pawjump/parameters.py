@@ -1,0 +1,144 @@
+"""The one registry of the eight jump parameters (thesis Tables 5.1, 5.3, 5.4 and 5.5).
+
+Every consumer (behaviour profiles, optimizers, sweeps, response surface, CLI, store) reads the
+parameters from here. SI units throughout; angles in radians.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, fields
+from typing import Iterable, Mapping
+
+import numpy as np
+
+
+@dataclass(frozen=True)
+class Parameter:
+    """One free jump parameter: name, unit, Table 5.4 bounds, and the two thesis presets."""
+
+    name: str
+    symbol: str
+    unit: str
+    description: str
+    lower: float
+    upper: float
+    manual: float
+    optimized: float
+
+
+# Table 5.1 (meaning), 5.4 (bounds), 5.3 (manual) and 5.5 (optimized), in chronological order.
+# delta_r1 optimized: Table 5.5 prints "53.6 deg"; against the 0.54-0.68 rad bounds and the manual
+# 0.60 rad this is read as 0.536 rad (see docs/calibration.md for both simulated).
+JUMP_PARAMETERS: tuple[Parameter, ...] = (
+    Parameter("delta_r1", "δr1", "rad", "initial rear leg angle relative to body", 0.54, 0.68, 0.60, 0.536),
+    Parameter("omega1", "ω1", "rad/s", "wheel speed at the end of the acceleration phase", 30.0, 70.0, 41.0, 36.2),
+    Parameter("t_f", "t_f", "s", "end time of the front leg thrust segment", 0.52, 0.64, 0.59, 0.588),
+    Parameter("omega2", "ω2", "rad/s", "increased rear wheel speed, pitches the body up", 40.0, 80.0, 88.0, 97.2),
+    Parameter("t_r1", "t_r1", "s", "start time of the rear leg rotation segment", 0.53, 0.66, 0.61, 0.613),
+    Parameter("omega3", "ω3", "rad/s", "slow rear wheel speed, compresses the rear springs", -20.0, 50.0, -13.0, -19.8),
+    Parameter("t_w", "t_w", "s", "time the rear wheel speed switches from ω2 to ω3", 0.58, 0.73, 0.70, 0.717),
+    Parameter("t_r2", "t_r2", "s", "end time of the rear leg rotation segment", 0.67, 0.79, 0.74, 0.747),
+)
+
+PARAMETER_NAMES: tuple[str, ...] = tuple(p.name for p in JUMP_PARAMETERS)
+PARAMETERS_BY_NAME: dict[str, Parameter] = {p.name: p for p in JUMP_PARAMETERS}
+
+# Table 5.2 fixed parameters
+FRONT_ANGLE_INITIAL_RAD = -1.05   # δf1
+FRONT_ANGLE_FINAL_RAD = 0.0       # δf2
+REAR_ANGLE_FINAL_RAD = 0.087      # δr2
+ACCELERATION_TIME_S = 0.5         # τ
+FRONT_WHEEL_FREE_END_S = 0.7      # front wheels spin freely from τ to here (section 5.1)
+
+
+class ParameterError(ValueError):
+    """A jump parameter is unknown, non-finite or cannot form a profile."""
+
+
+@dataclass(frozen=True)
+class JumpParams:
+    """The eight free parameters of the five-phase running jump (SI units, radians)."""
+
+    delta_r1: float
+    omega1: float
+    t_f: float
+    omega2: float
+    t_r1: float
+    omega3: float
+    t_w: float
+    t_r2: float
+
+    def __post_init__(self) -> None:
+        for f in fields(self):
+            value = getattr(self, f.name)
+            try:
+                value = float(value)
+            except (TypeError, ValueError) as exc:
+                raise ParameterError(f"{f.name}: expected a number, got {value!r}") from exc
+            if not math.isfinite(value):
+                raise ParameterError(f"{f.name}: must be finite, got {value}")
+            object.__setattr__(self, f.name, value)
+        self._check_timing()
+
+    def _check_timing(self) -> None:
+        tau = ACCELERATION_TIME_S
+        if self.t_f <= tau:
+            raise ParameterError(f"t_f: front thrust must end after the acceleration phase (t_f > {tau} s), got {self.t_f}")
+        if self.t_w <= tau:
+            raise ParameterError(f"t_w: the wheel switch must come after the acceleration phase (t_w > {tau} s), got {self.t_w}")
+        if self.t_r1 <= 0.0:
+            raise ParameterError(f"t_r1: must be positive, got {self.t_r1}")
+        if self.t_r2 <= self.t_r1:
+            raise ParameterError(f"t_r2: rear rotation must end after it starts (t_r2 > t_r1 = {self.t_r1} s), got {self.t_r2}")
+        if self.t_r2 > 5.0:
+            raise ParameterError(f"t_r2: must be at most 5 s, got {self.t_r2}")
+
+    @classmethod
+    def from_mapping(cls, values: Mapping[str, float], *, base: "JumpParams | None" = None) -> "JumpParams":
+        """Build from a name->value mapping; missing names come from ``base`` (required if any are missing)."""
+        unknown = sorted(set(values) - set(PARAMETER_NAMES))
+        if unknown:
+            raise ParameterError(f"unknown parameter {unknown[0]!r}; allowed: {', '.join(PARAMETER_NAMES)}")
+        merged = base.as_dict() if base is not None else {}
+        merged.update(values)
+        missing = [n for n in PARAMETER_NAMES if n not in merged]
+        if missing:
+            raise ParameterError(f"missing parameter(s): {', '.join(missing)}")
+        return cls(**{n: merged[n] for n in PARAMETER_NAMES})
+
+    @classmethod
+    def from_vector(cls, vector: Iterable[float]) -> "JumpParams":
+        values = list(vector)
+        if len(values) != len(PARAMETER_NAMES):
+            raise ParameterError(f"expected {len(PARAMETER_NAMES)} values ({', '.join(PARAMETER_NAMES)}), got {len(values)}")
+        return cls(*values)
+
+    def as_dict(self) -> dict[str, float]:
+        return {n: getattr(self, n) for n in PARAMETER_NAMES}
+
+    def as_vector(self) -> np.ndarray:
+        return np.array([getattr(self, n) for n in PARAMETER_NAMES], dtype=float)
+
+    def replace(self, **changes: float) -> "JumpParams":
+        return JumpParams.from_mapping(changes, base=self)
+
+
+PRESETS: dict[str, JumpParams] = {
+    "manual": JumpParams(**{p.name: p.manual for p in JUMP_PARAMETERS}),
+    "optimized": JumpParams(**{p.name: p.optimized for p in JUMP_PARAMETERS}),
+    # Table 5.5 read literally: delta_r1 = 53.6 deg = 0.9355 rad (outside the Table 5.4 bounds).
+    "optimized-deg": JumpParams(**{**{p.name: p.optimized for p in JUMP_PARAMETERS}, "delta_r1": math.radians(53.6)}),
+}
+
+
+def preset(name: str) -> JumpParams:
+    try:
+        return PRESETS[name]
+    except KeyError:
+        raise ParameterError(f"preset: unknown {name!r}; allowed: {', '.join(PRESETS)}") from None
+
+
+def bounds_array() -> np.ndarray:
+    """Table 5.4 bounds as an (8, 2) array [lower, upper] in registry order."""
+    return np.array([[p.lower, p.upper] for p in JUMP_PARAMETERS], dtype=float)
