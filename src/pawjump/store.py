@@ -1,0 +1,376 @@
+"""The evaluation store: one Optuna RDB study per optimization run, one trial per evaluation.
+
+Schema (docs/CONTRACTS.md): ``trial.params`` holds the parameter names (plus design variables in design
+runs); COMPLETE trials have ``value = jump_height_m``; ``user_attrs`` hold every metric of the evaluation,
+``generation``, ``individual`` (position in the generation's batch), ``optimizer`` and ``wall_time_s``.
+Failed simulations are FAIL trials with user_attr ``failure_reason``. The study's user_attr
+``pawjump_config`` records the settings a resume must match.
+
+The storage is any SQLAlchemy URL (SQLite file by default), so ``optuna-dashboard URL`` opens it. Only
+finished evaluations are written (no RUNNING trials), so a killed run leaves a consistent store.
+
+Writing speed: Optuna's public ``Study.add_trial`` issues a few queries per parameter and attribute
+(~20 ms a trial on SQLite, as long as a jump simulation). :func:`add_trials` therefore inserts a batch of
+finished trials in one transaction with SQLAlchemy Core on Optuna's own tables, when the storage's
+schema is the one this was written and tested against; any other schema falls back to ``add_trial``.
+Both paths give identical trials (tests/optimize/test_store.py).
+"""
+
+from __future__ import annotations
+
+import datetime as _dt
+import json
+import math
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, Iterable, Mapping, Sequence
+
+import numpy as np
+import optuna
+import pandas as pd
+from optuna.distributions import FloatDistribution, distribution_to_json
+from optuna.trial import TrialState
+
+DEFAULT_STORAGE = "sqlite:///pawjump.db"
+CONFIG_ATTR = "pawjump_config"
+# user_attrs written by the store itself (metrics of the same name are overridden by these)
+RESERVED_ATTRS = ("generation", "individual", "optimizer", "wall_time_s", "failure_reason")
+# Optuna RDB schema the Core bulk writer was checked against (optuna 4.x-5.x: "v3.2.0.a").
+_BULK_SCHEMA_VERSIONS = frozenset({"v3.2.0.a"})
+
+
+class StoreError(RuntimeError):
+    """The store cannot be opened, or a study does not match what the caller asks of it."""
+
+
+@dataclass(frozen=True)
+class TrialRecord:
+    """One finished evaluation, ready to be stored as a trial.
+
+    ``bounds`` maps each parameter to its search bounds (lower, upper); a value outside them (the GA
+    does not clip, see docs/optimization.md) widens that trial's distribution to include it.
+    """
+
+    params: Mapping[str, float]
+    height_m: float
+    failed: bool
+    failure_reason: str | None
+    metrics: Mapping[str, Any]
+    generation: int
+    individual: int
+    optimizer: str
+    wall_time_s: float
+    bounds: Mapping[str, tuple[float, float]]
+
+
+@dataclass(frozen=True)
+class StoredEvaluation:
+    """A trial read back from the store (what resume replays)."""
+
+    number: int
+    generation: int
+    individual: int
+    params: dict[str, float]
+    height_m: float
+    failed: bool
+    failure_reason: str | None
+    metrics: dict[str, Any] = field(default_factory=dict)
+    wall_time_s: float = 0.0
+
+
+# ---------------------------------------------------------------------------------------------- storage
+
+def storage_url(value: str | None) -> str:
+    """The SQLAlchemy URL for ``value``: None gives the default SQLite file; a plain path becomes SQLite."""
+    if value is None or value == "":
+        return DEFAULT_STORAGE
+    if "://" in value:
+        return value
+    return f"sqlite:///{Path(value).expanduser().resolve()}"
+
+
+def open_storage(url: str | None) -> optuna.storages.RDBStorage:
+    """Open (creating tables if needed) the RDB storage at ``url``; raises StoreError on any failure."""
+    url = storage_url(url)
+    _check_sqlite_directory(url)
+    engine_kwargs: dict[str, Any] = {}
+    if url.startswith("sqlite"):
+        engine_kwargs = {"connect_args": {"timeout": 60}}
+    try:
+        storage = optuna.storages.RDBStorage(url, engine_kwargs=engine_kwargs)
+    except Exception as exc:  # sqlalchemy errors, missing DB drivers, bad URLs, refused connections
+        raise StoreError(f"storage: cannot open {url!r}: {type(exc).__name__}: {_first_line(exc)}") from exc
+    return storage
+
+
+def _check_sqlite_directory(url: str) -> None:
+    prefix = "sqlite:///"
+    if not url.startswith(prefix) or url in ("sqlite://", "sqlite:///:memory:"):
+        return
+    path = Path(url[len(prefix):].split("?", 1)[0])
+    if not path.parent.is_dir():
+        raise StoreError(f"storage: cannot open {url!r}: directory {str(path.parent)!r} does not exist")
+
+
+def _first_line(exc: BaseException) -> str:
+    text = str(exc).strip()
+    return text.splitlines()[0] if text else ""
+
+
+def _as_storage(storage: str | optuna.storages.BaseStorage | None) -> optuna.storages.BaseStorage:
+    if isinstance(storage, optuna.storages.BaseStorage):
+        return storage
+    return open_storage(storage)
+
+
+# ------------------------------------------------------------------------------------------------ study
+
+def study_exists(storage: str | optuna.storages.BaseStorage | None, study_name: str) -> bool:
+    storage = _as_storage(storage)
+    return any(s.study_name == study_name for s in storage.get_all_studies())
+
+
+def open_study(
+    storage: str | optuna.storages.BaseStorage | None,
+    study_name: str,
+    *,
+    config: Mapping[str, Any],
+    resume: bool,
+) -> optuna.Study:
+    """Create the study (``resume=False``) or reopen it (``resume=True``) and check its settings.
+
+    ``config`` is the JSON-able description of the run (optimizer, seed, population, space, ...). A new
+    study must not exist yet; a resumed one must exist and have been started with the same ``config``.
+    """
+    storage = _as_storage(storage)
+    exists = study_exists(storage, study_name)
+    config = _jsonable(dict(config))
+    if resume:
+        if not exists:
+            raise StoreError(f"study: no study named {study_name!r} to resume; run without --resume to start it")
+        study = optuna.load_study(study_name=study_name, storage=storage)
+        _check_config(study_name, study.user_attrs.get(CONFIG_ATTR), config)
+        return study
+    if exists:
+        n = len(optuna.load_study(study_name=study_name, storage=storage).get_trials(deepcopy=False))
+        raise StoreError(
+            f"study: {study_name!r} already exists ({n} trials); pass --resume to continue it "
+            "or choose another --study name"
+        )
+    study = optuna.create_study(storage=storage, study_name=study_name, direction="maximize")
+    study.set_user_attr(CONFIG_ATTR, config)
+    return study
+
+
+def study_config(study: optuna.Study) -> dict[str, Any]:
+    return dict(study.user_attrs.get(CONFIG_ATTR) or {})
+
+
+def _check_config(study_name: str, stored: Mapping[str, Any] | None, wanted: Mapping[str, Any]) -> None:
+    if stored is None:
+        raise StoreError(f"study: {study_name!r} was not written by pawjump optimize (no {CONFIG_ATTR}); cannot resume it")
+    for key in sorted(set(stored) | set(wanted)):
+        if stored.get(key) != wanted.get(key):
+            raise StoreError(
+                f"study: {study_name!r} was started with {key}={stored.get(key)!r}; "
+                f"this run asks for {key}={wanted.get(key)!r} (a resume must use the same settings)"
+            )
+
+
+# ------------------------------------------------------------------------------------------------ write
+
+def trial_user_attrs(record: TrialRecord) -> dict[str, Any]:
+    attrs = {str(k): _jsonable(v) for k, v in record.metrics.items()}
+    attrs.update(
+        generation=int(record.generation),
+        individual=int(record.individual),
+        optimizer=record.optimizer,
+        wall_time_s=float(record.wall_time_s),
+    )
+    if record.failed:
+        attrs["failure_reason"] = record.failure_reason or "unknown"
+    return attrs
+
+
+def trial_distributions(record: TrialRecord) -> dict[str, FloatDistribution]:
+    out = {}
+    for name, value in record.params.items():
+        lower, upper = record.bounds[name]
+        out[name] = FloatDistribution(min(lower, float(value)), max(upper, float(value)))
+    return out
+
+
+def _is_complete(record: TrialRecord) -> bool:
+    return not record.failed and math.isfinite(float(record.height_m))
+
+
+def frozen_trial(record: TrialRecord) -> optuna.trial.FrozenTrial:
+    """The record as an Optuna FrozenTrial (COMPLETE with the height, or FAIL with the reason)."""
+    complete = _is_complete(record)
+    return optuna.trial.create_trial(
+        state=TrialState.COMPLETE if complete else TrialState.FAIL,
+        value=float(record.height_m) if complete else None,
+        params={k: float(v) for k, v in record.params.items()},
+        distributions=trial_distributions(record),
+        user_attrs=trial_user_attrs(_failed_if_not_finite(record)),
+    )
+
+
+def _failed_if_not_finite(record: TrialRecord) -> TrialRecord:
+    if record.failed or math.isfinite(float(record.height_m)):
+        return record
+    return TrialRecord(**{**record.__dict__, "failed": True, "failure_reason": f"non-finite height {record.height_m}"})
+
+
+def add_trials(study: optuna.Study, records: Sequence[TrialRecord]) -> None:
+    """Store finished evaluations as trials, in one transaction where the schema allows (see module doc)."""
+    if not records:
+        return
+    storage = _rdb_storage(study)
+    if storage is not None and _bulk_ok(storage):
+        _bulk_insert(storage, study._study_id, records)
+    else:
+        study.add_trials([frozen_trial(r) for r in records])
+
+
+def _rdb_storage(study: optuna.Study) -> optuna.storages.RDBStorage | None:
+    storage = study._storage
+    backend = getattr(storage, "_backend", storage)  # optuna wraps RDBStorage in a _CachedStorage
+    return backend if isinstance(backend, optuna.storages.RDBStorage) else None
+
+
+def _bulk_ok(storage: optuna.storages.RDBStorage) -> bool:
+    try:
+        return storage.get_current_version() in _BULK_SCHEMA_VERSIONS
+    except Exception:
+        return False
+
+
+def _bulk_insert(storage: optuna.storages.RDBStorage, study_id: int, records: Sequence[TrialRecord]) -> None:
+    from optuna.storages._rdb import models  # Optuna's table definitions (schema checked by _bulk_ok)
+    from sqlalchemy import func, insert, select
+
+    trials = models.TrialModel.__table__
+    now = _dt.datetime.now(_dt.timezone.utc).replace(tzinfo=None)  # RDBStorage keeps naive UTC
+    with storage.engine.begin() as conn:
+        number = conn.execute(select(func.count()).select_from(trials).where(trials.c.study_id == study_id)).scalar_one()
+        values, params, attrs = [], [], []
+        for offset, record in enumerate(records):
+            record = _failed_if_not_finite(record)
+            complete = _is_complete(record)
+            trial_id = conn.execute(
+                insert(trials).values(
+                    number=number + offset,
+                    study_id=study_id,
+                    state=TrialState.COMPLETE if complete else TrialState.FAIL,
+                    datetime_start=now,
+                    datetime_complete=now,
+                )
+            ).inserted_primary_key[0]
+            if complete:
+                values.append(dict(trial_id=trial_id, objective=0, value=float(record.height_m),
+                                   value_type=models.TrialValueModel.TrialValueType.FINITE))
+            for name, dist in trial_distributions(record).items():
+                params.append(dict(trial_id=trial_id, param_name=name, param_value=float(record.params[name]),
+                                   distribution_json=distribution_to_json(dist)))
+            for key, value in trial_user_attrs(record).items():
+                attrs.append(dict(trial_id=trial_id, key=key, value_json=json.dumps(value)))
+        if values:
+            conn.execute(insert(models.TrialValueModel.__table__), values)
+        if params:
+            conn.execute(insert(models.TrialParamModel.__table__), params)
+        if attrs:
+            conn.execute(insert(models.TrialUserAttributeModel.__table__), attrs)
+
+
+def _jsonable(value: Any) -> Any:
+    if isinstance(value, np.generic):
+        return value.item()
+    if isinstance(value, np.ndarray):
+        return value.tolist()
+    if isinstance(value, Mapping):
+        return {str(k): _jsonable(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [_jsonable(v) for v in value]
+    return value
+
+
+# ------------------------------------------------------------------------------------------------- read
+
+def load_evaluations(study: optuna.Study) -> list[StoredEvaluation]:
+    """Every finished trial written by the driver, in trial-number order."""
+    out = []
+    for trial in study.get_trials(deepcopy=False, states=(TrialState.COMPLETE, TrialState.FAIL)):
+        attrs = trial.user_attrs
+        if "generation" not in attrs or "individual" not in attrs:
+            continue
+        failed = trial.state == TrialState.FAIL
+        metrics = {k: v for k, v in attrs.items() if k not in RESERVED_ATTRS}
+        out.append(
+            StoredEvaluation(
+                number=trial.number,
+                generation=int(attrs["generation"]),
+                individual=int(attrs["individual"]),
+                params={k: float(v) for k, v in trial.params.items()},
+                height_m=0.0 if failed else float(trial.value),
+                failed=failed,
+                failure_reason=attrs.get("failure_reason") if failed else None,
+                metrics=metrics,
+                wall_time_s=float(attrs.get("wall_time_s", 0.0)),
+            )
+        )
+    return out
+
+
+_FIRST_COLUMNS = ("number", "state", "jump_height_m", "failure_reason", "generation", "individual", "optimizer", "wall_time_s")
+
+
+def trials_dataframe(storage: str | optuna.storages.BaseStorage | None, study_name: str) -> pd.DataFrame:
+    """One row per trial: number, state, jump_height_m (0.0 for failed), failure_reason, generation,
+    individual, optimizer, wall_time_s, the parameter columns (study order), then every other metric."""
+    storage = _as_storage(storage)
+    try:
+        study = optuna.load_study(study_name=study_name, storage=storage)
+    except KeyError as exc:
+        raise StoreError(f"study: no study named {study_name!r} in the storage") from exc
+    rows = [_trial_row(t) for t in study.get_trials(deepcopy=False)]
+    param_names = _ordered_param_names(study)
+    frame = pd.DataFrame(rows)
+    if frame.empty:
+        return pd.DataFrame(columns=[*_FIRST_COLUMNS, *param_names])
+    metric_cols = sorted(c for c in frame.columns if c not in _FIRST_COLUMNS and c not in param_names)
+    return frame.reindex(columns=[*_FIRST_COLUMNS, *param_names, *metric_cols])
+
+
+def _ordered_param_names(study: optuna.Study) -> list[str]:
+    config_names = [v[0] for v in study_config(study).get("space", [])]
+    seen = list(config_names)
+    for trial in study.get_trials(deepcopy=False):
+        seen.extend(n for n in trial.params if n not in seen)
+    return seen
+
+
+def _trial_row(trial: optuna.trial.FrozenTrial) -> dict[str, Any]:
+    attrs = trial.user_attrs
+    complete = trial.state == TrialState.COMPLETE
+    row: dict[str, Any] = {k: v for k, v in attrs.items()}
+    row.update(trial.params)
+    row.update(
+        number=trial.number,
+        state=trial.state.name,
+        jump_height_m=float(trial.value) if complete and trial.value is not None else 0.0,
+        failure_reason=attrs.get("failure_reason") if not complete else None,
+        generation=attrs.get("generation"),
+        individual=attrs.get("individual"),
+        optimizer=attrs.get("optimizer"),
+        wall_time_s=attrs.get("wall_time_s"),
+    )
+    return row
+
+
+def group_by_generation(evaluations: Iterable[StoredEvaluation]) -> dict[int, dict[int, StoredEvaluation]]:
+    """{generation: {individual: evaluation}}; the first trial wins if a slot was stored twice."""
+    out: dict[int, dict[int, StoredEvaluation]] = {}
+    for e in evaluations:
+        out.setdefault(e.generation, {}).setdefault(e.individual, e)
+    return out
