@@ -1,0 +1,152 @@
+"""Reading a study into plain arrays.
+
+Prefers ``pawjump.store.trials_dataframe`` (the evaluation store's contract, docs/CONTRACTS.md); when that
+module is not importable the study is read with Optuna directly in :func:`_optuna_trials_dataframe`, which
+builds the same columns (parameter columns, ``jump_height_m``, ``state``, ``failure_reason``,
+``generation``, the user-attribute metrics, plus ``number``).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Sequence
+
+import numpy as np
+import pandas as pd
+
+from pawjump.analysis.errors import AnalysisError, UnknownParameterError, UnknownStudyError
+from pawjump.parameters import PARAMETER_NAMES
+
+HEIGHT_COLUMN = "jump_height_m"
+DESIGN_VARIABLES = ("d", "l", "k", "m")  # design runs of the generalized model (thesis Table 6.3)
+
+
+@dataclass(frozen=True)
+class StudyData:
+    """The successful trials of a study as arrays: ``X`` (n, p) in ``names`` order and ``y`` (n,) in metres."""
+
+    X: np.ndarray
+    y: np.ndarray
+    names: tuple[str, ...]
+    n_total: int
+    n_failed: int
+
+    def to_df(self) -> pd.DataFrame:
+        df = pd.DataFrame(self.X, columns=list(self.names))
+        df[HEIGHT_COLUMN] = self.y
+        return df
+
+
+def normalize_storage(storage: str) -> str:
+    """Return an SQLAlchemy URL; a bare file path becomes ``sqlite:///<abs path>``.
+
+    An SQLite file that does not exist is refused: Optuna would silently create an empty one.
+    """
+    if "://" not in storage:
+        path = Path(storage).expanduser().resolve()
+        _require_file(path, storage)
+        return f"sqlite:///{path}"
+    if storage.startswith("sqlite:///") and storage != "sqlite:///:memory:":
+        _require_file(Path(storage[len("sqlite:///"):]), storage)
+    return storage
+
+
+def _require_file(path: Path, storage: str) -> None:
+    if not path.is_file():
+        raise UnknownStudyError(f"storage: no SQLite file at {path} (from {storage!r})")
+
+
+def study_names(storage: str) -> list[str]:
+    import optuna
+
+    try:
+        return list(optuna.get_all_study_names(storage=normalize_storage(storage)))
+    except UnknownStudyError:
+        raise
+    except Exception as exc:  # SQLAlchemy/Optuna raise many types for a bad URL
+        raise UnknownStudyError(f"storage: cannot open {storage!r}: {exc}") from exc
+
+
+def trials_dataframe(storage: str, study_name: str) -> pd.DataFrame:
+    """One row per trial of ``study_name``; raises :class:`UnknownStudyError` naming the studies there."""
+    names = study_names(storage)
+    if study_name not in names:
+        listed = ", ".join(repr(n) for n in names) or "none"
+        raise UnknownStudyError(f"study: no study {study_name!r} in {storage!r}; studies there: {listed}")
+    url = normalize_storage(storage)
+    try:
+        from pawjump.store import trials_dataframe as store_trials_dataframe
+    except ImportError:
+        return _optuna_trials_dataframe(url, study_name)
+    return store_trials_dataframe(url, study_name)
+
+
+def _optuna_trials_dataframe(storage: str, study_name: str) -> pd.DataFrame:
+    """Fallback reader with the store contract's columns, used while ``pawjump.store`` is absent."""
+    import optuna
+
+    study = optuna.load_study(study_name=study_name, storage=storage)
+    rows = []
+    for trial in study.get_trials(deepcopy=False):
+        row: dict[str, object] = {"number": trial.number, **trial.params}
+        row.update(trial.user_attrs)
+        row["state"] = trial.state.name
+        row[HEIGHT_COLUMN] = trial.value if trial.state.name == "COMPLETE" else np.nan
+        row["failure_reason"] = trial.user_attrs.get("failure_reason")
+        row.setdefault("generation", np.nan)
+        rows.append(row)
+    return pd.DataFrame(rows)
+
+
+def default_names(df: pd.DataFrame) -> tuple[str, ...]:
+    """The registry parameters present in ``df``, then any design variables (d, l, k, m) present."""
+    names = [n for n in PARAMETER_NAMES if n in df.columns]
+    names += [n for n in DESIGN_VARIABLES if n in df.columns]
+    if not names:
+        raise UnknownParameterError(
+            f"parameters: the study has none of the registry parameters ({', '.join(PARAMETER_NAMES)}); "
+            f"columns: {', '.join(map(str, df.columns))}"
+        )
+    return tuple(names)
+
+
+def check_names(df: pd.DataFrame, names: Sequence[str]) -> tuple[str, ...]:
+    names = tuple(names)
+    if not names:
+        raise UnknownParameterError("parameters: at least one parameter is needed")
+    allowed = default_names(df)
+    for name in names:
+        if name not in allowed:
+            raise UnknownParameterError(f"parameter: unknown {name!r}; allowed for this study: {', '.join(allowed)}")
+    if len(set(names)) != len(names):
+        raise UnknownParameterError(f"parameters: repeated name in {', '.join(names)}")
+    return names
+
+
+def successful(df: pd.DataFrame, names: Sequence[str] | None = None) -> StudyData:
+    """COMPLETE trials with a finite height and finite parameters (zero heights are kept: they are outcomes)."""
+    names = default_names(df) if names is None else check_names(df, names)
+    if HEIGHT_COLUMN not in df.columns:
+        raise AnalysisError(f"{HEIGHT_COLUMN}: column missing from the trials table")
+    state = df["state"].astype(str) if "state" in df.columns else pd.Series("COMPLETE", index=df.index)
+    X = df[list(names)].to_numpy(dtype=float)
+    y = df[HEIGHT_COLUMN].to_numpy(dtype=float)
+    ok = (state.to_numpy() == "COMPLETE") & np.isfinite(y) & np.all(np.isfinite(X), axis=1)
+    _check_varies(X[ok], names)
+    return StudyData(X=X[ok], y=y[ok], names=names, n_total=len(df), n_failed=int((~ok).sum()))
+
+
+def _check_varies(X: np.ndarray, names: Sequence[str]) -> None:
+    if len(X) < 2:
+        return
+    for j, name in enumerate(names):
+        if np.ptp(X[:, j]) == 0.0:
+            raise AnalysisError(
+                f"parameter: {name!r} is constant ({X[0, j]:g}) in the successful trials, so its terms cannot "
+                "be fitted; leave it out of the parameter list"
+            )
+
+
+def load_study(storage: str, study_name: str, names: Sequence[str] | None = None) -> StudyData:
+    return successful(trials_dataframe(storage, study_name), names)

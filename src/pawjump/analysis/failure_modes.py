@@ -1,0 +1,233 @@
+"""Failure mode of a jump read from its trace (thesis section 6.2.2, Figures 6.6-6.8), not from parameters.
+
+Trace quantities read (1-D arrays of equal length; a (N, 2) array, one column per rear leg, is averaged;
+the per-leg columns of ``pawjump.simulation``'s trace, ``leg_compression_m_rl``/``_rr`` and
+``hip_angle_rad_rl``/``_rr``, are averaged into the rear quantities when the rear key itself is absent):
+
+=========================  =========================================================================
+``time_s``                 simulation time, s
+``body_pitch_rad``         body pitch, nose up positive, rad
+``body_pitch_rate_rad_s``  pitch rate, rad/s (optional: differentiated from pitch when absent)
+``rear_leg_compression_m`` rear spring compression, m, positive when compressed (optional when
+                           ``rear_leg_length_m`` is given: compression = longest length in the trace
+                           minus length, the legs being fully extended at spring rest)
+``rear_hip_angle_rad``     measured rear hip angle relative to the body (Figure 5.3), rad
+``cg_vz_m_s``              vertical velocity of the centre of mass, m/s (optional when ``cg_z_m`` given)
+=========================  =========================================================================
+
+Events, inside the jump window from the end of acceleration (0.5 s, Table 5.2) to takeoff (the
+``takeoff_time_s`` metric when finite) or else ``FailureCriteria.window_end_s``:
+
+- peak compression: time ``t_c`` of the largest rear compression in the window;
+- rotation onset ``t_rot``: first time the rear hip angle has moved ``rotation_fraction`` of the total
+  rotation seen in the window away from its value at the window start (never, when the total is below
+  ``min_rotation_rad``); ``rotation_lead_s = t_c - t_rot`` (positive: rotation began before the peak);
+- release ``t_rel``: first time after ``t_c`` the compression falls below ``release_fraction`` of its peak;
+- ``pitch_lift_ratio`` at ``t_rel``: tip speed from pitching, |pitch rate| * half body length, over the
+  upward CG velocity (a large ratio: the spring energy went into pitch rather than lift).
+
+Modes, first match wins (the order is the order in which the causes act during the jump):
+
+1. ``premature_compression``: body pitch at peak compression below ``pitch_ready_rad``: the rear legs
+   were compressed before the body was pitched (Figure 6.6, t_w early);
+2. ``late_rotation``: ``rotation_lead_s < min_rotation_lead_s``: the rear legs began to rotate after the
+   springs had started releasing, so the energy went backwards (Figure 6.7, t_r1 late);
+3. ``early_rotation``: ``pitch_lift_ratio > max_pitch_lift_ratio`` (Figure 6.8, t_r1 early);
+4. ``unclassified`` otherwise; ``simulation_error`` when the simulation diverged or went non-finite;
+   ``trace_incomplete`` when a needed quantity is missing (the message says which).
+
+Absolute thresholds are defaults only; :func:`criteria_from_reference` derives them from a successful
+reference jump (the sweep's base), which is what :func:`pawjump.analysis.one_at_a_time` uses.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, replace
+from typing import Any, Mapping
+
+import numpy as np
+
+from pawjump.parameters import ACCELERATION_TIME_S
+
+PAW_BODY_HALF_LENGTH_M = 0.494 / 2  # Table 2.2 body length
+
+TIME = "time_s"
+PITCH = "body_pitch_rad"
+PITCH_RATE = "body_pitch_rate_rad_s"
+REAR_COMPRESSION = "rear_leg_compression_m"
+REAR_LENGTH = "rear_leg_length_m"
+REAR_HIP = "rear_hip_angle_rad"
+CG_VZ = "cg_vz_m_s"
+CG_Z = "cg_z_m"
+# per-leg columns of pawjump.simulation's trace that stand in for a rear quantity (averaged)
+REAR_LEG_COLUMNS = {
+    REAR_COMPRESSION: ("leg_compression_m_rl", "leg_compression_m_rr"),
+    REAR_HIP: ("hip_angle_rad_rl", "hip_angle_rad_rr"),
+}
+TRACE_KEYS = (TIME, PITCH, PITCH_RATE, REAR_COMPRESSION, REAR_LENGTH, REAR_HIP, CG_VZ, CG_Z)
+
+MODES = ("premature_compression", "late_rotation", "early_rotation", "unclassified", "simulation_error",
+         "trace_incomplete")
+
+
+@dataclass(frozen=True)
+class FailureCriteria:
+    """Thresholds of the classifier (SI units)."""
+
+    pitch_ready_rad: float = 0.10
+    min_rotation_lead_s: float = 0.0
+    max_pitch_lift_ratio: float = 1.0
+    rotation_fraction: float = 0.2
+    min_rotation_rad: float = 0.05
+    release_fraction: float = 0.5
+    window_start_s: float = ACCELERATION_TIME_S
+    window_end_s: float = 0.85
+    body_half_length_m: float = PAW_BODY_HALF_LENGTH_M
+
+
+@dataclass(frozen=True)
+class TraceEvents:
+    """The measured events of one jump (NaN where undefined); see the module docstring."""
+
+    peak_compression_m: float
+    peak_compression_time_s: float
+    pitch_at_peak_compression_rad: float
+    rotation_onset_s: float
+    rotation_lead_s: float
+    release_time_s: float
+    pitch_lift_ratio: float
+
+    def as_dict(self) -> dict[str, float]:
+        return {k: float(v) for k, v in self.__dict__.items()}
+
+
+@dataclass(frozen=True)
+class Diagnosis:
+    mode: str
+    detail: str
+    events: TraceEvents | None
+
+
+class TraceIncomplete(KeyError):
+    pass
+
+
+def measure_events(trace: Mapping[str, Any], criteria: FailureCriteria = FailureCriteria(), *,
+                   takeoff_time_s: float | None = None) -> TraceEvents:
+    """Events of the jump window; raises :class:`TraceIncomplete` naming a missing quantity."""
+    t = _series(trace, TIME)
+    pitch = _series(trace, PITCH)
+    rate = _optional(trace, PITCH_RATE, lambda: np.gradient(pitch, t))
+    comp = _optional(trace, REAR_COMPRESSION, lambda: _compression_from_length(trace))
+    hip = _series(trace, REAR_HIP)
+    vz = _optional(trace, CG_VZ, lambda: np.gradient(_series(trace, CG_Z), t))
+    end = criteria.window_end_s
+    if takeoff_time_s is not None and np.isfinite(takeoff_time_s) and takeoff_time_s > criteria.window_start_s:
+        end = takeoff_time_s
+    w = np.flatnonzero((t >= criteria.window_start_s) & (t <= end))
+    if len(w) < 3:
+        raise TraceIncomplete(f"{TIME}: fewer than 3 samples between {criteria.window_start_s} and {end} s")
+    ic = w[np.argmax(comp[w])]
+    t_rot = _rotation_onset(t[w], hip[w], criteria)
+    after = w[w >= ic]
+    released = after[comp[after] < criteria.release_fraction * comp[ic]]
+    irel = released[0] if len(released) else w[-1]
+    ratio = abs(rate[irel]) * criteria.body_half_length_m / max(vz[irel], 1e-6)
+    return TraceEvents(
+        peak_compression_m=float(comp[ic]), peak_compression_time_s=float(t[ic]),
+        pitch_at_peak_compression_rad=float(pitch[ic]), rotation_onset_s=t_rot,
+        rotation_lead_s=float(t[ic] - t_rot), release_time_s=float(t[irel]), pitch_lift_ratio=float(ratio),
+    )
+
+
+def classify_events(events: TraceEvents, criteria: FailureCriteria = FailureCriteria()) -> Diagnosis:
+    e, c = events, criteria
+    if e.pitch_at_peak_compression_rad < c.pitch_ready_rad:
+        return Diagnosis("premature_compression", f"pitch {e.pitch_at_peak_compression_rad:.3f} rad at peak "
+                         f"compression < {c.pitch_ready_rad:.3f} rad", e)
+    if not e.rotation_lead_s >= c.min_rotation_lead_s:  # NaN/-inf (never rotated) counts as late
+        return Diagnosis("late_rotation", f"rotation lead {e.rotation_lead_s:.3f} s < "
+                         f"{c.min_rotation_lead_s:.3f} s", e)
+    if e.pitch_lift_ratio > c.max_pitch_lift_ratio:
+        return Diagnosis("early_rotation", f"pitch/lift ratio {e.pitch_lift_ratio:.2f} > "
+                         f"{c.max_pitch_lift_ratio:.2f}", e)
+    return Diagnosis("unclassified", "no criterion met", e)
+
+
+def classify_failure(result: Any, criteria: FailureCriteria = FailureCriteria()) -> Diagnosis:
+    """Failure mode of a JumpResult-like object (``trace``, ``failure_reason``, ``metrics``)."""
+    reason = str(_field(result, "failure_reason") or "")
+    if "diverg" in reason.lower() or "finite" in reason.lower():
+        return Diagnosis("simulation_error", reason, None)
+    try:
+        events = measure_events(_field(result, "trace") or {}, criteria, takeoff_time_s=_takeoff(result))
+    except TraceIncomplete as exc:
+        return Diagnosis("trace_incomplete", str(exc.args[0]), None)
+    return classify_events(events, criteria)
+
+
+def criteria_from_reference(result: Any, base: FailureCriteria = FailureCriteria()) -> FailureCriteria:
+    """Thresholds relative to a successful reference jump: half its pitch at peak compression, half its
+    rotation lead, twice its pitch/lift ratio. Returns ``base`` unchanged when the trace is incomplete."""
+    try:
+        ref = measure_events(_field(result, "trace") or {}, base, takeoff_time_s=_takeoff(result))
+    except TraceIncomplete:
+        return base
+    return replace(base, pitch_ready_rad=0.5 * ref.pitch_at_peak_compression_rad,
+                   min_rotation_lead_s=0.5 * ref.rotation_lead_s if np.isfinite(ref.rotation_lead_s) else 0.0,
+                   max_pitch_lift_ratio=max(2.0 * ref.pitch_lift_ratio, 0.1))
+
+
+def _rotation_onset(t: np.ndarray, hip: np.ndarray, c: FailureCriteria) -> float:
+    moved = np.abs(hip - hip[0])
+    total = moved.max()
+    if total < c.min_rotation_rad:
+        return float("inf")
+    return float(t[np.argmax(moved >= c.rotation_fraction * total)])
+
+
+def _compression_from_length(trace: Mapping[str, Any]) -> np.ndarray:
+    length = _series(trace, REAR_LENGTH)
+    return np.nanmax(length) - length
+
+
+def _series(trace: Mapping[str, Any], key: str) -> np.ndarray:
+    if not _has(trace, key) and _has_legs(trace, key):
+        return np.mean([_series(trace, k) for k in REAR_LEG_COLUMNS[key]], axis=0)
+    try:
+        value = trace[key]
+    except (KeyError, TypeError, IndexError):
+        also = " or ".join(REAR_LEG_COLUMNS.get(key, ()))
+        raise TraceIncomplete(f"trace: missing {key!r}{' (or ' + also + ')' if also else ''}, "
+                              "needed for the failure mode") from None
+    a = np.asarray(value, dtype=float)
+    return a.mean(axis=1) if a.ndim == 2 else a
+
+
+def _optional(trace: Mapping[str, Any], key: str, fallback) -> np.ndarray:
+    present = _has(trace, key) or _has_legs(trace, key)
+    return _series(trace, key) if present else fallback()
+
+
+def _has_legs(trace: Mapping[str, Any], key: str) -> bool:
+    cols = REAR_LEG_COLUMNS.get(key)
+    return bool(cols) and all(_has(trace, k) for k in cols)
+
+
+def _has(trace: Mapping[str, Any], key: str) -> bool:
+    try:
+        return key in trace
+    except TypeError:
+        return False
+
+
+def _field(result: Any, name: str) -> Any:
+    if isinstance(result, Mapping):
+        return result.get(name)
+    return getattr(result, name, None)
+
+
+def _takeoff(result: Any) -> float | None:
+    metrics = _field(result, "metrics") or {}
+    value = metrics.get("takeoff_time_s") if isinstance(metrics, Mapping) else None
+    return float(value) if isinstance(value, (int, float)) and value is not None else None

@@ -1,0 +1,224 @@
+"""One-at-a-time sensitivity (thesis section 6.2.2, Table 6.2) and the battery-voltage sweep.
+
+Both take an injectable ``simulate(params, *, robot=None, scenario=None) -> JumpResult`` with the
+signature of :func:`pawjump.simulation.simulate`; by default the batch ``simulate_many`` runs every point
+of a sweep at once on all cores.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from dataclasses import dataclass
+from typing import Any, Callable, Mapping, Sequence
+
+import numpy as np
+import pandas as pd
+
+from pawjump.analysis.errors import AnalysisError
+from pawjump.analysis.failure_modes import FailureCriteria, classify_failure, criteria_from_reference
+from pawjump.parameters import PARAMETERS_BY_NAME, JumpParams, ParameterError, preset
+
+Simulate = Callable[..., Any]
+BATTERY_FIELD = "battery_voltage_v"
+
+
+def _single(simulate: Simulate | None) -> Simulate:
+    if simulate is not None:
+        return simulate
+    try:
+        from pawjump.simulation import simulate as real_simulate
+    except ImportError as exc:
+        raise AnalysisError(
+            f"simulate: pawjump.simulation is not available ({exc}); pass simulate= explicitly") from exc
+    return real_simulate
+
+
+def _evaluator(simulate: Simulate | None, robot: Any, scenario: Any) -> Callable[[list[JumpParams]], list[Any]]:
+    if simulate is not None:
+        return lambda sets: [simulate(p, robot=robot, scenario=scenario) for p in sets]
+    try:
+        from pawjump.simulation import simulate_many
+    except ImportError as exc:
+        raise AnalysisError(
+            f"simulate: pawjump.simulation is not available ({exc}); pass simulate= explicitly") from exc
+    return lambda sets: list(simulate_many(sets, robot=robot, scenario=scenario))
+
+
+def resolve_base(base: str | JumpParams | Mapping[str, float]) -> JumpParams:
+    if isinstance(base, JumpParams):
+        return base
+    if isinstance(base, str):
+        return preset(base)
+    return JumpParams.from_mapping(base)
+
+
+def is_failed(result: Any) -> bool:
+    """A jump failed when the simulation says so or it cleared nothing (height 0)."""
+    return bool(getattr(result, "failed", False)) or not float(getattr(result, "jump_height_m", 0.0)) > 0.0
+
+
+@dataclass(frozen=True)
+class SweepPoint:
+    parameter: str
+    value: float
+    is_base: bool
+    jump_height_m: float
+    failed: bool
+    failure_reason: str | None
+    failure_mode: str | None
+    failure_detail: str | None
+    events: dict[str, float] | None
+
+
+@dataclass(frozen=True)
+class OneAtATimeResult:
+    """Heights of each one-at-a-time variation; ``base_height_m`` is the base jump's."""
+
+    base: JumpParams
+    base_height_m: float
+    base_failed: bool
+    points: tuple[SweepPoint, ...]
+
+    def to_df(self) -> pd.DataFrame:
+        rows = [{k: v for k, v in dataclasses.asdict(p).items() if k != "events"} | (p.events or {})
+                for p in self.points]
+        return pd.DataFrame(rows)
+
+    def sweep(self, name: str) -> list[SweepPoint]:
+        return [p for p in self.points if p.parameter == name]
+
+    def peaks(self) -> pd.DataFrame:
+        """Per parameter: the value of the highest jump, the base value, and whether they coincide."""
+        rows = []
+        for name in dict.fromkeys(p.parameter for p in self.points):
+            pts = self.sweep(name)
+            best = max(pts, key=lambda p: p.jump_height_m)
+            base_value = getattr(self.base, name)
+            rows.append({"parameter": name, "base_value": base_value, "peak_value": best.value,
+                         "peak_height_m": best.jump_height_m, "peak_at_base": bool(np.isclose(best.value, base_value))})
+        return pd.DataFrame(rows)
+
+    def to_json_dict(self) -> dict:
+        sweeps: dict[str, list[dict]] = {}
+        for p in self.points:
+            sweeps.setdefault(p.parameter, []).append({
+                "value": p.value, "jump_height_m": p.jump_height_m, "failed": p.failed,
+                "failure_mode": p.failure_mode, "failure_reason": p.failure_reason,
+            })
+        return {"base": self.base.as_dict(), "base_jump_height_m": self.base_height_m, "sweeps": sweeps}
+
+
+def one_at_a_time(
+    vary: Mapping[str, Sequence[float]], *, base: str | JumpParams | Mapping[str, float] = "optimized",
+    simulate: Simulate | None = None, robot: Any = None, scenario: Any = None,
+    criteria: FailureCriteria | None = None,
+) -> OneAtATimeResult:
+    """Vary each named parameter over its values with the others at ``base``; classify failed jumps.
+
+    Every parameter set is built (and so validated) before anything is simulated. The base value is added
+    to each sweep when missing, so each sweep shows the base point. Failure thresholds come from the base
+    jump (:func:`criteria_from_reference`) when it succeeds, else from ``criteria`` / the defaults.
+    """
+    base_params = resolve_base(base)
+    grid = _grid(vary, base_params)
+    sets = [base_params] + [base_params.replace(**{name: value}) for name, value in grid]
+    results = _evaluator(simulate, robot, scenario)(sets)
+    base_result, rest = results[0], results[1:]
+    crit = criteria or FailureCriteria()
+    if criteria is None and not is_failed(base_result):
+        crit = criteria_from_reference(base_result, crit)
+    points = tuple(_point(name, value, getattr(base_params, name), r, crit) for (name, value), r in zip(grid, rest))
+    return OneAtATimeResult(base=base_params, base_height_m=float(base_result.jump_height_m),
+                            base_failed=is_failed(base_result), points=points)
+
+
+def _grid(vary: Mapping[str, Sequence[float]], base: JumpParams) -> list[tuple[str, float]]:
+    if not vary:
+        raise AnalysisError("vary: give at least one parameter to vary (NAME=v1,v2,...)")
+    grid = []
+    for name, values in vary.items():
+        if name not in PARAMETERS_BY_NAME:
+            raise ParameterError(f"vary: unknown parameter {name!r}; allowed: {', '.join(PARAMETERS_BY_NAME)}")
+        vals = [float(v) for v in values]
+        if not vals:
+            raise AnalysisError(f"vary: {name} has no values")
+        base_value = getattr(base, name)
+        if not any(np.isclose(v, base_value) for v in vals):
+            vals.append(base_value)
+        for v in sorted(vals):
+            base.replace(**{name: v})  # validates: raises ParameterError naming the field
+            grid.append((name, v))
+    return grid
+
+
+def _point(name: str, value: float, base_value: float, result: Any, crit: FailureCriteria) -> SweepPoint:
+    failed = is_failed(result)
+    diagnosis = classify_failure(result, crit) if failed else None
+    return SweepPoint(
+        parameter=name, value=value, is_base=bool(np.isclose(value, base_value)),
+        jump_height_m=float(result.jump_height_m), failed=failed,
+        failure_reason=getattr(result, "failure_reason", None),
+        failure_mode=diagnosis.mode if diagnosis else None,
+        failure_detail=diagnosis.detail if diagnosis else None,
+        events=diagnosis.events.as_dict() if diagnosis and diagnosis.events else None,
+    )
+
+
+# ---------------------------------------------------------------- battery voltage (section 6.2.2)
+
+BATTERY_DEFAULT_V = (36.0, 36.5, 37.0, 37.2, 37.5, 38.0, 38.5, 39.0)
+
+
+@dataclass(frozen=True)
+class BatterySweepResult:
+    params: JumpParams
+    voltages_v: tuple[float, ...]
+    heights_m: tuple[float, ...]
+    failed: tuple[bool, ...]
+    failure_reasons: tuple[str | None, ...]
+
+    def to_df(self) -> pd.DataFrame:
+        return pd.DataFrame({"battery_voltage_v": self.voltages_v, "jump_height_m": self.heights_m,
+                             "failed": self.failed, "failure_reason": self.failure_reasons})
+
+    def to_json_dict(self) -> dict:
+        return {"params": self.params.as_dict(),
+                "points": self.to_df().replace({np.nan: None}).to_dict(orient="records")}
+
+
+def robot_with_battery(robot: Any, voltage_v: float) -> Any:
+    """``robot`` with its fixed battery voltage replaced (``dataclasses.replace``), guarded."""
+    if not dataclasses.is_dataclass(robot) or BATTERY_FIELD not in {f.name for f in dataclasses.fields(robot)}:
+        raise AnalysisError(
+            f"robot: expected a dataclass robot spec with a {BATTERY_FIELD!r} field, got {type(robot).__name__}")
+    return dataclasses.replace(robot, **{BATTERY_FIELD: voltage_v})
+
+
+def default_robot() -> Any:
+    try:
+        from pawjump.robot import load_robot
+    except ImportError as exc:
+        raise AnalysisError(f"robot: pawjump.robot.load_robot is not available ({exc}); pass robot=") from exc
+    return load_robot()
+
+
+def battery_sweep(
+    voltages_v: Sequence[float] = BATTERY_DEFAULT_V, *, params: str | JumpParams | Mapping[str, float] = "optimized",
+    robot: Any = None, simulate: Simulate | None = None, scenario: Any = None,
+) -> BatterySweepResult:
+    """Height of ``params`` (default the optimized preset) for each battery voltage (thesis: 36-39 V)."""
+    volts = tuple(float(v) for v in voltages_v)
+    if not volts:
+        raise AnalysisError("voltages: give at least one battery voltage")
+    for v in volts:
+        if not (np.isfinite(v) and 0.0 < v <= 100.0):
+            raise AnalysisError(f"{BATTERY_FIELD}: must be in (0, 100] V, got {v}")
+    jp = resolve_base(params)
+    robot = default_robot() if robot is None else robot
+    robots = [robot_with_battery(robot, v) for v in volts]
+    run = _single(simulate)
+    results = [run(jp, robot=r, scenario=scenario) for r in robots]
+    return BatterySweepResult(
+        params=jp, voltages_v=volts, heights_m=tuple(float(r.jump_height_m) for r in results),
+        failed=tuple(is_failed(r) for r in results),
+        failure_reasons=tuple(getattr(r, "failure_reason", None) for r in results))

@@ -1,0 +1,78 @@
+"""The analyses of section 6.1 and its future work, run on a study's successful trials."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Sequence
+
+import numpy as np
+import pandas as pd
+
+from pawjump.analysis.data import StudyData, load_study
+from pawjump.analysis.errors import TooFewTrialsError
+from pawjump.analysis.global_sensitivity import SobolResult, data_bounds, sensitivity_table, sobol_indices
+from pawjump.analysis.response_surface import ResponseSurfaceResult, fit_response_surface
+from pawjump.analysis.surrogates import MODEL_NAMES, SurrogateComparison, compare_surrogates
+
+
+@dataclass(frozen=True, eq=False)
+class SurrogateSensitivityResult:
+    """Surrogates compared by CV R^2; Sobol indices of the best; t-ratio ranking beside them."""
+
+    comparison: SurrogateComparison
+    sobol: SobolResult
+    rsm: ResponseSurfaceResult | None  # None when too few trials for the quadratic's t ratios
+    table: pd.DataFrame
+
+    def to_df(self) -> pd.DataFrame:
+        return self.table
+
+    def to_json_dict(self) -> dict:
+        models = [{"name": r.model, "r2_cv": float(r.r2_cv)} for r in self.comparison.to_df().itertuples()]
+        return {
+            "n": self.comparison.n, "folds": self.comparison.folds, "models": models,
+            "best": self.comparison.best_name, "skipped": self.comparison.skipped,
+            "sobol": self.sobol.to_json_dict(),
+            "sobol_n": self.sobol.n,
+            "sobol_bounds": {n: [float(lo), float(hi)] for n, (lo, hi) in zip(self.sobol.names, self.sobol.bounds)},
+            "ranking": _records(self.table),
+        }
+
+
+def surrogate_sensitivity(
+    X: np.ndarray, y: np.ndarray, names: Sequence[str], *, models: Sequence[str] = MODEL_NAMES,
+    folds: int = 5, seed: int = 0, sobol_n: int = 1024, bounds: np.ndarray | None = None,
+    gp_max_points: int = 600,
+) -> SurrogateSensitivityResult:
+    """Compare surrogates, run Sobol on the best over ``bounds`` (default: the trials' min/max box)."""
+    names = tuple(names)
+    comparison = compare_surrogates(X, y, names, models=models, folds=folds, seed=seed, gp_max_points=gp_max_points)
+    box = data_bounds(X) if bounds is None else np.asarray(bounds, float)
+    sobol = sobol_indices(comparison.predict, names, box, n=sobol_n, seed=seed)
+    try:
+        rsm = fit_response_surface(X, y, names, folds=folds, seed=seed)
+        ranking = rsm.parameter_t_ranking()
+    except TooFewTrialsError:
+        rsm, ranking = None, pd.DataFrame()
+    return SurrogateSensitivityResult(comparison=comparison, sobol=sobol, rsm=rsm,
+                                      table=sensitivity_table(ranking, sobol))
+
+
+def study_response_surface(storage: str, study: str, names: Sequence[str] | None = None, *, folds: int = 5,
+                           seed: int = 0) -> tuple[StudyData, ResponseSurfaceResult]:
+    data = load_study(storage, study, names)
+    return data, fit_response_surface(data.X, data.y, data.names, folds=folds, seed=seed)
+
+
+def _records(df: pd.DataFrame) -> list[dict]:
+    return [{k: _jsonable(v) for k, v in row.items()} for row in df.to_dict(orient="records")]
+
+
+def _jsonable(v):
+    if isinstance(v, (np.floating, float)):
+        return None if not np.isfinite(v) else float(v)
+    if isinstance(v, np.integer):
+        return int(v)
+    if isinstance(v, np.bool_):
+        return bool(v)
+    return v

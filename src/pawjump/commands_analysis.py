@@ -1,0 +1,192 @@
+"""CLI of the analyses: ``analyze rsm``, ``analyze surrogate``, ``analyze battery``, ``sensitivity``, ``report``.
+
+The commands only parse options, call :mod:`pawjump.analysis` and print; bad input exits with status 2
+and a one-line ``error: ...`` on stderr.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from functools import wraps
+from pathlib import Path
+from typing import Annotated, Any, Callable, Optional
+
+import typer
+
+StorageOpt = Annotated[str, typer.Option("--storage", help="Optuna storage URL (sqlite:///file.db) or SQLite file")]
+StudyOpt = Annotated[str, typer.Option("--study", help="study name")]
+JsonOpt = Annotated[bool, typer.Option("--json", help="print one JSON object")]
+PlotOpt = Annotated[Optional[Path], typer.Option("--plot", help="write PNG figures to this folder")]
+ParamsOpt = Annotated[Optional[str], typer.Option("--params", help="comma-separated parameters (default: all)")]
+FoldsOpt = Annotated[int, typer.Option("--folds", help="k of the k-fold cross-validation")]
+SeedOpt = Annotated[int, typer.Option("--seed", help="seed of folds, GP restarts and Sobol sample")]
+SobolOpt = Annotated[int, typer.Option("--sobol-n", help="Sobol base sample N (power of two)")]
+VaryOpt = Annotated[Optional[list[str]], typer.Option("--vary", help="NAME=v1,v2,... (repeatable)")]
+
+
+def _fails_cleanly(func: Callable) -> Callable:
+    @wraps(func)
+    def wrapper(*args, **kwargs):
+        try:
+            return func(*args, **kwargs)
+        except ValueError as exc:  # AnalysisError, ParameterError
+            typer.echo(f"error: {exc}", err=True)
+            raise typer.Exit(2) from None
+    return wrapper
+
+
+def _clean(obj: Any) -> Any:
+    """JSON-safe: NaN/inf -> null, NumPy scalars -> Python."""
+    if isinstance(obj, dict):
+        return {str(k): _clean(v) for k, v in obj.items()}
+    if isinstance(obj, (list, tuple)):
+        return [_clean(v) for v in obj]
+    if hasattr(obj, "item") and not isinstance(obj, (str, bytes)):
+        obj = obj.item()
+    if isinstance(obj, float) and not math.isfinite(obj):
+        return None
+    return obj
+
+
+def _print_json(obj: Any) -> None:
+    typer.echo(json.dumps(_clean(obj), allow_nan=False, indent=2))
+
+
+def _names(params: str | None) -> list[str] | None:
+    return [p.strip() for p in params.split(",") if p.strip()] if params else None
+
+
+def parse_vary(items: list[str]) -> dict[str, list[float]]:
+    """``["t_w=0.68,0.7", ...]`` -> ``{"t_w": [0.68, 0.7]}``; errors name the offending item."""
+    from pawjump.analysis.errors import AnalysisError
+
+    vary: dict[str, list[float]] = {}
+    for item in items:
+        name, sep, values = item.partition("=")
+        if not sep or not name.strip():
+            raise AnalysisError(f"--vary: expected NAME=v1,v2,..., got {item!r}")
+        try:
+            vals = [float(v) for v in values.split(",") if v.strip()]
+        except ValueError:
+            raise AnalysisError(f"--vary: {name.strip()}: values must be numbers, got {values!r}") from None
+        if not vals:
+            raise AnalysisError(f"--vary: {name.strip()} has no values")
+        vary.setdefault(name.strip(), []).extend(vals)
+    return vary
+
+
+def _table(title: str, df, columns: list[str], fmt: str = "{:.4g}") -> None:
+    from rich.console import Console
+    from rich.table import Table
+
+    table = Table(title=title)
+    for c in columns:
+        table.add_column(c, justify="right")
+    for row in df[columns].itertuples(index=False):
+        table.add_row(*[fmt.format(v) if isinstance(v, float) else str(v) for v in row])
+    Console().print(table)
+
+
+def rsm(storage: StorageOpt, study: StudyOpt, params: ParamsOpt = None, folds: FoldsOpt = 5, seed: SeedOpt = 0,
+        json_out: JsonOpt = False, plot: PlotOpt = None) -> None:
+    """Full quadratic response surface with t ratios (thesis section 6.1)."""
+    from pawjump.analysis import figures
+    from pawjump.analysis.study import study_response_surface
+
+    data, res = study_response_surface(storage, study, _names(params), folds=folds, seed=seed)
+    if plot:
+        figures.save(figures.actual_vs_predicted(res), plot / "rsm_actual_vs_predicted.png")
+    if json_out:
+        _print_json(res.to_json_dict())
+        return
+    typer.echo(f"n = {res.n}  R² = {res.r2:.3f}  adjusted R² = {res.r2_adj:.3f}  "
+               f"CV R² ({res.cv_method}) = {res.r2_cv:.3f}")
+    _table("terms with |t| > 2 (Table 6.1)", res.significant(), ["label", "coef", "std_err", "t", "p"])
+
+
+def surrogate(storage: StorageOpt, study: StudyOpt, params: ParamsOpt = None, folds: FoldsOpt = 5,
+              seed: SeedOpt = 0, sobol_n: SobolOpt = 1024,
+              models: Annotated[str, typer.Option(help="comma-separated: quadratic,gp,additive_spline")]
+              = "quadratic,gp,additive_spline",
+              json_out: JsonOpt = False, plot: PlotOpt = None) -> None:
+    """Surrogates compared by CV R²; Sobol indices of the best beside the t-ratio ranking."""
+    from pawjump.analysis import figures
+    from pawjump.analysis.data import load_study
+    from pawjump.analysis.study import surrogate_sensitivity
+
+    data = load_study(storage, study, _names(params))
+    res = surrogate_sensitivity(data.X, data.y, data.names, models=_names(models) or (), folds=folds,
+                                seed=seed, sobol_n=sobol_n)
+    if plot:
+        figures.save(figures.sensitivity_bars(res.table), plot / "sensitivity.png")
+    if json_out:
+        _print_json(res.to_json_dict())
+        return
+    _table(f"{folds}-fold CV R² (n = {data.y.size})", res.comparison.to_df(), ["model", "r2_cv", "best"])
+    _table("Sobol (best surrogate) beside t ratios", res.table, ["parameter", "S1", "ST", "max_abs_t", "t_rank", "ST_rank"])
+
+
+def sensitivity(vary: VaryOpt = None,
+                base: Annotated[str, typer.Option(help="base preset: manual, optimized, optimized-deg")] = "optimized",
+                json_out: JsonOpt = False, plot: PlotOpt = None) -> None:
+    """One-at-a-time sensitivity on the co-simulation (thesis section 6.2.2, Table 6.2)."""
+    from pawjump.analysis import figures
+    from pawjump.analysis.sensitivity import one_at_a_time
+
+    res = one_at_a_time(parse_vary(vary or []), base=base)
+    if plot:
+        figures.save(figures.one_at_a_time(res), plot / "one_at_a_time.png")
+    if json_out:
+        _print_json(res.to_json_dict())
+        return
+    typer.echo(f"base {base}: {res.base_height_m * 1000:.1f} mm")
+    df = res.to_df()
+    df["height_mm"] = df["jump_height_m"] * 1000
+    _table("one at a time", df.fillna("").astype({"value": float}), ["parameter", "value", "height_mm", "failed", "failure_mode"])
+
+
+def battery(voltages: Annotated[str, typer.Option(help="comma-separated battery voltages, V")]
+            = "36,36.5,37,37.2,37.5,38,38.5,39",
+            preset: Annotated[str, typer.Option(help="jump preset")] = "optimized",
+            json_out: JsonOpt = False, plot: PlotOpt = None) -> None:
+    """Height of a preset for each battery voltage (the 36-39 V the physical trials drifted through)."""
+    from pawjump.analysis import figures
+    from pawjump.analysis.errors import AnalysisError
+    from pawjump.analysis.sensitivity import battery_sweep
+
+    try:
+        volts = [float(v) for v in voltages.split(",") if v.strip()]
+    except ValueError:
+        raise AnalysisError(f"--voltages: expected comma-separated numbers, got {voltages!r}") from None
+    res = battery_sweep(volts, params=preset)
+    if plot:
+        figures.save(figures.battery(res), plot / "battery_voltage.png")
+    if json_out:
+        _print_json(res.to_json_dict())
+        return
+    _table("height vs battery voltage", res.to_df(), ["battery_voltage_v", "jump_height_m", "failed"])
+
+
+def report(storage: StorageOpt, study: StudyOpt,
+           out: Annotated[Path, typer.Option("--out", help="output folder (index.html, CSV tables)")],
+           params: ParamsOpt = None, folds: FoldsOpt = 5, seed: SeedOpt = 0, sobol_n: SobolOpt = 1024,
+           vary: VaryOpt = None) -> None:
+    """One HTML page with every table and figure of the study."""
+    from pawjump.report import build_report
+
+    res = build_report(storage, study, out, names=_names(params), folds=folds, seed=seed, sobol_n=sobol_n,
+                       vary=parse_vary(vary) if vary else None)
+    for note in res.notes:
+        typer.echo(f"note: {note}", err=True)
+    typer.echo(str(res.path))
+
+
+def register(app: typer.Typer) -> None:
+    analyze = typer.Typer(help="Analyses of an optimization study (thesis chapter 6).", no_args_is_help=True)
+    analyze.command("rsm")(_fails_cleanly(rsm))
+    analyze.command("surrogate")(_fails_cleanly(surrogate))
+    analyze.command("battery")(_fails_cleanly(battery))
+    app.add_typer(analyze, name="analyze")
+    app.command("sensitivity")(_fails_cleanly(sensitivity))
+    app.command("report")(_fails_cleanly(report))
