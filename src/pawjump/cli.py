@@ -23,6 +23,10 @@ def _register_commands() -> None:
 
     commands_analysis.register(app)
 
+    from pawjump import commands_simple
+
+    commands_simple.register(app)
+
 
 _register_commands()
 

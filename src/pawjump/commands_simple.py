@@ -1,0 +1,154 @@
+"""CLI commands of the simple model: ``simple`` (one stance) and ``pi-sweep`` (the chapter 4 study)."""
+
+from __future__ import annotations
+
+import json
+import math
+import time
+from pathlib import Path
+from typing import Annotated, Optional
+
+import typer
+
+SET_HELP = (
+    "Override an input, NAME=VALUE in SI units and radians; repeatable. Names: l, m, k, I, d_e, g, "
+    "theta0, thetadot0, gamma0, gammadot0, d0, d0dot. Defaults: thesis Tables 4.2 and 4.3."
+)
+
+
+def _parse_sets(items: list[str]) -> dict[str, float]:
+    values: dict[str, float] = {}
+    for item in items:
+        name, sep, text = item.partition("=")
+        if not sep or not name.strip():
+            raise typer.BadParameter(f"expected NAME=VALUE, got {item!r}", param_hint="--set")
+        try:
+            values[name.strip()] = float(text)
+        except ValueError:
+            raise typer.BadParameter(f"{name.strip()}: expected a number, got {text!r}", param_hint="--set") from None
+    return values
+
+
+def simple(
+    set_: Annotated[list[str], typer.Option("--set", help=SET_HELP)] = [],  # noqa: B006 - typer default
+    as_json: Annotated[bool, typer.Option("--json", help="Print the result as JSON.")] = False,
+    method: Annotated[str, typer.Option(help="solve_ivp method.")] = "RK45",
+    rtol: Annotated[float, typer.Option(help="Relative tolerance.")] = 1e-6,
+    atol: Annotated[float, typer.Option(help="Absolute tolerance.")] = 1e-9,
+    t_max: Annotated[float, typer.Option("--t-max", help="Stance time limit [s].")] = 1.0,
+) -> None:
+    """Solve the simple 2-DOF model's stance to takeoff (exit status 1 when it never takes off)."""
+    from pawjump.simple import SimpleModelError, SolveOptions, pi_groups_of, solve_stance, split_inputs
+
+    try:
+        params, initial = split_inputs(_parse_sets(set_))
+        options = SolveOptions(method=method, rtol=rtol, atol=atol, t_max_s=t_max)
+        result = solve_stance(params, initial, options=options)
+    except SimpleModelError as exc:
+        raise typer.BadParameter(str(exc), param_hint="--set") from None
+    summary = {**result.to_dict(), "pi_groups": pi_groups_of(result).as_dict()}
+    if as_json:
+        typer.echo(json.dumps({k: _json_safe(v) for k, v in summary.items()}, indent=2))
+    else:
+        _print_result(result)
+    if not result.took_off:
+        if not as_json:
+            typer.echo(f"no takeoff: the stance ended by {result.takeoff_event} at t = {result.end_time_s:.4g} s", err=True)
+        raise typer.Exit(1)
+
+
+def _json_safe(value):
+    if isinstance(value, float) and math.isnan(value):
+        return None
+    if isinstance(value, dict):
+        return {k: _json_safe(v) for k, v in value.items()}
+    return value
+
+
+def _print_result(result) -> None:
+    from rich.console import Console
+    from rich.table import Table
+    from rich.text import Text
+
+    table = Table(title="simple model stance", show_header=True)
+    table.add_column("quantity")
+    table.add_column("value", justify="right")
+    rows = [("ended by", result.takeoff_event), ("end of stance [s]", f"{result.end_time_s:.4f}")]
+    if result.took_off:
+        direction = "upward" if result.upward else "descending"
+        rows += [
+            ("takeoff velocity [m/s]", f"{result.takeoff_velocity_m_s:.4f}"),
+            ("takeoff angle [rad]", f"{result.takeoff_angle_rad:.4f} ({direction})"),
+        ]
+    rows += [
+        ("min normal force [N]", f"{result.min_normal_force_n:.2f}"),
+        ("peak friction ratio |Fx/N|", f"{result.peak_friction_ratio:.3f}"),
+        ("peak hip torque [N m]", f"{result.peak_hip_torque_nm:.3f}"),
+        ("hip work [J]", f"{result.hip_work_j:.4f}"),
+        ("energy balance error [J]", f"{result.energy_balance_error_j:.2e}"),
+    ]
+    for name, value in rows:
+        table.add_row(Text(name), Text(value))
+    Console().print(table)
+
+
+def pi_sweep(
+    vary: Annotated[str, typer.Option(help="Comma-separated Table 4.7 variables: d_e, d0, l, m, I, k.")] = "d_e,d0,l,m,I,k",
+    grid: Annotated[str, typer.Option(help="full (factorial) or oat (one at a time about the base).")] = "full",
+    out: Annotated[Path, typer.Option(help="Output folder for runs, trends and figures.")] = Path("out/pi-sweep"),
+    fmt: Annotated[str, typer.Option("--format", help="Runs file format: csv or parquet.")] = "csv",
+    workers: Annotated[Optional[int], typer.Option(help="Worker processes (default: all CPUs).")] = None,
+    figures: Annotated[bool, typer.Option(help="Write Figures 4.3-4.6.")] = True,
+) -> None:
+    """Sweep the simple model over the Table 4.7 ranges; write runs, pi groups, trends and figures."""
+    from rich.progress import Progress
+
+    from pawjump.simple import SimpleModelError
+    from pawjump.simple.sweep import build_grid, parse_vary, run_sweep, write_runs
+    from pawjump.simple.trends import trends_markdown, trends_table
+
+    if fmt not in ("csv", "parquet"):
+        raise typer.BadParameter(f"format: must be csv or parquet, got {fmt!r}", param_hint="--format")
+    try:
+        points = build_grid(parse_vary(vary), grid)
+    except SimpleModelError as exc:
+        raise typer.BadParameter(str(exc)) from None
+    out.mkdir(parents=True, exist_ok=True)
+    start = time.perf_counter()
+    with Progress(transient=True) as bar:
+        task = bar.add_task(f"{len(points)} runs", total=len(points))
+        try:
+            runs = run_sweep(points, workers=workers, progress=lambda n: bar.advance(task, n))
+        except SimpleModelError as exc:
+            raise typer.BadParameter(str(exc)) from None
+    wall_s = time.perf_counter() - start
+    runs_path = out / f"runs.{fmt}"
+    try:
+        write_runs(runs, runs_path)
+    except SimpleModelError as exc:
+        raise typer.BadParameter(str(exc), param_hint="--format") from None
+    table = trends_table(runs)
+    table.to_csv(out / "trends.csv", index=False)
+    (out / "trends.md").write_text(trends_markdown(table))
+    written = []
+    if figures:
+        from pawjump.simple.figures import write_figures
+
+        written = write_figures(runs, out)
+    summary = {
+        "runs": len(runs),
+        "took_off": int(runs["took_off"].sum()),
+        "upward": int(runs["upward"].sum()),
+        "events": {str(k): int(v) for k, v in runs["takeoff_event"].value_counts().items()},
+        "wall_time_s": wall_s,
+        "runs_file": str(runs_path),
+        "figures": [str(p) for p in written],
+    }
+    (out / "summary.json").write_text(json.dumps(summary, indent=2))
+    typer.echo(f"{len(runs)} runs in {wall_s:.1f} s ({summary['took_off']} took off, {summary['upward']} upward); "
+               f"wrote {runs_path}, trends.md, {len(written)} figures to {out}")
+
+
+def register(app: typer.Typer) -> None:
+    app.command("simple")(simple)
+    app.command("pi-sweep")(pi_sweep)
