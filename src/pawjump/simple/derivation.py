@@ -14,7 +14,7 @@ def derive() -> dict[str, object]:
     Returns sympy expressions in the symbols G, Gd, D, Dd, TH, THd (gamma, gamma', d, d', theta,
     theta') and l, m, k, I, d_e, g: ``M`` (2x2, divided by m), ``f`` (2, divided by m), the CG
     accelerations ``x_ddot``/``y_ddot`` and ``hip_torque`` (generalized force on theta) in terms of the
-    accelerations Gdd, Ddd, and ``energy`` (T + V).
+    accelerations Gdd, Ddd, and ``energy`` (T + V). Unsimplified (fast); ``main`` prints simplified forms.
     """
     import sympy as sp
 
@@ -39,13 +39,13 @@ def derive() -> dict[str, object]:
 
     eqs = [sp.expand(euler_lagrange(q) / m) for q in (gamma, d)]
     M = sp.Matrix([[sp.diff(e, a) for a in (Gdd, Ddd)] for e in eqs])
-    f = [sp.simplify(-(e - sp.diff(e, Gdd) * Gdd - sp.diff(e, Ddd) * Ddd)) for e in eqs]
+    f = [sp.expand(-(e - sp.diff(e, Gdd) * Gdd - sp.diff(e, Ddd) * Ddd)) for e in eqs]
     return {
-        "M": sp.simplify(M),
+        "M": M,
         "f": f,
         "x_ddot": sp.expand(plain(x.diff(t, 2))),
         "y_ddot": sp.expand(plain(y.diff(t, 2))),
-        "hip_torque": sp.simplify(euler_lagrange(theta)),
+        "hip_torque": sp.expand(euler_lagrange(theta)),
         "energy": plain(kinetic + potential),
         "symbols": {"G": G, "Gd": Gd, "Gdd": Gdd, "D": D, "Dd": Dd, "Ddd": Ddd, "TH": TH, "THd": THd,
                     "l": l, "m": m, "k": k, "I": I, "d_e": d_e, "g": g},
@@ -56,12 +56,12 @@ def main() -> None:
     import sympy as sp
 
     result = derive()
-    print("M / m =", result["M"])
+    print("M / m =", result["M"].applyfunc(sp.simplify))
     for i, fi in enumerate(result["f"], start=1):
-        print(f"f{i} / m =", sp.collect(sp.expand(fi), sp.symbols("Gd Dd THd")))
+        print(f"f{i} / m =", sp.collect(sp.expand(sp.simplify(fi)), sp.symbols("Gd Dd THd")))
     print("x'' =", result["x_ddot"])
     print("y'' =", result["y_ddot"])
-    print("tau =", result["hip_torque"])
+    print("tau =", sp.simplify(result["hip_torque"]))
 
 
 if __name__ == "__main__":

@@ -1,0 +1,61 @@
+"""Validation against the full model (section 4.3), written against docs/CONTRACTS.md."""
+
+import importlib
+from dataclasses import dataclass, field
+
+import pytest
+
+from pawjump.simple import TABLE_4_3, solve_stance
+from pawjump.simple.validation import validate_against_full_model, validation_table_markdown
+
+
+@dataclass(frozen=True)
+class FakeStandingJump:
+    takeoff_velocity_m_s: float = 1.4
+    takeoff_angle_rad: float = 0.7
+    front_liftoff_state: dict = field(default_factory=lambda: dict(TABLE_4_3.as_dict()))
+
+
+def test_validation_uses_the_front_liftoff_state_as_initial_conditions():
+    calls = []
+
+    def standing_jump(*, robot=None):
+        calls.append(robot)
+        return FakeStandingJump()
+
+    result = validate_against_full_model(robot="paw", standing_jump=standing_jump)
+    assert calls == ["paw"]
+    assert result.initial == TABLE_4_3
+    assert result.simple.takeoff_velocity_m_s == solve_stance().takeoff_velocity_m_s
+    assert result.velocity_difference_m_s == pytest.approx(result.simple.takeoff_velocity_m_s - 1.4)
+    assert result.angle_difference_rad == pytest.approx(result.simple.takeoff_angle_rad - 0.7)
+    table = validation_table_markdown(result)
+    assert "| full (MuJoCo standing jump) | - | 1.400 | 0.700 | - |" in table
+    assert f"{result.simple.takeoff_velocity_m_s:.3f}" in table
+    assert "theta0 = 1.22" in table
+
+
+def test_validation_rejects_an_incomplete_liftoff_state():
+    state = TABLE_4_3.as_dict()
+    del state["d0dot"]
+    with pytest.raises(ValueError, match="missing initial condition"):
+        validate_against_full_model(standing_jump=lambda robot=None: FakeStandingJump(front_liftoff_state=state))
+
+
+def _full_model_or_skip():
+    try:
+        simulation = importlib.import_module("pawjump.simulation")
+    except Exception as exc:  # not landed yet, or its dependencies are missing
+        pytest.skip(f"full model not available: pawjump.simulation does not import ({exc!r})")
+    if not hasattr(simulation, "standing_jump"):
+        pytest.skip("full model not available: pawjump.simulation has no standing_jump yet")
+    return simulation.standing_jump
+
+
+def test_validation_against_the_full_model():
+    _full_model_or_skip()
+    result = validate_against_full_model()
+    assert result.simple.took_off
+    # Section 4.3 calls the agreement "fairly good"; require the same takeoff direction and 25 % speed.
+    assert abs(result.velocity_relative_difference) < 0.25
+    assert abs(result.angle_difference_rad) < 0.35
