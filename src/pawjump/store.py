@@ -18,12 +18,14 @@ Both paths give identical trials (tests/optimize/test_store.py).
 
 from __future__ import annotations
 
+import contextlib
 import datetime as _dt
 import json
+import logging
 import math
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any, Iterable, Mapping, Sequence
+from typing import Any, Iterable, Iterator, Mapping, Sequence
 
 import numpy as np
 import optuna
@@ -157,9 +159,22 @@ def open_study(
             f"study: {study_name!r} already exists ({n} trials); pass --resume to continue it "
             "or choose another --study name"
         )
-    study = optuna.create_study(storage=storage, study_name=study_name, direction="maximize")
+    with _quiet():
+        study = optuna.create_study(storage=storage, study_name=study_name, direction="maximize")
     study.set_user_attr(CONFIG_ATTR, config)
     return study
+
+
+@contextlib.contextmanager
+def _quiet() -> Iterator[None]:
+    """Without Optuna's INFO line for a created study (the CLI prints its own)."""
+    logger = logging.getLogger("optuna")
+    level = logger.level
+    logger.setLevel(logging.WARNING)
+    try:
+        yield
+    finally:
+        logger.setLevel(level)
 
 
 def study_config(study: optuna.Study) -> dict[str, Any]:

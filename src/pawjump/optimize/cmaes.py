@@ -1,0 +1,91 @@
+"""CMA-ES (pycma) behind the ask/tell interface, maximizing jump height.
+
+pycma works on the unit cube (each variable scaled by its bounds) with pycma's own bound handling, so
+every asked set lies within the bounds. The start is the seed individual clipped into the bounds (the
+cube's centre without one), with step size ``sigma0`` in unit-cube coordinates. pycma draws from NumPy's
+global random state; this wrapper keeps that state of its own and restores the caller's after every call,
+so nothing outside sees or disturbs it.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import io
+from typing import Any, Iterator, Mapping, Sequence
+
+import numpy as np
+
+from pawjump.optimize.base import BestTracker, OptimizerResult, StopRules, check_population, clean_heights, start_vector
+from pawjump.optimize.space import OptimizeError, SearchSpace
+
+
+class CMAES:
+    name = "cmaes"
+
+    def __init__(
+        self,
+        space: SearchSpace,
+        *,
+        population: int = 30,
+        seed: int = 0,
+        start: Mapping[str, float] | None = None,
+        sigma0: float = 0.25,
+        stop_rules: StopRules = StopRules(),
+    ) -> None:
+        import cma
+
+        if not (0 < sigma0 <= 1):
+            raise OptimizeError(f"sigma0: must be in (0, 1] (unit-cube step size), got {sigma0}")
+        self.space = space
+        self.population = check_population(population)
+        self._rules = stop_rules
+        self._tracker = BestTracker()
+        x0 = start_vector(space, start, clip=True)
+        x0_unit = np.full(len(space), 0.5) if x0 is None else space.to_unit(x0)
+        # pycma treats seed 0 as "from the clock": shift so every integer seed is reproducible
+        options = {"popsize": self.population, "seed": int(seed) % (2**31 - 2) + 1, "bounds": [0.0, 1.0],
+                   "verbose": -9, "verb_disp": 0, "verb_log": 0}
+        self._random_state = np.random.RandomState(options["seed"]).get_state()
+        with self._own_random_state(), contextlib.redirect_stdout(io.StringIO()):
+            self._es = cma.CMAEvolutionStrategy(x0_unit, sigma0, options)
+        self._asked: list[np.ndarray] | None = None
+
+    @property
+    def generation(self) -> int:
+        return len(self._tracker.history)
+
+    @contextlib.contextmanager
+    def _own_random_state(self) -> Iterator[None]:
+        caller = np.random.get_state()
+        np.random.set_state(self._random_state)
+        try:
+            yield
+        finally:
+            self._random_state = np.random.get_state()
+            np.random.set_state(caller)
+
+    def ask(self) -> list[dict[str, float]]:
+        if self._asked is not None:
+            raise OptimizeError("ask: the previous batch has not been told yet")
+        with self._own_random_state():
+            self._asked = [np.asarray(x, dtype=float) for x in self._es.ask()]
+        return [self.space.mapping(self.space.from_unit(np.clip(x, 0.0, 1.0))) for x in self._asked]
+
+    def tell(self, param_sets: Sequence[Mapping[str, float]], heights: Sequence[float]) -> None:
+        if self._asked is None:
+            raise OptimizeError("tell: nothing was asked")
+        values = clean_heights(heights, len(self._asked))
+        with self._own_random_state():
+            self._es.tell(self._asked, list(-values))
+        self._tracker.update(list(param_sets), values)
+        self._asked = None
+
+    def stop(self) -> dict[str, Any]:
+        reasons = self._rules.reasons(self._tracker.history)
+        for key, value in dict(self._es.stop()).items():
+            reasons[f"cma_{key}"] = value.item() if isinstance(value, np.generic) else value
+        return reasons
+
+    @property
+    def result(self) -> OptimizerResult:
+        return self._tracker.result(self.stop())

@@ -1,0 +1,191 @@
+"""The driver: ask -> evaluate -> store -> tell, one generation (batch) at a time, resumable.
+
+Resume rebuilds the optimizer by replaying the store: the optimizer is built afresh with the stored
+settings and seed; for each generation it asks a batch, takes every individual already stored for that
+(generation, individual) slot (checking that the stored parameters are the ones asked), evaluates only
+the missing ones, and tells the heights. Optimizers are deterministic given their seed and the heights
+they are told, so the replayed run asks exactly what the interrupted one asked: finished evaluations are
+neither lost nor repeated, and the resumed run ends where an uninterrupted one would have.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass, field
+from typing import Any, Callable, Mapping, Sequence
+
+import numpy as np
+import optuna
+
+from pawjump import store
+from pawjump.optimize.base import Optimizer
+from pawjump.optimize.evaluators import EvaluationRecord, Evaluator
+from pawjump.optimize.space import OptimizeError
+
+
+class ResumeError(RuntimeError):
+    """The store does not match what the optimizer asks on replay."""
+
+
+@dataclass(frozen=True)
+class GenerationSummary:
+    generation: int
+    evaluations: int          # total so far, replayed included
+    batch_size: int
+    replayed: int             # of this batch, taken from the store
+    best_height_m: float      # best so far
+    mean_height_m: float      # mean of this batch (failed jumps count as 0)
+    failed: int               # of this batch
+    wall_time_s: float        # since the run (this process) started
+
+
+@dataclass(frozen=True)
+class Timings:
+    """Seconds spent in each step of the loop (this process)."""
+
+    ask_s: float = 0.0
+    evaluate_s: float = 0.0
+    store_s: float = 0.0
+    tell_s: float = 0.0
+    total_s: float = 0.0
+
+    @property
+    def overhead_s(self) -> float:
+        """Optimizer and store time (what is not evaluation)."""
+        return self.ask_s + self.tell_s + self.store_s
+
+
+@dataclass(frozen=True)
+class RunResult:
+    best_height_m: float
+    best_params: dict[str, float] | None
+    evaluations: int
+    new_evaluations: int
+    replayed_evaluations: int
+    generations: int
+    stop_reasons: dict[str, Any]
+    history: tuple[GenerationSummary, ...]
+    timings: Timings
+    simulated_s: float = 0.0  # sum of the workers' wall time per evaluation (new evaluations)
+    extra: dict[str, Any] = field(default_factory=dict)
+
+
+GenerationCallback = Callable[[GenerationSummary], None]
+EvaluationCallback = Callable[[int], None]
+
+
+def _matches(stored: Mapping[str, float], asked: Mapping[str, float]) -> bool:
+    if set(stored) != set(asked):
+        return False
+    return all(math.isclose(stored[n], asked[n], rel_tol=1e-9, abs_tol=1e-12) for n in asked)
+
+
+class _Clock:
+    def __init__(self) -> None:
+        self.totals = {"ask": 0.0, "evaluate": 0.0, "store": 0.0, "tell": 0.0}
+
+    def timed(self, key: str, fn, *args, **kwargs):
+        start = time.perf_counter()
+        try:
+            return fn(*args, **kwargs)
+        finally:
+            self.totals[key] += time.perf_counter() - start
+
+
+def run(
+    optimizer: Optimizer,
+    evaluator: Evaluator,
+    study: optuna.Study,
+    *,
+    budget: int | None = None,
+    on_generation: GenerationCallback | None = None,
+    on_evaluations: EvaluationCallback | None = None,
+) -> RunResult:
+    """Run ``optimizer`` until it stops or ``budget`` evaluations are stored; resumes what ``study`` holds.
+
+    ``on_evaluations(n)`` is called as n new evaluations are stored; ``on_generation`` after each tell.
+    """
+    if budget is not None and (int(budget) != budget or budget < 1):
+        raise OptimizeError(f"evaluations: must be a positive integer, got {budget}")
+    started = time.perf_counter()
+    clock = _Clock()
+    stored = store.group_by_generation(store.load_evaluations(study))
+    bounds = optimizer.space.bounds
+    history: list[GenerationSummary] = []
+    best_height, best_params = 0.0, None
+    evaluations = new = replayed_total = 0
+    simulated = 0.0
+    reasons: dict[str, Any] = {}
+    while True:
+        reasons = dict(optimizer.stop())
+        if budget is not None and evaluations >= budget:
+            reasons["evaluations"] = budget
+        if reasons:
+            break
+        generation = optimizer.generation
+        batch = clock.timed("ask", optimizer.ask)
+        records, replayed = _replay(generation, batch, stored.get(generation, {}))
+
+        def on_chunk(indices: list[int], chunk_records: list[EvaluationRecord]) -> None:
+            trial_records = [
+                store.TrialRecord(params=batch[j], height_m=r.height_m, failed=r.failed,
+                                  failure_reason=r.failure_reason, metrics=r.metrics, generation=generation,
+                                  individual=j, optimizer=optimizer.name, wall_time_s=r.wall_time_s, bounds=bounds)
+                for j, r in zip(indices, chunk_records)
+            ]
+            clock.timed("store", store.add_trials, study, trial_records)
+            if on_evaluations is not None:
+                on_evaluations(len(indices))
+
+        missing = [j for j in range(len(batch)) if records[j] is None]
+        if missing:
+            fresh = clock.timed("evaluate", evaluator.evaluate, [batch[j] for j in missing],
+                                lambda idx, recs: on_chunk([missing[i] for i in idx], recs))
+            for j, record in zip(missing, fresh, strict=True):
+                records[j] = record
+                simulated += record.wall_time_s
+        heights = [r.score for r in records]
+        clock.timed("tell", optimizer.tell, batch, heights)
+
+        evaluations += len(batch)
+        new += len(missing)
+        replayed_total += replayed
+        for params, h in zip(batch, heights):
+            if best_params is None or h > best_height:
+                best_height, best_params = h, dict(params)
+        summary = GenerationSummary(
+            generation=generation, evaluations=evaluations, batch_size=len(batch), replayed=replayed,
+            best_height_m=best_height, mean_height_m=float(np.mean(heights)) if heights else 0.0,
+            failed=sum(1 for r in records if r.failed), wall_time_s=time.perf_counter() - started,
+        )
+        history.append(summary)
+        if on_generation is not None:
+            on_generation(summary)
+    total = time.perf_counter() - started
+    t = clock.totals
+    return RunResult(
+        best_height_m=best_height, best_params=best_params, evaluations=evaluations, new_evaluations=new,
+        replayed_evaluations=replayed_total, generations=len(history), stop_reasons=reasons,
+        history=tuple(history), simulated_s=simulated,
+        timings=Timings(ask_s=t["ask"], evaluate_s=t["evaluate"], store_s=t["store"], tell_s=t["tell"], total_s=total),
+    )
+
+
+def _replay(generation: int, batch: Sequence[Mapping[str, float]],
+            stored: Mapping[int, store.StoredEvaluation]) -> tuple[list[EvaluationRecord | None], int]:
+    records: list[EvaluationRecord | None] = [None] * len(batch)
+    for j, params in enumerate(batch):
+        found = stored.get(j)
+        if found is None:
+            continue
+        if not _matches(found.params, params):
+            raise ResumeError(
+                f"resume: generation {generation}, individual {j}: the store holds {found.params} but the "
+                f"optimizer asks for {dict(params)}; the study was written by other settings or code"
+            )
+        records[j] = EvaluationRecord(found.height_m, found.failed, found.failure_reason, found.metrics, found.wall_time_s)
+    extra = set(stored) - set(range(len(batch)))
+    if extra:
+        raise ResumeError(f"resume: generation {generation} in the store has individuals {sorted(extra)} beyond the batch of {len(batch)}")
+    return records, sum(r is not None for r in records)

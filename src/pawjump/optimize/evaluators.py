@@ -1,0 +1,346 @@
+"""Evaluation: many parameter sets at once, in this process, on a local process pool, or on Dask.
+
+An *objective* is a picklable callable ``objective(param_sets) -> list[EvaluationRecord]`` (same order):
+:class:`SimulationObjective` (the co-simulation, the default) or one of ``pawjump.optimize.synthetic``.
+An *evaluator* runs an objective over a batch, a chunk of individuals per task, and reports each chunk
+as it finishes (so the driver can store it at once):
+
+- :class:`InlineEvaluator` (``workers=0``): in this process;
+- :class:`LocalPoolEvaluator` (``workers=N``): a pool of N spawned processes, one chunk per worker;
+- :class:`DaskEvaluator` (``dask=ADDRESS``): chunks submitted to an existing dask.distributed cluster.
+
+The records depend only on the parameter sets, never on the backend or the chunking. A chunk that fails
+(its worker died, or the objective raised) has its individuals retried once, each on its own (a fresh
+process for the local pool), so one bad individual cannot take its neighbours down; an individual that
+fails again is recorded as a failed evaluation with the reason, and the run carries on. (Dask also
+reschedules the tasks of a worker that dies by itself before reporting a failure here.)
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from concurrent.futures import ThreadPoolExecutor, as_completed
+from concurrent.futures.process import BrokenProcessPool, ProcessPoolExecutor
+from dataclasses import dataclass, field, replace
+from typing import Any, Callable, Mapping, Protocol, Sequence
+
+from pawjump.optimize.space import OptimizeError
+
+ChunkCallback = Callable[[list[int], list["EvaluationRecord"]], None]
+
+
+class EvaluationError(RuntimeError):
+    """An evaluation backend cannot be used (e.g. no Dask scheduler at the address)."""
+
+
+@dataclass(frozen=True)
+class EvaluationRecord:
+    """The outcome of one evaluation. ``metrics``: JSON-able scalars (the co-simulation's metrics)."""
+
+    height_m: float
+    failed: bool
+    failure_reason: str | None = None
+    metrics: Mapping[str, Any] = field(default_factory=dict)
+    wall_time_s: float = 0.0
+
+    @classmethod
+    def failure(cls, reason: str) -> "EvaluationRecord":
+        return cls(0.0, True, reason, {"jump_height_m": 0.0, "failed": True, "failure_reason": reason})
+
+    @property
+    def score(self) -> float:
+        """The height an optimizer is told: 0.0 for a failed or non-finite evaluation."""
+        return self.height_m if not self.failed and math.isfinite(self.height_m) else 0.0
+
+
+Objective = Callable[[list[dict[str, float]]], list[EvaluationRecord]]
+
+
+class Evaluator(Protocol):
+    description: str
+
+    def evaluate(self, param_sets: Sequence[Mapping[str, float]], on_chunk: ChunkCallback | None = None) -> list[EvaluationRecord]:
+        """Records in the order of ``param_sets``; ``on_chunk(indices, records)`` as chunks finish."""
+
+    def close(self) -> None: ...
+
+
+# ------------------------------------------------------------------------------------------ objectives
+
+@dataclass(frozen=True)
+class SimulationObjective:
+    """The co-simulation (``pawjump.simulation.simulate_many``, imported in the worker when first used).
+
+    Parameter sets that do not form a valid jump (``ParameterError``) are failed evaluations with the
+    message as reason; each chunk is simulated serially in its worker (``workers=1``).
+    """
+
+    robot: Any = None
+    scenario: Any = None
+
+    def check_names(self, names: Sequence[str]) -> None:
+        from pawjump.parameters import PARAMETER_NAMES
+
+        extra = [n for n in names if n not in PARAMETER_NAMES]
+        if extra:
+            raise OptimizeError(
+                f"parameters: the co-simulation objective takes only the jump parameters "
+                f"({', '.join(PARAMETER_NAMES)}); got {', '.join(extra)}"
+            )
+
+    def __call__(self, param_sets: list[dict[str, float]]) -> list[EvaluationRecord]:
+        from pawjump.parameters import JumpParams, ParameterError
+        from pawjump.simulation import simulate_many
+
+        records: list[EvaluationRecord | None] = [None] * len(param_sets)
+        valid: list[tuple[int, JumpParams]] = []
+        for i, values in enumerate(param_sets):
+            try:
+                valid.append((i, JumpParams.from_mapping(values)))
+            except ParameterError as exc:
+                records[i] = EvaluationRecord.failure(f"invalid parameters: {exc}")
+        if valid:
+            results = simulate_many([p for _, p in valid], robot=self.robot, scenario=self.scenario, workers=1)
+            for (i, _), result in zip(valid, results, strict=True):
+                records[i] = record_from_result(result)
+        return records  # type: ignore[return-value]
+
+
+def record_from_result(result: Any) -> EvaluationRecord:
+    """A ``JumpResult`` as a record (metrics: its JSON-able scalar metrics)."""
+    metrics = {str(k): _scalar(v) for k, v in dict(result.metrics).items() if _is_scalar(v)}
+    failed = bool(result.failed)
+    return EvaluationRecord(
+        height_m=0.0 if failed else float(result.jump_height_m),
+        failed=failed,
+        failure_reason=(result.failure_reason or "failed") if failed else None,
+        metrics=metrics,
+    )
+
+
+def _is_scalar(value: Any) -> bool:
+    return value is None or isinstance(value, (bool, int, float, str)) or hasattr(value, "item") and getattr(value, "ndim", 0) == 0
+
+
+def _scalar(value: Any) -> Any:
+    return value.item() if hasattr(value, "item") and not isinstance(value, (bool, int, float, str)) else value
+
+
+# ------------------------------------------------------------------------------------------- chunks
+
+def run_chunk(objective: Objective, chunk: list[dict[str, float]]) -> list[EvaluationRecord]:
+    """Evaluate one chunk (in a worker); each record gets its share of the chunk's wall time."""
+    start = time.perf_counter()
+    records = list(objective(list(chunk)))
+    if len(records) != len(chunk):
+        raise RuntimeError(f"objective returned {len(records)} records for {len(chunk)} parameter sets")
+    share = (time.perf_counter() - start) / max(len(chunk), 1)
+    return [replace(r, wall_time_s=share) for r in records]
+
+
+def chunk_indices(n: int, batch_size: int) -> list[list[int]]:
+    return [list(range(i, min(i + batch_size, n))) for i in range(0, n, batch_size)]
+
+
+def _check_batch_size(batch_size: int | None) -> None:
+    if batch_size is not None and (int(batch_size) != batch_size or batch_size < 1):
+        raise OptimizeError(f"batch size: must be a positive integer, got {batch_size}")
+
+
+def _describe(exc: BaseException) -> str:
+    if isinstance(exc, BrokenProcessPool):
+        return "worker died"
+    text = str(exc).strip().splitlines()
+    return f"evaluation error: {type(exc).__name__}" + (f": {text[0]}" if text else "")
+
+
+class _Collector:
+    """Gathers records into place and forwards each finished chunk."""
+
+    def __init__(self, n: int, on_chunk: ChunkCallback | None) -> None:
+        self.records: list[EvaluationRecord | None] = [None] * n
+        self._on_chunk = on_chunk
+
+    def deliver(self, indices: list[int], records: list[EvaluationRecord]) -> None:
+        for i, r in zip(indices, records, strict=True):
+            self.records[i] = r
+        if self._on_chunk is not None:
+            self._on_chunk(list(indices), list(records))
+
+    def done(self) -> list[EvaluationRecord]:
+        assert all(r is not None for r in self.records)
+        return list(self.records)  # type: ignore[arg-type]
+
+
+def _retry_failure(first: str, exc: BaseException) -> EvaluationRecord:
+    return EvaluationRecord.failure(f"{_describe(exc)} (retried once; first attempt: {first})")
+
+
+# ----------------------------------------------------------------------------------------- backends
+
+class InlineEvaluator:
+    """Evaluate in this process (``--workers 0``): for debugging and profiling."""
+
+    def __init__(self, objective: Objective, *, batch_size: int | None = None) -> None:
+        _check_batch_size(batch_size)
+        self.objective = objective
+        self.batch_size = batch_size
+        self.description = "in-process"
+
+    def evaluate(self, param_sets, on_chunk=None):
+        collector = _Collector(len(param_sets), on_chunk)
+        for indices in chunk_indices(len(param_sets), self.batch_size or max(len(param_sets), 1)):
+            try:
+                collector.deliver(indices, run_chunk(self.objective, [dict(param_sets[i]) for i in indices]))
+            except Exception as exc:
+                for i in indices:
+                    collector.deliver([i], [self._retry(dict(param_sets[i]), _describe(exc))])
+        return collector.done()
+
+    def _retry(self, params: dict[str, float], first: str) -> EvaluationRecord:
+        try:
+            return run_chunk(self.objective, [params])[0]
+        except Exception as exc:
+            return _retry_failure(first, exc)
+
+    def close(self) -> None:
+        pass
+
+
+class LocalPoolEvaluator:
+    """A pool of ``workers`` spawned processes; by default one chunk per worker per batch."""
+
+    def __init__(self, objective: Objective, *, workers: int = 2, batch_size: int | None = None) -> None:
+        if int(workers) != workers or workers < 1:
+            raise OptimizeError(f"workers: must be a positive integer for a process pool (0 evaluates in-process), got {workers}")
+        _check_batch_size(batch_size)
+        import multiprocessing
+
+        self.objective = objective
+        self.workers = int(workers)
+        self.batch_size = batch_size
+        self.description = f"local process pool ({self.workers} workers)"
+        self._context = multiprocessing.get_context("spawn")
+        self._executor: ProcessPoolExecutor | None = None
+
+    def _pool(self) -> ProcessPoolExecutor:
+        if self._executor is None:
+            self._executor = ProcessPoolExecutor(max_workers=self.workers, mp_context=self._context)
+        return self._executor
+
+    def _discard_pool(self) -> None:
+        if self._executor is not None:
+            self._executor.shutdown(wait=True, cancel_futures=True)
+            self._executor = None
+
+    def evaluate(self, param_sets, on_chunk=None):
+        collector = _Collector(len(param_sets), on_chunk)
+        size = self.batch_size or max(1, math.ceil(len(param_sets) / self.workers))
+        failed: dict[int, str] = {}
+        pool = self._pool()
+        futures = {pool.submit(run_chunk, self.objective, [dict(param_sets[i]) for i in idx]): idx
+                   for idx in chunk_indices(len(param_sets), size)}
+        broken = False
+        for future in as_completed(futures):
+            indices = futures[future]
+            try:
+                records = future.result()
+            except Exception as exc:
+                broken = broken or isinstance(exc, BrokenProcessPool)
+                failed.update({i: _describe(exc) for i in indices})
+            else:
+                collector.deliver(indices, records)
+        if broken:
+            self._discard_pool()
+        if failed:
+            self._retry(param_sets, failed, collector)
+        return collector.done()
+
+    def _retry(self, param_sets, failed: dict[int, str], collector: _Collector) -> None:
+        with ThreadPoolExecutor(max_workers=self.workers) as threads:
+            futures = {threads.submit(self._isolated, dict(param_sets[i]), first): i for i, first in sorted(failed.items())}
+            for future in as_completed(futures):
+                collector.deliver([futures[future]], [future.result()])
+
+    def _isolated(self, params: dict[str, float], first: str) -> EvaluationRecord:
+        with ProcessPoolExecutor(max_workers=1, mp_context=self._context) as single:
+            try:
+                return single.submit(run_chunk, self.objective, [params]).result()[0]
+            except Exception as exc:
+                return _retry_failure(first, exc)
+
+    def close(self) -> None:
+        self._discard_pool()
+
+
+class DaskEvaluator:
+    """Chunks of a batch as tasks on an existing dask.distributed cluster at ``address``."""
+
+    def __init__(self, objective: Objective, address: str, *, batch_size: int | None = None, timeout_s: float = 10.0) -> None:
+        _check_batch_size(batch_size)
+        from distributed import Client
+
+        self.objective = objective
+        self.batch_size = batch_size
+        self.address = address
+        try:
+            self._client = Client(address, timeout=timeout_s, set_as_default=False)
+        except Exception as exc:
+            raise EvaluationError(
+                f"dask: cannot reach a scheduler at {address!r} within {timeout_s:g} s: {type(exc).__name__}: {exc}"
+            ) from exc
+        self.description = f"dask cluster at {address}"
+
+    def _threads(self) -> int:
+        return max(1, sum(self._client.nthreads().values()))
+
+    def evaluate(self, param_sets, on_chunk=None):
+        from distributed import as_completed as dask_completed
+
+        collector = _Collector(len(param_sets), on_chunk)
+        size = self.batch_size or max(1, math.ceil(len(param_sets) / self._threads()))
+        futures = {}
+        for idx in chunk_indices(len(param_sets), size):
+            future = self._client.submit(run_chunk, self.objective, [dict(param_sets[i]) for i in idx], pure=False)
+            futures[future.key] = (future, idx)
+        failed: dict[int, str] = {}
+        for future in dask_completed([f for f, _ in futures.values()]):
+            indices = futures[future.key][1]
+            try:
+                records = future.result()
+            except Exception as exc:
+                failed.update({i: _describe(exc) for i in indices})
+            else:
+                collector.deliver(indices, records)
+        self._retry(param_sets, failed, collector)
+        return collector.done()
+
+    def _retry(self, param_sets, failed: dict[int, str], collector: _Collector) -> None:
+        from distributed import as_completed as dask_completed
+
+        futures = {}
+        for i, first in sorted(failed.items()):
+            future = self._client.submit(run_chunk, self.objective, [dict(param_sets[i])], pure=False)
+            futures[future.key] = (future, i, first)
+        for future in dask_completed([f for f, _, _ in futures.values()]):
+            _, i, first = futures[future.key]
+            try:
+                record = future.result()[0]
+            except Exception as exc:
+                record = _retry_failure(first, exc)
+            collector.deliver([i], [record])
+
+    def close(self) -> None:
+        self._client.close()
+
+
+def make_evaluator(objective: Objective, *, workers: int = 2, dask: str | None = None, batch_size: int | None = None) -> Evaluator:
+    """``dask`` wins over ``workers``; ``workers=0`` evaluates in this process."""
+    if dask:
+        return DaskEvaluator(objective, dask, batch_size=batch_size)
+    if int(workers) != workers or workers < 0:
+        raise OptimizeError(f"workers: must be 0 (in-process) or a positive integer, got {workers}")
+    if workers == 0:
+        return InlineEvaluator(objective, batch_size=batch_size)
+    return LocalPoolEvaluator(objective, workers=workers, batch_size=batch_size)

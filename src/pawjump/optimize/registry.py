@@ -1,0 +1,94 @@
+"""Optimizer names and settings: the one place that turns CLI/benchmark settings into an optimizer."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any, Mapping
+
+from pawjump.optimize.base import Optimizer, StopRules, check_population
+from pawjump.optimize.space import OptimizeError, SearchSpace
+from pawjump.parameters import PRESETS
+
+OPTIMIZER_NAMES: tuple[str, ...] = ("ga", "cmaes", "tpe", "gp")
+
+
+def check_optimizer_name(name: str) -> str:
+    if name not in OPTIMIZER_NAMES:
+        raise OptimizeError(f"optimizer: unknown {name!r}; allowed: {', '.join(OPTIMIZER_NAMES)}")
+    return name
+
+
+def start_preset(name: str | None, space: SearchSpace) -> dict[str, float] | None:
+    """The seed individual: a preset of the registry ('manual', Table 5.3, the default) or None ('none').
+
+    Extra (design) variables of the space, absent from the presets, start at the middle of their bounds.
+    """
+    if name is None or name == "none":
+        return None
+    if name not in PRESETS:
+        raise OptimizeError(f"start: unknown preset {name!r}; allowed: {', '.join([*PRESETS, 'none'])}")
+    values = PRESETS[name].as_dict()
+    start = {n: values[n] for n in space.names if n in values}
+    for v in space.variables:
+        if v.name not in values:
+            start[v.name] = 0.5 * (v.lower + v.upper)
+    return start
+
+
+@dataclass(frozen=True)
+class OptimizerSettings:
+    """Everything that shapes an optimizer's trajectory (so a resume must match it), plus stop rules."""
+
+    optimizer: str = "ga"
+    population: int = 30
+    seed: int = 0
+    start: str | None = "manual"
+    ga_k: Mapping[str, float] | float = 1.0
+    ga_clip: bool = False
+    reevaluate_survivors: bool = False
+    stop_rules: StopRules = field(default_factory=StopRules)
+
+    def __post_init__(self) -> None:
+        check_optimizer_name(self.optimizer)
+        check_population(self.population)
+        if int(self.seed) != self.seed or self.seed < 0:
+            raise OptimizeError(f"seed: must be a non-negative integer, got {self.seed}")
+
+    def resume_config(self, space: SearchSpace) -> dict[str, Any]:
+        """The JSON-able settings stored with the study; a resumed run must give the same."""
+        config: dict[str, Any] = {
+            "optimizer": self.optimizer,
+            "population": self.population,
+            "seed": int(self.seed),
+            "start": self.start,
+            "space": space.as_triples(),
+        }
+        if self.optimizer == "ga":
+            config.update(
+                ga_k=dict(self.ga_k) if isinstance(self.ga_k, Mapping) else float(self.ga_k),
+                ga_clip=self.ga_clip,
+                reevaluate_survivors=self.reevaluate_survivors,
+            )
+        return config
+
+
+def make_optimizer(settings: OptimizerSettings, space: SearchSpace) -> Optimizer:
+    start = start_preset(settings.start, space)
+    common = dict(seed=settings.seed, start=start, stop_rules=settings.stop_rules)
+    if settings.optimizer == "ga":
+        from pawjump.optimize.ga import GAConfig, ThesisGA
+
+        config = GAConfig(population=settings.population, k=settings.ga_k, clip=settings.ga_clip,
+                          reevaluate_survivors=settings.reevaluate_survivors)
+        return ThesisGA(space, config=config, **common)
+    if settings.optimizer == "cmaes":
+        from pawjump.optimize.cmaes import CMAES
+
+        return CMAES(space, population=settings.population, **common)
+    if settings.optimizer == "tpe":
+        from pawjump.optimize.optuna_samplers import OptunaSamplerOptimizer
+
+        return OptunaSamplerOptimizer(space, sampler="tpe", population=settings.population, **common)
+    from pawjump.optimize.gp import GaussianProcessOptimizer
+
+    return GaussianProcessOptimizer(space, population=settings.population, **common)
