@@ -1,9 +1,8 @@
-"""Reading a study into plain arrays.
+"""Reading a study into plain arrays, through ``pawjump.store.trials_dataframe`` (docs/CONTRACTS.md).
 
-Prefers ``pawjump.store.trials_dataframe`` (the evaluation store's contract, docs/CONTRACTS.md); when that
-module is not importable the study is read with Optuna directly in :func:`_optuna_trials_dataframe`, which
-builds the same columns (parameter columns, ``jump_height_m``, ``state``, ``failure_reason``,
-``generation``, the user-attribute metrics, plus ``number``).
+Before the store is asked, the study name is checked against the storage (so an unknown study gets an
+error listing the studies there) and an SQLite file that does not exist is refused (Optuna would
+otherwise create an empty one).
 """
 
 from __future__ import annotations
@@ -74,29 +73,13 @@ def trials_dataframe(storage: str, study_name: str) -> pd.DataFrame:
     if study_name not in names:
         listed = ", ".join(repr(n) for n in names) or "none"
         raise UnknownStudyError(f"study: no study {study_name!r} in {storage!r}; studies there: {listed}")
-    url = normalize_storage(storage)
+    from pawjump.store import StoreError
+    from pawjump.store import trials_dataframe as store_trials_dataframe
+
     try:
-        from pawjump.store import trials_dataframe as store_trials_dataframe
-    except ImportError:
-        return _optuna_trials_dataframe(url, study_name)
-    return store_trials_dataframe(url, study_name)
-
-
-def _optuna_trials_dataframe(storage: str, study_name: str) -> pd.DataFrame:
-    """Fallback reader with the store contract's columns, used while ``pawjump.store`` is absent."""
-    import optuna
-
-    study = optuna.load_study(study_name=study_name, storage=storage)
-    rows = []
-    for trial in study.get_trials(deepcopy=False):
-        row: dict[str, object] = {"number": trial.number, **trial.params}
-        row.update(trial.user_attrs)
-        row["state"] = trial.state.name
-        row[HEIGHT_COLUMN] = trial.value if trial.state.name == "COMPLETE" else np.nan
-        row["failure_reason"] = trial.user_attrs.get("failure_reason")
-        row.setdefault("generation", np.nan)
-        rows.append(row)
-    return pd.DataFrame(rows)
+        return store_trials_dataframe(normalize_storage(storage), study_name)
+    except StoreError as exc:
+        raise UnknownStudyError(str(exc)) from exc
 
 
 def default_names(df: pd.DataFrame) -> tuple[str, ...]:

@@ -160,7 +160,7 @@ def classify_failure(result: Any, criteria: FailureCriteria = FailureCriteria())
     if "diverg" in reason.lower() or "finite" in reason.lower():
         return Diagnosis("simulation_error", reason, None)
     try:
-        events = measure_events(_field(result, "trace") or {}, criteria, takeoff_time_s=_takeoff(result))
+        events = measure_events(_field(result, "trace"), criteria, takeoff_time_s=_takeoff(result))
     except TraceIncomplete as exc:
         return Diagnosis("trace_incomplete", str(exc.args[0]), None)
     return classify_events(events, criteria)
@@ -170,7 +170,7 @@ def criteria_from_reference(result: Any, base: FailureCriteria = FailureCriteria
     """Thresholds relative to a successful reference jump: half its pitch at peak compression, half its
     rotation lead, twice its pitch/lift ratio. Returns ``base`` unchanged when the trace is incomplete."""
     try:
-        ref = measure_events(_field(result, "trace") or {}, base, takeoff_time_s=_takeoff(result))
+        ref = measure_events(_field(result, "trace"), base, takeoff_time_s=_takeoff(result))
     except TraceIncomplete:
         return base
     return replace(base, pitch_ready_rad=0.5 * ref.pitch_at_peak_compression_rad,
@@ -191,34 +191,36 @@ def _compression_from_length(trace: Mapping[str, Any]) -> np.ndarray:
     return np.nanmax(length) - length
 
 
-def _series(trace: Mapping[str, Any], key: str) -> np.ndarray:
-    if not _has(trace, key) and _has_legs(trace, key):
+def _series(trace: Any, key: str) -> np.ndarray:
+    value = _lookup(trace, key)
+    if value is None and _has_legs(trace, key):
         return np.mean([_series(trace, k) for k in REAR_LEG_COLUMNS[key]], axis=0)
-    try:
-        value = trace[key]
-    except (KeyError, TypeError, IndexError):
+    if value is None:
         also = " or ".join(REAR_LEG_COLUMNS.get(key, ()))
         raise TraceIncomplete(f"trace: missing {key!r}{' (or ' + also + ')' if also else ''}, "
-                              "needed for the failure mode") from None
+                              "needed for the failure mode")
     a = np.asarray(value, dtype=float)
     return a.mean(axis=1) if a.ndim == 2 else a
 
 
-def _optional(trace: Mapping[str, Any], key: str, fallback) -> np.ndarray:
-    present = _has(trace, key) or _has_legs(trace, key)
+def _optional(trace: Any, key: str, fallback) -> np.ndarray:
+    present = _lookup(trace, key) is not None or _has_legs(trace, key)
     return _series(trace, key) if present else fallback()
 
 
-def _has_legs(trace: Mapping[str, Any], key: str) -> bool:
+def _has_legs(trace: Any, key: str) -> bool:
     cols = REAR_LEG_COLUMNS.get(key)
-    return bool(cols) and all(_has(trace, k) for k in cols)
+    return bool(cols) and all(_lookup(trace, k) is not None for k in cols)
 
 
-def _has(trace: Mapping[str, Any], key: str) -> bool:
+def _lookup(trace: Any, key: str) -> Any:
+    """``trace[key]`` for a mapping, DataFrame or ``pawjump.simulation.Trace``; None when absent."""
+    if trace is None:
+        return None
     try:
-        return key in trace
-    except TypeError:
-        return False
+        return trace[key]
+    except (KeyError, IndexError, TypeError, ValueError):
+        return None
 
 
 def _field(result: Any, name: str) -> Any:

@@ -33,14 +33,19 @@ def _single(simulate: Simulate | None) -> Simulate:
     return real_simulate
 
 
-def _evaluator(simulate: Simulate | None, robot: Any, scenario: Any) -> Callable[[list[JumpParams]], list[Any]]:
-    if simulate is not None:
-        return lambda sets: [simulate(p, robot=robot, scenario=scenario) for p in sets]
+def _default_simulate_many() -> Callable[..., Sequence[Any]]:
     try:
         from pawjump.simulation import simulate_many
     except ImportError as exc:
         raise AnalysisError(
             f"simulate: pawjump.simulation is not available ({exc}); pass simulate= explicitly") from exc
+    return simulate_many
+
+
+def _evaluator(simulate: Simulate | None, robot: Any, scenario: Any) -> Callable[[list[JumpParams]], list[Any]]:
+    if simulate is not None:
+        return lambda sets: [simulate(p, robot=robot, scenario=scenario) for p in sets]
+    simulate_many = _default_simulate_many()
     return lambda sets: list(simulate_many(sets, robot=robot, scenario=scenario))
 
 

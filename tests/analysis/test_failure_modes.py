@@ -1,0 +1,98 @@
+"""Failure modes read from synthetic traces whose cause is known by construction."""
+
+from __future__ import annotations
+
+from types import SimpleNamespace
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from pawjump.analysis import FailureCriteria, classify_failure, criteria_from_reference, measure_events
+
+T = np.arange(0.0, 1.0, 0.001)
+
+
+def trace(*, t_c=0.72, t_rot=0.70, pitch_final=0.30, t_pitch=0.60, rate_at_release=2.0, vz_at_release=1.5):
+    """Rear compression: a 30 mm bump peaking at ``t_c``; pitch: ramp to ``pitch_final`` from 0.55 s
+    reached at ``t_pitch``; rear hip: 0.536 rad until ``t_rot``, then down to 0.087 rad in 0.1 s;
+    pitch rate and CG vertical velocity: steps to the given values 20 ms after ``t_c`` (the release)."""
+    comp = 0.03 * np.exp(-0.5 * ((T - t_c) / 0.012) ** 2)
+    pitch = np.clip((T - 0.55) / (t_pitch - 0.55), 0.0, 1.0) * pitch_final
+    hip = 0.536 - np.clip((T - t_rot) / 0.1, 0.0, 1.0) * (0.536 - 0.087)
+    after = T >= t_c + 0.01
+    return {"time_s": T, "body_pitch_rad": pitch, "rear_leg_compression_m": comp, "rear_hip_angle_rad": hip,
+            "body_pitch_rate_rad_s": np.where(after, rate_at_release, 0.5),
+            "cg_vz_m_s": np.where(after, vz_at_release, 0.0)}
+
+
+def failed(tr, reason="flipped"):
+    return SimpleNamespace(trace=tr, failed=True, failure_reason=reason, jump_height_m=0.0,
+                           metrics={"takeoff_time_s": None})
+
+
+def test_events_of_a_good_jump():
+    e = measure_events(trace())
+    assert e.peak_compression_time_s == pytest.approx(0.72, abs=1e-3)
+    assert e.peak_compression_m == pytest.approx(0.03, rel=1e-3)
+    assert e.pitch_at_peak_compression_rad == pytest.approx(0.30)
+    assert e.rotation_onset_s == pytest.approx(0.70 + 0.2 * 0.1, abs=1.5e-3)  # 20 % of the sweep
+    assert e.release_time_s == pytest.approx(0.72 + 0.012 * np.sqrt(2 * np.log(2)), abs=1.5e-3)
+    assert e.pitch_lift_ratio == pytest.approx(2.0 * 0.247 / 1.5, rel=1e-6)
+    assert classify_failure(failed(trace())).mode == "unclassified"
+
+
+@pytest.mark.parametrize("kwargs, mode", [
+    (dict(t_c=0.565), "premature_compression"),         # legs compressed at pitch 0.09 rad < 0.10
+    (dict(t_rot=0.76), "late_rotation"),                # rotation starts after the spring released
+    (dict(t_rot=0.62, rate_at_release=12.0, vz_at_release=0.6), "early_rotation"),
+])
+def test_each_thesis_failure_mode_is_recognized(kwargs, mode):
+    d = classify_failure(failed(trace(**kwargs)))
+    assert d.mode == mode, d.detail
+
+
+def test_thresholds_relative_to_a_reference_jump():
+    ref = SimpleNamespace(trace=trace(), failed=False, failure_reason=None, metrics={})
+    crit = criteria_from_reference(ref)
+    assert crit.pitch_ready_rad == pytest.approx(0.15)
+    assert crit.max_pitch_lift_ratio == pytest.approx(2 * 2.0 * 0.247 / 1.5)
+    # pitched to 0.12 rad at compression: fine by the absolute default, premature against this reference
+    tr = trace(pitch_final=0.12)
+    assert classify_failure(failed(tr)).mode == "unclassified"
+    assert classify_failure(failed(tr), crit).mode == "premature_compression"
+
+
+def test_simulation_error_and_incomplete_trace():
+    assert classify_failure(failed(trace(), "simulation diverged at t=0.61 s")).mode == "simulation_error"
+    tr = trace()
+    del tr["rear_hip_angle_rad"]
+    d = classify_failure(failed(tr))
+    assert d.mode == "trace_incomplete" and "rear_hip_angle_rad" in d.detail and "hip_angle_rad_rl" in d.detail
+
+
+def test_reads_the_simulation_trace_columns():
+    """Per-leg rear columns are averaged; pitch rate and vertical velocity are differentiated."""
+    tr = trace()
+    T_ = tr["time_s"]
+    z = np.cumsum(tr["cg_vz_m_s"]) * 0.001
+    pitch = tr["body_pitch_rad"]
+    sim = pd.DataFrame({"time_s": T_, "body_pitch_rad": pitch, "cg_z_m": z,
+                        "leg_compression_m_rl": tr["rear_leg_compression_m"] * 0.9,
+                        "leg_compression_m_rr": tr["rear_leg_compression_m"] * 1.1,
+                        "hip_angle_rad_rl": tr["rear_hip_angle_rad"], "hip_angle_rad_rr": tr["rear_hip_angle_rad"]})
+    e = measure_events(sim)
+    ref = measure_events(trace())
+    assert e.peak_compression_time_s == ref.peak_compression_time_s
+    assert e.peak_compression_m == pytest.approx(ref.peak_compression_m)
+    assert e.rotation_onset_s == ref.rotation_onset_s
+    assert e.pitch_lift_ratio < 0.01  # pitch has stopped changing at release: no rotation from pitching
+
+
+def test_window_ends_at_takeoff():
+    tr = trace()
+    tr["rear_leg_compression_m"] = tr["rear_leg_compression_m"] + 0.05 * (T > 0.9)  # landing impact
+    assert measure_events(tr).peak_compression_time_s == pytest.approx(0.72, abs=1e-3)
+    crit = FailureCriteria(window_end_s=0.99)
+    assert measure_events(tr, crit).peak_compression_time_s > 0.9
+    assert measure_events(tr, crit, takeoff_time_s=0.8).peak_compression_time_s == pytest.approx(0.72, abs=1e-3)
