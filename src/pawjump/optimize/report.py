@@ -1,0 +1,74 @@
+"""What a finished run reports: the JSON summary, the comparison with Tables 5.3/5.5, the convergence figure."""
+
+from __future__ import annotations
+
+import csv
+from pathlib import Path
+from typing import Any, Sequence
+
+from pawjump.optimize.driver import GenerationSummary, RunResult
+from pawjump.parameters import PARAMETERS_BY_NAME
+
+THESIS_BEST_HEIGHT_M = 0.166   # section 5.4, simulated
+THESIS_MANUAL_HEIGHT_M = 0.093  # section 5.1, simulated
+
+
+def summary_json(result: RunResult, *, optimizer: str, study: str, storage: str) -> dict[str, Any]:
+    return {
+        "best_height_m": result.best_height_m,
+        "best_params": result.best_params,
+        "evaluations": result.evaluations,
+        "new_evaluations": result.new_evaluations,
+        "resumed_evaluations": result.replayed_evaluations,
+        "generations": result.generations,
+        "wall_time_s": result.timings.total_s,
+        "stop_reasons": result.stop_reasons,
+        "optimizer": optimizer,
+        "study": study,
+        "storage": storage,
+    }
+
+
+def comparison_rows(best_params: dict[str, float] | None, bounds: dict[str, tuple[float, float]]) -> list[dict[str, Any]]:
+    """One row per searched variable: name, unit, best, Table 5.5 (optimized), Table 5.3 (manual), bounds."""
+    rows = []
+    for name, (lower, upper) in bounds.items():
+        p = PARAMETERS_BY_NAME.get(name)
+        rows.append({
+            "name": name,
+            "unit": p.unit if p else "",
+            "best": None if best_params is None else best_params.get(name),
+            "table_5_5": p.optimized if p else None,
+            "table_5_3": p.manual if p else None,
+            "lower": lower,
+            "upper": upper,
+        })
+    return rows
+
+
+def write_convergence(history: Sequence[GenerationSummary], directory: Path) -> list[Path]:
+    """``convergence.png`` (best and mean height per generation) and ``convergence.csv`` in ``directory``."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    directory.mkdir(parents=True, exist_ok=True)
+    csv_path = directory / "convergence.csv"
+    with csv_path.open("w", newline="") as handle:
+        writer = csv.writer(handle)
+        writer.writerow(["generation", "evaluations", "best_height_m", "mean_height_m", "failed"])
+        for s in history:
+            writer.writerow([s.generation, s.evaluations, s.best_height_m, s.mean_height_m, s.failed])
+    fig, ax = plt.subplots(figsize=(6.4, 4.0), constrained_layout=True)
+    gens = [s.generation for s in history]
+    ax.plot(gens, [1e3 * s.best_height_m for s in history], label="best so far")
+    ax.plot(gens, [1e3 * s.mean_height_m for s in history], label="mean of generation")
+    ax.axhline(1e3 * THESIS_BEST_HEIGHT_M, color="grey", ls="--", lw=0.8, label="thesis GA (166 mm)")
+    ax.set_xlabel("generation")
+    ax.set_ylabel("jump height (mm)")
+    ax.legend(loc="lower right")
+    png_path = directory / "convergence.png"
+    fig.savefig(png_path, dpi=120)
+    plt.close(fig)
+    return [png_path, csv_path]
