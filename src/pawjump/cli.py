@@ -19,6 +19,10 @@ def _register_commands() -> None:
 
     commands_sim.register(app)
 
+    from pawjump import commands_optimize
+
+    commands_optimize.register(app)
+
     from pawjump import commands_analysis
 
     commands_analysis.register(app)
