@@ -36,13 +36,14 @@ def simple(
     rtol: Annotated[float, typer.Option(help="Relative tolerance.")] = 1e-6,
     atol: Annotated[float, typer.Option(help="Absolute tolerance.")] = 1e-9,
     t_max: Annotated[float, typer.Option("--t-max", help="Stance time limit [s].")] = 1.0,
+    max_step: Annotated[float, typer.Option("--max-step", help="Largest solver step [s] (inf: no limit).")] = math.inf,
 ) -> None:
     """Solve the simple 2-DOF model's stance to takeoff (exit status 1 when it never takes off)."""
     from pawjump.simple import SimpleModelError, SolveOptions, pi_groups_of, solve_stance, split_inputs
 
     try:
         params, initial = split_inputs(_parse_sets(set_))
-        options = SolveOptions(method=method, rtol=rtol, atol=atol, t_max_s=t_max)
+        options = SolveOptions(method=method, rtol=rtol, atol=atol, t_max_s=t_max, max_step_s=max_step)
         result = solve_stance(params, initial, options=options)
     except SimpleModelError as exc:
         raise typer.BadParameter(str(exc), param_hint="--set") from None

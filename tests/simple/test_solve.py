@@ -83,6 +83,11 @@ def test_normal_force_event_is_directed_and_exact():
     assert abs(normal[-1]) < 1e-6 * params.m * params.g
     assert np.all(normal[:-1] > 0.0) and normal[-2] > normal[-1]
     assert r.end_state["d_m"] < params.d_e
+    # the friction ratio needed is taken while the toe carries >= 5 % of the weight (it diverges as N -> 0)
+    friction = stance_terms(r.t_s, g, gd, d, dd, initial.theta0, initial.thetadot0, params, xp=np).friction_force_n
+    loaded = normal >= 0.05 * params.m * params.g
+    assert r.peak_friction_ratio == pytest.approx(np.max(np.abs(friction[loaded] / normal[loaded])))
+    assert math.isfinite(r.peak_friction_ratio) and r.peak_friction_ratio < 50.0
 
 
 def test_front_strike_is_not_a_takeoff():

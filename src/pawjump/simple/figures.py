@@ -31,13 +31,15 @@ class FigureSpec:
     varies: tuple[str, ...]
     lines: tuple[tuple[str, str], ...]
     filename: str
+    log_x: bool = False
 
 
 FIGURES = (
     FigureSpec("4.3", "pi_de", ("d_e", "l"), (("d_e", "constant l"),), "fig_4_3_extended_leg.png"),
     FigureSpec("4.4", "pi_d0", ("d0", "l"), (("d0", "constant l"), ("l", "constant d0")), "fig_4_4_initial_leg.png"),
     FigureSpec("4.5", "pi_k", ("k", "m"), (("k", "constant m"), ("m", "constant k")), "fig_4_5_spring.png"),
-    FigureSpec("4.6", "pi_I", ("I", "m", "l"), (("l", "constant I, m"), ("m", "constant I, l")), "fig_4_6_inertia.png"),
+    FigureSpec("4.6", "pi_I", ("I", "m", "l"), (("l", "constant I, m"), ("m", "constant I, l")), "fig_4_6_inertia.png",
+               log_x=True),  # I in multiples of 10: three separate clusters on a log axis
 )
 LINE_STYLES = ("--", ":")
 
@@ -77,6 +79,8 @@ def plot_figure(runs: pd.DataFrame, spec: FigureSpec, path: Path) -> bool:
         face = "C0" if category == "upward" else "none"
         ax.scatter(pts[spec.group], pts["pi_v"], marker=marker, s=22, facecolors=face, edgecolors="C0",
                    zorder=3, label=f"{category} takeoff ({len(pts)})")
+    if spec.log_x:
+        ax.set_xscale("log")
     ax.set_xlabel(f"{PI_GROUP_LABELS[spec.group]}")
     ax.set_ylabel(f"{PI_GROUP_LABELS['pi_v']}")
     ax.set_title(f"Figure {spec.number}: varying {', '.join(spec.varies)}")

@@ -38,17 +38,23 @@ EVENT_NAMES = ("leg_extended", "normal_force_zero", "hip_strike", "front_strike"
 DEFAULT_RTOL = 1e-6
 DEFAULT_ATOL = 1e-9
 DEFAULT_T_MAX_S = 1.0
+# |Fx/N| grows without bound as N -> 0 at a normal-force takeoff; the peak is taken while the toe
+# carries at least this fraction of the weight.
+FRICTION_LOAD_FRACTION = 0.05
 ALLOWED_METHODS = ("RK45", "RK23", "DOP853", "Radau", "BDF", "LSODA")
 
 
 @dataclass(frozen=True)
 class SolveOptions:
-    """Integrator settings: method (a solve_ivp method), rtol, atol, t_max_s (stance time limit [s])."""
+    """Integrator settings: method (a solve_ivp method), rtol, atol, t_max_s (stance time limit [s]),
+    max_step_s (largest step [s]; events are found from sign changes between steps, so a smaller step
+    catches an event function that dips below zero and back within one step)."""
 
     method: str = "RK45"
     rtol: float = DEFAULT_RTOL
     atol: float = DEFAULT_ATOL
     t_max_s: float = DEFAULT_T_MAX_S
+    max_step_s: float = math.inf
 
     def __post_init__(self) -> None:
         if self.method not in ALLOWED_METHODS:
@@ -57,6 +63,8 @@ class SolveOptions:
             value = getattr(self, name)
             if not (isinstance(value, (int, float)) and math.isfinite(value) and value > 0.0):
                 raise SimpleModelError(f"{name}: must be a finite number > 0, got {value!r}")
+        if not (isinstance(self.max_step_s, (int, float)) and self.max_step_s > 0.0):
+            raise SimpleModelError(f"max_step_s: must be > 0 (inf for no limit), got {self.max_step_s!r}")
 
 
 @dataclass(frozen=True)
@@ -65,7 +73,7 @@ class StanceResult:
 
     takeoff_velocity_m_s: CG speed at the end of stance; takeoff_angle_rad: atan2(vy, vx), negative for a
     descending takeoff; min_normal_force_n and peak_friction_ratio (|Fx/N| the pinned toe needed, over
-    the points with N > 0) and peak_hip_torque_nm (max |tau|) are taken over the solver's steps;
+    the points where N is at least 5 % of the weight) and peak_hip_torque_nm (max |tau|) are taken over the solver's steps;
     hip_work_j is integrated with the state. Energies are in J.
     """
 
@@ -138,21 +146,26 @@ def _make_problem(params: SimpleParams, initial: InitialConditions):
     """Right-hand side and the four directed, terminal event functions, closed over the inputs."""
     theta0, thetadot0, d_e, l = initial.theta0, initial.thetadot0, params.d_e, params.l
 
+    # y.tolist(): plain floats make the math-module closed forms about twice as fast as numpy scalars
     def rhs(t, y):
-        terms = stance_terms(t, y[0], y[1], y[2], y[3], theta0, thetadot0, params)
-        return [y[1], terms.gamma_ddot, y[3], terms.d_ddot, terms.hip_torque_nm * thetadot0]
+        gamma, gamma_dot, d, d_dot, _ = y.tolist()
+        terms = stance_terms(t, gamma, gamma_dot, d, d_dot, theta0, thetadot0, params)
+        return [gamma_dot, terms.gamma_ddot, d_dot, terms.d_ddot, terms.hip_torque_nm * thetadot0]
 
     def leg_extended(t, y):
         return y[2] - d_e
 
     def normal_force_zero(t, y):
-        return stance_terms(t, y[0], y[1], y[2], y[3], theta0, thetadot0, params).normal_force_n
+        gamma, gamma_dot, d, d_dot, _ = y.tolist()
+        return stance_terms(t, gamma, gamma_dot, d, d_dot, theta0, thetadot0, params).normal_force_n
 
     def hip_strike(t, y):
-        return y[2] * math.sin(theta0 + thetadot0 * t - y[0])
+        gamma, d = float(y[0]), float(y[2])
+        return d * math.sin(theta0 + thetadot0 * t - gamma)
 
     def front_strike(t, y):
-        return y[2] * math.sin(theta0 + thetadot0 * t - y[0]) + l * math.sin(y[0])
+        gamma, d = float(y[0]), float(y[2])
+        return d * math.sin(theta0 + thetadot0 * t - gamma) + l * math.sin(gamma)
 
     events = (leg_extended, normal_force_zero, hip_strike, front_strike)
     for event, direction in zip(events, (1.0, -1.0, -1.0, -1.0)):
@@ -197,7 +210,8 @@ def solve_stance(
         return _result(params, initial, options, immediate, np.array([0.0]), y0[:, None])
     rhs, events = _make_problem(params, initial)
     sol = solve_ivp(
-        rhs, (0.0, options.t_max_s), y0, method=options.method, rtol=options.rtol, atol=options.atol, events=events
+        rhs, (0.0, options.t_max_s), y0, method=options.method, rtol=options.rtol, atol=options.atol,
+        max_step=options.max_step_s, events=events,
     )
     if sol.status == -1:
         return _result(params, initial, options, f"solver_failure: {sol.message}", sol.t, sol.y)
@@ -213,7 +227,7 @@ def _result(params, initial, options, event, t_s, states) -> StanceResult:
     gamma, gamma_dot, d, d_dot, work = states
     terms = stance_terms(t_s, gamma, gamma_dot, d, d_dot, theta0, thetadot0, params, xp=np)
     normal, friction = np.asarray(terms.normal_force_n), np.asarray(terms.friction_force_n)
-    pressed = normal > 0.0
+    pressed = normal >= FRICTION_LOAD_FRACTION * params.m * params.g
     friction_ratio = np.abs(friction[pressed] / normal[pressed]) if pressed.any() else np.array([math.nan])
     end = -1
     t_end, end_values = float(t_s[end]), [float(v) for v in states[:4, end]]

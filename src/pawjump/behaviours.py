@@ -1,0 +1,105 @@
+"""Behaviours as desired hip-angle and wheel-speed profiles: the five-phase running jump (section 5.1),
+the stand-up manoeuvre (section 2.6) and the standing jump (section 4.3)."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from pawjump.control import Profile, cumulative_angle, piecewise_linear, segment_starts
+from pawjump.model import FRONT
+from pawjump.parameters import (ACCELERATION_TIME_S, FRONT_ANGLE_FINAL_RAD, FRONT_ANGLE_INITIAL_RAD,
+                                FRONT_WHEEL_FREE_END_S, REAR_ANGLE_FINAL_RAD, JumpParams)
+
+
+def _per_leg(front: np.ndarray, rear: np.ndarray) -> np.ndarray:
+    return np.stack([front, front, rear, rear], axis=1)
+
+
+def running_jump_profile(params: JumpParams, time_s: np.ndarray, dt_s: float) -> Profile:
+    """Figures 5.1/5.2/5.4/5.5 reconstructed from the text.
+
+    Hips: front legs hold delta_f1 until tau, then thrust linearly to delta_f2 at t_f; rear legs hold
+    delta_r1 until t_r1, then rotate linearly to delta_r2 at t_r2; all hold afterwards (landing).
+    Wheels: all accelerate linearly from rest to omega1 over [0, tau]; then the front wheels spin freely
+    until 0.7 s (amplifier off) and afterwards track omega1 again; the rear wheels step to omega2 at tau
+    and to omega3 at t_w.
+    """
+    p, tau = params, ACCELERATION_TIME_S
+    end = max(time_s[-1], p.t_r2, p.t_f, p.t_w) + 1.0
+    front_hip = piecewise_linear(time_s, [0, tau, p.t_f, end], [FRONT_ANGLE_INITIAL_RAD] * 2 + [FRONT_ANGLE_FINAL_RAD] * 2)
+    rear_hip = piecewise_linear(time_s, [0, p.t_r1, p.t_r2, end], [p.delta_r1] * 2 + [REAR_ANGLE_FINAL_RAD] * 2)
+    front_wheel, _ = piecewise_linear(time_s, [0, tau, end], [0.0, p.omega1, p.omega1])
+    rear_wheel, _ = piecewise_linear(time_s, [0, tau, tau, p.t_w, p.t_w, end],
+                                     [0.0, p.omega1, p.omega2, p.omega2, p.omega3, p.omega3])
+    wheel_speed = _per_leg(front_wheel, rear_wheel)
+    front_enabled = ~((time_s >= tau) & (time_s < FRONT_WHEEL_FREE_END_S))
+    enabled = _per_leg(front_enabled, np.ones_like(front_enabled))
+    reanchor = _per_leg(segment_starts(time_s, [FRONT_WHEEL_FREE_END_S]), segment_starts(time_s, [tau, p.t_w]))
+    return Profile(time_s=time_s, hip_angle_rad=_per_leg(front_hip[0], rear_hip[0]),
+                   hip_rate_rad_s=_per_leg(front_hip[1], rear_hip[1]),
+                   wheel_angle_rad=cumulative_angle(wheel_speed, dt_s), wheel_speed_rad_s=wheel_speed,
+                   wheel_enabled=enabled, wheel_reanchor=reanchor)
+
+
+def initial_hip_angles(params: JumpParams) -> np.ndarray:
+    """The crouch the running jump starts from: delta_f1 at the front, delta_r1 at the rear."""
+    return np.where(FRONT, FRONT_ANGLE_INITIAL_RAD, params.delta_r1)
+
+
+def _hold_wheels(time_s: np.ndarray) -> dict[str, np.ndarray]:
+    zeros = np.zeros((len(time_s), 4))
+    return dict(wheel_angle_rad=zeros, wheel_speed_rad_s=zeros.copy(), wheel_enabled=np.ones((len(time_s), 4)),
+                wheel_reanchor=zeros.copy())
+
+
+@dataclass(frozen=True)
+class StandUpParams:
+    """Stand-up (section 2.6): lying on the belly, legs parallel to the ground, commanded to vertical.
+
+    The legs follow a smooth (cosine) trajectory from their start angles to 0 over ``duration_s``.
+    """
+
+    start_s: float = 0.2
+    duration_s: float = 1.5
+    front_start_rad: float = -np.pi / 2
+    rear_start_rad: float = np.pi / 2
+    total_s: float = 2.5
+
+
+def stand_up_profile(sp: StandUpParams, time_s: np.ndarray) -> Profile:
+    s = np.clip((time_s - sp.start_s) / sp.duration_s, 0.0, 1.0)
+    blend = 0.5 * (1 - np.cos(np.pi * s))
+    rate = np.where((s > 0) & (s < 1), 0.5 * np.pi * np.sin(np.pi * s) / sp.duration_s, 0.0)
+    front = sp.front_start_rad * (1 - blend)
+    rear = sp.rear_start_rad * (1 - blend)
+    return Profile(time_s=time_s, hip_angle_rad=_per_leg(front, rear),
+                   hip_rate_rad_s=_per_leg(-sp.front_start_rad * rate, -sp.rear_start_rad * rate),
+                   **_hold_wheels(time_s))
+
+
+@dataclass(frozen=True)
+class StandingJumpParams:
+    """Standing jump (section 4.3): no run-up; crouch, front legs thrust (robot leans back on its hind
+    legs), then the rear legs rotate back to throw the body up. Wheels hold their angle."""
+
+    front_initial_rad: float = -1.05
+    rear_initial_rad: float = -0.35
+    front_start_s: float = 0.3
+    front_end_s: float = 0.38
+    front_final_rad: float = 0.3
+    rear_start_s: float = 0.36
+    rear_end_s: float = 0.5
+    rear_final_rad: float = 0.8
+    total_s: float = 1.0
+
+
+def standing_jump_profile(sj: StandingJumpParams, time_s: np.ndarray) -> Profile:
+    end = time_s[-1] + 1.0
+    front = piecewise_linear(time_s, [0, sj.front_start_s, sj.front_end_s, end],
+                             [sj.front_initial_rad] * 2 + [sj.front_final_rad] * 2)
+    rear = piecewise_linear(time_s, [0, sj.rear_start_s, sj.rear_end_s, end],
+                            [sj.rear_initial_rad] * 2 + [sj.rear_final_rad] * 2)
+    return Profile(time_s=time_s, hip_angle_rad=_per_leg(front[0], rear[0]), hip_rate_rad_s=_per_leg(front[1], rear[1]),
+                   **_hold_wheels(time_s))

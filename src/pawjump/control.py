@@ -1,0 +1,84 @@
+"""Control: PID with a clamped integral (eqs. 2.3 and 2.6) and piecewise-linear desired trajectories."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from numba import njit
+
+
+@njit(cache=True)
+def pid_torque(angle: float, rate: float, desired_angle: float, desired_rate: float, integral: float,
+               kp: float, kd: float, ki: float, integral_limit: float, dt_s: float):
+    """Desired torque from a PID on angle error, the error integral clamped to +-integral_limit.
+
+    Returns (torque, new integral). Errors are desired minus actual, so positive gains restore.
+    """
+    error = desired_angle - angle
+    integral = min(max(integral + error * dt_s, -integral_limit), integral_limit)
+    torque = kp * error + kd * (desired_rate - rate) + ki * integral
+    return torque, integral
+
+
+def piecewise_linear(times_s: np.ndarray, knot_times_s, knot_values) -> tuple[np.ndarray, np.ndarray]:
+    """Value and slope of a piecewise-linear profile through the knots (held flat outside them).
+
+    Knots may repeat a time to make a step. Returns (value, slope) on ``times_s``; the slope at a
+    knot is that of the segment starting there.
+    """
+    kt = np.asarray(knot_times_s, dtype=float)
+    kv = np.asarray(knot_values, dtype=float)
+    if np.any(np.diff(kt) < 0):
+        raise ValueError(f"knot times must be non-decreasing, got {kt.tolist()}")
+    idx = np.searchsorted(kt, times_s, side="right") - 1
+    idx = np.clip(idx, 0, len(kt) - 1)
+    nxt = np.minimum(idx + 1, len(kt) - 1)
+    span = kt[nxt] - kt[idx]
+    slope_seg = np.where(span > 0, (kv[nxt] - kv[idx]) / np.where(span > 0, span, 1.0), 0.0)
+    inside = (times_s >= kt[0]) & (times_s < kt[-1])
+    slope = np.where(inside, slope_seg, 0.0)
+    value = kv[idx] + slope * (times_s - kt[idx])
+    value = np.where(times_s < kt[0], kv[0], value)
+    value = np.where(times_s >= kt[-1], kv[-1], value)
+    return value, slope
+
+
+def cumulative_angle(speed_rad_s: np.ndarray, dt_s: float) -> np.ndarray:
+    """Desired angle as the trapezoidal integral of a desired speed sampled every dt (starts at 0)."""
+    out = np.zeros_like(speed_rad_s)
+    out[1:] = np.cumsum(0.5 * (speed_rad_s[1:] + speed_rad_s[:-1]) * dt_s, axis=0)
+    return out
+
+
+@dataclass(frozen=True)
+class Profile:
+    """Desired trajectories on the simulation time grid; arrays are (n_steps, 4) in LEGS order.
+
+    ``wheel_enabled`` is 0 where a wheel's amplifier is off (the wheel spins freely).
+    ``wheel_reanchor`` is 1 on the steps where a new wheel-speed segment starts: there the desired
+    wheel angle restarts from the wheel's actual angle, so an unreachable speed in one segment does not
+    carry an angle error into the next.
+    """
+
+    time_s: np.ndarray
+    hip_angle_rad: np.ndarray
+    hip_rate_rad_s: np.ndarray
+    wheel_angle_rad: np.ndarray
+    wheel_speed_rad_s: np.ndarray
+    wheel_enabled: np.ndarray
+    wheel_reanchor: np.ndarray
+
+    def packed(self) -> np.ndarray:
+        """(n_steps, 24) [hip angle, hip rate, wheel angle, wheel speed, enabled, reanchor] for the kernel."""
+        return np.ascontiguousarray(np.hstack([self.hip_angle_rad, self.hip_rate_rad_s, self.wheel_angle_rad,
+                                               self.wheel_speed_rad_s, self.wheel_enabled.astype(float),
+                                               self.wheel_reanchor.astype(float)]))
+
+
+def segment_starts(time_s: np.ndarray, switch_times_s) -> np.ndarray:
+    """Boolean mask, True at the first sample at or after each switch time."""
+    mask = np.zeros(len(time_s), dtype=bool)
+    idx = np.searchsorted(time_s, np.asarray(switch_times_s, dtype=float), side="left")
+    mask[idx[idx < len(time_s)]] = True
+    return mask

@@ -1,0 +1,145 @@
+"""Drivetrain (thesis section 2.4): battery, hip amplifier + RL motor, wheel PWM amplifier + motor.
+
+Scalar numba kernels, called once per motor per step by the simulation's controller kernel, and
+usable on their own (the tests drive them directly). All currents in A, voltages in V, speeds are
+motor-shaft speeds in rad/s unless the name says otherwise.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+from numba import njit
+
+from pawjump.robot import RobotSpec
+
+
+@njit(cache=True)
+def battery_voltage(ideal_v: float, resistance_ohm: float, current_a: float) -> float:
+    """Terminal voltage v_b = V_bf - i_b R_b (eq. 2.13)."""
+    return ideal_v - current_a * resistance_ohm
+
+
+@njit(cache=True)
+def _clip(x: float, limit: float) -> float:
+    return min(max(x, -limit), limit)
+
+
+@njit(cache=True)
+def hip_amp_motor_step(desired_a: float, current_a: float, amp_integral_as: float, motor_speed_rad_s: float,
+                       battery_v: float, kp_v_a: float, ki_v_as: float, resistance_ohm: float,
+                       inductance_h: float, speed_const: float, current_limit_a: float, dt_s: float):
+    """Advance the hip amplifier's PI current loop (eqs. 2.14-2.17) and the RL motor (2.18-2.20) by dt.
+
+    The motor current is solved exactly over the step with the amplifier voltage held (zero-order hold
+    on the PI loop): unsaturated, the closed loop is L di/dt = (K_P + R)(i_d - i) + K_I E; saturated, the
+    winding sees +-v_b. Returns (current at end, mean current over the step, amp integral, motor voltage).
+    """
+    i_d = _clip(desired_a, current_limit_a)
+    v_set = resistance_ohm * i_d + speed_const * motor_speed_rad_s
+    v_m = kp_v_a * (i_d - current_a) + ki_v_as * amp_integral_as + v_set
+    if abs(v_m) <= battery_v:
+        gain = kp_v_a + resistance_ohm
+        i_inf = i_d + ki_v_as * amp_integral_as / gain
+    else:
+        v_m = math.copysign(battery_v, v_m)
+        gain = resistance_ohm
+        i_inf = (v_m - speed_const * motor_speed_rad_s) / resistance_ohm
+    x = dt_s * gain / inductance_h
+    decay = math.exp(-x)
+    i_end = i_inf + (current_a - i_inf) * decay
+    i_mean = i_inf + (current_a - i_inf) * (1.0 - decay) / x
+    i_end = _clip(i_end, current_limit_a)
+    i_mean = _clip(i_mean, current_limit_a)
+    if abs(v_m) < battery_v:   # anti-windup: integrate only while the amplifier is not saturated
+        amp_integral_as += (i_d - i_mean) * dt_s
+    return i_end, i_mean, amp_integral_as, v_m
+
+
+@njit(cache=True)
+def wheel_duty_factor(desired_a: float, motor_speed_rad_s: float, battery_v: float, amp_resistance_ohm: float,
+                      resistance_ohm: float, speed_const: float) -> float:
+    """Duty factor lambda giving the desired wheel motor current (eq. 2.12), clipped to [-1, 1].
+
+    Solves R_amp i_d lambda^2 - v_b lambda + (K_w w + i_d R) = 0 for its smaller root, written as
+    2c / (v_b + sqrt(D)) so that i_d -> 0 is exact; an unreachable current gives full duty.
+    """
+    a = desired_a * amp_resistance_ohm
+    c = speed_const * motor_speed_rad_s + desired_a * resistance_ohm
+    disc = battery_v * battery_v - 4.0 * a * c
+    if disc < 0.0:
+        lam = 1.0 if desired_a > 0.0 else -1.0
+    else:
+        lam = 2.0 * c / (battery_v + math.sqrt(disc))
+    return min(max(lam, -1.0), 1.0)
+
+
+@njit(cache=True)
+def wheel_motor_current(duty: float, motor_speed_rad_s: float, battery_v: float, amp_resistance_ohm: float,
+                        resistance_ohm: float, speed_const: float) -> float:
+    """Wheel motor current (eq. 2.27), winding inductance neglected as in the thesis."""
+    return (duty * battery_v - speed_const * motor_speed_rad_s) / (resistance_ohm + duty * duty * amp_resistance_ohm)
+
+
+# ----------------------------------------------------------------------------------------------------
+# Python-level helpers on a RobotSpec (tests, docs, plots)
+
+@dataclass(frozen=True)
+class MotorLimits:
+    hip_current_limited_torque_nm: float
+    hip_stall_torque_nm: float
+    wheel_stall_torque_nm: float
+    hip_no_load_speed_rad_s: float
+    wheel_no_load_speed_rad_s: float
+
+
+def motor_limits(robot: RobotSpec, *, supply_v: float | None = None) -> MotorLimits:
+    """Torques and speeds at the leg/wheel from the motor model alone (no dynamics).
+
+    Stall: zero speed, full supply voltage across the winding (hip, no amplifier current limit) or duty 1
+    through the wheel amplifier's resistance.
+    """
+    v = robot.battery_voltage_v if supply_v is None else supply_v
+    hip_k = robot.hip_alpha * robot.hip_torque_constant_nm_a
+    wheel_k = robot.wheel_alpha * robot.wheel_torque_constant_nm_a
+    wheel_stall_a = wheel_motor_current(1.0, 0.0, v, robot.wheel_amp_resistance_ohm, robot.wheel_resistance_ohm,
+                                        robot.wheel_speed_constant_v_s_rad)
+    return MotorLimits(
+        hip_current_limited_torque_nm=hip_k * robot.hip_current_limit_a,
+        hip_stall_torque_nm=hip_k * v / robot.hip_resistance_ohm,
+        wheel_stall_torque_nm=wheel_k * wheel_stall_a,
+        hip_no_load_speed_rad_s=v / robot.hip_speed_constant_v_s_rad / robot.hip_reduction,
+        wheel_no_load_speed_rad_s=v / robot.wheel_speed_constant_v_s_rad / robot.wheel_reduction,
+    )
+
+
+def drivetrain_constants(robot: RobotSpec, dt_s: float) -> np.ndarray:
+    """Pack the constants the controller kernel reads, in the order of CONSTANT_NAMES."""
+    values = {
+        "dt": dt_s,
+        "v_bf": robot.battery_voltage_v, "r_b": robot.battery_resistance_ohm,
+        "hip_kp": robot.hip_kp_nm_rad, "hip_kd": robot.hip_kd_nm_s_rad, "hip_ki": robot.hip_ki_nm_rad_s,
+        "hip_ilim": robot.hip_integral_limit_rad_s,
+        "wheel_kp": robot.wheel_kp_nm_rad, "wheel_kd": robot.wheel_kd_nm_s_rad, "wheel_ki": robot.wheel_ki_nm_rad_s,
+        "wheel_ilim": robot.wheel_integral_limit_rad_s,
+        "hip_alpha_kt": robot.hip_alpha * robot.hip_torque_constant_nm_a,
+        "hip_reduction": robot.hip_reduction,
+        "hip_amp_gain": robot.hip_amp_input_gain_a_v,
+        "hip_amp_kp": robot.hip_amp_kp_v_a, "hip_amp_ki": robot.hip_amp_ki_v_a_s,
+        "hip_r": robot.hip_resistance_ohm, "hip_l": robot.hip_inductance_h,
+        "hip_kw": robot.hip_speed_constant_v_s_rad, "hip_ilimit": robot.hip_current_limit_a,
+        "wheel_alpha_kt": robot.wheel_alpha * robot.wheel_torque_constant_nm_a,
+        "wheel_reduction": robot.wheel_reduction,
+        "wheel_r_amp": robot.wheel_amp_resistance_ohm, "wheel_r": robot.wheel_resistance_ohm,
+        "wheel_kw": robot.wheel_speed_constant_v_s_rad,
+    }
+    return np.array([values[n] for n in CONSTANT_NAMES], dtype=np.float64)
+
+
+CONSTANT_NAMES: tuple[str, ...] = (
+    "dt", "v_bf", "r_b", "hip_kp", "hip_kd", "hip_ki", "hip_ilim", "wheel_kp", "wheel_kd", "wheel_ki",
+    "wheel_ilim", "hip_alpha_kt", "hip_reduction", "hip_amp_gain", "hip_amp_kp", "hip_amp_ki", "hip_r", "hip_l",
+    "hip_kw", "hip_ilimit", "wheel_alpha_kt", "wheel_reduction", "wheel_r_amp", "wheel_r", "wheel_kw",
+)

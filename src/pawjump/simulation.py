@@ -1,0 +1,416 @@
+"""Simulation: close the loop between the MuJoCo plant and the controller/drivetrain kernel.
+
+``simulate(params)`` is a pure function of (jump parameters, robot, scenario) to a JumpResult; the
+optimizers, analyses and the CLI are built on it. One MjModel is built per (robot, timestep) and
+process; every run gets a fresh MjData.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+from concurrent.futures import ProcessPoolExecutor
+from dataclasses import dataclass, field
+from functools import lru_cache
+from typing import Any, Mapping, Sequence
+
+import mujoco
+import numpy as np
+from numba import njit
+
+from pawjump import metrics as M
+from pawjump.behaviours import (StandingJumpParams, StandUpParams, initial_hip_angles, running_jump_profile,
+                                stand_up_profile, standing_jump_profile)
+from pawjump.control import Profile, pid_torque
+from pawjump.drivetrain import (battery_voltage, drivetrain_constants, hip_amp_motor_step, wheel_duty_factor,
+                                wheel_motor_current)
+from pawjump.model import DEFAULT_TIMESTEP_S, FRONT, LEGS, Plant, build_plant, crouch_pose
+from pawjump.parameters import ACCELERATION_TIME_S, JumpParams, ParameterError
+from pawjump.robot import RobotSpec, default_robot, load_robot
+
+
+@dataclass(frozen=True)
+class Scenario:
+    """What the robot jumps in: duration, time step, and the battery's state."""
+
+    duration_s: float = 1.2
+    timestep_s: float = DEFAULT_TIMESTEP_S
+    battery_voltage_v: float | None = None   # None: the robot spec's V_bf
+    stop_after_landing_s: float = 0.05       # end the run this long after touchdown (metrics are complete)
+
+    def __post_init__(self) -> None:
+        if not (0.1 <= self.duration_s <= 30.0):
+            raise ParameterError(f"duration_s: must be in [0.1, 30] s, got {self.duration_s}")
+        if not (1e-5 <= self.timestep_s <= 0.005):
+            raise ParameterError(f"timestep_s: must be in [1e-5, 0.005] s, got {self.timestep_s}")
+        if self.battery_voltage_v is not None and not (0 < self.battery_voltage_v <= 100):
+            raise ParameterError(f"battery_voltage_v: must be in (0, 100] V, got {self.battery_voltage_v}")
+
+
+# ---------------------------------------------------------------------------------------------------
+# Trace layout
+
+def _cols(prefix: str) -> list[str]:
+    return [f"{prefix}_{leg}" for leg in LEGS]
+
+
+LOG_COLUMNS: tuple[str, ...] = tuple(
+    ["time_s"] + _cols("hip_angle_rad") + _cols("shaft_angle_rad") + _cols("hip_desired_rad")
+    + _cols("wheel_speed_rad_s") + _cols("wheel_desired_rad_s") + _cols("leg_compression_m")
+    + _cols("hip_current_a") + _cols("wheel_current_a") + _cols("hip_torque_nm") + _cols("wheel_torque_nm")
+    + ["battery_voltage_v", "battery_current_a"] + _cols("wheel_normal_force_n") + ["body_normal_force_n"]
+    + ["cg_x_m", "cg_y_m", "cg_z_m", "body_x_m", "body_y_m", "body_z_m", "body_pitch_rad", "body_up_z"]
+    + [f"wheel_{a}_m_{leg}" for leg in LEGS for a in ("x", "y", "z")]
+)
+COL = {name: i for i, name in enumerate(LOG_COLUMNS)}
+_N_STATE = 30
+
+
+def _block(name: str) -> slice:
+    start = COL[f"{name}_{LEGS[0]}"]
+    return slice(start, start + 4)
+
+
+_HIP_ANGLE, _SHAFT, _HIP_DES = COL["hip_angle_rad_fl"], COL["shaft_angle_rad_fl"], COL["hip_desired_rad_fl"]
+_W_SPEED, _W_DES, _COMPRESSION = COL["wheel_speed_rad_s_fl"], COL["wheel_desired_rad_s_fl"], COL["leg_compression_m_fl"]
+_HIP_I, _WHEEL_I = COL["hip_current_a_fl"], COL["wheel_current_a_fl"]
+_HIP_T, _WHEEL_T = COL["hip_torque_nm_fl"], COL["wheel_torque_nm_fl"]
+_VB, _IB, _W_TOUCH, _B_TOUCH = COL["battery_voltage_v"], COL["battery_current_a"], COL["wheel_normal_force_n_fl"], COL["body_normal_force_n"]
+_CG, _BODY, _PITCH, _UP, _W_POS = COL["cg_x_m"], COL["body_x_m"], COL["body_pitch_rad"], COL["body_up_z"], COL["wheel_x_m_fl"]
+# state layout
+_S_HIP_INT, _S_WHEEL_INT, _S_HIP_I, _S_AMP_E, _S_W_OFFSET, _S_W_ENABLED, _S_IB, _S_ENERGY = 0, 4, 8, 12, 16, 20, 24, 25
+
+
+@njit(cache=True)
+def _control_step(k, qpos, qvel, sensordata, xpos, xmat, subtree_com, ctrl, prof, c, state, ix, log):
+    """Controller + drivetrain for one step (four hips, four wheels, the shared battery); logs row k.
+
+    ix: int array [shaft_qpos 4, shaft_dof 4, belt_qpos 4, spring_qpos 4, wheel_qpos 4, wheel_dof 4,
+    hip_act 4, wheel_act 4, wheel_body 4, wheel_touch 4, body_touch, root_body]. The battery voltage
+    uses the previous step's total current (the thesis's memory block). Returns 1 if not finite.
+    """
+    dt = c[0]
+    vb = max(battery_voltage(c[1], c[2], state[_S_IB]), 0.5)
+    ib = 0.0
+    log[k, 0] = k * dt
+    for j in range(4):
+        theta = qpos[ix[j]]
+        rate = qvel[ix[4 + j]]
+        t_hip, state[_S_HIP_INT + j] = pid_torque(theta, rate, prof[k, j], prof[k, 4 + j], state[_S_HIP_INT + j],
+                                                  c[3], c[4], c[5], c[6], dt)
+        i_desired = c[13] * (t_hip / c[11] / c[13])      # eqs. 2.7, 2.9, 2.14: torque -> v_a -> i_d
+        i_end, i_mean, state[_S_AMP_E + j], v_m = hip_amp_motor_step(
+            i_desired, state[_S_HIP_I + j], state[_S_AMP_E + j], rate * c[12], vb,
+            c[14], c[15], c[16], c[17], c[18], c[19], dt)
+        state[_S_HIP_I + j] = i_end
+        torque = c[11] * i_mean
+        ctrl[ix[24 + j]] = torque
+        ib += v_m * i_mean / vb
+        log[k, _HIP_ANGLE + j] = theta + qpos[ix[8 + j]]
+        log[k, _SHAFT + j] = theta
+        log[k, _HIP_DES + j] = prof[k, j]
+        log[k, _COMPRESSION + j] = qpos[ix[12 + j]]
+        log[k, _HIP_I + j] = i_mean
+        log[k, _HIP_T + j] = torque
+    for j in range(4):
+        w_angle = qpos[ix[16 + j]]
+        w_rate = qvel[ix[20 + j]]
+        enabled = prof[k, 16 + j] > 0.5
+        i_m = 0.0
+        torque = 0.0
+        if enabled:
+            if (state[_S_W_ENABLED + j] < 0.5 and k > 0) or prof[k, 20 + j] > 0.5:   # new segment or re-engaging
+                state[_S_W_OFFSET + j] = w_angle - prof[k, 8 + j]
+                state[_S_WHEEL_INT + j] = 0.0
+            t_w, state[_S_WHEEL_INT + j] = pid_torque(w_angle, w_rate, prof[k, 8 + j] + state[_S_W_OFFSET + j],
+                                                      prof[k, 12 + j], state[_S_WHEEL_INT + j],
+                                                      c[7], c[8], c[9], c[10], dt)
+            motor_speed = w_rate * c[21]
+            duty = wheel_duty_factor(t_w / c[20], motor_speed, vb, c[22], c[23], c[24])
+            i_m = wheel_motor_current(duty, motor_speed, vb, c[22], c[23], c[24])
+            torque = c[20] * i_m
+            ib += duty * i_m
+        state[_S_W_ENABLED + j] = 1.0 if enabled else 0.0
+        ctrl[ix[28 + j]] = torque
+        log[k, _W_SPEED + j] = w_rate
+        log[k, _W_DES + j] = prof[k, 12 + j]
+        log[k, _WHEEL_I + j] = i_m
+        log[k, _WHEEL_T + j] = torque
+        log[k, _W_TOUCH + j] = sensordata[ix[36 + j]]
+        for a in range(3):
+            log[k, _W_POS + 3 * j + a] = xpos[ix[32 + j], a]
+    state[_S_IB] = ib
+    state[_S_ENERGY] += vb * ib * dt
+    log[k, _VB] = vb
+    log[k, _IB] = ib
+    log[k, _B_TOUCH] = sensordata[ix[40]]
+    root = ix[41]
+    for a in range(3):
+        log[k, _CG + a] = subtree_com[root, a]
+        log[k, _BODY + a] = xpos[root, a]
+    log[k, _PITCH] = math.atan2(xmat[root, 6], xmat[root, 0])   # body x axis in world; nose up positive
+    log[k, _UP] = xmat[root, 8]
+    if not (math.isfinite(ib) and math.isfinite(qpos[2]) and math.isfinite(qvel[0])):
+        return 1
+    return 0
+
+
+# ---------------------------------------------------------------------------------------------------
+# Plant cache and the time loop
+
+@lru_cache(maxsize=8)
+def plant_for(robot: RobotSpec, timestep_s: float) -> Plant:
+    """One compiled model per (robot, timestep) and process."""
+    return build_plant(robot, timestep_s=timestep_s)
+
+
+def _index_array(plant: Plant) -> np.ndarray:
+    i = plant.index
+    return np.concatenate([i.shaft_qpos, i.shaft_dof, i.belt_qpos, i.spring_qpos, i.wheel_qpos, i.wheel_dof,
+                           i.hip_actuator, i.wheel_actuator, i.wheel_body, i.wheel_touch_adr,
+                           [i.body_touch_adr, i.root_body]]).astype(np.int64)
+
+
+@dataclass(frozen=True)
+class RunOutcome:
+    log: np.ndarray
+    energy_j: float
+    diverged: str | None
+
+
+def _robot_with_scenario(robot: RobotSpec, scenario: Scenario) -> RobotSpec:
+    if scenario.battery_voltage_v is None:
+        return robot
+    return robot.replace(battery_voltage_v=scenario.battery_voltage_v)
+
+
+def run_profile(plant: Plant, profile: Profile, qpos0: np.ndarray, *, should_stop=None,
+                check_every: int = 40) -> RunOutcome:
+    """Step the closed loop along a desired profile from qpos0 at rest. ``should_stop(log, k)`` may end it."""
+    model = plant.model
+    data = mujoco.MjData(model)
+    data.qpos[:] = qpos0
+    mujoco.mj_forward(model, data)
+    n = len(profile.time_s)
+    prof = profile.packed()
+    consts = drivetrain_constants(plant.robot, model.opt.timestep)
+    state = np.zeros(_N_STATE)
+    state[_S_W_ENABLED:_S_W_ENABLED + 4] = 1.0
+    ix = _index_array(plant)
+    log = np.zeros((n, len(LOG_COLUMNS)))
+    qpos, qvel, sens, xpos, xmat, com, ctrl = (data.qpos, data.qvel, data.sensordata, data.xpos, data.xmat,
+                                                data.subtree_com, data.ctrl)
+    bad_qacc = mujoco.mjtWarning.mjWARN_BADQACC
+    diverged = None
+    k = 0
+    for k in range(n):
+        if _control_step(k, qpos, qvel, sens, xpos, xmat, com, ctrl, prof, consts, state, ix, log):
+            diverged = f"simulation went non-finite at t={k * model.opt.timestep:.4f} s"
+            break
+        mujoco.mj_step(model, data)
+        if (k + 1) % check_every == 0:
+            if data.warning[bad_qacc].number > 0 or not np.isfinite(data.qacc).all():
+                diverged = f"simulation diverged (bad accelerations) at t={k * model.opt.timestep:.4f} s"
+                break
+            if should_stop is not None and should_stop(log, k):
+                break
+    return RunOutcome(log=log[: k + 1], energy_j=float(state[_S_ENERGY]), diverged=diverged)
+
+
+# ---------------------------------------------------------------------------------------------------
+# Results
+
+@dataclass(frozen=True)
+class Trace:
+    """Time series of one run: ``data`` is (n_steps, len(columns))."""
+
+    data: np.ndarray
+    columns: tuple[str, ...] = LOG_COLUMNS
+
+    def __getitem__(self, name: str) -> np.ndarray:
+        if name in COL:
+            return self.data[:, COL[name]]
+        if f"{name}_{LEGS[0]}" in COL:
+            return self.data[:, _block(name)]
+        raise KeyError(f"unknown trace column {name!r}")
+
+    @property
+    def time_s(self) -> np.ndarray:
+        return self.data[:, 0]
+
+    def to_dataframe(self):
+        import pandas as pd
+
+        return pd.DataFrame(self.data, columns=list(self.columns))
+
+
+@dataclass(frozen=True)
+class JumpResult:
+    params: JumpParams | None
+    jump_height_m: float
+    failed: bool
+    failure_reason: str | None
+    metrics: dict[str, Any]
+    trace: Trace | None = field(default=None, repr=False)
+
+    def to_dataframe(self):
+        if self.trace is None:
+            raise ValueError("this result was computed without its trace (keep_trace=False)")
+        return self.trace.to_dataframe()
+
+
+def _failure_reason(trace: Trace, flight: M.FlightPhase, diverged: str | None) -> str | None:
+    if diverged:
+        return diverged
+    pitch, up = trace["body_pitch_rad"], trace["body_up_z"]
+    flipped = np.flatnonzero((np.abs(pitch) > math.pi / 2) | (up < 0.0))
+    if flipped.size:
+        return f"flipped: body pitched past 90 deg at t={trace.time_s[flipped[0]]:.3f} s"
+    end = flight.landing_index if flight.landing_index is not None else len(trace.time_s)
+    strike = np.flatnonzero(trace["body_normal_force_n"][:end] > M.CONTACT_FORCE_N)
+    if strike.size:
+        return f"body struck the ground at t={trace.time_s[strike[0]]:.3f} s"
+    return None
+
+
+def jump_metrics(trace: Trace, robot: RobotSpec, energy_j: float, diverged: str | None) -> tuple[float, str | None, dict]:
+    """All metrics of a running jump from its trace; returns (height, failure reason, metrics)."""
+    t = trace.time_s
+    touch = trace["wheel_normal_force_n"]
+    flight = M.find_flight(t, touch, after_s=ACCELERATION_TIME_S)
+    reason = _failure_reason(trace, flight, diverged)
+    rear = ~FRONT
+    r = robot.wheel_radius_m
+    wx, wz = trace.data[:, _W_POS::3][:, :4], trace.data[:, _W_POS + 2::3][:, :4]
+    low = wz - r
+    low = low - low[0]
+    height = 0.0
+    if reason is None and flight.takeoff_index is not None:
+        sides = [M.obstacle_height_m(wx[:, f], low[:, f], wx[:, b], low[:, b]) for f, b in ((0, 2), (1, 3))]
+        height = float(min(sides))
+    metrics: dict[str, Any] = {
+        "jump_height_m": height,
+        "takeoff_time_s": None, "takeoff_velocity_m_s": None, "takeoff_angle_rad": None,
+        "landing_time_s": None, "flight_time_s": None,
+        "max_rear_leg_compression_m": float(trace["leg_compression_m"][:, rear].max()),
+        "max_front_leg_compression_m": float(trace["leg_compression_m"][:, FRONT].max()),
+        "max_rear_wheel_speed_rad_s": float(trace["wheel_speed_rad_s"][:, rear].max()),
+        "peak_hip_torque_nm": float(np.abs(trace["hip_torque_nm"]).max()),
+        "peak_hip_current_a": float(np.abs(trace["hip_current_a"]).max()),
+        "peak_wheel_current_a": float(np.abs(trace["wheel_current_a"]).max()),
+        "min_battery_voltage_v": float(trace["battery_voltage_v"].min()),
+        "energy_drawn_j": energy_j,
+        "max_body_pitch_rad": float(trace["body_pitch_rad"].max()),
+        "front_wheels_lift_before_thrust": bool(
+            (touch[(t > 0.05) & (t < ACCELERATION_TIME_S)][:, FRONT] < M.CONTACT_FORCE_N).all(axis=1).any()),
+        "simulated_time_s": float(t[-1]),
+        "failed": reason is not None,
+        "failure_reason": reason,
+    }
+    if flight.takeoff_index is not None:
+        i = flight.takeoff_index
+        v = M.cg_velocity(t, np.column_stack([trace["cg_x_m"], trace["cg_y_m"], trace["cg_z_m"]]), i)
+        speed, angle = M.takeoff_velocity_and_angle(v)
+        metrics.update(takeoff_time_s=float(t[i]), takeoff_velocity_m_s=speed, takeoff_angle_rad=angle)
+        if flight.landing_index is not None:
+            metrics.update(landing_time_s=float(t[flight.landing_index]),
+                           flight_time_s=float(t[flight.landing_index] - t[i]))
+    if reason is None and flight.takeoff_index is None:
+        metrics["note"] = "no flight: the wheels never all left the ground"
+    return height, reason, metrics
+
+
+def _landed_stop(dt: float, linger_s: float):
+    """should_stop rule: end a run once it has flown, landed and lingered, or once it flipped."""
+    linger = int(round(linger_s / dt))
+    start = int(round((ACCELERATION_TIME_S + M.MIN_FLIGHT_S + linger_s) / dt))
+
+    def should_stop(log: np.ndarray, k: int) -> bool:
+        if log[k, _UP] < 0.0 or abs(log[k, _PITCH]) > math.pi / 2:
+            return True
+        if k < start:
+            return False
+        t = log[: k + 1, 0]
+        flight = M.find_flight(t, log[: k + 1, _W_TOUCH:_W_TOUCH + 4], after_s=ACCELERATION_TIME_S)
+        return flight.landing_index is not None and (k - flight.landing_index) > linger
+
+    return should_stop
+
+
+def _coerce_params(params: JumpParams | Mapping[str, float]) -> JumpParams:
+    if isinstance(params, JumpParams):
+        return params
+    if isinstance(params, Mapping):
+        return JumpParams.from_mapping(params)
+    raise ParameterError(f"params: expected JumpParams or a mapping of the eight parameters, got {type(params).__name__}")
+
+
+def _coerce_robot(robot: RobotSpec | str | os.PathLike | None) -> RobotSpec:
+    if robot is None:
+        return default_robot()
+    if isinstance(robot, RobotSpec):
+        return robot
+    return load_robot(robot)
+
+
+def time_grid(duration_s: float, dt_s: float) -> np.ndarray:
+    return np.arange(int(round(duration_s / dt_s))) * dt_s
+
+
+def simulate(params: JumpParams | Mapping[str, float], *, robot: RobotSpec | str | None = None,
+             scenario: Scenario | None = None, keep_trace: bool = True) -> JumpResult:
+    """Simulate PAW's five-phase running jump (section 5.1) and measure it.
+
+    Never raises for a failed or diverging jump: those return ``failed=True`` with a reason and height 0.
+    Raises ParameterError for bad parameters and RobotSpecError for a bad robot.
+    """
+    p = _coerce_params(params)
+    scenario = scenario or Scenario()
+    spec = _robot_with_scenario(_coerce_robot(robot), scenario)
+    plant = plant_for(spec, scenario.timestep_s)
+    t = time_grid(scenario.duration_s, scenario.timestep_s)
+    profile = running_jump_profile(p, t, scenario.timestep_s)
+    qpos0 = _static_crouch(plant, tuple(initial_hip_angles(p)))
+    try:
+        outcome = run_profile(plant, profile, qpos0,
+                              should_stop=_landed_stop(scenario.timestep_s, scenario.stop_after_landing_s))
+    except mujoco.FatalError as exc:   # pragma: no cover - MuJoCo aborts only on corrupt models
+        return JumpResult(p, 0.0, True, f"simulation diverged: {exc}", {"failed": True, "failure_reason": str(exc)})
+    trace = Trace(outcome.log)
+    height, reason, metrics = jump_metrics(trace, spec, outcome.energy_j, outcome.diverged)
+    if not math.isfinite(height):
+        height, reason = 0.0, reason or "non-finite jump height"
+    return JumpResult(p, height, reason is not None, reason, metrics, trace if keep_trace else None)
+
+
+@lru_cache(maxsize=256)
+def _static_crouch(plant: Plant, hip_angles: tuple[float, ...]) -> np.ndarray:
+    from pawjump.model import static_crouch_pose
+
+    q = static_crouch_pose(plant, np.array(hip_angles))
+    q.setflags(write=False)
+    return q
+
+
+def _simulate_one(args) -> JumpResult:
+    params, robot, scenario, keep_trace = args
+    return simulate(params, robot=robot, scenario=scenario, keep_trace=keep_trace)
+
+
+def simulate_many(param_sets: Sequence[JumpParams | Mapping[str, float]], *, robot: RobotSpec | str | None = None,
+                  scenario: Scenario | None = None, workers: int | None = None, keep_trace: bool = False,
+                  executor=None) -> list[JumpResult]:
+    """Simulate many parameter sets (same order as given) on ``workers`` processes (default: all cores).
+
+    Pass a long-lived ``concurrent.futures`` executor to avoid starting processes on every call.
+    """
+    sets = [_coerce_params(p) for p in param_sets]   # validate everything before any work
+    spec = _coerce_robot(robot)
+    jobs = [(p, spec, scenario, keep_trace) for p in sets]
+    if executor is not None:
+        return list(executor.map(_simulate_one, jobs, chunksize=max(1, len(jobs) // 8)))
+    workers = os.cpu_count() or 1 if workers is None else workers
+    if workers <= 1 or len(jobs) <= 1:
+        return [_simulate_one(j) for j in jobs]
+    with ProcessPoolExecutor(max_workers=min(workers, len(jobs))) as pool:
+        return list(pool.map(_simulate_one, jobs, chunksize=max(1, len(jobs) // (4 * workers))))
