@@ -5,8 +5,12 @@ from dataclasses import dataclass, field
 
 import pytest
 
-from pawjump.simple import TABLE_4_3, solve_stance
-from pawjump.simple.validation import validate_against_full_model, validation_table_markdown
+from pawjump.simple import TABLE_4_2, TABLE_4_3, solve_stance
+from pawjump.simple.validation import (
+    simple_params_from_robot,
+    validate_against_full_model,
+    validation_table_markdown,
+)
 
 
 @dataclass(frozen=True)
@@ -23,7 +27,7 @@ def test_validation_uses_the_front_liftoff_state_as_initial_conditions():
         calls.append(robot)
         return FakeStandingJump()
 
-    result = validate_against_full_model(robot="paw", standing_jump=standing_jump)
+    result = validate_against_full_model(params=TABLE_4_2, robot="paw", standing_jump=standing_jump)
     assert calls == ["paw"]
     assert result.initial == TABLE_4_3
     assert result.simple.takeoff_velocity_m_s == solve_stance().takeoff_velocity_m_s
@@ -33,6 +37,11 @@ def test_validation_uses_the_front_liftoff_state_as_initial_conditions():
     assert "| full (MuJoCo standing jump) | - | 1.400 | 0.700 | - |" in table
     assert f"{result.simple.takeoff_velocity_m_s:.3f}" in table
     assert "theta0 = 1.22" in table
+
+
+def test_bundled_robot_gives_table_4_2():
+    robot = pytest.importorskip("pawjump.robot", reason="robot spec (co-simulation) not available")
+    assert simple_params_from_robot(robot.load_robot()) == TABLE_4_2
 
 
 def test_validation_rejects_an_incomplete_liftoff_state():

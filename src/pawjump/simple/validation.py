@@ -42,6 +42,34 @@ class ValidationResult:
         return self.simple.takeoff_angle_rad - self.full_takeoff_angle_rad
 
 
+def simple_params_from_robot(robot: object) -> SimpleParams:
+    """Table 4.2 from a robot spec (``pawjump.robot.RobotSpec``), as section 4.3 derives it from Table 2.2.
+
+    l: front-rear hip separation; m: body mass (legs massless in the simple model); k: twice the
+    per-leg spring constant (both rear legs in the sagittal plane); d_e: leg length fully extended;
+    I: the pitch inertia, ``body_inertia_kg_m2[2]`` (Table 2.2's Izz: the thesis's ADAMS frame has y up
+    and z lateral, and Table 4.2 uses 0.372 kg m^2).
+    """
+    return SimpleParams(
+        l=robot.hip_separation_m,
+        m=robot.body_mass_kg,
+        k=2.0 * robot.leg_stiffness_n_m,
+        I=robot.body_inertia_kg_m2[2],
+        d_e=robot.leg_length_m,
+    )
+
+
+def _params_for(robot: object | None) -> SimpleParams:
+    """The robot's simple-model parameters; Table 4.2 when no robot spec module is available."""
+    if robot is not None and hasattr(robot, "hip_separation_m"):
+        return simple_params_from_robot(robot)
+    try:
+        from pawjump.robot import load_robot
+    except ImportError:
+        return TABLE_4_2
+    return simple_params_from_robot(load_robot(robot))
+
+
 def _full_model_standing_jump() -> Callable[..., object]:
     """``pawjump.simulation.standing_jump``; ImportError with a clear message until it lands."""
     try:
@@ -53,18 +81,19 @@ def _full_model_standing_jump() -> Callable[..., object]:
 
 def validate_against_full_model(
     *,
-    params: SimpleParams = TABLE_4_2,
+    params: SimpleParams | None = None,
     robot: object | None = None,
     options: SolveOptions | None = None,
     standing_jump: Callable[..., object] | None = None,
 ) -> ValidationResult:
     """Run the full standing jump, seed the simple model with its front-liftoff state, compare takeoffs.
 
-    params: the simple model's mechanical parameters (default Table 4.2: l is the full model's hip
-    separation, k twice its per-leg spring constant). robot is passed to the full model unchanged.
+    params: the simple model's mechanical parameters (default: :func:`simple_params_from_robot` of the
+    same robot, which for the bundled PAW is Table 4.2). robot is passed to the full model unchanged.
     standing_jump replaces ``pawjump.simulation.standing_jump`` (tests; other full models).
     """
     standing_jump = standing_jump or _full_model_standing_jump()
+    params = params if params is not None else _params_for(robot)
     full = standing_jump(robot=robot)
     initial = InitialConditions.from_mapping(dict(full.front_liftoff_state))
     return ValidationResult(
