@@ -36,15 +36,17 @@ def machine() -> str:
 
 def bench_single(repeats: int) -> None:
     solve_stance()  # warm up
-    times = []
+    times, cpu = [], []
     for _ in range(repeats):
-        start = time.perf_counter()
+        start, start_cpu = time.perf_counter(), time.process_time()
         result = solve_stance()
         times.append(time.perf_counter() - start)
+        cpu.append(time.process_time() - start_cpu)
     opts = SolveOptions()
-    print(f"single solve ({opts.method}, rtol {opts.rtol:g}, atol {opts.atol:g}): median {1e3 * statistics.median(times):.2f} ms,"
-          f" min {1e3 * min(times):.2f} ms over {repeats} ({result.n_steps} steps) -> "
-          f"{'MET' if statistics.median(times) < 5e-3 else 'NOT MET'} (< 5 ms)")
+    median = statistics.median(times)
+    print(f"single solve ({opts.method}, rtol {opts.rtol:g}, atol {opts.atol:g}, {result.n_steps} steps): wall median "
+          f"{1e3 * median:.2f} ms, min {1e3 * min(times):.2f} ms; CPU mean {1e3 * statistics.fmean(cpu):.2f} ms "
+          f"over {repeats} -> {'MET' if median < 5e-3 else 'NOT MET'} (< 5 ms wall median)")
     print(f"Table 4.2/4.3 default: event {result.takeoff_event}, t {result.takeoff_time_s:.5f} s, "
           f"v {result.takeoff_velocity_m_s:.5f} m/s, angle {result.takeoff_angle_rad:.5f} rad "
           f"({np.degrees(result.takeoff_angle_rad):.2f} deg), min N {result.min_normal_force_n:.2f} N, "
