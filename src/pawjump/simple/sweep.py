@@ -145,7 +145,7 @@ def run_sweep(
     order, with the inputs, the pi groups and the takeoff outcome.
     """
     points = [dict(p) for p in points]
-    workers = os.cpu_count() or 1 if workers is None else workers
+    workers = (os.cpu_count() or 1) if workers is None else workers
     if workers < 1:
         raise SimpleModelError(f"workers: must be >= 1, got {workers}")
     records: list[dict[str, object] | None] = [None] * len(points)
