@@ -4,7 +4,8 @@ pycma works on the unit cube (each variable scaled by its bounds) with pycma's o
 every asked set lies within the bounds. The start is the seed individual clipped into the bounds (the
 cube's centre without one), with step size ``sigma0`` in unit-cube coordinates. pycma draws from NumPy's
 global random state; this wrapper keeps that state of its own and restores the caller's after every call,
-so nothing outside sees or disturbs it.
+so nothing outside sees or disturbs it. pycma's stops on flat or unchanging heights are switched off
+(a generation of failed jumps is all zeros); its other stops (e.g. ``tolx``) are reported as ``cma_*``.
 """
 
 from __future__ import annotations
@@ -44,7 +45,9 @@ class CMAES:
         x0_unit = np.full(len(space), 0.5) if x0 is None else space.to_unit(x0)
         # pycma treats seed 0 as "from the clock": shift so every integer seed is reproducible
         options = {"popsize": self.population, "seed": int(seed) % (2**31 - 2) + 1, "bounds": [0.0, 1.0],
-                   "verbose": -9, "verb_disp": 0, "verb_log": 0}
+                   "verbose": -9, "verb_disp": 0, "verb_log": 0,
+                   # whole generations of failed (zero-height) jumps happen: don't stop on flat fitness
+                   "tolfun": 0.0, "tolfunhist": 0.0, "tolflatfitness": 10**9}
         self._random_state = np.random.RandomState(options["seed"]).get_state()
         with self._own_random_state(), contextlib.redirect_stdout(io.StringIO()):
             self._es = cma.CMAEvolutionStrategy(x0_unit, sigma0, options)

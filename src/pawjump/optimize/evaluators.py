@@ -305,14 +305,15 @@ class DaskEvaluator:
             future = self._client.submit(run_chunk, self.objective, [dict(param_sets[i]) for i in idx], pure=False)
             futures[future.key] = (future, idx)
         failed: dict[int, str] = {}
-        for future in dask_completed([f for f, _ in futures.values()]):
-            indices = futures[future.key][1]
-            try:
-                records = future.result()
-            except Exception as exc:
-                failed.update({i: _describe(exc) for i in indices})
-            else:
-                collector.deliver(indices, records)
+        with self._client.as_current():
+            for future in dask_completed([f for f, _ in futures.values()]):
+                indices = futures[future.key][1]
+                try:
+                    records = future.result()
+                except Exception as exc:
+                    failed.update({i: _describe(exc) for i in indices})
+                else:
+                    collector.deliver(indices, records)
         self._retry(param_sets, failed, collector)
         return collector.done()
 
@@ -323,13 +324,14 @@ class DaskEvaluator:
         for i, first in sorted(failed.items()):
             future = self._client.submit(run_chunk, self.objective, [dict(param_sets[i])], pure=False)
             futures[future.key] = (future, i, first)
-        for future in dask_completed([f for f, _, _ in futures.values()]):
-            _, i, first = futures[future.key]
-            try:
-                record = future.result()[0]
-            except Exception as exc:
-                record = _retry_failure(first, exc)
-            collector.deliver([i], [record])
+        with self._client.as_current():
+            for future in dask_completed([f for f, _, _ in futures.values()]):
+                _, i, first = futures[future.key]
+                try:
+                    record = future.result()[0]
+                except Exception as exc:
+                    record = _retry_failure(first, exc)
+                collector.deliver([i], [record])
 
     def close(self) -> None:
         self._client.close()

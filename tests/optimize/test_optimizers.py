@@ -1,0 +1,116 @@
+"""One test set over every optimizer (GA, CMA-ES, TPE, GP) on a synthetic objective with a known maximum."""
+
+import numpy as np
+import pytest
+
+from pawjump.optimize import OPTIMIZER_NAMES, OptimizerSettings, StopRules, default_space, make_optimizer
+from pawjump.optimize.space import OptimizeError
+
+# per optimizer: (population, generations) giving it a fair small budget on the 8-D bowl
+BUDGET = {"ga": (20, 25), "cmaes": (12, 25), "tpe": (10, 20), "gp": (10, 12)}
+
+
+def _loop(optimizer, objective):
+    asked = []
+    while not optimizer.stop():
+        batch = optimizer.ask()
+        asked.append(batch)
+        optimizer.tell(batch, [r.score for r in objective(batch)])
+    return asked
+
+
+def _make(name, seed=0, **rules):
+    population, generations = BUDGET[name]
+    rules.setdefault("generations", generations)
+    return make_optimizer(OptimizerSettings(optimizer=name, population=population, seed=seed,
+                                            stop_rules=StopRules(**rules)), default_space())
+
+
+@pytest.mark.parametrize("name", OPTIMIZER_NAMES)
+def test_reaches_the_known_maximum(name, bowl):
+    optimizer = _make(name)
+    _loop(optimizer, bowl)
+    result = optimizer.result
+    height, r2 = bowl.height(result.best_params)
+    assert result.best_height_m == pytest.approx(height)
+    assert result.best_height_m >= 0.9 * bowl.peak_m, result
+    assert r2 <= 0.1
+    assert result.generations == BUDGET[name][1] and result.stop == {"generations": BUDGET[name][1]}
+
+
+@pytest.mark.parametrize("name", OPTIMIZER_NAMES)
+def test_same_seed_same_run(name, bowl):
+    runs = [_loop(_make(name, seed=s, generations=3), bowl) for s in (7, 7, 8)]
+    assert runs[0] == runs[1]
+    assert runs[0] != runs[2]
+
+
+@pytest.mark.parametrize("name", [n for n in OPTIMIZER_NAMES if n != "ga"])
+def test_box_optimizers_stay_in_bounds(name, bowl, space):
+    for batch in _loop(_make(name, generations=3), bowl):
+        values = np.array([space.vector(p) for p in batch])
+        assert np.all(values >= space.lower) and np.all(values <= space.upper)
+
+
+@pytest.mark.parametrize("name", OPTIMIZER_NAMES)
+def test_goal_height_and_patience_stop(name, bowl):
+    goal = _make(name, generations=50, goal_height_m=0.05)
+    _loop(goal, bowl)
+    assert "goal_height_m" in goal.stop() and goal.result.best_height_m >= 0.05
+    flat = _make(name, generations=50, patience=2)
+    _loop(flat, lambda batch: [type(r)(0.1, False) for r in bowl(batch)])  # nothing ever improves
+    assert flat.stop().get("patience") == 2 and flat.generation == 3
+
+
+@pytest.mark.parametrize("name", OPTIMIZER_NAMES)
+def test_ask_tell_protocol(name):
+    optimizer = _make(name)
+    with pytest.raises(OptimizeError, match="nothing was asked"):
+        optimizer.tell([], [])
+    batch = optimizer.ask()
+    assert len(batch) == BUDGET[name][0] and set(batch[0]) == set(default_space().names)
+    with pytest.raises(OptimizeError, match="not been told"):
+        optimizer.ask()
+    with pytest.raises(OptimizeError, match="heights"):
+        optimizer.tell(batch, [0.1])
+    optimizer.tell(batch, [float("nan")] * len(batch))   # non-finite heights count as 0
+    assert optimizer.generation == 1
+
+
+def test_cmaes_leaves_numpy_global_random_state_alone():
+    np.random.seed(123)
+    expected = np.random.rand()
+    np.random.seed(123)
+    optimizer = _make("cmaes")
+    optimizer.tell(optimizer.ask(), [0.1] * BUDGET["cmaes"][0])
+    assert np.random.rand() == expected
+
+
+@pytest.mark.parametrize("bad, message", [
+    (dict(optimizer="sgd"), "optimizer: unknown 'sgd'; allowed: ga, cmaes, tpe, gp"),
+    (dict(population=1), "population: must be an integer of at least 2"),
+    (dict(seed=-1), "seed: must be a non-negative integer"),
+])
+def test_bad_settings(bad, message):
+    with pytest.raises(OptimizeError, match=message):
+        OptimizerSettings(**bad)
+
+
+def test_space_errors(space):
+    with pytest.raises(OptimizeError, match="bound omega1: lower bound 70 must be below the upper bound 30"):
+        space.with_bounds({"omega1": (70.0, 30.0)})
+    with pytest.raises(OptimizeError, match="bound: unknown parameter 'omega9'; allowed: delta_r1"):
+        space.with_bounds({"omega9": (0.0, 1.0)})
+    extended = space.extended([("d", 0.1, 0.2), ("k", 1000.0, 4000.0)])
+    assert extended.names[-2:] == ("d", "k") and len(extended) == 10
+
+
+def test_optimizers_accept_extra_design_variables(bowl):
+    space = default_space().extended([("d", 0.1, 0.2), ("m", 15.0, 25.0)])
+    from pawjump.optimize.synthetic import Bowl
+    objective = Bowl.in_space(space)
+    for name in OPTIMIZER_NAMES:
+        optimizer = make_optimizer(OptimizerSettings(optimizer=name, population=6, stop_rules=StopRules(generations=2)), space)
+        batch = _loop(optimizer, objective)[-1]
+        assert set(batch[0]) == set(space.names)
+        assert optimizer.result.best_params["d"] > 0
