@@ -22,13 +22,14 @@ from pawjump.simulation import simulate
 # name: (low, high, log-uniform?) -- plausible ranges, reasons in docs/calibration.md
 RANGES = {
     "wheel_radius_m": (0.030, 0.060, False),
-    "leg_damping_n_s_m": (5.0, 40.0, True),
-    "hip_rotor_inertia_kg_m2": (3e-6, 1.5e-5, True),
-    "contact_timeconst_s": (0.003, 0.010, True),
-    "friction": (0.8, 1.2, False),
-    "leg_travel_m": (0.04, 0.08, False),
-    "leg_upper_mass_fraction": (0.4, 0.75, False),
-    "wheel_rotor_inertia_kg_m2": (5e-7, 3e-6, True),
+    "leg_damping_n_s_m": (3.0, 40.0, True),
+    "hip_rotor_inertia_kg_m2": (1e-7, 1.5e-5, True),
+    "contact_timeconst_s": (0.002, 0.010, True),
+    "friction": (0.8, 1.3, False),
+    "leg_travel_m": (0.04, 0.09, False),
+    "leg_upper_mass_fraction": (0.3, 0.8, False),
+    "hip_height_above_body_centre_m": (-0.07, 0.03, False),
+    "wheel_rotor_inertia_kg_m2": (2e-7, 3e-6, True),
 }
 TARGETS = {"manual_m": (0.093, 0.015), "optimized_m": (0.166, 0.02), "wheel_rad_s": (82.0, 5.0)}
 

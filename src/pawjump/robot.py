@@ -39,7 +39,7 @@ class RobotSpec:
     body_height_m: float = _f("m")
     hip_separation_m: float = _f("m")
     body_mass_kg: float = _f("kg")
-    body_inertia_kg_m2: tuple[float, float, float] = _f("kg m^2")
+    body_inertia_kg_m2: tuple[float, float, float] = _f("kg m^2")   # [roll, pitch, yaw] about x fwd, y left, z up
     hip_height_above_body_centre_m: float = _f("m", (-1.0, 1.0, True))
     leg_lateral_offset_m: float = _f("m", NONNEG)
     # leg
@@ -164,7 +164,7 @@ def _check_field(f, value: Any) -> Any:
         return value
     if f.name == "body_inertia_kg_m2":
         if not isinstance(value, (list, tuple)) or len(value) != 3:
-            raise RobotSpecError(f"{f.name}: expected three numbers [Ixx, Iyy, Izz], got {value!r}")
+            raise RobotSpecError(f"{f.name}: expected three numbers [roll, pitch, yaw], got {value!r}")
         return tuple(_check_number(f"{f.name}[{i}]", v, allowed) for i, v in enumerate(value))
     return _check_number(f.name, value, allowed)
 

@@ -414,3 +414,114 @@ def simulate_many(param_sets: Sequence[JumpParams | Mapping[str, float]], *, rob
         return [_simulate_one(j) for j in jobs]
     with ProcessPoolExecutor(max_workers=min(workers, len(jobs))) as pool:
         return list(pool.map(_simulate_one, jobs, chunksize=max(1, len(jobs) // (4 * workers))))
+
+
+# ---------------------------------------------------------------------------------------------------
+# Stand-up (section 2.6) and standing jump (section 4.3)
+
+@dataclass(frozen=True)
+class StandUpResult:
+    final_body_height_m: float
+    max_hip_torque_nm: float
+    max_hip_tracking_error_rad: float
+    failed: bool
+    failure_reason: str | None
+    trace: Trace = field(repr=False)
+
+    def metrics(self) -> dict[str, Any]:
+        return {"final_body_height_m": self.final_body_height_m, "max_hip_torque_nm": self.max_hip_torque_nm,
+                "max_hip_tracking_error_rad": self.max_hip_tracking_error_rad, "failed": self.failed,
+                "failure_reason": self.failure_reason}
+
+
+def _belly_pose(plant: Plant, hip_angles_rad: np.ndarray) -> np.ndarray:
+    qpos = plant.model.qpos0.copy()
+    qpos[2] = plant.robot.body_height_m / 2.0 + 0.001
+    qpos[3:7] = [1.0, 0.0, 0.0, 0.0]
+    qpos[plant.index.shaft_qpos] = hip_angles_rad
+    return qpos
+
+
+def stand_up(*, robot: RobotSpec | str | None = None, params: StandUpParams | None = None,
+             scenario: Scenario | None = None) -> StandUpResult:
+    """Lying on the belly with the legs parallel to the ground, command the legs to vertical."""
+    sp = params or StandUpParams()
+    scenario = scenario or Scenario(duration_s=sp.total_s)
+    spec = _robot_with_scenario(_coerce_robot(robot), scenario)
+    plant = plant_for(spec, scenario.timestep_s)
+    t = time_grid(sp.total_s, scenario.timestep_s)
+    start = np.where(FRONT, sp.front_start_rad, sp.rear_start_rad)
+    outcome = run_profile(plant, stand_up_profile(sp, t), _belly_pose(plant, start))
+    trace = Trace(outcome.log)
+    error = np.abs(trace["hip_angle_rad"] - trace["hip_desired_rad"]).max()
+    reason = outcome.diverged
+    height = float(trace["body_z_m"][-1])
+    if reason is None and height < 0.8 * (spec.leg_length_m - 2 * spec.leg_travel_m):
+        reason = f"did not stand up: final body height {height:.3f} m"
+    return StandUpResult(height, float(np.abs(trace["hip_torque_nm"]).max()), float(error), reason is not None,
+                         reason, trace)
+
+
+@dataclass(frozen=True)
+class StandingJumpResult:
+    takeoff_time_s: float | None
+    takeoff_velocity_m_s: float | None
+    takeoff_angle_rad: float | None
+    front_liftoff_time_s: float | None
+    front_liftoff_state: dict[str, float] | None
+    failed: bool
+    failure_reason: str | None
+    trace: Trace = field(repr=False)
+
+    def metrics(self) -> dict[str, Any]:
+        return {"takeoff_time_s": self.takeoff_time_s, "takeoff_velocity_m_s": self.takeoff_velocity_m_s,
+                "takeoff_angle_rad": self.takeoff_angle_rad, "front_liftoff_time_s": self.front_liftoff_time_s,
+                "front_liftoff_state": self.front_liftoff_state, "failed": self.failed,
+                "failure_reason": self.failure_reason}
+
+
+def _first_sustained(mask: np.ndarray, time_s: np.ndarray, after_s: float, hold_s: float = M.MIN_FLIGHT_S) -> int | None:
+    for start, stop in M._runs(mask & (time_s > after_s)):
+        if time_s[stop - 1] - time_s[start] >= hold_s:
+            return int(start)
+    return None
+
+
+def _simple_model_state(trace: Trace, i: int, robot: RobotSpec) -> dict[str, float]:
+    """Rear-leg state in the simple model's coordinates (theta = pi/2 + hip angle, gamma = nose-up pitch)."""
+    t = trace.time_s
+    rear_hip = trace["hip_angle_rad"][:, ~FRONT].mean(axis=1)
+    rear_len = robot.leg_length_m - trace["leg_compression_m"][:, ~FRONT].mean(axis=1)
+    pitch = trace["body_pitch_rad"]
+    rate = lambda x: float(np.gradient(x, t)[i])   # noqa: E731 - tiny local helper
+    return {"theta0": float(math.pi / 2 + rear_hip[i]), "thetadot0": rate(rear_hip), "gamma0": float(pitch[i]),
+            "gammadot0": rate(pitch), "d0": float(rear_len[i]), "d0dot": rate(rear_len)}
+
+
+def standing_jump(*, robot: RobotSpec | str | None = None, params: StandingJumpParams | None = None,
+                  scenario: Scenario | None = None) -> StandingJumpResult:
+    """Standing jump without run-up; takeoff is when the rear wheels leave the ground."""
+    sj = params or StandingJumpParams()
+    scenario = scenario or Scenario(duration_s=sj.total_s)
+    spec = _robot_with_scenario(_coerce_robot(robot), scenario)
+    plant = plant_for(spec, scenario.timestep_s)
+    t = time_grid(sj.total_s, scenario.timestep_s)
+    qpos0 = _static_crouch(plant, tuple(np.where(FRONT, sj.front_initial_rad, sj.rear_initial_rad)))
+    outcome = run_profile(plant, standing_jump_profile(sj, t), qpos0)
+    trace = Trace(outcome.log)
+    touch = trace["wheel_normal_force_n"]
+    time_s = trace.time_s
+    front_off = _first_sustained(np.all(touch[:, FRONT] < M.CONTACT_FORCE_N, axis=1), time_s, sj.front_start_s)
+    rear_off = _first_sustained(np.all(touch[:, ~FRONT] < M.CONTACT_FORCE_N, axis=1), time_s, sj.rear_start_s)
+    reason = outcome.diverged
+    takeoff = dict(takeoff_time_s=None, takeoff_velocity_m_s=None, takeoff_angle_rad=None)
+    if rear_off is not None:
+        v = M.cg_velocity(time_s, np.column_stack([trace["cg_x_m"], trace["cg_y_m"], trace["cg_z_m"]]), rear_off)
+        speed, angle = M.takeoff_velocity_and_angle(v)
+        takeoff = dict(takeoff_time_s=float(time_s[rear_off]), takeoff_velocity_m_s=speed, takeoff_angle_rad=angle)
+    elif reason is None:
+        reason = "no takeoff: the rear wheels never left the ground"
+    state = _simple_model_state(trace, front_off, spec) if front_off is not None else None
+    return StandingJumpResult(**takeoff, front_liftoff_time_s=None if front_off is None else float(time_s[front_off]),
+                              front_liftoff_state=state, failed=reason is not None, failure_reason=reason,
+                              trace=trace)

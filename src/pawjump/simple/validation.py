@@ -47,14 +47,14 @@ def simple_params_from_robot(robot: object) -> SimpleParams:
 
     l: front-rear hip separation; m: body mass (legs massless in the simple model); k: twice the
     per-leg spring constant (both rear legs in the sagittal plane); d_e: leg length fully extended;
-    I: the pitch inertia, ``body_inertia_kg_m2[2]`` (Table 2.2's Izz: the thesis's ADAMS frame has y up
-    and z lateral, and Table 4.2 uses 0.372 kg m^2).
+    I: the pitch inertia ``body_inertia_kg_m2[1]`` (the spec stores [roll, pitch, yaw]; Table 2.2's
+    [Ixx, Iyy, Izz] is in the ADAMS y-up frame, so its Izz = 0.372 kg m^2 is the pitch inertia Table 4.2 uses).
     """
     return SimpleParams(
         l=robot.hip_separation_m,
         m=robot.body_mass_kg,
         k=2.0 * robot.leg_stiffness_n_m,
-        I=robot.body_inertia_kg_m2[2],
+        I=robot.body_inertia_kg_m2[1],
         d_e=robot.leg_length_m,
     )
 
