@@ -22,6 +22,7 @@ ParamsOpt = Annotated[Optional[str], typer.Option("--params", help="comma-separa
 FoldsOpt = Annotated[int, typer.Option("--folds", help="k of the k-fold cross-validation")]
 SeedOpt = Annotated[int, typer.Option("--seed", help="seed of folds, GP restarts and Sobol sample")]
 SobolOpt = Annotated[int, typer.Option("--sobol-n", help="Sobol base sample N (power of two)")]
+GpPointsOpt = Annotated[int, typer.Option("--gp-max-points", help="GP training rows at most (cost ~ n^3)")]
 VaryOpt = Annotated[Optional[list[str]], typer.Option("--vary", help="NAME=v1,v2,... (repeatable)")]
 
 
@@ -108,7 +109,7 @@ def rsm(storage: StorageOpt, study: StudyOpt, params: ParamsOpt = None, folds: F
 def surrogate(storage: StorageOpt, study: StudyOpt, params: ParamsOpt = None, folds: FoldsOpt = 5,
               seed: SeedOpt = 0, sobol_n: SobolOpt = 1024,
               models: Annotated[str, typer.Option(help="comma-separated: quadratic,gp,additive_spline")]
-              = "quadratic,gp,additive_spline",
+              = "quadratic,gp,additive_spline", gp_max_points: GpPointsOpt = 400,
               json_out: JsonOpt = False, plot: PlotOpt = None) -> None:
     """Surrogates compared by CV R²; Sobol indices of the best beside the t-ratio ranking."""
     from pawjump.analysis import figures
@@ -117,7 +118,7 @@ def surrogate(storage: StorageOpt, study: StudyOpt, params: ParamsOpt = None, fo
 
     data = load_study(storage, study, _names(params))
     res = surrogate_sensitivity(data.X, data.y, data.names, models=_names(models) or (), folds=folds,
-                                seed=seed, sobol_n=sobol_n)
+                                seed=seed, sobol_n=sobol_n, gp_max_points=gp_max_points)
     if plot:
         figures.save(figures.sensitivity_bars(res.table), plot / "sensitivity.png")
     if json_out:
@@ -143,7 +144,8 @@ def sensitivity(vary: VaryOpt = None,
     typer.echo(f"base {base}: {res.base_height_m * 1000:.1f} mm")
     df = res.to_df()
     df["height_mm"] = df["jump_height_m"] * 1000
-    _table("one at a time", df.fillna("").astype({"value": float}), ["parameter", "value", "height_mm", "failed", "failure_mode"])
+    df["failure_mode"] = df["failure_mode"].fillna("").astype(str)
+    _table("one at a time", df, ["parameter", "value", "height_mm", "failed", "failure_mode"])
 
 
 def battery(voltages: Annotated[str, typer.Option(help="comma-separated battery voltages, V")]
@@ -171,12 +173,12 @@ def battery(voltages: Annotated[str, typer.Option(help="comma-separated battery 
 def report(storage: StorageOpt, study: StudyOpt,
            out: Annotated[Path, typer.Option("--out", help="output folder (index.html, CSV tables)")],
            params: ParamsOpt = None, folds: FoldsOpt = 5, seed: SeedOpt = 0, sobol_n: SobolOpt = 1024,
-           vary: VaryOpt = None) -> None:
+           gp_max_points: GpPointsOpt = 400, vary: VaryOpt = None) -> None:
     """One HTML page with every table and figure of the study."""
     from pawjump.report import build_report
 
     res = build_report(storage, study, out, names=_names(params), folds=folds, seed=seed, sobol_n=sobol_n,
-                       vary=parse_vary(vary) if vary else None)
+                       gp_max_points=gp_max_points, vary=parse_vary(vary) if vary else None)
     for note in res.notes:
         typer.echo(f"note: {note}", err=True)
     typer.echo(str(res.path))

@@ -22,6 +22,7 @@ from pawjump.analysis.errors import AnalysisError, TooFewTrialsError
 from pawjump.analysis.response_surface import fit_response_surface
 from pawjump.analysis.sensitivity import one_at_a_time
 from pawjump.analysis.study import surrogate_sensitivity
+from pawjump.analysis.surrogates import GP_MAX_POINTS
 from pawjump.parameters import PARAMETERS_BY_NAME
 
 _CSS = """body{font-family:sans-serif;max-width:1100px;margin:2em auto;color:#222}
@@ -38,8 +39,8 @@ class Report:
 
 def build_report(
     storage: str, study: str, out_dir: Path, *, names: Sequence[str] | None = None, folds: int = 5,
-    seed: int = 0, sobol_n: int = 1024, vary: Mapping[str, Sequence[float]] | None = None,
-    simulate: Any = None,
+    seed: int = 0, sobol_n: int = 1024, gp_max_points: int = GP_MAX_POINTS,
+    vary: Mapping[str, Sequence[float]] | None = None, simulate: Any = None,
 ) -> Report:
     """Write ``out_dir/index.html`` (and the tables as CSV) for ``study`` in ``storage``."""
     out_dir = Path(out_dir)
@@ -53,7 +54,7 @@ def build_report(
     _convergence(page, trials)
     _parameters(page, data)
     _response_surface(page, data, folds, seed)
-    _surrogates(page, data, folds, seed, sobol_n)
+    _surrogates(page, data, folds, seed, sobol_n, gp_max_points)
     if vary:
         _one_at_a_time(page, vary, simulate)
     path = out_dir / "index.html"
@@ -150,10 +151,11 @@ def _response_surface(page: _Page, data: StudyData, folds: int, seed: int) -> No
     page.figure(figures.actual_vs_predicted(rsm), "actual vs predicted")
 
 
-def _surrogates(page: _Page, data: StudyData, folds: int, seed: int, sobol_n: int) -> None:
+def _surrogates(page: _Page, data: StudyData, folds: int, seed: int, sobol_n: int, gp_max_points: int) -> None:
     page.h2("Surrogates and global sensitivity")
     try:
-        res = surrogate_sensitivity(data.X, data.y, data.names, folds=folds, seed=seed, sobol_n=sobol_n)
+        res = surrogate_sensitivity(data.X, data.y, data.names, folds=folds, seed=seed, sobol_n=sobol_n,
+                                    gp_max_points=gp_max_points)
     except AnalysisError as exc:
         page.note("Surrogates", str(exc))
         return

@@ -36,7 +36,7 @@ def test_sweep_adds_the_base_and_peaks_there():
         return fake_simulate(params, **kw)
 
     res = one_at_a_time({"t_w": [0.68, 0.70, 0.73], "t_r1": [0.58, 0.60, 0.613, 0.65]}, simulate=sim)
-    assert len(calls) == 1 + 4 + 4  # base, t_w with its base value added, t_r1
+    assert len(calls) == 1 + 3 + 3  # the base once, then t_w and t_r1 without their base values
     assert [p.value for p in res.sweep("t_w")] == [0.68, 0.70, OPT.t_w, 0.73]
     peaks = res.peaks().set_index("parameter")
     assert peaks.loc["t_w", "peak_at_base"] and peaks.loc["t_r1", "peak_at_base"]
@@ -84,6 +84,9 @@ def test_battery_sweep_guards():
         battery_sweep([37.0], robot=SimpleNamespace(battery_voltage_v=37.0), simulate=fake_simulate)
     with pytest.raises(AnalysisError, match=r"battery_voltage_v: must be in \(0, 100\] V, got -1"):
         battery_sweep([-1.0], robot=FakeRobot(), simulate=fake_simulate)
+    with pytest.raises(AnalysisError, match="scenario: its battery_voltage_v"):
+        battery_sweep([37.0], robot=FakeRobot(), simulate=fake_simulate,
+                      scenario=SimpleNamespace(battery_voltage_v=38.0))
 
 
 # ------------------------------------------------------------------------------------------ real model

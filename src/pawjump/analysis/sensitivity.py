@@ -8,6 +8,7 @@ of a sweep at once on all cores.
 from __future__ import annotations
 
 import dataclasses
+import inspect
 from dataclasses import dataclass
 from typing import Any, Callable, Mapping, Sequence
 
@@ -46,7 +47,9 @@ def _evaluator(simulate: Simulate | None, robot: Any, scenario: Any) -> Callable
     if simulate is not None:
         return lambda sets: [simulate(p, robot=robot, scenario=scenario) for p in sets]
     simulate_many = _default_simulate_many()
-    return lambda sets: list(simulate_many(sets, robot=robot, scenario=scenario))
+    # the failure modes are read from the trace, which simulate_many drops unless asked to keep it
+    keep = {"keep_trace": True} if "keep_trace" in inspect.signature(simulate_many).parameters else {}
+    return lambda sets: list(simulate_many(sets, robot=robot, scenario=scenario, **keep))
 
 
 def resolve_base(base: str | JumpParams | Mapping[str, float]) -> JumpParams:
@@ -126,9 +129,10 @@ def one_at_a_time(
     """
     base_params = resolve_base(base)
     grid = _grid(vary, base_params)
-    sets = [base_params] + [base_params.replace(**{name: value}) for name, value in grid]
-    results = _evaluator(simulate, robot, scenario)(sets)
-    base_result, rest = results[0], results[1:]
+    variations = [base_params.replace(**{name: value}) for name, value in grid]
+    sets = list(dict.fromkeys([base_params, *variations]))  # the base point of each sweep runs once
+    by_params = dict(zip(sets, _evaluator(simulate, robot, scenario)(sets)))
+    base_result, rest = by_params[base_params], [by_params[v] for v in variations]
     crit = criteria or FailureCriteria()
     if criteria is None and not is_failed(base_result):
         crit = criteria_from_reference(base_result, crit)
@@ -218,6 +222,9 @@ def battery_sweep(
     for v in volts:
         if not (np.isfinite(v) and 0.0 < v <= 100.0):
             raise AnalysisError(f"{BATTERY_FIELD}: must be in (0, 100] V, got {v}")
+    if getattr(scenario, BATTERY_FIELD, None) is not None:
+        raise AnalysisError(f"scenario: its {BATTERY_FIELD} ({getattr(scenario, BATTERY_FIELD)} V) would override "
+                            "the swept robot voltage; pass a scenario without it")
     jp = resolve_base(params)
     robot = default_robot() if robot is None else robot
     robots = [robot_with_battery(robot, v) for v in volts]

@@ -12,7 +12,7 @@ from pawjump.analysis.data import StudyData, load_study
 from pawjump.analysis.errors import TooFewTrialsError
 from pawjump.analysis.global_sensitivity import SobolResult, data_bounds, sensitivity_table, sobol_indices
 from pawjump.analysis.response_surface import ResponseSurfaceResult, fit_response_surface
-from pawjump.analysis.surrogates import MODEL_NAMES, SurrogateComparison, compare_surrogates
+from pawjump.analysis.surrogates import GP_MAX_POINTS, MODEL_NAMES, SurrogateComparison, compare_surrogates
 
 
 @dataclass(frozen=True, eq=False)
@@ -42,7 +42,7 @@ class SurrogateSensitivityResult:
 def surrogate_sensitivity(
     X: np.ndarray, y: np.ndarray, names: Sequence[str], *, models: Sequence[str] = MODEL_NAMES,
     folds: int = 5, seed: int = 0, sobol_n: int = 1024, bounds: np.ndarray | None = None,
-    gp_max_points: int = 600,
+    gp_max_points: int = GP_MAX_POINTS,
 ) -> SurrogateSensitivityResult:
     """Compare surrogates, run Sobol on the best over ``bounds`` (default: the trials' min/max box)."""
     names = tuple(names)

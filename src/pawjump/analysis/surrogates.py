@@ -5,8 +5,9 @@ selection. Here:
 
 - ``gp``: Gaussian process regression (scikit-learn), Matérn 5/2 kernel with one length scale per
   parameter (automatic relevance) plus a white-noise term, inputs scaled to [0, 1] by the training range,
-  heights standardized. Fitting is O(n^3): at most ``gp_max_points`` training rows are used (a seeded
-  random subset) so a 1500-trial GA study stays within seconds per fold.
+  heights standardized, hyperparameters by maximum likelihood in every fold (no restarts by default).
+  Fitting is O(n^3): at most ``gp_max_points`` (400) training rows are used, a seeded random subset, so
+  a 1500-trial GA study takes seconds per fold rather than minutes.
 - ``additive_spline``: a first-order smoothing-spline ANOVA (a generalized additive model): one cubic
   B-spline basis per parameter, penalized by ridge with the penalty chosen by generalized
   cross-validation (RidgeCV). It has no interactions, which is exactly what its CV R^2 against the GP's
@@ -28,12 +29,13 @@ from pawjump.analysis.response_surface import QuadraticModel, n_quadratic_terms
 from pawjump.analysis.validation import Regressor, cross_val_r2
 
 MODEL_NAMES = ("quadratic", "gp", "additive_spline")
+GP_MAX_POINTS = 400  # one GP fit on 400 rows of 8 parameters: ~2 s on one core of this machine
 
 
 class GaussianProcessModel:
     """GP regression on inputs scaled to [0, 1]; ``max_points`` caps the training rows (seeded subset)."""
 
-    def __init__(self, *, max_points: int = 600, restarts: int = 1, seed: int = 0) -> None:
+    def __init__(self, *, max_points: int = GP_MAX_POINTS, restarts: int = 0, seed: int = 0) -> None:
         self.max_points = max_points
         self.restarts = restarts
         self.seed = seed
@@ -95,7 +97,7 @@ def _subset(X: np.ndarray, y: np.ndarray, max_points: int, seed: int) -> tuple[n
     return X[keep], y[keep]
 
 
-def model_factory(name: str, names: Sequence[str], *, seed: int = 0, gp_max_points: int = 600
+def model_factory(name: str, names: Sequence[str], *, seed: int = 0, gp_max_points: int = GP_MAX_POINTS
                   ) -> Callable[[], Regressor]:
     """A zero-argument constructor of the named model (``quadratic``, ``gp`` or ``additive_spline``)."""
     if name == "quadratic":
@@ -130,7 +132,7 @@ class SurrogateComparison:
 
 def compare_surrogates(
     X: np.ndarray, y: np.ndarray, names: Sequence[str], *, models: Sequence[str] = MODEL_NAMES,
-    folds: int = 5, seed: int = 0, gp_max_points: int = 600,
+    folds: int = 5, seed: int = 0, gp_max_points: int = GP_MAX_POINTS,
 ) -> SurrogateComparison:
     """k-fold CV R^2 of each model (same folds for all); the best is refitted on every trial.
 
