@@ -105,6 +105,7 @@ def optimize(
     resume: bool = typer.Option(False, "--resume", help="Continue the study (same options as the run that started it)."),
     workers: int = typer.Option(2, "--workers", help="Local worker processes (0: in this process)."),
     dask: Optional[str] = typer.Option(None, "--dask", help="Evaluate on the dask.distributed scheduler at ADDRESS."),
+    dask_timeout: float = typer.Option(10.0, "--dask-timeout", help="Seconds to wait for the Dask scheduler."),
     json_out: bool = typer.Option(False, "--json", help="Print one JSON object instead of the table."),
     plot: Optional[Path] = typer.Option(None, "--plot", help="Write convergence.png and .csv to this folder."),
     goal_height: Optional[float] = typer.Option(None, "--goal-height", help="Stop once a jump reaches this height (m)."),
@@ -121,7 +122,7 @@ def optimize(
     opts = dict(locals())
     from rich.console import Console
 
-    err = Console(stderr=True)
+    err = Console(stderr=True, soft_wrap=True)
     try:
         plan, study_obj, evaluator = _prepare(opts)
     except (ValueError, RuntimeError) as exc:
@@ -149,7 +150,8 @@ def _prepare(opts: dict[str, Any]):
     plan = _plan(opts)
     config = plan.settings.resume_config(plan.space)
     storage = store.open_storage(plan.storage_url)
-    evaluator = make_evaluator(plan.objective, workers=opts["workers"], dask=opts["dask"], batch_size=opts["batch_size"])
+    evaluator = make_evaluator(plan.objective, workers=opts["workers"], dask=opts["dask"], batch_size=opts["batch_size"],
+                               dask_timeout_s=opts["dask_timeout"])
     try:
         study = store.open_study(storage, plan.study_name, config=config, resume=opts["resume"])
     except Exception:

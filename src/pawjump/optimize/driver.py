@@ -140,8 +140,10 @@ def run(
 
         missing = [j for j in range(len(batch)) if records[j] is None]
         if missing:
+            store_before = clock.totals["store"]
             fresh = clock.timed("evaluate", evaluator.evaluate, [batch[j] for j in missing],
                                 lambda idx, recs: on_chunk([missing[i] for i in idx], recs))
+            clock.totals["evaluate"] -= clock.totals["store"] - store_before  # chunks are stored as they come
             for j, record in zip(missing, fresh, strict=True):
                 records[j] = record
                 simulated += record.wall_time_s

@@ -337,10 +337,11 @@ class DaskEvaluator:
         self._client.close()
 
 
-def make_evaluator(objective: Objective, *, workers: int = 2, dask: str | None = None, batch_size: int | None = None) -> Evaluator:
+def make_evaluator(objective: Objective, *, workers: int = 2, dask: str | None = None, batch_size: int | None = None,
+                   dask_timeout_s: float = 10.0) -> Evaluator:
     """``dask`` wins over ``workers``; ``workers=0`` evaluates in this process."""
     if dask:
-        return DaskEvaluator(objective, dask, batch_size=batch_size)
+        return DaskEvaluator(objective, dask, batch_size=batch_size, timeout_s=dask_timeout_s)
     if int(workers) != workers or workers < 0:
         raise OptimizeError(f"workers: must be 0 (in-process) or a positive integer, got {workers}")
     if workers == 0:
