@@ -13,17 +13,24 @@ from pawjump.analysis import FailureCriteria, classify_failure, criteria_from_re
 T = np.arange(0.0, 1.0, 0.001)
 
 
-def trace(*, t_c=0.72, t_rot=0.70, pitch_final=0.30, t_pitch=0.60, rate_at_release=2.0, vz_at_release=1.5):
-    """Rear compression: a 30 mm bump peaking at ``t_c``; pitch: ramp to ``pitch_final`` from 0.55 s
-    reached at ``t_pitch``; rear hip: 0.536 rad until ``t_rot``, then down to 0.087 rad in 0.1 s;
-    pitch rate and CG vertical velocity: steps to the given values 20 ms after ``t_c`` (the release)."""
+def trace(*, t_c=0.72, t_rot=0.66, pitch_final=0.30, t_pitch=0.60, rate_at_release=2.0, vz_at_release=1.5,
+          thrust_compression=0.02):
+    """Rear compression: a 30 mm bump peaking at ``t_c`` after the brake (rear wheels at their fastest
+    30 ms before ``t_c``), and a ``thrust_compression`` bump at 0.53 s from the front legs' thrust;
+    pitch: ramp to ``pitch_final`` from 0.55 s reached at ``t_pitch``; rear hip: 0.536 rad until
+    ``t_rot``, then down to 0.087 rad in 0.1 s; pitch rate and CG vertical velocity: steps to the given
+    values 10 ms after ``t_c``."""
+    t_b = t_c - 0.03
     comp = 0.03 * np.exp(-0.5 * ((T - t_c) / 0.012) ** 2)
+    comp += thrust_compression * np.exp(-0.5 * ((T - 0.53) / 0.01) ** 2)
+    wheel = np.where(T < t_b, 40.0 + 40.0 * np.clip((T - 0.5) / (t_b - 0.5), 0.0, 1.0),
+                     80.0 - 100.0 * np.clip((T - t_b) / 0.05, 0.0, 1.0))
     pitch = np.clip((T - 0.55) / (t_pitch - 0.55), 0.0, 1.0) * pitch_final
     hip = 0.536 - np.clip((T - t_rot) / 0.1, 0.0, 1.0) * (0.536 - 0.087)
     after = T >= t_c + 0.01
     return {"time_s": T, "body_pitch_rad": pitch, "rear_leg_compression_m": comp, "rear_hip_angle_rad": hip,
             "body_pitch_rate_rad_s": np.where(after, rate_at_release, 0.5),
-            "cg_vz_m_s": np.where(after, vz_at_release, 0.0)}
+            "cg_vz_m_s": np.where(after, vz_at_release, 0.0), "rear_wheel_speed_rad_s": wheel}
 
 
 def failed(tr, reason="flipped"):
@@ -33,19 +40,23 @@ def failed(tr, reason="flipped"):
 
 def test_events_of_a_good_jump():
     e = measure_events(trace())
+    assert e.brake_onset_s == pytest.approx(0.69, abs=1e-3)
     assert e.peak_compression_time_s == pytest.approx(0.72, abs=1e-3)
     assert e.peak_compression_m == pytest.approx(0.03, rel=1e-3)
     assert e.pitch_at_peak_compression_rad == pytest.approx(0.30)
-    assert e.rotation_onset_s == pytest.approx(0.70 + 0.2 * 0.1, abs=1.5e-3)  # 20 % of the sweep
+    assert e.rotation_onset_s == pytest.approx(0.66 + 0.2 * 0.1, abs=1.5e-3)  # 20 % of the sweep
+    assert e.rotation_lead_s == pytest.approx(0.04, abs=1.5e-3)
     assert e.release_time_s == pytest.approx(0.72 + 0.012 * np.sqrt(2 * np.log(2)), abs=1.5e-3)
-    assert e.pitch_lift_ratio == pytest.approx(2.0 * 0.247 / 1.5, rel=1e-6)
+    v_rot = 2.0 * 0.247
+    assert e.pitch_share == pytest.approx(v_rot ** 2 / (v_rot ** 2 + 1.5 ** 2), rel=1e-6)
     assert classify_failure(failed(trace())).mode == "unclassified"
 
 
 @pytest.mark.parametrize("kwargs, mode", [
     (dict(t_c=0.565), "premature_compression"),         # legs compressed at pitch 0.09 rad < 0.10
     (dict(t_rot=0.76), "late_rotation"),                # rotation starts after the spring released
-    (dict(t_rot=0.62, rate_at_release=12.0, vz_at_release=0.6), "early_rotation"),
+    (dict(t_rot=0.58), "early_rotation"),                               # lead 0.12 s > 0.10 s
+    (dict(rate_at_release=12.0, vz_at_release=0.6), "early_rotation"),  # pitch share 0.98 > 0.5
 ])
 def test_each_thesis_failure_mode_is_recognized(kwargs, mode):
     d = classify_failure(failed(trace(**kwargs)))
@@ -56,11 +67,17 @@ def test_thresholds_relative_to_a_reference_jump():
     ref = SimpleNamespace(trace=trace(), failed=False, failure_reason=None, metrics={})
     crit = criteria_from_reference(ref)
     assert crit.pitch_ready_rad == pytest.approx(0.15)
-    assert crit.max_pitch_lift_ratio == pytest.approx(2 * 2.0 * 0.247 / 1.5)
+    assert (crit.min_rotation_lead_s, crit.max_rotation_lead_s) == pytest.approx((0.02, 0.08), abs=2e-3)
+    share = 0.494 ** 2 / (0.494 ** 2 + 1.5 ** 2)
+    assert crit.max_pitch_share == pytest.approx(0.5 * (1 + share))
     # pitched to 0.12 rad at compression: fine by the absolute default, premature against this reference
     tr = trace(pitch_final=0.12)
     assert classify_failure(failed(tr)).mode == "unclassified"
     assert classify_failure(failed(tr), crit).mode == "premature_compression"
+    # rotation 50 ms earlier than the reference: within the absolute 0.10 s, early against the reference
+    tr = trace(t_rot=0.61)
+    assert classify_failure(failed(tr)).mode == "unclassified"
+    assert classify_failure(failed(tr), crit).mode == "early_rotation"
 
 
 def test_simulation_error_and_incomplete_trace():
@@ -83,10 +100,17 @@ def test_reads_the_simulation_trace_columns():
                         "hip_angle_rad_rl": tr["rear_hip_angle_rad"], "hip_angle_rad_rr": tr["rear_hip_angle_rad"]})
     e = measure_events(sim)
     ref = measure_events(trace())
-    assert e.peak_compression_time_s == ref.peak_compression_time_s
+    assert e.peak_compression_time_s == ref.peak_compression_time_s  # wheel speeds absent: whole window
     assert e.peak_compression_m == pytest.approx(ref.peak_compression_m)
     assert e.rotation_onset_s == ref.rotation_onset_s
-    assert e.pitch_lift_ratio < 0.01  # pitch has stopped changing at release: no rotation from pitching
+    assert e.pitch_share == 0.0  # pitch has stopped changing at release: no rotation from pitching
+
+
+def test_front_thrust_compression_before_the_brake_is_ignored():
+    tr = trace(thrust_compression=0.05)  # larger than the braking compression, but before the brake
+    assert measure_events(tr).peak_compression_time_s == pytest.approx(0.72, abs=1e-3)
+    del tr["rear_wheel_speed_rad_s"]
+    assert measure_events(tr).peak_compression_time_s == pytest.approx(0.53, abs=1e-3)
 
 
 def test_window_ends_at_takeoff():

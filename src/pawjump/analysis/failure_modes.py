@@ -13,18 +13,24 @@ the per-leg columns of ``pawjump.simulation``'s trace, ``leg_compression_m_rl``/
                            minus length, the legs being fully extended at spring rest)
 ``rear_hip_angle_rad``     measured rear hip angle relative to the body (Figure 5.3), rad
 ``cg_vz_m_s``              vertical velocity of the centre of mass, m/s (optional when ``cg_z_m`` given)
+``rear_wheel_speed_rad_s`` measured rear wheel speed, rad/s (optional; mean of ``wheel_speed_rad_s_rl``/
+                           ``_rr``; without it the brake onset is the window start)
 =========================  =========================================================================
 
 Events, inside the jump window from the end of acceleration (0.5 s, Table 5.2) to takeoff (the
 ``takeoff_time_s`` metric when finite) or else ``FailureCriteria.window_end_s``:
 
-- peak compression: time ``t_c`` of the largest rear compression in the window;
+- brake onset ``t_b``: time of the highest measured rear wheel speed in the window; after it the wheels
+  slow towards omega3 and the braking compresses the rear springs (phase c of Figure 5.2);
+- peak compression: time ``t_c`` of the largest rear compression between ``t_b`` and the window end
+  (compression from the front legs' thrust before the brake does not count);
 - rotation onset ``t_rot``: first time the rear hip angle has moved ``rotation_fraction`` of the total
   rotation seen in the window away from its value at the window start (never, when the total is below
   ``min_rotation_rad``); ``rotation_lead_s = t_c - t_rot`` (positive: rotation began before the peak);
 - release ``t_rel``: first time after ``t_c`` the compression falls below ``release_fraction`` of its peak;
-- ``pitch_lift_ratio`` at ``t_rel``: tip speed from pitching, |pitch rate| * half body length, over the
-  upward CG velocity (a large ratio: the spring energy went into pitch rather than lift).
+- ``pitch_share`` at ``t_rel``: with v_rot = |pitch rate| * half body length (the body tips' speed from
+  pitching) and v_up = max(CG vertical velocity, 0), ``v_rot^2 / (v_rot^2 + v_up^2)``, the share of the
+  body's speed that is pitch rather than lift, in [0, 1]; 0 when v_rot < 0.05 m/s (not pitching).
 
 Modes, first match wins (the order is the order in which the causes act during the jump):
 
@@ -32,7 +38,9 @@ Modes, first match wins (the order is the order in which the causes act during t
    were compressed before the body was pitched (Figure 6.6, t_w early);
 2. ``late_rotation``: ``rotation_lead_s < min_rotation_lead_s``: the rear legs began to rotate after the
    springs had started releasing, so the energy went backwards (Figure 6.7, t_r1 late);
-3. ``early_rotation``: ``pitch_lift_ratio > max_pitch_lift_ratio`` (Figure 6.8, t_r1 early);
+3. ``early_rotation``: ``rotation_lead_s > max_rotation_lead_s`` (the legs rotated long before the
+   springs were loaded) or ``pitch_share > max_pitch_share`` (the energy went into pitch rather than
+   lift) (Figure 6.8, t_r1 early);
 4. ``unclassified`` otherwise; ``simulation_error`` when the simulation diverged or went non-finite;
    ``trace_incomplete`` when a needed quantity is missing (the message says which).
 
@@ -59,12 +67,14 @@ REAR_LENGTH = "rear_leg_length_m"
 REAR_HIP = "rear_hip_angle_rad"
 CG_VZ = "cg_vz_m_s"
 CG_Z = "cg_z_m"
+REAR_WHEEL_SPEED = "rear_wheel_speed_rad_s"
 # per-leg columns of pawjump.simulation's trace that stand in for a rear quantity (averaged)
 REAR_LEG_COLUMNS = {
     REAR_COMPRESSION: ("leg_compression_m_rl", "leg_compression_m_rr"),
     REAR_HIP: ("hip_angle_rad_rl", "hip_angle_rad_rr"),
+    REAR_WHEEL_SPEED: ("wheel_speed_rad_s_rl", "wheel_speed_rad_s_rr"),
 }
-TRACE_KEYS = (TIME, PITCH, PITCH_RATE, REAR_COMPRESSION, REAR_LENGTH, REAR_HIP, CG_VZ, CG_Z)
+TRACE_KEYS = (TIME, PITCH, PITCH_RATE, REAR_COMPRESSION, REAR_LENGTH, REAR_HIP, CG_VZ, CG_Z, REAR_WHEEL_SPEED)
 
 MODES = ("premature_compression", "late_rotation", "early_rotation", "unclassified", "simulation_error",
          "trace_incomplete")
@@ -76,7 +86,9 @@ class FailureCriteria:
 
     pitch_ready_rad: float = 0.10
     min_rotation_lead_s: float = 0.0
-    max_pitch_lift_ratio: float = 1.0
+    max_rotation_lead_s: float = 0.10
+    max_pitch_share: float = 0.5
+    min_pitch_speed_m_s: float = 0.05
     rotation_fraction: float = 0.2
     min_rotation_rad: float = 0.05
     release_fraction: float = 0.5
@@ -89,13 +101,14 @@ class FailureCriteria:
 class TraceEvents:
     """The measured events of one jump (NaN where undefined); see the module docstring."""
 
+    brake_onset_s: float
     peak_compression_m: float
     peak_compression_time_s: float
     pitch_at_peak_compression_rad: float
     rotation_onset_s: float
     rotation_lead_s: float
     release_time_s: float
-    pitch_lift_ratio: float
+    pitch_share: float
 
     def as_dict(self) -> dict[str, float]:
         return {k: float(v) for k, v in self.__dict__.items()}
@@ -127,16 +140,19 @@ def measure_events(trace: Mapping[str, Any], criteria: FailureCriteria = Failure
     w = np.flatnonzero((t >= criteria.window_start_s) & (t <= end))
     if len(w) < 3:
         raise TraceIncomplete(f"{TIME}: fewer than 3 samples between {criteria.window_start_s} and {end} s")
-    ic = w[np.argmax(comp[w])]
+    wheel = _optional(trace, REAR_WHEEL_SPEED, lambda: None)
+    ib = w[np.argmax(wheel[w])] if wheel is not None else w[0]
+    braked = w[w >= ib]
+    ic = braked[np.argmax(comp[braked])]
     t_rot = _rotation_onset(t[w], hip[w], criteria)
     after = w[w >= ic]
     released = after[comp[after] < criteria.release_fraction * comp[ic]]
     irel = released[0] if len(released) else w[-1]
-    ratio = abs(rate[irel]) * criteria.body_half_length_m / max(vz[irel], 1e-6)
+    share = _pitch_share(rate[irel], vz[irel], criteria)
     return TraceEvents(
-        peak_compression_m=float(comp[ic]), peak_compression_time_s=float(t[ic]),
+        brake_onset_s=float(t[ib]), peak_compression_m=float(comp[ic]), peak_compression_time_s=float(t[ic]),
         pitch_at_peak_compression_rad=float(pitch[ic]), rotation_onset_s=t_rot,
-        rotation_lead_s=float(t[ic] - t_rot), release_time_s=float(t[irel]), pitch_lift_ratio=float(ratio),
+        rotation_lead_s=float(t[ic] - t_rot), release_time_s=float(t[irel]), pitch_share=share,
     )
 
 
@@ -148,9 +164,11 @@ def classify_events(events: TraceEvents, criteria: FailureCriteria = FailureCrit
     if not e.rotation_lead_s >= c.min_rotation_lead_s:  # NaN/-inf (never rotated) counts as late
         return Diagnosis("late_rotation", f"rotation lead {e.rotation_lead_s:.3f} s < "
                          f"{c.min_rotation_lead_s:.3f} s", e)
-    if e.pitch_lift_ratio > c.max_pitch_lift_ratio:
-        return Diagnosis("early_rotation", f"pitch/lift ratio {e.pitch_lift_ratio:.2f} > "
-                         f"{c.max_pitch_lift_ratio:.2f}", e)
+    if e.rotation_lead_s > c.max_rotation_lead_s:
+        return Diagnosis("early_rotation", f"rotation lead {e.rotation_lead_s:.3f} s > "
+                         f"{c.max_rotation_lead_s:.3f} s", e)
+    if e.pitch_share > c.max_pitch_share:
+        return Diagnosis("early_rotation", f"pitch share {e.pitch_share:.2f} > {c.max_pitch_share:.2f}", e)
     return Diagnosis("unclassified", "no criterion met", e)
 
 
@@ -167,15 +185,27 @@ def classify_failure(result: Any, criteria: FailureCriteria = FailureCriteria())
 
 
 def criteria_from_reference(result: Any, base: FailureCriteria = FailureCriteria()) -> FailureCriteria:
-    """Thresholds relative to a successful reference jump: half its pitch at peak compression, half its
-    rotation lead, twice its pitch/lift ratio. Returns ``base`` unchanged when the trace is incomplete."""
+    """Thresholds relative to a successful reference jump: half its pitch at peak compression; its
+    rotation lead L allowed down to L - |L|/2 and up to L + |L| (L/2 to 2L for a positive lead); pitch
+    share up to halfway from its own to 1 (at least ``base.max_pitch_share``). Returns ``base`` unchanged
+    when the trace is incomplete."""
     try:
         ref = measure_events(_field(result, "trace"), base, takeoff_time_s=_takeoff(result))
     except TraceIncomplete:
         return base
+    lead = ref.rotation_lead_s
+    leads = (lead - 0.5 * abs(lead), lead + abs(lead)) if np.isfinite(lead) else (
+        base.min_rotation_lead_s, base.max_rotation_lead_s)
     return replace(base, pitch_ready_rad=0.5 * ref.pitch_at_peak_compression_rad,
-                   min_rotation_lead_s=0.5 * ref.rotation_lead_s if np.isfinite(ref.rotation_lead_s) else 0.0,
-                   max_pitch_lift_ratio=max(2.0 * ref.pitch_lift_ratio, 0.1))
+                   min_rotation_lead_s=leads[0], max_rotation_lead_s=leads[1],
+                   max_pitch_share=max(base.max_pitch_share, 0.5 * (1.0 + ref.pitch_share)))
+
+
+def _pitch_share(rate: float, vz: float, c: FailureCriteria) -> float:
+    v_rot = abs(rate) * c.body_half_length_m
+    if v_rot < c.min_pitch_speed_m_s:
+        return 0.0
+    return float(v_rot ** 2 / (v_rot ** 2 + max(vz, 0.0) ** 2))
 
 
 def _rotation_onset(t: np.ndarray, hip: np.ndarray, c: FailureCriteria) -> float:
