@@ -57,6 +57,7 @@ def main() -> None:
     ap.add_argument("--seed", type=int, default=1)
     ap.add_argument("--workers", type=int, default=2)
     ap.add_argument("--out", default="docs/calibration_runs.csv")
+    ap.add_argument("--refine-generations", type=int, default=0, help="CMA-ES generations after the random search")
     args = ap.parse_args()
     rng = np.random.default_rng(args.seed)
     candidates = [dict(zip(RANGES, [getattr(default_robot(), n) for n in RANGES]))]
@@ -71,9 +72,50 @@ def main() -> None:
     print(f"{len(rows)} candidates in {time.time() - t0:.0f} s")
     with pd.option_context("display.width", 200, "display.max_columns", 20):
         print(df.head(10).to_string(index=False, float_format=lambda v: f"{v:.4g}"))
-    print("\nbest:")
+    best = df.iloc[0].to_dict()
+    if args.refine_generations:
+        best = refine({n: best[n] for n in RANGES}, args.refine_generations, args.seed, args.workers)
+    print("\nbest:", {k: round(best[k], 4) for k in ("manual_m", "optimized_m", "wheel_rad_s", "loss")})
     for name in RANGES:
-        print(f"{name} = {df.iloc[0][name]:.4g}")
+        print(f"{name} = {best[name]:.4g}")
+
+
+
+def refine(start: dict[str, float], generations: int, seed: int, workers: int) -> dict[str, float]:
+    """CMA-ES refinement of the calibration loss in the unit box of RANGES (log scale where marked)."""
+    import cma
+
+    names = list(RANGES)
+
+    def to_unit(values):
+        out = []
+        for n in names:
+            lo, hi, log = RANGES[n]
+            v = values[n]
+            out.append((np.log(v / lo) / np.log(hi / lo)) if log else (v - lo) / (hi - lo))
+        return np.clip(out, 0, 1)
+
+    def from_unit(u):
+        out = {}
+        for n, x in zip(names, np.clip(u, 0, 1)):
+            lo, hi, log = RANGES[n]
+            out[n] = float(lo * (hi / lo) ** x) if log else float(lo + x * (hi - lo))
+        return out
+
+    es = cma.CMAEvolutionStrategy(to_unit(start), 0.15, {"popsize": 12, "seed": seed, "verbose": -9,
+                                                         "bounds": [0.0, 1.0]})
+    best = evaluate(start)
+    with ProcessPoolExecutor(workers) as pool:
+        for g in range(generations):
+            xs = es.ask()
+            rows = list(pool.map(evaluate, [from_unit(x) for x in xs]))
+            es.tell(xs, [r["loss"] for r in rows])
+            gen_best = min(rows, key=lambda r: r["loss"])
+            if gen_best["loss"] < best["loss"]:
+                best = gen_best
+            print(f"gen {g:3d} best loss {best['loss']:.2f} manual {best['manual_m']:.3f} "
+                  f"optimized {best['optimized_m']:.3f} wheel {best['wheel_rad_s']:.1f}", flush=True)
+    return best
 
 
 if __name__ == "__main__":

@@ -2,8 +2,180 @@
 
 from __future__ import annotations
 
+import json
+import math
+from pathlib import Path
+from typing import Any, Optional
+
 import typer
+from rich.console import Console
+from rich.table import Table
+
+from pawjump.parameters import PARAMETERS_BY_NAME, PRESETS, ParameterError, preset
+from pawjump.robot import RobotSpecError
+
+console = Console()
+
+
+def parse_assignments(items: list[str] | None) -> dict[str, float]:
+    """Parse ``NAME=VALUE`` strings into floats; the error names the offending item."""
+    out: dict[str, float] = {}
+    for item in items or []:
+        name, sep, value = item.partition("=")
+        name = name.strip()
+        if not sep or not name:
+            raise ParameterError(f"--set {item!r}: expected NAME=VALUE")
+        try:
+            number = float(value)
+        except ValueError:
+            raise ParameterError(f"{name}: expected a number, got {value!r}") from None
+        if not math.isfinite(number):
+            raise ParameterError(f"{name}: must be finite, got {value}")
+        out[name] = number
+    return out
+
+
+def _fail(message: str) -> None:
+    console.print(f"[red]error:[/red] {message}", highlight=False)
+    raise typer.Exit(code=2)
+
+
+def _jsonable(value: Any) -> Any:
+    if isinstance(value, float) and not math.isfinite(value):
+        return None
+    if isinstance(value, dict):
+        return {k: _jsonable(v) for k, v in value.items()}
+    return value
+
+
+def _print_metrics(title: str, metrics: dict[str, Any]) -> None:
+    table = Table(title=title, show_header=False)
+    for key, value in metrics.items():
+        table.add_row(key, f"{value:.4g}" if isinstance(value, float) else str(value))
+    console.print(table)
+
+
+def simulate_command(
+    preset_name: str = typer.Option("optimized", "--preset", help=f"Parameter preset: {', '.join(PRESETS)}."),
+    set_: Optional[list[str]] = typer.Option(None, "--set", help="Override a parameter, NAME=VALUE (SI, radians)."),
+    robot: Optional[Path] = typer.Option(None, "--robot", help="Robot description TOML (default: bundled PAW)."),
+    battery_v: Optional[float] = typer.Option(None, "--battery-v", help="Battery voltage override (V)."),
+    as_json: bool = typer.Option(False, "--json", help="Print one JSON object."),
+    plot: Optional[Path] = typer.Option(None, "--plot", help="Write the thesis-style figures to this folder."),
+) -> None:
+    """Simulate the five-phase running jump (thesis section 5.1) and print its metrics."""
+    from pawjump.robot import load_robot
+    from pawjump.simulation import Scenario, simulate
+
+    try:
+        base = preset(preset_name)
+        params = base.replace(**parse_assignments(set_))
+        spec = load_robot(robot)
+        scenario = Scenario(battery_voltage_v=battery_v)
+    except (ParameterError, RobotSpecError) as exc:
+        _fail(str(exc))
+    result = simulate(params, robot=spec, scenario=scenario, keep_trace=plot is not None)
+    payload = {**result.metrics, "params": params.as_dict(), "preset": preset_name, "robot": spec.name}
+    if plot is not None:
+        from pawjump.plots import jump_figures
+
+        payload["figures"] = [str(p) for p in jump_figures(result, plot, spec)]
+    if as_json:
+        print(json.dumps(_jsonable(payload)))
+        return
+    _print_metrics(f"{spec.name} running jump, preset {preset_name}", result.metrics)
+
+
+def standup_command(
+    robot: Optional[Path] = typer.Option(None, "--robot", help="Robot description TOML (default: bundled PAW)."),
+    as_json: bool = typer.Option(False, "--json", help="Print one JSON object."),
+    plot: Optional[Path] = typer.Option(None, "--plot", help="Write the hip angle and torque figures here."),
+) -> None:
+    """Stand up from lying on the belly (thesis section 2.6)."""
+    from pawjump.robot import load_robot
+    from pawjump.simulation import stand_up
+
+    try:
+        spec = load_robot(robot)
+    except RobotSpecError as exc:
+        _fail(str(exc))
+    result = stand_up(robot=spec)
+    payload = result.metrics()
+    if plot is not None:
+        payload["figures"] = [str(p) for p in _standup_figures(result, plot)]
+    if as_json:
+        print(json.dumps(_jsonable(payload)))
+        return
+    _print_metrics(f"{spec.name} stand-up", payload)
+
+
+def _standup_figures(result, out_dir: Path) -> list[Path]:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    out_dir.mkdir(parents=True, exist_ok=True)
+    tr = result.trace
+    paths = []
+    for column, label, name in (("hip_angle_rad", "hip angle (rad)", "standup_hip_angles.png"),
+                                ("hip_torque_nm", "hip torque (N m)", "standup_hip_torques.png")):
+        fig, ax = plt.subplots(figsize=(7, 4))
+        ax.plot(tr.time_s, tr[column][:, 0], label="front actual")
+        if column == "hip_angle_rad":
+            ax.plot(tr.time_s, tr["hip_desired_rad"][:, 0], "--", label="front desired")
+        ax.plot(tr.time_s, tr[column][:, 2], label="rear actual")
+        ax.set(xlabel="time (s)", ylabel=label, title="Stand-up (Figures 2.12/2.13)")
+        ax.legend(fontsize=8); ax.grid(alpha=0.3)
+        fig.tight_layout(); fig.savefig(out_dir / name, dpi=110); plt.close(fig)
+        paths.append(out_dir / name)
+    return paths
+
+
+def standing_jump_command(
+    robot: Optional[Path] = typer.Option(None, "--robot", help="Robot description TOML (default: bundled PAW)."),
+    as_json: bool = typer.Option(False, "--json", help="Print one JSON object."),
+) -> None:
+    """Standing jump without run-up (thesis section 4.3): CG velocity when the rear wheels leave the ground."""
+    from pawjump.robot import load_robot
+    from pawjump.simulation import standing_jump
+
+    try:
+        spec = load_robot(robot)
+    except RobotSpecError as exc:
+        _fail(str(exc))
+    result = standing_jump(robot=spec)
+    if as_json:
+        print(json.dumps(_jsonable(result.metrics())))
+        return
+    _print_metrics(f"{spec.name} standing jump", result.metrics())
+
+
+def animate_command(
+    preset_name: str = typer.Option("optimized", "--preset", help=f"Parameter preset: {', '.join(PRESETS)}."),
+    set_: Optional[list[str]] = typer.Option(None, "--set", help="Override a parameter, NAME=VALUE."),
+    robot: Optional[Path] = typer.Option(None, "--robot", help="Robot description TOML (default: bundled PAW)."),
+    out: Path = typer.Option(Path("jump.gif"), "--out", help="Output file (.gif or .mp4)."),
+    fps: int = typer.Option(50, "--fps", min=5, max=200, help="Frames per second of simulated time."),
+    renderer: str = typer.Option("auto", "--renderer", help="auto, mujoco (offscreen GL) or matplotlib."),
+) -> None:
+    """Side-view animation of the jump: MuJoCo offscreen rendering where GL works, else a matplotlib side view."""
+    from pawjump.animate import animate_jump
+    from pawjump.robot import load_robot
+
+    try:
+        params = preset(preset_name).replace(**parse_assignments(set_))
+        spec = load_robot(robot)
+    except (ParameterError, RobotSpecError) as exc:
+        _fail(str(exc))
+    if renderer not in ("auto", "mujoco", "matplotlib"):
+        _fail(f"--renderer: must be auto, mujoco or matplotlib, got {renderer!r}")
+    used = animate_jump(params, spec, out, fps=fps, renderer=renderer)
+    console.print(f"wrote {out} ({used} renderer)")
 
 
 def register(app: typer.Typer) -> None:
-    pass
+    app.command("simulate")(simulate_command)
+    app.command("standup")(standup_command)
+    app.command("standing-jump")(standing_jump_command)
+    app.command("animate")(animate_command)

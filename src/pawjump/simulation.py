@@ -176,6 +176,7 @@ class RunOutcome:
     log: np.ndarray
     energy_j: float
     diverged: str | None
+    qpos_frames: np.ndarray | None = None
 
 
 def _robot_with_scenario(robot: RobotSpec, scenario: Scenario) -> RobotSpec:
@@ -185,8 +186,11 @@ def _robot_with_scenario(robot: RobotSpec, scenario: Scenario) -> RobotSpec:
 
 
 def run_profile(plant: Plant, profile: Profile, qpos0: np.ndarray, *, should_stop=None,
-                check_every: int = 40) -> RunOutcome:
-    """Step the closed loop along a desired profile from qpos0 at rest. ``should_stop(log, k)`` may end it."""
+                check_every: int = 40, qpos_every: int = 0) -> RunOutcome:
+    """Step the closed loop along a desired profile from qpos0 at rest. ``should_stop(log, k)`` may end it.
+
+    ``qpos_every > 0`` also records the full qpos every that many steps (for rendering).
+    """
     model = plant.model
     data = mujoco.MjData(model)
     data.qpos[:] = qpos0
@@ -202,8 +206,11 @@ def run_profile(plant: Plant, profile: Profile, qpos0: np.ndarray, *, should_sto
                                                 data.subtree_com, data.ctrl)
     bad_qacc = mujoco.mjtWarning.mjWARN_BADQACC
     diverged = None
+    frames: list[np.ndarray] = []
     k = 0
     for k in range(n):
+        if qpos_every and k % qpos_every == 0:
+            frames.append(qpos.copy())
         if _control_step(k, qpos, qvel, sens, xpos, xmat, com, ctrl, prof, consts, state, ix, log):
             diverged = f"simulation went non-finite at t={k * model.opt.timestep:.4f} s"
             break
@@ -214,7 +221,8 @@ def run_profile(plant: Plant, profile: Profile, qpos0: np.ndarray, *, should_sto
                 break
             if should_stop is not None and should_stop(log, k):
                 break
-    return RunOutcome(log=log[: k + 1], energy_j=float(state[_S_ENERGY]), diverged=diverged)
+    return RunOutcome(log=log[: k + 1], energy_j=float(state[_S_ENERGY]), diverged=diverged,
+                      qpos_frames=np.array(frames) if frames else None)
 
 
 # ---------------------------------------------------------------------------------------------------
@@ -357,6 +365,14 @@ def time_grid(duration_s: float, dt_s: float) -> np.ndarray:
     return np.arange(int(round(duration_s / dt_s))) * dt_s
 
 
+def jump_setup(params: JumpParams, robot: RobotSpec, scenario: Scenario) -> tuple[Plant, Profile, np.ndarray]:
+    """The plant, desired profile and initial crouch of a running jump."""
+    plant = plant_for(robot, scenario.timestep_s)
+    t = time_grid(scenario.duration_s, scenario.timestep_s)
+    profile = running_jump_profile(params, t, scenario.timestep_s)
+    return plant, profile, _static_crouch(plant, tuple(initial_hip_angles(params)))
+
+
 def simulate(params: JumpParams | Mapping[str, float], *, robot: RobotSpec | str | None = None,
              scenario: Scenario | None = None, keep_trace: bool = True) -> JumpResult:
     """Simulate PAW's five-phase running jump (section 5.1) and measure it.
@@ -367,10 +383,7 @@ def simulate(params: JumpParams | Mapping[str, float], *, robot: RobotSpec | str
     p = _coerce_params(params)
     scenario = scenario or Scenario()
     spec = _robot_with_scenario(_coerce_robot(robot), scenario)
-    plant = plant_for(spec, scenario.timestep_s)
-    t = time_grid(scenario.duration_s, scenario.timestep_s)
-    profile = running_jump_profile(p, t, scenario.timestep_s)
-    qpos0 = _static_crouch(plant, tuple(initial_hip_angles(p)))
+    plant, profile, qpos0 = jump_setup(p, spec, scenario)
     try:
         outcome = run_profile(plant, profile, qpos0,
                               should_stop=_landed_stop(scenario.timestep_s, scenario.stop_after_landing_s))
