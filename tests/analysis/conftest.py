@@ -46,7 +46,7 @@ def make_study(path: Path, name: str, X: np.ndarray, y: np.ndarray, *, failed: i
     url = f"sqlite:///{path}"
     b = bounds_array()
     bounds = {n: (float(lo), float(hi)) for n, (lo, hi) in zip(NAMES, b)}
-    per_gen = -(-len(y) // generations)
+    per_gen = max(1, -(-len(y) // generations))
 
     def record(i: int, height: float, fail: bool) -> TrialRecord:
         return TrialRecord(params=dict(zip(NAMES, map(float, X[i]))), height_m=height, failed=fail,

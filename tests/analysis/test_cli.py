@@ -144,3 +144,14 @@ def test_too_few_trials_says_how_many(tmp_path):
     r = run("report", "--storage", url, "--study", "small", "--out", tmp_path / "rep", "--sobol-n", 64)
     assert r.exit_code == 0, r.output
     assert "have 30, need at least 46" in (tmp_path / "rep" / "index.html").read_text()
+
+
+def test_study_without_successful_trials(tmp_path):
+    X, y, _ = synthetic_quadratic(6, seed=1)
+    url = make_study(tmp_path / "bad.db", "bad", X, y[:0], failed=6)  # six FAIL trials, no COMPLETE
+    r = run("analyze", "surrogate", "--storage", url, "--study", "bad")
+    assert r.exit_code == 2 and "have 0, need at least 10" in r.stderr
+    r = run("report", "--storage", url, "--study", "bad", "--out", tmp_path / "rep")
+    assert r.exit_code == 0, r.output
+    page = (tmp_path / "rep" / "index.html").read_text()
+    assert "have 0, need at least 46" in page and "flipped" in page

@@ -24,7 +24,7 @@ from typing import Callable, Sequence
 import numpy as np
 import pandas as pd
 
-from pawjump.analysis.errors import AnalysisError
+from pawjump.analysis.errors import AnalysisError, TooFewTrialsError
 from pawjump.analysis.response_surface import QuadraticModel, n_quadratic_terms
 from pawjump.analysis.validation import Regressor, cross_val_r2
 
@@ -144,6 +144,12 @@ def compare_surrogates(
     names = tuple(names)
     if X.ndim != 2 or X.shape != (len(y), len(names)):
         raise AnalysisError(f"X: expected shape ({len(y)}, {len(names)}), got {X.shape}")
+    if not models:
+        raise AnalysisError(f"models: give at least one of {', '.join(MODEL_NAMES)}")
+    need = 2 * folds
+    if len(y) < need:
+        raise TooFewTrialsError(f"successful trials: have {len(y)}, need at least {need} for {folds}-fold "
+                                "cross-validation of the surrogates", have=len(y), need=need)
     scores: dict[str, float] = {}
     skipped: dict[str, str] = {}
     for name in models:
