@@ -102,7 +102,25 @@ def open_storage(url: str | None) -> optuna.storages.RDBStorage:
         storage = optuna.storages.RDBStorage(url, engine_kwargs=engine_kwargs)
     except Exception as exc:  # sqlalchemy errors, missing DB drivers, bad URLs, refused connections
         raise StoreError(f"storage: cannot open {url!r}: {type(exc).__name__}: {_first_line(exc)}") from exc
+    if url.startswith("sqlite") and ":memory:" not in url and url != "sqlite://":
+        _use_wal(storage)
     return storage
+
+
+def _use_wal(storage: optuna.storages.RDBStorage) -> None:
+    """SQLite in WAL mode with synchronous=NORMAL: a commit costs no fsync (30 ms -> <1 ms a batch here),
+    readers (optuna-dashboard, analyses) never block the writer, and a killed process loses nothing
+    committed (only a power cut could lose the last batches)."""
+    from sqlalchemy import event
+
+    def on_connect(dbapi_connection, _record) -> None:
+        cursor = dbapi_connection.cursor()
+        cursor.execute("PRAGMA journal_mode=WAL")
+        cursor.execute("PRAGMA synchronous=NORMAL")
+        cursor.close()
+
+    event.listen(storage.engine, "connect", on_connect)
+    storage.engine.dispose()  # connections opened while creating the tables lack the pragmas
 
 
 def _check_sqlite_directory(url: str) -> None:
@@ -267,22 +285,22 @@ def _bulk_insert(storage: optuna.storages.RDBStorage, study_id: int, records: Se
 
     trials = models.TrialModel.__table__
     now = _dt.datetime.now(_dt.timezone.utc).replace(tzinfo=None)  # RDBStorage keeps naive UTC
+    records = [_failed_if_not_finite(r) for r in records]
     with storage.engine.begin() as conn:
         number = conn.execute(select(func.count()).select_from(trials).where(trials.c.study_id == study_id)).scalar_one()
+        last_id = conn.execute(select(func.max(trials.c.trial_id))).scalar_one() or 0
+        conn.execute(insert(trials), [
+            dict(number=number + offset, study_id=study_id, datetime_start=now, datetime_complete=now,
+                 state=TrialState.COMPLETE if _is_complete(r) else TrialState.FAIL)
+            for offset, r in enumerate(records)
+        ])
+        ids = dict(conn.execute(
+            select(trials.c.number, trials.c.trial_id).where(trials.c.study_id == study_id, trials.c.trial_id > last_id)
+        ).all())
         values, params, attrs = [], [], []
         for offset, record in enumerate(records):
-            record = _failed_if_not_finite(record)
-            complete = _is_complete(record)
-            trial_id = conn.execute(
-                insert(trials).values(
-                    number=number + offset,
-                    study_id=study_id,
-                    state=TrialState.COMPLETE if complete else TrialState.FAIL,
-                    datetime_start=now,
-                    datetime_complete=now,
-                )
-            ).inserted_primary_key[0]
-            if complete:
+            trial_id = ids[number + offset]
+            if _is_complete(record):
                 values.append(dict(trial_id=trial_id, objective=0, value=float(record.height_m),
                                    value_type=models.TrialValueModel.TrialValueType.FINITE))
             for name, dist in trial_distributions(record).items():

@@ -1,0 +1,159 @@
+"""Benchmark of the optimizers (issue 4, item 8): GA, CMA-ES, TPE and GP on equal evaluation budgets.
+
+Usage:
+    python bench/optimizers.py [--budget 1500] [--seeds 5] [--population 30] [--workers 2]
+                               [--optimizers ga,cmaes,tpe,gp] [--objective simulation|synthetic]
+                               [--out bench/out/optimizers]
+
+Runs every optimizer from the manual seed (Table 5.3) for ``--budget`` evaluations with seeds 0..N-1 on
+the co-simulation (default) and prints: the machine; per optimizer the median and spread (min-max over
+seeds) of the best height after 100, 250, 500, 1000 and 1500 evaluations; and the evaluations each needs
+to reach the GA's final median height. Every run is a study in ``OUT/optimizers.db`` (rerunning resumes
+unfinished runs), and the best-vs-evaluations curves go to ``OUT/curves.csv``. The markdown table it
+prints is what docs/benchmarks.md records. ``--objective synthetic`` runs it on a bowl with a known
+maximum (a smoke test of the script, not a result).
+
+The full run (4 optimizers x 5 seeds x 1500 jumps = 30,000 jumps) takes roughly 10-20 minutes on the
+project's 2-core machine; the caller runs it and records the table.
+"""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import os
+import platform
+import statistics
+import sys
+import time
+from pathlib import Path
+
+from pawjump import store
+from pawjump.optimize import OptimizerSettings, StopRules, default_space, make_optimizer
+from pawjump.optimize import driver
+from pawjump.optimize.evaluators import SimulationObjective, make_evaluator
+from pawjump.optimize.optuna_samplers import quiet_optuna
+from pawjump.optimize.synthetic import Bowl
+
+CHECKPOINTS = (100, 250, 500, 1000, 1500)
+
+
+def machine() -> str:
+    cpu = platform.machine()
+    try:
+        with open("/proc/cpuinfo") as f:
+            cpu = next(line.split(":", 1)[1].strip() for line in f if line.startswith("model name"))
+    except (OSError, StopIteration):
+        pass
+    return f"{cpu}, {os.cpu_count()} cores, Python {platform.python_version()}, {platform.system()}"
+
+
+def best_curve(result: driver.RunResult) -> list[tuple[int, float]]:
+    """(evaluations, best height so far) after each generation."""
+    return [(s.evaluations, s.best_height_m) for s in result.history]
+
+
+def best_at(curve: list[tuple[int, float]], evaluations: int) -> float:
+    heights = [h for n, h in curve if n <= evaluations]
+    return heights[-1] if heights else 0.0
+
+
+def evaluations_to_reach(curve: list[tuple[int, float]], height: float) -> int | None:
+    return next((n for n, h in curve if h >= height), None)
+
+
+def run_one(name: str, seed: int, *, budget: int, population: int, evaluator, url: str) -> driver.RunResult:
+    space = default_space()
+    settings = OptimizerSettings(optimizer=name, population=population, seed=seed, stop_rules=StopRules(generations=None))
+    study_name = f"bench-{name}-seed{seed}-pop{population}"
+    resume = store.study_exists(url, study_name)
+    study = store.open_study(url, study_name, config=settings.resume_config(space), resume=resume)
+    return driver.run(make_optimizer(settings, space), evaluator, study, budget=budget)
+
+
+def spread(values: list[float]) -> str:
+    return f"{1e3 * statistics.median(values):.1f} ({1e3 * min(values):.1f}-{1e3 * max(values):.1f})"
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    parser.add_argument("--budget", type=int, default=1500)
+    parser.add_argument("--seeds", type=int, default=5)
+    parser.add_argument("--population", type=int, default=30)
+    parser.add_argument("--workers", type=int, default=2)
+    parser.add_argument("--optimizers", default="ga,cmaes,tpe,gp")
+    parser.add_argument("--objective", choices=("simulation", "synthetic"), default="simulation")
+    parser.add_argument("--out", type=Path, default=Path("bench/out/optimizers"))
+    args = parser.parse_args(argv)
+
+    names = [n.strip() for n in args.optimizers.split(",") if n.strip()]
+    args.out.mkdir(parents=True, exist_ok=True)
+    url = f"sqlite:///{(args.out / 'optimizers.db').resolve()}"
+    objective = SimulationObjective() if args.objective == "simulation" else Bowl.in_space(default_space())
+    print(f"machine: {machine()}")
+    print(f"objective: {args.objective}; budget {args.budget} evaluations, seeds 0-{args.seeds - 1}, "
+          f"population (batch) {args.population}, {args.workers} workers; store {url}")
+    curves: dict[str, list[list[tuple[int, float]]]] = {}
+    times: dict[str, list[float]] = {}
+    evaluator = make_evaluator(objective, workers=args.workers)
+    try:
+        with quiet_optuna():
+            for name in names:
+                for seed in range(args.seeds):
+                    start = time.perf_counter()
+                    result = run_one(name, seed, budget=args.budget, population=args.population, evaluator=evaluator, url=url)
+                    elapsed = time.perf_counter() - start
+                    curves.setdefault(name, []).append(best_curve(result))
+                    times.setdefault(name, []).append(elapsed)
+                    print(f"  {name} seed {seed}: best {1e3 * result.best_height_m:.1f} mm after {result.evaluations} "
+                          f"evaluations ({result.new_evaluations} new) in {elapsed:.0f} s "
+                          f"[ask+tell {result.timings.ask_s + result.timings.tell_s:.1f} s]", flush=True)
+    finally:
+        evaluator.close()
+    write_curves(args.out / "curves.csv", curves)
+    print_table(curves, times, args.budget)
+    return 0
+
+
+def write_curves(path: Path, curves: dict[str, list[list[tuple[int, float]]]]) -> None:
+    with path.open("w", newline="") as handle:
+        writer = csv.writer(handle)
+        writer.writerow(["optimizer", "seed", "evaluations", "best_height_m"])
+        for name, runs in curves.items():
+            for seed, curve in enumerate(runs):
+                writer.writerows([name, seed, n, h] for n, h in curve)
+
+
+def print_table(curves: dict[str, list[list[tuple[int, float]]]], times: dict[str, list[float]], budget: int) -> None:
+    checkpoints = [c for c in CHECKPOINTS if c <= budget] or [budget]
+    target = None
+    if "ga" in curves:
+        target = statistics.median(best_at(c, budget) for c in curves["ga"])
+    header = ["optimizer", *[f"best @ {c} (mm)" for c in checkpoints],
+              f"evals to GA's final median ({'-' if target is None else f'{1e3 * target:.1f} mm'})", "wall per run (s)"]
+    print()
+    print("median (min-max) over seeds of the best height after N evaluations")
+    print("| " + " | ".join(header) + " |")
+    print("|" + "---|" * len(header))
+    for name, runs in curves.items():
+        cells = [name, *[spread([best_at(c, n) for c in runs]) for n in checkpoints]]
+        if target is None:
+            cells.append("-")
+        else:
+            median, hits = median_evaluations_to(runs, target)
+            cells.append(f"{median:.0f} ({hits}/{len(runs)} seeds)" if median != float("inf") else f"> {budget} ({hits}/{len(runs)} seeds)")
+        cells.append(f"{statistics.median(times[name]):.0f}")
+        print("| " + " | ".join(cells) + " |")
+    if target is not None:
+        median, name = min((median_evaluations_to(runs, target)[0], name) for name, runs in curves.items())
+        print(f"\nfewest evaluations to the GA's final median height (median over seeds, unreached = never): "
+              f"{name} ({median:.0f})" if median != float("inf") else "\nno optimizer's median seed reached it")
+
+
+def median_evaluations_to(runs: list[list[tuple[int, float]]], height: float) -> tuple[float, int]:
+    """(median over seeds of the evaluations needed to reach ``height``, unreached counted as never; seeds that did)."""
+    reached = [evaluations_to_reach(c, height) for c in runs]
+    return statistics.median(float("inf") if r is None else float(r) for r in reached), sum(r is not None for r in reached)
+
+if __name__ == "__main__":
+    sys.exit(main())
