@@ -25,10 +25,10 @@ RANGES = {
     "leg_damping_n_s_m": (3.0, 40.0, True),
     "hip_rotor_inertia_kg_m2": (1e-7, 1.5e-5, True),
     "contact_timeconst_s": (0.002, 0.010, True),
-    "friction": (0.8, 1.3, False),
+    "friction": (0.6, 1.3, False),
     "leg_travel_m": (0.04, 0.09, False),
-    "leg_upper_mass_fraction": (0.3, 0.8, False),
-    "hip_height_above_body_centre_m": (-0.07, 0.03, False),
+    "leg_upper_mass_fraction": (0.3, 0.9, False),
+    "hip_height_above_body_centre_m": (-0.084, 0.03, False),
     "wheel_rotor_inertia_kg_m2": (2e-7, 3e-6, True),
 }
 TARGETS = {"manual_m": (0.093, 0.015), "optimized_m": (0.166, 0.02), "wheel_rad_s": (82.0, 5.0)}
@@ -60,7 +60,7 @@ def main() -> None:
     ap.add_argument("--refine-generations", type=int, default=0, help="CMA-ES generations after the random search")
     args = ap.parse_args()
     rng = np.random.default_rng(args.seed)
-    candidates = [dict(zip(RANGES, [getattr(default_robot(), n) for n in RANGES]))]
+    candidates = [dict(zip(RANGES, [min(max(getattr(default_robot(), n), RANGES[n][0]), RANGES[n][1]) for n in RANGES]))]
     candidates += [sample(rng) for _ in range(args.samples)]
     t0 = time.time()
     with ProcessPoolExecutor(args.workers) as pool:

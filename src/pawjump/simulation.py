@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import math
 import os
-from concurrent.futures import ProcessPoolExecutor
+from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass, field
 from functools import lru_cache
 from typing import Any, Mapping, Sequence
@@ -81,7 +81,7 @@ _CG, _BODY, _PITCH, _UP, _W_POS = COL["cg_x_m"], COL["body_x_m"], COL["body_pitc
 _S_HIP_INT, _S_WHEEL_INT, _S_HIP_I, _S_AMP_E, _S_W_OFFSET, _S_W_ENABLED, _S_IB, _S_ENERGY = 0, 4, 8, 12, 16, 20, 24, 25
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def _control_step(k, qpos, qvel, sensordata, xpos, xmat, subtree_com, ctrl, prof, c, state, ix, log):
     """Controller + drivetrain for one step (four hips, four wheels, the shared battery); logs row k.
 
@@ -156,7 +156,45 @@ def _control_step(k, qpos, qvel, sensordata, xpos, xmat, subtree_com, ctrl, prof
 
 
 # ---------------------------------------------------------------------------------------------------
-# Plant cache and the time loop
+# The time loop: controller kernel and mj_step both run inside one numba loop (no Python per step,
+# GIL released), calling MuJoCo's C mj_step through ctypes on the MjModel/MjData the bindings own.
+
+def _load_mj_step():
+    import ctypes
+    import glob
+
+    here = os.path.dirname(mujoco.__file__)
+    candidates = sorted(glob.glob(os.path.join(here, "libmujoco.so*")) + glob.glob(os.path.join(here, "libmujoco*.dylib"))
+                        + glob.glob(os.path.join(here, "mujoco.dll")))
+    if not candidates:   # pragma: no cover - every wheel ships the library beside the bindings
+        raise ImportError(f"libmujoco not found beside the mujoco bindings in {here}")
+    step = ctypes.CDLL(candidates[0]).mj_step
+    step.argtypes = [ctypes.c_void_p, ctypes.c_void_p]
+    step.restype = None
+    return step
+
+
+_mj_step_c = _load_mj_step()
+
+
+@njit(nogil=True)
+def _run_chunk(k0, k1, model_ptr, data_ptr, qpos, qvel, qacc, sens, xpos, xmat, com, ctrl, prof, consts, state,
+               ix, log, frames, every):
+    """Steps k0..k1-1; returns (next k, status): status 1 = non-finite state, 0 = fine."""
+    for k in range(k0, k1):
+        if every > 0 and k % every == 0:
+            frames[k // every, :] = qpos
+        if _control_step(k, qpos, qvel, sens, xpos, xmat, com, ctrl, prof, consts, state, ix, log):
+            return k, 1
+        _mj_step_c(model_ptr, data_ptr)
+        for i in range(qacc.shape[0]):
+            if not math.isfinite(qacc[i]):
+                return k + 1, 1
+    return k1, 0
+
+
+# ---------------------------------------------------------------------------------------------------
+# Plant cache
 
 @lru_cache(maxsize=8)
 def plant_for(robot: RobotSpec, timestep_s: float) -> Plant:
@@ -202,27 +240,23 @@ def run_profile(plant: Plant, profile: Profile, qpos0: np.ndarray, *, should_sto
     state[_S_W_ENABLED:_S_W_ENABLED + 4] = 1.0
     ix = _index_array(plant)
     log = np.zeros((n, len(LOG_COLUMNS)))
-    qpos, qvel, sens, xpos, xmat, com, ctrl = (data.qpos, data.qvel, data.sensordata, data.xpos, data.xmat,
-                                                data.subtree_com, data.ctrl)
+    every = int(qpos_every)
+    frames = np.zeros(((n + every - 1) // every if every else 1, model.nq))
     bad_qacc = mujoco.mjtWarning.mjWARN_BADQACC
+    args = (model._address, data._address, data.qpos, data.qvel, data.qacc, data.sensordata, data.xpos, data.xmat,
+            data.subtree_com, data.ctrl, prof, consts, state, ix, log, frames, every)
     diverged = None
-    frames: list[np.ndarray] = []
     k = 0
-    for k in range(n):
-        if qpos_every and k % qpos_every == 0:
-            frames.append(qpos.copy())
-        if _control_step(k, qpos, qvel, sens, xpos, xmat, com, ctrl, prof, consts, state, ix, log):
-            diverged = f"simulation went non-finite at t={k * model.opt.timestep:.4f} s"
+    while k < n:
+        k, status = _run_chunk(k, min(k + check_every, n), *args)
+        if status or data.warning[bad_qacc].number > 0:
+            diverged = f"simulation diverged (non-finite or bad accelerations) at t={k * model.opt.timestep:.4f} s"
             break
-        mujoco.mj_step(model, data)
-        if (k + 1) % check_every == 0:
-            if data.warning[bad_qacc].number > 0 or not np.isfinite(data.qacc).all():
-                diverged = f"simulation diverged (bad accelerations) at t={k * model.opt.timestep:.4f} s"
-                break
-            if should_stop is not None and should_stop(log, k):
-                break
+        if should_stop is not None and should_stop(log, k - 1):
+            break
+    k = max(k - 1, 0)
     return RunOutcome(log=log[: k + 1], energy_j=float(state[_S_ENERGY]), diverged=diverged,
-                      qpos_frames=np.array(frames) if frames else None)
+                      qpos_frames=frames[: k // every + 1] if every else None)
 
 
 # ---------------------------------------------------------------------------------------------------
@@ -413,9 +447,10 @@ def _simulate_one(args) -> JumpResult:
 def simulate_many(param_sets: Sequence[JumpParams | Mapping[str, float]], *, robot: RobotSpec | str | None = None,
                   scenario: Scenario | None = None, workers: int | None = None, keep_trace: bool = False,
                   executor=None) -> list[JumpResult]:
-    """Simulate many parameter sets (same order as given) on ``workers`` processes (default: all cores).
+    """Simulate many parameter sets (same order as given) on ``workers`` threads (default: all cores).
 
-    Pass a long-lived ``concurrent.futures`` executor to avoid starting processes on every call.
+    The time loop runs in numba with the GIL released, so threads use every core without process
+    start-up. Any ``concurrent.futures`` executor may be passed instead (e.g. a process pool).
     """
     sets = [_coerce_params(p) for p in param_sets]   # validate everything before any work
     spec = _coerce_robot(robot)
@@ -425,8 +460,10 @@ def simulate_many(param_sets: Sequence[JumpParams | Mapping[str, float]], *, rob
     workers = os.cpu_count() or 1 if workers is None else workers
     if workers <= 1 or len(jobs) <= 1:
         return [_simulate_one(j) for j in jobs]
-    with ProcessPoolExecutor(max_workers=min(workers, len(jobs))) as pool:
-        return list(pool.map(_simulate_one, jobs, chunksize=max(1, len(jobs) // (4 * workers))))
+    plant_for(spec if scenario is None or scenario.battery_voltage_v is None else _robot_with_scenario(spec, scenario),
+              (scenario or Scenario()).timestep_s)   # build the shared model once, before the threads
+    with ThreadPoolExecutor(max_workers=min(workers, len(jobs))) as pool:
+        return list(pool.map(_simulate_one, jobs))
 
 
 # ---------------------------------------------------------------------------------------------------
