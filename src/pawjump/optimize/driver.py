@@ -35,7 +35,7 @@ class GenerationSummary:
     batch_size: int
     replayed: int             # of this batch, taken from the store
     best_height_m: float      # best so far
-    mean_height_m: float      # mean of this batch (failed jumps count as 0)
+    mean_height_m: float      # mean of the population (GA: survivors and children) or of the batch; failed = 0
     failed: int               # of this batch
     wall_time_s: float        # since the run (this process) started
 
@@ -158,7 +158,7 @@ def run(
                 best_height, best_params = h, dict(params)
         summary = GenerationSummary(
             generation=generation, evaluations=evaluations, batch_size=len(batch), replayed=replayed,
-            best_height_m=best_height, mean_height_m=float(np.mean(heights)) if heights else 0.0,
+            best_height_m=best_height, mean_height_m=_population_mean(optimizer, heights),
             failed=sum(1 for r in records if r.failed), wall_time_s=time.perf_counter() - started,
         )
         history.append(summary)
@@ -172,6 +172,12 @@ def run(
         history=tuple(history), simulated_s=simulated,
         timings=Timings(ask_s=t["ask"], evaluate_s=t["evaluate"], store_s=t["store"], tell_s=t["tell"], total_s=total),
     )
+
+
+def _population_mean(optimizer: Optimizer, heights: Sequence[float]) -> float:
+    population = getattr(optimizer, "population_heights", None)  # the GA keeps survivors without re-asking
+    values = population if population is not None and len(population) else heights
+    return float(np.mean(values)) if len(values) else 0.0
 
 
 def _replay(generation: int, batch: Sequence[Mapping[str, float]],
