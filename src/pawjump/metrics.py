@@ -73,6 +73,27 @@ def find_flight(time_s: np.ndarray, wheel_touch_n: np.ndarray, after_s: float = 
     return FlightPhase(None, None)
 
 
+def find_rear_takeoff(time_s: np.ndarray, wheel_touch_n: np.ndarray, front: np.ndarray,
+                      after_s: float = 0.0) -> FlightPhase:
+    """Takeoff of a running jump: the rear wheels leave the ground (for at least MIN_FLIGHT_S) after the
+    front wheels have already left it once since ``after_s``. Landing: the rear wheels' next touch.
+
+    The front wheels may be down again by then (a bound): stepping onto an obstacle needs each wheel
+    path to pass over its edge, not all four wheels in the air at once.
+    """
+    late = time_s > after_s
+    front_air = np.all(wheel_touch_n[:, front] < CONTACT_FORCE_N, axis=1) & late
+    if not front_air.any():
+        return FlightPhase(None, None)
+    first_front = int(np.argmax(front_air))
+    rear_air = np.all(wheel_touch_n[:, ~front] < CONTACT_FORCE_N, axis=1) & late
+    rear_air[:first_front] = False
+    for start, stop in _runs(rear_air):
+        if time_s[stop - 1] - time_s[start] >= MIN_FLIGHT_S:
+            return FlightPhase(int(start), int(stop) if stop < len(time_s) else None)
+    return FlightPhase(None, None)
+
+
 def cg_velocity(time_s: np.ndarray, cg_m: np.ndarray, index: int) -> np.ndarray:
     """CG velocity (3,) at a sample, by central difference of the logged CG position."""
     lo, hi = max(index - 1, 0), min(index + 1, len(time_s) - 1)

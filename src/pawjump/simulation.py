@@ -319,7 +319,7 @@ def jump_metrics(trace: Trace, robot: RobotSpec, energy_j: float, diverged: str 
     """All metrics of a running jump from its trace; returns (height, failure reason, metrics)."""
     t = trace.time_s
     touch = trace["wheel_normal_force_n"]
-    flight = M.find_flight(t, touch, after_s=ACCELERATION_TIME_S)
+    flight = M.find_rear_takeoff(t, touch, FRONT, after_s=ACCELERATION_TIME_S)
     reason = _failure_reason(trace, flight, diverged)
     rear = ~FRONT
     r = robot.wheel_radius_m
@@ -358,7 +358,7 @@ def jump_metrics(trace: Trace, robot: RobotSpec, energy_j: float, diverged: str 
             metrics.update(landing_time_s=float(t[flight.landing_index]),
                            flight_time_s=float(t[flight.landing_index] - t[i]))
     if reason is None and flight.takeoff_index is None:
-        metrics["note"] = "no flight: the wheels never all left the ground"
+        metrics["note"] = "no takeoff: the rear wheels never left the ground after the front wheels did"
     return height, reason, metrics
 
 
@@ -373,8 +373,13 @@ def _landed_stop(dt: float, linger_s: float):
         if k < start:
             return False
         t = log[: k + 1, 0]
-        flight = M.find_flight(t, log[: k + 1, _W_TOUCH:_W_TOUCH + 4], after_s=ACCELERATION_TIME_S)
-        return flight.landing_index is not None and (k - flight.landing_index) > linger
+        touch = log[: k + 1, _W_TOUCH:_W_TOUCH + 4]
+        flight = M.find_rear_takeoff(t, touch, FRONT, after_s=ACCELERATION_TIME_S)
+        if flight.landing_index is None:
+            return False
+        # all four wheels down again and lingering: both wheel paths are complete
+        down = np.any(touch[flight.landing_index:] >= M.CONTACT_FORCE_N, axis=0)
+        return bool(down.all()) and (k - flight.landing_index) > linger
 
     return should_stop
 
@@ -471,7 +476,7 @@ def simulate_many(param_sets: Sequence[JumpParams | Mapping[str, float]], *, rob
 
 @dataclass(frozen=True)
 class StandUpResult:
-    final_body_height_m: float
+    final_hip_height_m: float
     max_hip_torque_nm: float
     max_hip_tracking_error_rad: float
     failed: bool
@@ -479,7 +484,7 @@ class StandUpResult:
     trace: Trace = field(repr=False)
 
     def metrics(self) -> dict[str, Any]:
-        return {"final_body_height_m": self.final_body_height_m, "max_hip_torque_nm": self.max_hip_torque_nm,
+        return {"final_hip_height_m": self.final_hip_height_m, "max_hip_torque_nm": self.max_hip_torque_nm,
                 "max_hip_tracking_error_rad": self.max_hip_tracking_error_rad, "failed": self.failed,
                 "failure_reason": self.failure_reason}
 
@@ -505,7 +510,7 @@ def stand_up(*, robot: RobotSpec | str | None = None, params: StandUpParams | No
     trace = Trace(outcome.log)
     error = np.abs(trace["hip_angle_rad"] - trace["hip_desired_rad"]).max()
     reason = outcome.diverged
-    height = float(trace["body_z_m"][-1])
+    height = float(trace["body_z_m"][-1] + spec.hip_height_above_body_centre_m)   # hip axes above the ground
     if reason is None and height < 0.8 * (spec.leg_length_m - 2 * spec.leg_travel_m):
         reason = f"did not stand up: final body height {height:.3f} m"
     return StandUpResult(height, float(np.abs(trace["hip_torque_nm"]).max()), float(error), reason is not None,

@@ -158,7 +158,7 @@ def test_profile_reconstruction_follows_the_thesis_description():
 def test_stand_up_reaches_standing_height():
     r = stand_up()
     assert not r.failed
-    assert r.final_body_height_m == pytest.approx(ROBOT.leg_length_m, abs=0.03)
+    assert r.final_hip_height_m == pytest.approx(ROBOT.leg_length_m, abs=0.03)
     assert r.max_hip_tracking_error_rad < 0.3
 
 
