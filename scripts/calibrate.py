@@ -31,7 +31,21 @@ RANGES = {
     "hip_height_above_body_centre_m": (-0.084, 0.03, False),
     "wheel_rotor_inertia_kg_m2": (2e-7, 3e-6, True),
 }
-TARGETS = {"manual_m": (0.093, 0.015), "optimized_m": (0.166, 0.02), "wheel_rad_s": (82.0, 5.0)}
+# thesis value, accepted range (issue 2 targets), scale of the penalty outside the range
+TARGETS = {"manual_m": (0.093, (0.080, 0.110), 0.01), "optimized_m": (0.166, (0.152, 0.190), 0.01),
+           "wheel_rad_s": (82.0, (72.0, 92.0), 5.0)}
+
+
+def calibration_loss(got: dict[str, float]) -> float:
+    """Zero-slope inside each accepted range except a weak pull to the thesis value; quadratic outside."""
+    loss = 0.0
+    for key, (centre, (lo, hi), scale) in TARGETS.items():
+        x = got[key]
+        outside = max(lo - x, 0.0, x - hi)
+        loss += (outside / scale) ** 2 + 0.1 * ((x - centre) / (hi - lo)) ** 2
+    if got["optimized_m"] < 1.5 * got["manual_m"]:
+        loss += ((1.5 * got["manual_m"] - got["optimized_m"]) / 0.01) ** 2
+    return loss
 
 
 def sample(rng: np.random.Generator) -> dict[str, float]:
@@ -47,8 +61,7 @@ def evaluate(values: dict[str, float]) -> dict[str, float]:
     optimized = simulate(PRESETS["optimized"], robot=robot, keep_trace=False)
     got = {"manual_m": manual.jump_height_m, "optimized_m": optimized.jump_height_m,
            "wheel_rad_s": optimized.metrics["max_rear_wheel_speed_rad_s"]}
-    loss = sum(((got[k] - mu) / sd) ** 2 for k, (mu, sd) in TARGETS.items())
-    return {**values, **got, "loss": loss}
+    return {**values, **got, "loss": calibration_loss(got)}
 
 
 def main() -> None:

@@ -87,11 +87,11 @@ class StandingJumpParams:
     front_initial_rad: float = -1.05
     rear_initial_rad: float = -0.35
     front_start_s: float = 0.3
-    front_end_s: float = 0.38
+    front_end_s: float = 0.36
     front_final_rad: float = 0.3
-    rear_start_s: float = 0.36
-    rear_end_s: float = 0.5
-    rear_final_rad: float = 0.8
+    rear_start_s: float = 0.28
+    rear_end_s: float = 0.40
+    rear_final_rad: float = 0.6
     total_s: float = 1.0
 
 
