@@ -32,7 +32,7 @@ RANGES = {
     "wheel_rotor_inertia_kg_m2": (2e-7, 3e-6, True),
 }
 # thesis value, accepted range (issue 2 targets), scale of the penalty outside the range
-TARGETS = {"manual_m": (0.093, (0.080, 0.110), 0.01), "optimized_m": (0.166, (0.152, 0.190), 0.01),
+TARGETS = {"manual_m": (0.093, (0.080, 0.110), 0.01), "optimized_m": (0.166, (0.145, 0.190), 0.01),
            "wheel_rad_s": (82.0, (72.0, 92.0), 5.0)}
 
 
