@@ -276,6 +276,9 @@ class Trace:
             return self.data[:, _block(name)]
         raise KeyError(f"unknown trace column {name!r}")
 
+    def __contains__(self, name: str) -> bool:
+        return name in COL or f"{name}_{LEGS[0]}" in COL
+
     @property
     def time_s(self) -> np.ndarray:
         return self.data[:, 0]
