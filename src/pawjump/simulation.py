@@ -318,6 +318,34 @@ def _failure_reason(trace: Trace, flight: M.FlightPhase, diverged: str | None) -
     return None
 
 
+TIPBACK_WINDOW_S = (0.05, ACCELERATION_TIME_S)   # after the start-up settling, before the front thrust (tau)
+TIPBACK_MIN_LIFT_S = 0.05   # contact chatter lifts the front wheels for a few ms; a tip-back holds them up
+
+
+def tip_back_metrics(time_s: np.ndarray, wheel_touch_n: np.ndarray, front_clearance_m: np.ndarray) -> dict[str, Any]:
+    """Tip-back (thesis section 6.3): the front wheels leave the ground during the acceleration phase,
+    before the front legs thrust, so the thrust kicks the air.
+
+    ``tipped_back`` is True when both front wheels are off the ground (normal force below
+    CONTACT_FORCE_N) without a break for at least TIPBACK_MIN_LIFT_S inside TIPBACK_WINDOW_S. Shorter
+    lifts are the tyres chattering on a lightly loaded front axle (PAW's own jumps show 2-6 ms ones).
+    ``front_clearance_m`` (n, 2): the front wheels' lowest points above their start height.
+    ``front_wheels_lift_before_thrust`` is the same flag under its earlier name.
+    """
+    t0, t1 = TIPBACK_WINDOW_S
+    window = (time_s > t0) & (time_s <= t1)
+    lifted = np.all(wheel_touch_n[:, FRONT] < M.CONTACT_FORCE_N, axis=1) & window
+    runs = [(int(a), int(b)) for a, b in M._runs(lifted)]
+    durations = [float(time_s[b - 1] - time_s[a]) for a, b in runs]
+    longest = max(durations, default=0.0)
+    start = next((time_s[a] for (a, _), dur in zip(runs, durations) if dur >= TIPBACK_MIN_LIFT_S), None)
+    clearance = float(np.min(front_clearance_m, axis=1)[window].max()) if window.any() else 0.0
+    tipped = start is not None
+    return {"tipped_back": tipped, "tip_back_time_s": None if start is None else float(start),
+            "front_lift_longest_s": longest, "front_clearance_max_m": max(clearance, 0.0),
+            "front_wheels_lift_before_thrust": tipped}
+
+
 def jump_metrics(trace: Trace, robot: RobotSpec, energy_j: float, diverged: str | None) -> tuple[float, str | None, dict]:
     """All metrics of a running jump from its trace; returns (height, failure reason, metrics)."""
     t = trace.time_s
@@ -346,8 +374,7 @@ def jump_metrics(trace: Trace, robot: RobotSpec, energy_j: float, diverged: str 
         "min_battery_voltage_v": float(trace["battery_voltage_v"].min()),
         "energy_drawn_j": energy_j,
         "max_body_pitch_rad": float(trace["body_pitch_rad"].max()),
-        "front_wheels_lift_before_thrust": bool(
-            (touch[(t > 0.05) & (t < ACCELERATION_TIME_S)][:, FRONT] < M.CONTACT_FORCE_N).all(axis=1).any()),
+        **tip_back_metrics(t, touch, low[:, FRONT]),
         "simulated_time_s": float(t[-1]),
         "failed": reason is not None,
         "failure_reason": reason,
