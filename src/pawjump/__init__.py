@@ -1,5 +1,12 @@
 """pawjump: simulate, optimize and explain jumps of wheeled-leg quadruped robots (default: PAW)."""
 
+import os as _os
+
+# Headless machines have no window system: MuJoCo's offscreen renderer then needs EGL, chosen before
+# mujoco is first imported. A user's own MUJOCO_GL always wins.
+if "MUJOCO_GL" not in _os.environ and not _os.environ.get("DISPLAY"):
+    _os.environ["MUJOCO_GL"] = "egl"
+
 from pawjump.parameters import JUMP_PARAMETERS, PARAMETER_NAMES, PRESETS, JumpParams, ParameterError
 
 __version__ = "0.1.0"
