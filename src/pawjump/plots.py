@@ -28,6 +28,18 @@ def _mark_takeoff(ax, metrics: dict) -> None:
         ax.axvline(metrics["takeoff_time_s"], color="0.5", ls=":", lw=1, label="takeoff")
 
 
+def _actual_vs_desired(t, actual, desired, metrics: dict, ylabel: str, title: str):
+    """Front and rear channel, actual solid and desired dashed, takeoff marked."""
+    fig, ax = plt.subplots(figsize=(7, 4))
+    for i, label in ((_FRONT_I, "front"), (_REAR_I, "rear")):
+        line, = ax.plot(t, actual[:, i], label=f"{label} actual")
+        ax.plot(t, desired[:, i], "--", color=line.get_color(), label=f"{label} desired")
+    _mark_takeoff(ax, metrics)
+    ax.set(xlabel="time (s)", ylabel=ylabel, title=title)
+    ax.legend(fontsize=8); ax.grid(alpha=0.3)
+    return fig
+
+
 def jump_figures(result, out_dir: str | Path, robot) -> list[Path]:
     """Write the jump figures as PNGs; returns their paths."""
     out = Path(out_dir)
@@ -38,23 +50,10 @@ def jump_figures(result, out_dir: str | Path, robot) -> list[Path]:
     t = tr.time_s
     paths = []
 
-    fig, ax = plt.subplots(figsize=(7, 4))
-    for i, label in ((_FRONT_I, "front"), (_REAR_I, "rear")):
-        line, = ax.plot(t, tr["hip_angle_rad"][:, i], label=f"{label} actual")
-        ax.plot(t, tr["hip_desired_rad"][:, i], "--", color=line.get_color(), label=f"{label} desired")
-    _mark_takeoff(ax, m)
-    ax.set(xlabel="time (s)", ylabel="hip angle (rad, + swept back)", title="Hip angles")
-    ax.legend(fontsize=8); ax.grid(alpha=0.3)
-    paths.append(_save(fig, out, "hip_angles.png"))
-
-    fig, ax = plt.subplots(figsize=(7, 4))
-    for i, label in ((_FRONT_I, "front"), (_REAR_I, "rear")):
-        line, = ax.plot(t, tr["wheel_speed_rad_s"][:, i], label=f"{label} actual")
-        ax.plot(t, tr["wheel_desired_rad_s"][:, i], "--", color=line.get_color(), label=f"{label} desired")
-    _mark_takeoff(ax, m)
-    ax.set(xlabel="time (s)", ylabel="wheel speed (rad/s)", title="Wheel speeds")
-    ax.legend(fontsize=8); ax.grid(alpha=0.3)
-    paths.append(_save(fig, out, "wheel_speeds.png"))
+    paths.append(_save(_actual_vs_desired(t, tr["hip_angle_rad"], tr["hip_desired_rad"], m,
+                                          "hip angle (rad, + swept back)", "Hip angles"), out, "hip_angles.png"))
+    paths.append(_save(_actual_vs_desired(t, tr["wheel_speed_rad_s"], tr["wheel_desired_rad_s"], m,
+                                          "wheel speed (rad/s)", "Wheel speeds"), out, "wheel_speeds.png"))
 
     fig, ax = plt.subplots(figsize=(7, 4))
     ax.plot(t, robot.leg_length_m - tr["leg_compression_m"][:, _REAR_I], label="rear leg")
