@@ -22,6 +22,7 @@ class _Plan:
     budget: int | None
     storage_url: str
     study_name: str
+    design: Any = None   # pawjump.design.DesignPlan for --design / held variables / --penalize-tipback / --robot
 
 
 def _parse_k(values: List[str]) -> float | dict[str, float]:
@@ -76,22 +77,45 @@ def _plan(opts: dict[str, Any]) -> _Plan:
     if generations is None and opts["evaluations"] is None:
         generations = 50
     overrides = dict(parse_bound(b) for b in opts["bound"])
-    space = default_space().with_bounds(overrides)
+    design = _design_plan(opts, overrides)
+    space = design.space if design is not None else default_space().with_bounds(overrides)
     settings = OptimizerSettings(
         optimizer=opts["optimizer"], population=opts["population"], seed=opts["seed"], start=opts["start"],
         ga_k=_parse_k(opts["k"]), ga_clip=opts["clip"], reevaluate_survivors=opts["reevaluate_survivors"],
         stop_rules=StopRules(generations=generations, goal_height_m=opts["goal_height"], patience=opts["patience"]),
+        start_overrides=design.start_overrides if design is not None else None,
     )
     from pawjump.optimize.registry import make_optimizer
 
     make_optimizer(settings, space)  # checks k names, start preset, ... before any work
     objective = _objective(opts["objective"])
+    if design is not None and not isinstance(objective, tuple):
+        objective = design.objective
     if isinstance(objective, tuple):
         objective = Bowl.in_space(space, delay_s=objective[1])
     else:
         objective.check_names(space.names)
-    study_name = opts["study"] or f"paw-{settings.optimizer}-seed{settings.seed}"
-    return _Plan(settings, space, objective, opts["evaluations"], storage_url(opts["storage"]), study_name)
+    prefix = "paw" if design is None else "design"
+    study_name = opts["study"] or f"{prefix}-{settings.optimizer}-seed{settings.seed}"
+    return _Plan(settings, space, objective, opts["evaluations"], storage_url(opts["storage"]), study_name, design)
+
+
+def _design_plan(opts: dict[str, Any], overrides: dict[str, tuple[float, float]]):
+    """The design run's plan, or None for a plain jump run (no --design, --robot, held variable or penalty)."""
+    from pawjump import design as D
+
+    names = D.parse_design_names(opts["design"])
+    if opts["tipback_factor"] != 0.0 and not opts["penalize_tipback"]:
+        raise D.DesignError("tipback factor: only used with --penalize-tipback")
+    _, held = D.split_bounds(overrides)
+    wanted = names or held or opts["penalize_tipback"] or opts["robot"] or any(n in D.DESIGN_NAMES for n in overrides)
+    if not wanted:
+        return None
+    penalty = D.TipBackPenalty(opts["tipback_factor"]) if opts["penalize_tipback"] else None
+    from pawjump.optimize import default_space
+
+    return D.plan_design(default_space(), robot=D.resolve_robot(opts["robot"]), design_names=names,
+                         overrides=overrides, penalty=penalty)
 
 
 def optimize(
@@ -110,7 +134,11 @@ def optimize(
     plot: Optional[Path] = typer.Option(None, "--plot", help="Write convergence.png and .csv to this folder."),
     goal_height: Optional[float] = typer.Option(None, "--goal-height", help="Stop once a jump reaches this height (m)."),
     patience: Optional[int] = typer.Option(None, "--patience", help="Stop after this many generations without improvement."),
-    bound: List[str] = typer.Option([], "--bound", help="NAME=LOWER:UPPER, replaces a Table 5.4 bound (repeatable)."),
+    bound: List[str] = typer.Option([], "--bound", "--bounds", help="NAME=LOWER:UPPER, replaces a Table 5.4 or design bound (repeatable); LOWER = UPPER holds NAME fixed."),
+    design: Optional[str] = typer.Option(None, "--design", help="Also optimize these design variables (section 6.3): any of d,l,k,m, comma separated."),
+    robot: Optional[str] = typer.Option(None, "--robot", help="Base robot: paw, wlq-light or a TOML file (its drivetrain is held fixed); default paw."),
+    penalize_tipback: bool = typer.Option(False, "--penalize-tipback", help="Multiply the height of a jump that tips back by --tipback-factor."),
+    tipback_factor: float = typer.Option(0.0, "--tipback-factor", help="Height factor for a tipped-back jump under --penalize-tipback, in [0, 1)."),
     start: str = typer.Option("manual", "--start", help="Seed individual: manual (Table 5.3), optimized (Table 5.5) or none."),
     k: List[str] = typer.Option([], "--k", help="GA spread: parents' distance from the mean in sigmas; K or NAME=K (repeatable)."),
     clip: bool = typer.Option(False, "--clip", help="GA: clip children to the bounds (the thesis did not)."),
@@ -149,6 +177,8 @@ def _prepare(opts: dict[str, Any]):
 
     plan = _plan(opts)
     config = plan.settings.resume_config(plan.space)
+    if plan.design is not None:
+        config["design"] = plan.design.config()
     storage = store.open_storage(plan.storage_url)
     evaluator = make_evaluator(plan.objective, workers=opts["workers"], dask=opts["dask"], batch_size=opts["batch_size"],
                                dask_timeout_s=opts["dask_timeout"])
@@ -211,6 +241,8 @@ def _report(plan: _Plan, result, *, json_out: bool, plot: Path | None) -> None:
     files = report.write_convergence(result.history, plot) if plot is not None else []
     if json_out:
         summary = report.summary_json(result, optimizer=plan.settings.optimizer, study=plan.study_name, storage=plan.storage_url)
+        if plan.design is not None:
+            summary.update(_design_json(plan.design, result.best_params))
         if files:
             summary["plot"] = [str(f) for f in files]
         typer.echo(json.dumps(summary, indent=2, default=str))
@@ -219,12 +251,15 @@ def _report(plan: _Plan, result, *, json_out: bool, plot: Path | None) -> None:
     table = Table(title=f"best of {result.evaluations} evaluations beside the thesis (Tables 5.3, 5.5)")
     for column in ("parameter", "unit", "best", "Table 5.5", "Table 5.3", "bounds"):
         table.add_column(column, justify="left" if column in ("parameter", "unit") else "right")
-    for row in report.comparison_rows(result.best_params, plan.space.bounds):
+    behaviour_bounds = {n: b for n, b in plan.space.bounds.items() if n in report.PARAMETERS_BY_NAME}
+    for row in report.comparison_rows(result.best_params, behaviour_bounds):
         table.add_row(row["name"], row["unit"], _fmt(row["best"]), _fmt(row["table_5_5"]), _fmt(row["table_5_3"]),
                       f"{row['lower']:g} .. {row['upper']:g}")
     table.add_row("jump height", "mm", f"{1e3 * result.best_height_m:.1f}", f"{1e3 * report.THESIS_BEST_HEIGHT_M:.0f}",
                   f"{1e3 * report.THESIS_MANUAL_HEIGHT_M:.0f}", "")
     out.print(table)
+    if plan.design is not None:
+        out.print(_design_table(plan.design, result.best_params))
     out.print(
         f"{plan.settings.optimizer}: {result.generations} generations, {result.evaluations} evaluations "
         f"({result.replayed_evaluations} from the store), {result.timings.total_s:.1f} s; "
@@ -235,6 +270,28 @@ def _report(plan: _Plan, result, *, json_out: bool, plot: Path | None) -> None:
     out.print("Table 5.5 prints delta_r1 as 53.6 deg; the registry reads it as 0.536 rad.", style="dim", highlight=False)
     for f in files:
         out.print(f"wrote {f}", highlight=False)
+
+
+def _design_json(design, best_params) -> dict[str, Any]:
+    """best_params with every variable (held ones included), the best design and what was held."""
+    from pawjump.design import best_design
+
+    full = None if best_params is None else design.objective.individual(best_params)
+    return {"best_params": full, "best_design": best_design(best_params, design.objective), **design.config()}
+
+
+def _design_table(design, best_params):
+    from rich.table import Table
+
+    from pawjump.design import design_rows
+
+    base = design.objective.base_robot.name
+    table = Table(title=f"best design beside {base} (thesis Table 6.3)")
+    for column in ("variable", "unit", "best", base, "bounds"):
+        table.add_column(column, justify="left" if column in ("variable", "unit") else "right")
+    for row in design_rows(best_params, design.objective, design.bounds):
+        table.add_row(row["name"], row["unit"], _fmt(row["best"]), _fmt(row["base"]), row["bounds"])
+    return table
 
 
 def register(app: typer.Typer) -> None:

@@ -18,10 +18,12 @@ def check_optimizer_name(name: str) -> str:
     return name
 
 
-def start_preset(name: str | None, space: SearchSpace) -> dict[str, float] | None:
+def start_preset(name: str | None, space: SearchSpace,
+                 overrides: Mapping[str, float] | None = None) -> dict[str, float] | None:
     """The seed individual: a preset of the registry ('manual', Table 5.3, the default) or None ('none').
 
-    Extra (design) variables of the space, absent from the presets, start at the middle of their bounds.
+    Extra (design) variables of the space, absent from the presets, take ``overrides`` (e.g. the base
+    robot's d, l, k, m) or else start at the middle of their bounds.
     """
     if name is None or name == "none":
         return None
@@ -32,6 +34,7 @@ def start_preset(name: str | None, space: SearchSpace) -> dict[str, float] | Non
     for v in space.variables:
         if v.name not in values:
             start[v.name] = 0.5 * (v.lower + v.upper)
+    start.update({n: float(x) for n, x in (overrides or {}).items() if n in start})
     return start
 
 
@@ -47,6 +50,7 @@ class OptimizerSettings:
     ga_clip: bool = False
     reevaluate_survivors: bool = False
     stop_rules: StopRules = field(default_factory=StopRules)
+    start_overrides: Mapping[str, float] | None = None   # seed values of extra (design) variables
 
     def __post_init__(self) -> None:
         check_optimizer_name(self.optimizer)
@@ -63,6 +67,8 @@ class OptimizerSettings:
             "start": self.start,
             "space": space.as_triples(),
         }
+        if self.start_overrides:
+            config["start_overrides"] = {n: float(v) for n, v in sorted(self.start_overrides.items())}
         if self.optimizer == "ga":
             config.update(
                 ga_k=dict(self.ga_k) if isinstance(self.ga_k, Mapping) else float(self.ga_k),
@@ -73,7 +79,7 @@ class OptimizerSettings:
 
 
 def make_optimizer(settings: OptimizerSettings, space: SearchSpace) -> Optimizer:
-    start = start_preset(settings.start, space)
+    start = start_preset(settings.start, space, settings.start_overrides)
     common = dict(seed=settings.seed, start=start, stop_rules=settings.stop_rules)
     if settings.optimizer == "ga":
         from pawjump.optimize.ga import GAConfig, ThesisGA
