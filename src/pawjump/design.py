@@ -96,7 +96,11 @@ def resolve_robot(name_or_path: str | Path | RobotSpec | None) -> RobotSpec:
     if isinstance(name_or_path, RobotSpec):
         return name_or_path
     text = str(name_or_path)
-    return bundled_robot(text) if text in BUNDLED_ROBOTS else load_robot(text)
+    if text in BUNDLED_ROBOTS:
+        return bundled_robot(text)
+    if not Path(text).is_file():
+        raise RobotSpecError(f"robot: {text!r} is neither a bundled robot ({', '.join(BUNDLED_ROBOTS)}) nor a TOML file")
+    return load_robot(text)
 
 
 # ------------------------------------------------------------------------------------------- scaling
@@ -342,7 +346,7 @@ def plan_design(base_space, *, robot: RobotSpec, design_names: Iterable[str], ov
         raise OptimizeError(f"bound {unsearched[0]}: {unsearched[0]} is not searched; add it to --design "
                             f"or hold it with {unsearched[0]}=VALUE:VALUE")
     defaults = design_bounds(robot)
-    space = base_space.extended([(n, *defaults[n]) for n in names]).with_bounds(ranges)
+    space = (base_space.extended([(n, *defaults[n]) for n in names]) if names else base_space).with_bounds(ranges)
     unknown = sorted(n for n in fixed if n not in space.names and n not in DESIGN_NAMES)
     if unknown:
         raise OptimizeError(f"bound: unknown parameter {unknown[0]!r}; allowed: {', '.join(ALL_NAMES)}")
