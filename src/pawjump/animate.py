@@ -84,7 +84,7 @@ def _matplotlib_animation(trace, robot: RobotSpec, out: Path, fps: int, jump_hei
 
 
 def animate_jump(params: JumpParams, robot: RobotSpec, out: str | Path, *, fps: int = 50,
-                 renderer: str = "auto") -> str:
+                 renderer: str = "auto", scenario=None) -> str:
     """Simulate the jump and write an animation; returns the renderer used ("mujoco" or "matplotlib")."""
     from pawjump.simulation import Scenario, Trace, jump_setup, run_profile
 
@@ -92,7 +92,7 @@ def animate_jump(params: JumpParams, robot: RobotSpec, out: str | Path, *, fps: 
     if out.suffix.lower() not in (".gif", ".mp4"):
         raise ValueError(f"--out: the file must end in .gif or .mp4, got {out.name!r}")
     out.parent.mkdir(parents=True, exist_ok=True)
-    scenario = Scenario()
+    scenario = scenario or Scenario()
     plant, profile, qpos0 = jump_setup(params, robot, scenario)
     every = max(1, int(round(1.0 / (fps * scenario.timestep_s))))
     outcome = run_profile(plant, profile, qpos0, qpos_every=every)

@@ -17,26 +17,53 @@ def _per_leg(front: np.ndarray, rear: np.ndarray) -> np.ndarray:
     return np.stack([front, front, rear, rear], axis=1)
 
 
-def running_jump_profile(params: JumpParams, time_s: np.ndarray, dt_s: float) -> Profile:
+@dataclass(frozen=True)
+class JumpTiming:
+    """Transitions around the jump (thesis future work): ``rolling_s`` of steady rolling at omega1 between
+    the acceleration phase and the jump (every jump time shifts by it), and, if ``resume_rolling_s`` is
+    set, all wheels return to omega1 that long after t_r2 (rolling away after landing)."""
+
+    rolling_s: float = 0.0
+    resume_rolling_s: float | None = None
+
+    def __post_init__(self) -> None:
+        if not (0.0 <= self.rolling_s <= 20.0):
+            raise ValueError(f"rolling_s: must be in [0, 20] s, got {self.rolling_s}")
+        if self.resume_rolling_s is not None and not (0.0 < self.resume_rolling_s <= 20.0):
+            raise ValueError(f"resume_rolling_s: must be in (0, 20] s, got {self.resume_rolling_s}")
+
+
+def running_jump_profile(params: JumpParams, time_s: np.ndarray, dt_s: float,
+                         timing: JumpTiming | None = None) -> Profile:
     """Figures 5.1/5.2/5.4/5.5 reconstructed from the text.
 
     Hips: front legs hold delta_f1 until tau, then thrust linearly to delta_f2 at t_f; rear legs hold
     delta_r1 until t_r1, then rotate linearly to delta_r2 at t_r2; all hold afterwards (landing).
     Wheels: all accelerate linearly from rest to omega1 over [0, tau]; then the front wheels spin freely
     until 0.7 s (amplifier off) and afterwards track omega1 again; the rear wheels step to omega2 at tau
-    and to omega3 at t_w.
+    and to omega3 at t_w. ``timing`` adds steady rolling before the jump and rolling away after it.
     """
     p, tau = params, ACCELERATION_TIME_S
-    end = max(time_s[-1], p.t_r2, p.t_f, p.t_w) + 1.0
-    front_hip = piecewise_linear(time_s, [0, tau, p.t_f, end], [FRONT_ANGLE_INITIAL_RAD] * 2 + [FRONT_ANGLE_FINAL_RAD] * 2)
-    rear_hip = piecewise_linear(time_s, [0, p.t_r1, p.t_r2, end], [p.delta_r1] * 2 + [REAR_ANGLE_FINAL_RAD] * 2)
-    front_wheel, _ = piecewise_linear(time_s, [0, tau, end], [0.0, p.omega1, p.omega1])
-    rear_wheel, _ = piecewise_linear(time_s, [0, tau, tau, p.t_w, p.t_w, end],
-                                     [0.0, p.omega1, p.omega2, p.omega2, p.omega3, p.omega3])
+    timing = timing or JumpTiming()
+    s = timing.rolling_s
+    end = max(time_s[-1], p.t_r2 + s, p.t_f + s, p.t_w + s) + 1.0
+    front_hip = piecewise_linear(time_s, [0, tau + s, p.t_f + s, end],
+                                 [FRONT_ANGLE_INITIAL_RAD] * 2 + [FRONT_ANGLE_FINAL_RAD] * 2)
+    rear_hip = piecewise_linear(time_s, [0, p.t_r1 + s, p.t_r2 + s, end], [p.delta_r1] * 2 + [REAR_ANGLE_FINAL_RAD] * 2)
+    front_knots, front_values = [0, tau, end], [0.0, p.omega1, p.omega1]
+    rear_knots = [0, tau, tau + s, tau + s, p.t_w + s, p.t_w + s, end]
+    rear_values = [0.0, p.omega1, p.omega1, p.omega2, p.omega2, p.omega3, p.omega3]
+    front_switch, rear_switch = [FRONT_WHEEL_FREE_END_S + s], [tau + s, p.t_w + s]
+    if timing.resume_rolling_s is not None:
+        back = max(p.t_r2, p.t_w, FRONT_WHEEL_FREE_END_S) + s + timing.resume_rolling_s
+        rear_knots, rear_values = rear_knots[:-1] + [back, back, end], rear_values[:-1] + [p.omega3, p.omega1, p.omega1]
+        front_switch, rear_switch = front_switch + [back], rear_switch + [back]
+    front_wheel, _ = piecewise_linear(time_s, front_knots, front_values)
+    rear_wheel, _ = piecewise_linear(time_s, rear_knots, rear_values)
     wheel_speed = _per_leg(front_wheel, rear_wheel)
-    front_enabled = ~((time_s >= tau) & (time_s < FRONT_WHEEL_FREE_END_S))
+    front_enabled = ~((time_s >= tau + s) & (time_s < FRONT_WHEEL_FREE_END_S + s))
     enabled = _per_leg(front_enabled, np.ones_like(front_enabled))
-    reanchor = _per_leg(segment_starts(time_s, [FRONT_WHEEL_FREE_END_S]), segment_starts(time_s, [tau, p.t_w]))
+    reanchor = _per_leg(segment_starts(time_s, front_switch), segment_starts(time_s, rear_switch))
     return Profile(time_s=time_s, hip_angle_rad=_per_leg(front_hip[0], rear_hip[0]),
                    hip_rate_rad_s=_per_leg(front_hip[1], rear_hip[1]),
                    wheel_angle_rad=cumulative_angle(wheel_speed, dt_s), wheel_speed_rad_s=wheel_speed,

@@ -55,24 +55,47 @@ def _print_metrics(title: str, metrics: dict[str, Any]) -> None:
     console.print(table)
 
 
+def scenario_from_options(params, spec, battery_v, obstacle_height, obstacle_distance, time_to_obstacle):
+    """The Scenario the simulate/animate options describe (an obstacle run lasts 1.6 s plus the rolling)."""
+    from pawjump.behaviours import JumpTiming
+    from pawjump.model import Obstacle
+    from pawjump.simulation import Scenario, plan_for_obstacle
+
+    scenario = Scenario(battery_voltage_v=battery_v)
+    if obstacle_height is None:
+        return scenario
+    obstacle = Obstacle(height_m=obstacle_height, distance_m=obstacle_distance)
+    timing = (plan_for_obstacle(params, obstacle, robot=spec, scenario=scenario) if time_to_obstacle
+              else JumpTiming(resume_rolling_s=0.3))
+    return Scenario(battery_voltage_v=battery_v, obstacle=obstacle, timing=timing, duration_s=1.6,
+                    stop_after_landing_s=0.3)
+
+
 def simulate_command(
     preset_name: str = typer.Option("optimized", "--preset", help=f"Parameter preset: {', '.join(PRESETS)}."),
     set_: Optional[list[str]] = typer.Option(None, "--set", help="Override a parameter, NAME=VALUE (SI, radians)."),
     robot: Optional[Path] = typer.Option(None, "--robot", help="Robot description TOML (default: bundled PAW)."),
     battery_v: Optional[float] = typer.Option(None, "--battery-v", help="Battery voltage override (V)."),
+    obstacle_height: Optional[float] = typer.Option(None, "--obstacle-height", help="Put a step of this height (m) in the path."),
+    obstacle_distance: float = typer.Option(2.5, "--obstacle-distance", help="Its near edge, m ahead of the start."),
+    time_to_obstacle: bool = typer.Option(True, "--time-to-obstacle/--no-time-to-obstacle",
+                                          help="Roll at omega1 until the jump's crossing point meets the edge."),
     as_json: bool = typer.Option(False, "--json", help="Print one JSON object."),
     plot: Optional[Path] = typer.Option(None, "--plot", help="Write the thesis-style figures to this folder."),
 ) -> None:
-    """Simulate the five-phase running jump (thesis section 5.1) and print its metrics."""
+    """Simulate the five-phase running jump (thesis section 5.1) and print its metrics.
+
+    With --obstacle-height the robot runs at a real step; by default the jump is timed from the distance
+    to it and the wheels roll on after landing (obstacle_cleared in the metrics).
+    """
     from pawjump.robot import load_robot
-    from pawjump.simulation import Scenario, simulate
+    from pawjump.simulation import simulate
 
     try:
-        base = preset(preset_name)
-        params = base.replace(**parse_assignments(set_))
+        params = preset(preset_name).replace(**parse_assignments(set_))
         spec = load_robot(robot)
-        scenario = Scenario(battery_voltage_v=battery_v)
-    except (ParameterError, RobotSpecError) as exc:
+        scenario = scenario_from_options(params, spec, battery_v, obstacle_height, obstacle_distance, time_to_obstacle)
+    except (ParameterError, RobotSpecError, ValueError) as exc:
         _fail(str(exc))
     result = simulate(params, robot=spec, scenario=scenario, keep_trace=plot is not None)
     payload = {**result.metrics, "params": params.as_dict(), "preset": preset_name, "robot": spec.name}
@@ -158,19 +181,24 @@ def animate_command(
     out: Path = typer.Option(Path("jump.gif"), "--out", help="Output file (.gif or .mp4)."),
     fps: int = typer.Option(50, "--fps", min=5, max=200, help="Frames per second of simulated time."),
     renderer: str = typer.Option("auto", "--renderer", help="auto, mujoco (offscreen GL) or matplotlib."),
+    obstacle_height: Optional[float] = typer.Option(None, "--obstacle-height", help="Put a step of this height (m) in the path."),
+    obstacle_distance: float = typer.Option(2.5, "--obstacle-distance", help="Its near edge, m ahead of the start."),
+    time_to_obstacle: bool = typer.Option(True, "--time-to-obstacle/--no-time-to-obstacle",
+                                          help="Roll at omega1 until the jump's crossing point meets the edge."),
 ) -> None:
     """Side-view animation of the jump: MuJoCo offscreen rendering where GL works, else a matplotlib side view."""
     from pawjump.animate import animate_jump
     from pawjump.robot import load_robot
 
+    if renderer not in ("auto", "mujoco", "matplotlib"):
+        _fail(f"--renderer: must be auto, mujoco or matplotlib, got {renderer!r}")
     try:
         params = preset(preset_name).replace(**parse_assignments(set_))
         spec = load_robot(robot)
-    except (ParameterError, RobotSpecError) as exc:
+        scenario = scenario_from_options(params, spec, None, obstacle_height, obstacle_distance, time_to_obstacle)
+        used = animate_jump(params, spec, out, fps=fps, renderer=renderer, scenario=scenario)
+    except (ParameterError, RobotSpecError, ValueError) as exc:
         _fail(str(exc))
-    if renderer not in ("auto", "mujoco", "matplotlib"):
-        _fail(f"--renderer: must be auto, mujoco or matplotlib, got {renderer!r}")
-    used = animate_jump(params, spec, out, fps=fps, renderer=renderer)
     console.print(f"wrote {out} ({used} renderer)")
 
 

@@ -13,9 +13,9 @@ MIN_FLIGHT_S = 0.02          # a flight shorter than this is a bounce, not a tak
 
 
 def _segment_intersections(p: np.ndarray, q: np.ndarray) -> np.ndarray:
-    """Heights (second coordinate) of all intersections between polylines p (n, 2) and q (m, 2)."""
+    """(k, 2) points where polylines p (n, 2) and q (m, 2) cross."""
     if len(p) < 2 or len(q) < 2:
-        return np.empty(0)
+        return np.empty((0, 2))
     a0, a1 = p[:-1, None, :], p[1:, None, :]
     b0, b1 = q[None, :-1, :], q[None, 1:, :]
     # bounding-box prefilter keeps the dense algebra small
@@ -24,7 +24,7 @@ def _segment_intersections(p: np.ndarray, q: np.ndarray) -> np.ndarray:
     overlap = np.all((lo_a <= hi_b) & (lo_b <= hi_a), axis=-1)
     ia, ib = np.nonzero(overlap)
     if ia.size == 0:
-        return np.empty(0)
+        return np.empty((0, 2))
     pa, ra = p[ia], p[ia + 1] - p[ia]
     pb, rb = q[ib], q[ib + 1] - q[ib]
     cross = ra[:, 0] * rb[:, 1] - ra[:, 1] * rb[:, 0]
@@ -34,7 +34,7 @@ def _segment_intersections(p: np.ndarray, q: np.ndarray) -> np.ndarray:
         s = (d[:, 0] * rb[:, 1] - d[:, 1] * rb[:, 0]) / cross
         u = (d[:, 0] * ra[:, 1] - d[:, 1] * ra[:, 0]) / cross
     hit = ok & (s >= 0) & (s <= 1) & (u >= 0) & (u <= 1)
-    return (pa[hit, 1] + s[hit] * ra[hit, 1])
+    return pa[hit] + s[hit, None] * ra[hit]
 
 
 def obstacle_height_m(front_x: np.ndarray, front_h: np.ndarray, rear_x: np.ndarray, rear_h: np.ndarray) -> float:
@@ -44,10 +44,18 @@ def obstacle_height_m(front_x: np.ndarray, front_h: np.ndarray, rear_x: np.ndarr
     the highest intersection is the tallest step edge both wheels pass over. No intersection (no flight,
     or the rear wheel never rises to the front wheel's path) gives 0.
     """
+    return path_crossing(front_x, front_h, rear_x, rear_h)[1]
+
+
+def path_crossing(front_x: np.ndarray, front_h: np.ndarray, rear_x: np.ndarray, rear_h: np.ndarray) -> tuple[float | None, float]:
+    """(x, height) of the highest crossing of the two wheel paths above the ground; (None, 0) if none."""
     front = np.column_stack([front_x, front_h])[front_h > CLEAR_OF_GROUND_M]
     rear = np.column_stack([rear_x, rear_h])[rear_h > CLEAR_OF_GROUND_M]
-    heights = _segment_intersections(front, rear)
-    return float(heights.max()) if heights.size else 0.0
+    points = _segment_intersections(front, rear)
+    if not len(points):
+        return None, 0.0
+    best = int(np.argmax(points[:, 1]))
+    return float(points[best, 0]), float(points[best, 1])
 
 
 def _runs(mask: np.ndarray) -> list[tuple[int, int]]:

@@ -24,6 +24,24 @@ _WHEEL_BITS = 2
 _BODY_BITS = 4
 
 
+@dataclass(frozen=True)
+class Obstacle:
+    """A step in the robot's path: a box of ``height_m`` whose near face is ``distance_m`` ahead of the
+    robot's starting body centre, ``depth_m`` long (the robot lands on top of it)."""
+
+    height_m: float
+    distance_m: float
+    depth_m: float = 3.0
+
+    def __post_init__(self) -> None:
+        if not (0.0 < self.height_m <= 1.0):
+            raise ValueError(f"obstacle height_m: must be in (0, 1] m, got {self.height_m}")
+        if not (0.3 <= self.distance_m <= 50.0):
+            raise ValueError(f"obstacle distance_m: must be in [0.3, 50] m (clear of the robot), got {self.distance_m}")
+        if not (0.1 <= self.depth_m <= 20.0):
+            raise ValueError(f"obstacle depth_m: must be in [0.1, 20] m, got {self.depth_m}")
+
+
 @dataclass(frozen=True, eq=False)
 class PlantIndex:
     """Addresses into MjData arrays, ordered as LEGS."""
@@ -106,7 +124,17 @@ def _add_leg(spec: mujoco.MjSpec, body, name: str, hip_pos: np.ndarray, robot: R
                    rgba=[0, 0, 0, 0])
 
 
-def build_spec(robot: RobotSpec, *, timestep_s: float = DEFAULT_TIMESTEP_S) -> mujoco.MjSpec:
+def _add_obstacle(spec: mujoco.MjSpec, obstacle: Obstacle, robot: RobotSpec) -> None:
+    half = [obstacle.depth_m / 2, 1.5, obstacle.height_m / 2]
+    spec.worldbody.add_geom(name="obstacle", type=mujoco.mjtGeom.mjGEOM_BOX, size=half,
+                            pos=[obstacle.distance_m + half[0], 0.0, half[2]],
+                            contype=_FLOOR_BITS, conaffinity=_WHEEL_BITS | _BODY_BITS,
+                            friction=[robot.friction, 0.005, 0.0001],
+                            solref=[robot.contact_timeconst_s, robot.contact_dampratio], rgba=[0.45, 0.5, 0.6, 1])
+
+
+def build_spec(robot: RobotSpec, *, timestep_s: float = DEFAULT_TIMESTEP_S,
+               obstacle: Obstacle | None = None) -> mujoco.MjSpec:
     spec = mujoco.MjSpec()
     spec.modelname = robot.name
     spec.option.timestep = timestep_s
@@ -117,6 +145,8 @@ def build_spec(robot: RobotSpec, *, timestep_s: float = DEFAULT_TIMESTEP_S) -> m
                             friction=[robot.friction, 0.005, 0.0001],
                             solref=[robot.contact_timeconst_s, robot.contact_dampratio], rgba=[0.8, 0.8, 0.75, 1])
     spec.worldbody.add_light(pos=[0, 0, 3], dir=[0, 0, -1])
+    if obstacle is not None:
+        _add_obstacle(spec, obstacle, robot)
 
     body = spec.worldbody.add_body(name="body", pos=[0, 0, robot.leg_length_m])
     body.add_freejoint(name="root")
@@ -168,8 +198,8 @@ def _index(model: mujoco.MjModel) -> PlantIndex:
     )
 
 
-def build_plant(robot: RobotSpec, *, timestep_s: float = DEFAULT_TIMESTEP_S) -> Plant:
-    model = build_spec(robot, timestep_s=timestep_s).compile()
+def build_plant(robot: RobotSpec, *, timestep_s: float = DEFAULT_TIMESTEP_S, obstacle: Obstacle | None = None) -> Plant:
+    model = build_spec(robot, timestep_s=timestep_s, obstacle=obstacle).compile()
     return Plant(robot=robot, model=model, index=_index(model))
 
 

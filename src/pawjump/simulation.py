@@ -19,24 +19,27 @@ import numpy as np
 from numba import njit
 
 from pawjump import metrics as M
-from pawjump.behaviours import (StandingJumpParams, StandUpParams, initial_hip_angles, running_jump_profile,
-                                stand_up_profile, standing_jump_profile)
+from pawjump.behaviours import (JumpTiming, StandingJumpParams, StandUpParams, initial_hip_angles,
+                                running_jump_profile, stand_up_profile, standing_jump_profile)
 from pawjump.control import Profile, pid_torque
 from pawjump.drivetrain import (battery_voltage, drivetrain_constants, hip_amp_motor_step, wheel_duty_factor,
                                 wheel_motor_current)
-from pawjump.model import DEFAULT_TIMESTEP_S, FRONT, LEGS, Plant, build_plant, crouch_pose
+from pawjump.model import DEFAULT_TIMESTEP_S, FRONT, LEGS, Obstacle, Plant, build_plant, crouch_pose
 from pawjump.parameters import ACCELERATION_TIME_S, JumpParams, ParameterError
 from pawjump.robot import RobotSpec, default_robot, load_robot
 
 
 @dataclass(frozen=True)
 class Scenario:
-    """What the robot jumps in: duration, time step, and the battery's state."""
+    """What the robot jumps in: duration, time step, the battery's state, an optional obstacle, and the
+    transitions around the jump (rolling before it, rolling away after it)."""
 
     duration_s: float = 1.2
     timestep_s: float = DEFAULT_TIMESTEP_S
     battery_voltage_v: float | None = None   # None: the robot spec's V_bf
     stop_after_landing_s: float = 0.05       # end the run this long after touchdown (metrics are complete)
+    obstacle: Obstacle | None = None
+    timing: JumpTiming | None = None
 
     def __post_init__(self) -> None:
         if not (0.1 <= self.duration_s <= 30.0):
@@ -197,9 +200,9 @@ def _run_chunk(k0, k1, model_ptr, data_ptr, qpos, qvel, qacc, sens, xpos, xmat, 
 # Plant cache
 
 @lru_cache(maxsize=8)
-def plant_for(robot: RobotSpec, timestep_s: float) -> Plant:
-    """One compiled model per (robot, timestep) and process."""
-    return build_plant(robot, timestep_s=timestep_s)
+def plant_for(robot: RobotSpec, timestep_s: float, obstacle: Obstacle | None = None) -> Plant:
+    """One compiled model per (robot, timestep, obstacle) and process."""
+    return build_plant(robot, timestep_s=timestep_s, obstacle=obstacle)
 
 
 def _index_array(plant: Plant) -> np.ndarray:
@@ -392,6 +395,22 @@ def jump_metrics(trace: Trace, robot: RobotSpec, energy_j: float, diverged: str 
     return height, reason, metrics
 
 
+def crossing_and_obstacle_metrics(trace: Trace, robot: RobotSpec, obstacle: Obstacle | None,
+                                  failed: bool) -> dict[str, Any]:
+    """Where the wheel paths cross (the edge of the tallest step the jump clears) and, with an obstacle
+    in the scene, whether the robot ended up on top of it (all four wheels past its edge, on its top)."""
+    wx, wz = trace.data[:, _W_POS::3][:, :4], trace.data[:, _W_POS + 2::3][:, :4]
+    low = wz - robot.wheel_radius_m
+    low = low - low[0]
+    x, _ = M.path_crossing(wx[:, 0], low[:, 0], wx[:, 2], low[:, 2])
+    out: dict[str, Any] = {"crossing_x_m": x}
+    if obstacle is not None:
+        on_top = (wx[-1] > obstacle.distance_m) & (low[-1] > obstacle.height_m - 0.01)
+        out.update(obstacle_height_m=obstacle.height_m, obstacle_distance_m=obstacle.distance_m,
+                   obstacle_cleared=bool(on_top.all() and not failed))
+    return out
+
+
 def _landed_stop(dt: float, linger_s: float):
     """should_stop rule: end a run once it has flown, landed and lingered, or once it flipped."""
     linger = int(round(linger_s / dt))
@@ -436,9 +455,10 @@ def time_grid(duration_s: float, dt_s: float) -> np.ndarray:
 
 def jump_setup(params: JumpParams, robot: RobotSpec, scenario: Scenario) -> tuple[Plant, Profile, np.ndarray]:
     """The plant, desired profile and initial crouch of a running jump."""
-    plant = plant_for(robot, scenario.timestep_s)
-    t = time_grid(scenario.duration_s, scenario.timestep_s)
-    profile = running_jump_profile(params, t, scenario.timestep_s)
+    plant = plant_for(robot, scenario.timestep_s, scenario.obstacle)
+    rolling = scenario.timing.rolling_s if scenario.timing is not None else 0.0
+    t = time_grid(scenario.duration_s + rolling, scenario.timestep_s)
+    profile = running_jump_profile(params, t, scenario.timestep_s, scenario.timing)
     return plant, profile, _static_crouch(plant, tuple(initial_hip_angles(params)))
 
 
@@ -462,6 +482,9 @@ def simulate(params: JumpParams | Mapping[str, float], *, robot: RobotSpec | str
     height, reason, metrics = jump_metrics(trace, spec, outcome.energy_j, outcome.diverged)
     if not math.isfinite(height):
         height, reason = 0.0, reason or "non-finite jump height"
+    metrics.update(crossing_and_obstacle_metrics(trace, spec, scenario.obstacle, reason is not None))
+    if scenario.timing is not None:
+        metrics["rolling_s"] = scenario.timing.rolling_s
     return JumpResult(p, height, reason is not None, reason, metrics, trace if keep_trace else None)
 
 
@@ -472,6 +495,32 @@ def _static_crouch(plant: Plant, hip_angles: tuple[float, ...]) -> np.ndarray:
     q = static_crouch_pose(plant, np.array(hip_angles))
     q.setflags(write=False)
     return q
+
+
+def plan_for_obstacle(params: JumpParams | Mapping[str, float], obstacle: Obstacle, *,
+                      robot: RobotSpec | str | None = None, scenario: Scenario | None = None,
+                      resume_rolling_s: float | None = 0.3) -> JumpTiming:
+    """Time the jump from the distance to an obstacle: roll steadily at omega1 for as long as it takes
+    to bring the wheel paths' crossing point (found on open ground) onto the obstacle's near edge.
+
+    Raises ValueError (naming the distance) when the obstacle is closer than this jump can reach.
+    """
+    p = _coerce_params(params)
+    base = scenario or Scenario()
+    open_ground = Scenario(duration_s=base.duration_s, timestep_s=base.timestep_s,
+                           battery_voltage_v=base.battery_voltage_v)
+    free = simulate(p, robot=robot, scenario=open_ground)
+    x_cross = free.metrics["crossing_x_m"]
+    if free.failed or x_cross is None:
+        raise ValueError(f"cannot time this jump to an obstacle: on open ground it clears nothing "
+                         f"({free.failure_reason or free.metrics.get('note', 'no crossing')})")
+    k = int(np.searchsorted(free.trace.time_s, ACCELERATION_TIME_S))
+    speed = float(np.gradient(free.trace["cg_x_m"], free.trace.time_s)[k])
+    rolling = (obstacle.distance_m - x_cross) / speed
+    if rolling < 0:
+        raise ValueError(f"obstacle distance_m: {obstacle.distance_m} m is too close for this jump; its edge "
+                         f"must be at least {x_cross:.3f} m ahead of the start")
+    return JumpTiming(rolling_s=float(rolling), resume_rolling_s=resume_rolling_s)
 
 
 def _simulate_one(args) -> JumpResult:
