@@ -1,7 +1,12 @@
 #!/usr/bin/env bash
-# Set up (if needed) and run the main job on the default PAW: the thesis genetic algorithm.
+# Set up (if needed) and run the main job on the default PAW: the thesis genetic algorithm
+# (population 30, 50 generations). Results: out/quickstart.db (an Optuna study, open it with
+# optuna-dashboard) and out/quickstart/convergence.png. Run it again to resume or re-show the result.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 [ -x .venv/bin/pawjump ] || bash scripts/setup.sh
 export MPLBACKEND=Agg
-.venv/bin/pawjump optimize "$@"
+mkdir -p out
+args=(--storage sqlite:///out/quickstart.db --study paw-ga --plot out/quickstart)
+[ -f out/quickstart.db ] && args+=(--resume)
+.venv/bin/pawjump optimize "${args[@]}" "$@"
