@@ -98,6 +98,15 @@ def test_labels_centre_quadratic_terms_at_the_means():
     assert df.loc["t_w^2", "label"] == f"(t_w − {c_tw:.3g})²"
 
 
+def test_labels_of_negative_centres_read_as_a_sum():
+    X, y, _ = synthetic_quadratic(100, noise=0.01, seed=1)
+    X[:, NAMES.index("omega3")] -= 100.0  # centre near -85 rad/s
+    res = fit_response_surface(X, y, NAMES)
+    c_o3 = res.centers[NAMES.index("omega3")]
+    label = res.to_df().set_index("term").loc["omega3^2", "label"]
+    assert c_o3 < 0 and label == f"(ω3 + {-c_o3:.3g})²"
+
+
 def test_too_few_trials_says_how_many_it_has_and_needs():
     X, y, _ = synthetic_quadratic(45, seed=2)
     with pytest.raises(TooFewTrialsError, match=r"have 45, need at least 46") as info:

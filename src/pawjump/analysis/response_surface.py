@@ -21,6 +21,11 @@ from pawjump.parameters import PARAMETERS_BY_NAME
 INTERCEPT = "intercept"
 
 
+def _centred(symbol: str, centre: float) -> str:
+    """``(ω3 + 10.7)`` for a negative centre rather than ``(ω3 − -10.7)``."""
+    return f"({symbol} − {centre:.3g})" if centre >= 0 else f"({symbol} + {-centre:.3g})"
+
+
 @dataclass(frozen=True)
 class Term:
     """One column of the design: ``factors`` is () for the intercept, (a,) linear, (a, b) or (a, a) quadratic."""
@@ -103,7 +108,7 @@ class ResponseSurfaceResult:
             return "intercept"
         if len(term.factors) == 1:
             return _symbol(term.factors[0])
-        parts = [f"({_symbol(f)} − {self.centers[self.names.index(f)]:.3g})" for f in term.factors]
+        parts = [_centred(_symbol(f), self.centers[self.names.index(f)]) for f in term.factors]
         return parts[0] + "²" if term.factors[0] == term.factors[1] else "".join(parts)
 
     def to_df(self) -> pd.DataFrame:
