@@ -168,7 +168,7 @@ def classify_events(events: TraceEvents, criteria: FailureCriteria = FailureCrit
         return Diagnosis("early_rotation", f"rotation lead {e.rotation_lead_s:.3f} s > "
                          f"{c.max_rotation_lead_s:.3f} s", e)
     if e.pitch_share > c.max_pitch_share:
-        return Diagnosis("early_rotation", f"pitch share {e.pitch_share:.2f} > {c.max_pitch_share:.2f}", e)
+        return Diagnosis("early_rotation", f"pitch share {e.pitch_share:.3f} > {c.max_pitch_share:.3f}", e)
     return Diagnosis("unclassified", "no criterion met", e)
 
 
