@@ -4,8 +4,14 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
+
+from pawjump.model import FRONT, Obstacle
+from pawjump.parameters import ACCELERATION_TIME_S
+from pawjump.robot import RobotSpec
+from pawjump.trace import C_W_POS, Trace
 
 CONTACT_FORCE_N = 0.5        # a wheel or the body touches the ground above this normal force
 CLEAR_OF_GROUND_M = 0.002    # wheel paths count only above this height (contact penetration is ~1 mm)
@@ -111,3 +117,110 @@ def cg_velocity(time_s: np.ndarray, cg_m: np.ndarray, index: int) -> np.ndarray:
 def takeoff_velocity_and_angle(v: np.ndarray) -> tuple[float, float]:
     """Speed in the sagittal plane and its direction atan2(vz, vx) (negative: descending)."""
     return float(math.hypot(v[0], v[2])), float(math.atan2(v[2], v[0]))
+
+
+# ---------------------------------------------------------------------------------------------------
+# Metrics of a running jump from its trace
+
+def failure_reason(trace: Trace, flight: FlightPhase, diverged: str | None) -> str | None:
+    if diverged:
+        return diverged
+    pitch, up = trace["body_pitch_rad"], trace["body_up_z"]
+    flipped = np.flatnonzero((np.abs(pitch) > math.pi / 2) | (up < 0.0))
+    if flipped.size:
+        return f"flipped: body pitched past 90 deg at t={trace.time_s[flipped[0]]:.3f} s"
+    end = flight.landing_index if flight.landing_index is not None else len(trace.time_s)
+    strike = np.flatnonzero(trace["body_normal_force_n"][:end] > CONTACT_FORCE_N)
+    if strike.size:
+        return f"body struck the ground at t={trace.time_s[strike[0]]:.3f} s"
+    return None
+
+
+TIPBACK_WINDOW_S = (0.05, ACCELERATION_TIME_S)   # after the start-up settling, before the front thrust (tau)
+TIPBACK_MIN_LIFT_S = 0.05   # contact chatter lifts the front wheels for a few ms; a tip-back holds them up
+
+
+def tip_back_metrics(time_s: np.ndarray, wheel_touch_n: np.ndarray, front_clearance_m: np.ndarray) -> dict[str, Any]:
+    """Tip-back (thesis section 6.3): the front wheels leave the ground during the acceleration phase,
+    before the front legs thrust, so the thrust kicks the air.
+
+    ``tipped_back`` is True when both front wheels are off the ground (normal force below
+    CONTACT_FORCE_N) without a break for at least TIPBACK_MIN_LIFT_S inside TIPBACK_WINDOW_S. Shorter
+    lifts are the tyres chattering on a lightly loaded front axle (PAW's own jumps show 2-6 ms ones).
+    ``front_clearance_m`` (n, 2): the front wheels' lowest points above their start height.
+    ``front_wheels_lift_before_thrust`` is the same flag under its earlier name.
+    """
+    t0, t1 = TIPBACK_WINDOW_S
+    window = (time_s > t0) & (time_s <= t1)
+    lifted = np.all(wheel_touch_n[:, FRONT] < CONTACT_FORCE_N, axis=1) & window
+    runs = [(int(a), int(b)) for a, b in _runs(lifted)]
+    durations = [float(time_s[b - 1] - time_s[a]) for a, b in runs]
+    longest = max(durations, default=0.0)
+    start = next((time_s[a] for (a, _), dur in zip(runs, durations) if dur >= TIPBACK_MIN_LIFT_S), None)
+    clearance = float(np.min(front_clearance_m, axis=1)[window].max()) if window.any() else 0.0
+    tipped = start is not None
+    return {"tipped_back": tipped, "tip_back_time_s": None if start is None else float(start),
+            "front_lift_longest_s": longest, "front_clearance_max_m": max(clearance, 0.0),
+            "front_wheels_lift_before_thrust": tipped}
+
+
+def jump_metrics(trace: Trace, robot: RobotSpec, energy_j: float, diverged: str | None) -> tuple[float, str | None, dict]:
+    """All metrics of a running jump from its trace; returns (height, failure reason, metrics)."""
+    t = trace.time_s
+    touch = trace["wheel_normal_force_n"]
+    flight = find_rear_takeoff(t, touch, FRONT, after_s=ACCELERATION_TIME_S)
+    reason = failure_reason(trace, flight, diverged)
+    rear = ~FRONT
+    r = robot.wheel_radius_m
+    wx, wz = trace.data[:, C_W_POS::3][:, :4], trace.data[:, C_W_POS + 2::3][:, :4]
+    low = wz - r
+    low = low - low[0]
+    height = 0.0
+    if reason is None and flight.takeoff_index is not None:
+        sides = [obstacle_height_m(wx[:, f], low[:, f], wx[:, b], low[:, b]) for f, b in ((0, 2), (1, 3))]
+        height = float(min(sides))
+    metrics: dict[str, Any] = {
+        "jump_height_m": height,
+        "takeoff_time_s": None, "takeoff_velocity_m_s": None, "takeoff_angle_rad": None,
+        "landing_time_s": None, "flight_time_s": None,
+        "max_rear_leg_compression_m": float(trace["leg_compression_m"][:, rear].max()),
+        "max_front_leg_compression_m": float(trace["leg_compression_m"][:, FRONT].max()),
+        "max_rear_wheel_speed_rad_s": float(trace["wheel_speed_rad_s"][:, rear].max()),
+        "peak_hip_torque_nm": float(np.abs(trace["hip_torque_nm"]).max()),
+        "peak_hip_current_a": float(np.abs(trace["hip_current_a"]).max()),
+        "peak_wheel_current_a": float(np.abs(trace["wheel_current_a"]).max()),
+        "min_battery_voltage_v": float(trace["battery_voltage_v"].min()),
+        "energy_drawn_j": energy_j,
+        "max_body_pitch_rad": float(trace["body_pitch_rad"].max()),
+        **tip_back_metrics(t, touch, low[:, FRONT]),
+        "simulated_time_s": float(t[-1]),
+        "failed": reason is not None,
+        "failure_reason": reason,
+    }
+    if flight.takeoff_index is not None:
+        i = flight.takeoff_index
+        v = cg_velocity(t, np.column_stack([trace["cg_x_m"], trace["cg_y_m"], trace["cg_z_m"]]), i)
+        speed, angle = takeoff_velocity_and_angle(v)
+        metrics.update(takeoff_time_s=float(t[i]), takeoff_velocity_m_s=speed, takeoff_angle_rad=angle)
+        if flight.landing_index is not None:
+            metrics.update(landing_time_s=float(t[flight.landing_index]),
+                           flight_time_s=float(t[flight.landing_index] - t[i]))
+    if reason is None and flight.takeoff_index is None:
+        metrics["note"] = "no takeoff: the rear wheels never left the ground after the front wheels did"
+    return height, reason, metrics
+
+
+def crossing_and_obstacle_metrics(trace: Trace, robot: RobotSpec, obstacle: Obstacle | None,
+                                  failed: bool) -> dict[str, Any]:
+    """Where the wheel paths cross (the edge of the tallest step the jump clears) and, with an obstacle
+    in the scene, whether the robot ended up on top of it (all four wheels past its edge, on its top)."""
+    wx, wz = trace.data[:, C_W_POS::3][:, :4], trace.data[:, C_W_POS + 2::3][:, :4]
+    low = wz - robot.wheel_radius_m
+    low = low - low[0]
+    x, _ = path_crossing(wx[:, 0], low[:, 0], wx[:, 2], low[:, 2])
+    out: dict[str, Any] = {"crossing_x_m": x}
+    if obstacle is not None:
+        on_top = (wx[-1] > obstacle.distance_m) & (low[-1] > obstacle.height_m - 0.01)
+        out.update(obstacle_height_m=obstacle.height_m, obstacle_distance_m=obstacle.distance_m,
+                   obstacle_cleared=bool(on_top.all() and not failed))
+    return out

@@ -27,6 +27,11 @@ from pawjump.drivetrain import (battery_voltage, drivetrain_constants, hip_amp_m
 from pawjump.model import DEFAULT_TIMESTEP_S, FRONT, LEGS, Obstacle, Plant, build_plant, crouch_pose
 from pawjump.parameters import ACCELERATION_TIME_S, JumpParams, ParameterError
 from pawjump.robot import RobotSpec, default_robot, load_robot
+from pawjump.metrics import (TIPBACK_MIN_LIFT_S, TIPBACK_WINDOW_S, crossing_and_obstacle_metrics,  # noqa: F401
+                             jump_metrics, tip_back_metrics)
+from pawjump.trace import (C_B_TOUCH, C_BODY, C_CG, C_COMPRESSION, C_HIP_ANGLE, C_HIP_DES, C_HIP_I, C_HIP_T,  # noqa: F401
+                           C_IB, C_PITCH, C_SHAFT, C_UP, C_VB, C_W_DES, C_W_POS, C_W_SPEED, C_W_TOUCH, C_WHEEL_I,
+                           C_WHEEL_T, COL, LOG_COLUMNS, Trace)
 
 
 @dataclass(frozen=True)
@@ -50,36 +55,7 @@ class Scenario:
             raise ParameterError(f"battery_voltage_v: must be in (0, 100] V, got {self.battery_voltage_v}")
 
 
-# ---------------------------------------------------------------------------------------------------
-# Trace layout
-
-def _cols(prefix: str) -> list[str]:
-    return [f"{prefix}_{leg}" for leg in LEGS]
-
-
-LOG_COLUMNS: tuple[str, ...] = tuple(
-    ["time_s"] + _cols("hip_angle_rad") + _cols("shaft_angle_rad") + _cols("hip_desired_rad")
-    + _cols("wheel_speed_rad_s") + _cols("wheel_desired_rad_s") + _cols("leg_compression_m")
-    + _cols("hip_current_a") + _cols("wheel_current_a") + _cols("hip_torque_nm") + _cols("wheel_torque_nm")
-    + ["battery_voltage_v", "battery_current_a"] + _cols("wheel_normal_force_n") + ["body_normal_force_n"]
-    + ["cg_x_m", "cg_y_m", "cg_z_m", "body_x_m", "body_y_m", "body_z_m", "body_pitch_rad", "body_up_z"]
-    + [f"wheel_{a}_m_{leg}" for leg in LEGS for a in ("x", "y", "z")]
-)
-COL = {name: i for i, name in enumerate(LOG_COLUMNS)}
 _N_STATE = 30
-
-
-def _block(name: str) -> slice:
-    start = COL[f"{name}_{LEGS[0]}"]
-    return slice(start, start + 4)
-
-
-_HIP_ANGLE, _SHAFT, _HIP_DES = COL["hip_angle_rad_fl"], COL["shaft_angle_rad_fl"], COL["hip_desired_rad_fl"]
-_W_SPEED, _W_DES, _COMPRESSION = COL["wheel_speed_rad_s_fl"], COL["wheel_desired_rad_s_fl"], COL["leg_compression_m_fl"]
-_HIP_I, _WHEEL_I = COL["hip_current_a_fl"], COL["wheel_current_a_fl"]
-_HIP_T, _WHEEL_T = COL["hip_torque_nm_fl"], COL["wheel_torque_nm_fl"]
-_VB, _IB, _W_TOUCH, _B_TOUCH = COL["battery_voltage_v"], COL["battery_current_a"], COL["wheel_normal_force_n_fl"], COL["body_normal_force_n"]
-_CG, _BODY, _PITCH, _UP, _W_POS = COL["cg_x_m"], COL["body_x_m"], COL["body_pitch_rad"], COL["body_up_z"], COL["wheel_x_m_fl"]
 # state layout
 _S_HIP_INT, _S_WHEEL_INT, _S_HIP_I, _S_AMP_E, _S_W_OFFSET, _S_W_ENABLED, _S_IB, _S_ENERGY = 0, 4, 8, 12, 16, 20, 24, 25
 
@@ -109,12 +85,12 @@ def _control_step(k, qpos, qvel, sensordata, xpos, xmat, subtree_com, ctrl, prof
         torque = c[11] * i_mean
         ctrl[ix[24 + j]] = torque
         ib += v_m * i_mean / vb
-        log[k, _HIP_ANGLE + j] = theta + qpos[ix[8 + j]]
-        log[k, _SHAFT + j] = theta
-        log[k, _HIP_DES + j] = prof[k, j]
-        log[k, _COMPRESSION + j] = qpos[ix[12 + j]]
-        log[k, _HIP_I + j] = i_mean
-        log[k, _HIP_T + j] = torque
+        log[k, C_HIP_ANGLE + j] = theta + qpos[ix[8 + j]]
+        log[k, C_SHAFT + j] = theta
+        log[k, C_HIP_DES + j] = prof[k, j]
+        log[k, C_COMPRESSION + j] = qpos[ix[12 + j]]
+        log[k, C_HIP_I + j] = i_mean
+        log[k, C_HIP_T + j] = torque
     for j in range(4):
         w_angle = qpos[ix[16 + j]]
         w_rate = qvel[ix[20 + j]]
@@ -135,24 +111,24 @@ def _control_step(k, qpos, qvel, sensordata, xpos, xmat, subtree_com, ctrl, prof
             ib += duty * i_m
         state[_S_W_ENABLED + j] = 1.0 if enabled else 0.0
         ctrl[ix[28 + j]] = torque
-        log[k, _W_SPEED + j] = w_rate
-        log[k, _W_DES + j] = prof[k, 12 + j]
-        log[k, _WHEEL_I + j] = i_m
-        log[k, _WHEEL_T + j] = torque
-        log[k, _W_TOUCH + j] = sensordata[ix[36 + j]]
+        log[k, C_W_SPEED + j] = w_rate
+        log[k, C_W_DES + j] = prof[k, 12 + j]
+        log[k, C_WHEEL_I + j] = i_m
+        log[k, C_WHEEL_T + j] = torque
+        log[k, C_W_TOUCH + j] = sensordata[ix[36 + j]]
         for a in range(3):
-            log[k, _W_POS + 3 * j + a] = xpos[ix[32 + j], a]
+            log[k, C_W_POS + 3 * j + a] = xpos[ix[32 + j], a]
     state[_S_IB] = ib
     state[_S_ENERGY] += vb * ib * dt
-    log[k, _VB] = vb
-    log[k, _IB] = ib
-    log[k, _B_TOUCH] = sensordata[ix[40]]
+    log[k, C_VB] = vb
+    log[k, C_IB] = ib
+    log[k, C_B_TOUCH] = sensordata[ix[40]]
     root = ix[41]
     for a in range(3):
-        log[k, _CG + a] = subtree_com[root, a]
-        log[k, _BODY + a] = xpos[root, a]
-    log[k, _PITCH] = math.atan2(xmat[root, 6], xmat[root, 0])   # body x axis in world; nose up positive
-    log[k, _UP] = xmat[root, 8]
+        log[k, C_CG + a] = subtree_com[root, a]
+        log[k, C_BODY + a] = xpos[root, a]
+    log[k, C_PITCH] = math.atan2(xmat[root, 6], xmat[root, 0])   # body x axis in world; nose up positive
+    log[k, C_UP] = xmat[root, 8]
     if not (math.isfinite(ib) and math.isfinite(qpos[2]) and math.isfinite(qvel[0])):
         return 1
     return 0
@@ -266,33 +242,6 @@ def run_profile(plant: Plant, profile: Profile, qpos0: np.ndarray, *, should_sto
 # Results
 
 @dataclass(frozen=True)
-class Trace:
-    """Time series of one run: ``data`` is (n_steps, len(columns))."""
-
-    data: np.ndarray
-    columns: tuple[str, ...] = LOG_COLUMNS
-
-    def __getitem__(self, name: str) -> np.ndarray:
-        if name in COL:
-            return self.data[:, COL[name]]
-        if f"{name}_{LEGS[0]}" in COL:
-            return self.data[:, _block(name)]
-        raise KeyError(f"unknown trace column {name!r}")
-
-    def __contains__(self, name: str) -> bool:
-        return name in COL or f"{name}_{LEGS[0]}" in COL
-
-    @property
-    def time_s(self) -> np.ndarray:
-        return self.data[:, 0]
-
-    def to_dataframe(self):
-        import pandas as pd
-
-        return pd.DataFrame(self.data, columns=list(self.columns))
-
-
-@dataclass(frozen=True)
 class JumpResult:
     params: JumpParams | None
     jump_height_m: float
@@ -307,122 +256,18 @@ class JumpResult:
         return self.trace.to_dataframe()
 
 
-def _failure_reason(trace: Trace, flight: M.FlightPhase, diverged: str | None) -> str | None:
-    if diverged:
-        return diverged
-    pitch, up = trace["body_pitch_rad"], trace["body_up_z"]
-    flipped = np.flatnonzero((np.abs(pitch) > math.pi / 2) | (up < 0.0))
-    if flipped.size:
-        return f"flipped: body pitched past 90 deg at t={trace.time_s[flipped[0]]:.3f} s"
-    end = flight.landing_index if flight.landing_index is not None else len(trace.time_s)
-    strike = np.flatnonzero(trace["body_normal_force_n"][:end] > M.CONTACT_FORCE_N)
-    if strike.size:
-        return f"body struck the ground at t={trace.time_s[strike[0]]:.3f} s"
-    return None
-
-
-TIPBACK_WINDOW_S = (0.05, ACCELERATION_TIME_S)   # after the start-up settling, before the front thrust (tau)
-TIPBACK_MIN_LIFT_S = 0.05   # contact chatter lifts the front wheels for a few ms; a tip-back holds them up
-
-
-def tip_back_metrics(time_s: np.ndarray, wheel_touch_n: np.ndarray, front_clearance_m: np.ndarray) -> dict[str, Any]:
-    """Tip-back (thesis section 6.3): the front wheels leave the ground during the acceleration phase,
-    before the front legs thrust, so the thrust kicks the air.
-
-    ``tipped_back`` is True when both front wheels are off the ground (normal force below
-    CONTACT_FORCE_N) without a break for at least TIPBACK_MIN_LIFT_S inside TIPBACK_WINDOW_S. Shorter
-    lifts are the tyres chattering on a lightly loaded front axle (PAW's own jumps show 2-6 ms ones).
-    ``front_clearance_m`` (n, 2): the front wheels' lowest points above their start height.
-    ``front_wheels_lift_before_thrust`` is the same flag under its earlier name.
-    """
-    t0, t1 = TIPBACK_WINDOW_S
-    window = (time_s > t0) & (time_s <= t1)
-    lifted = np.all(wheel_touch_n[:, FRONT] < M.CONTACT_FORCE_N, axis=1) & window
-    runs = [(int(a), int(b)) for a, b in M._runs(lifted)]
-    durations = [float(time_s[b - 1] - time_s[a]) for a, b in runs]
-    longest = max(durations, default=0.0)
-    start = next((time_s[a] for (a, _), dur in zip(runs, durations) if dur >= TIPBACK_MIN_LIFT_S), None)
-    clearance = float(np.min(front_clearance_m, axis=1)[window].max()) if window.any() else 0.0
-    tipped = start is not None
-    return {"tipped_back": tipped, "tip_back_time_s": None if start is None else float(start),
-            "front_lift_longest_s": longest, "front_clearance_max_m": max(clearance, 0.0),
-            "front_wheels_lift_before_thrust": tipped}
-
-
-def jump_metrics(trace: Trace, robot: RobotSpec, energy_j: float, diverged: str | None) -> tuple[float, str | None, dict]:
-    """All metrics of a running jump from its trace; returns (height, failure reason, metrics)."""
-    t = trace.time_s
-    touch = trace["wheel_normal_force_n"]
-    flight = M.find_rear_takeoff(t, touch, FRONT, after_s=ACCELERATION_TIME_S)
-    reason = _failure_reason(trace, flight, diverged)
-    rear = ~FRONT
-    r = robot.wheel_radius_m
-    wx, wz = trace.data[:, _W_POS::3][:, :4], trace.data[:, _W_POS + 2::3][:, :4]
-    low = wz - r
-    low = low - low[0]
-    height = 0.0
-    if reason is None and flight.takeoff_index is not None:
-        sides = [M.obstacle_height_m(wx[:, f], low[:, f], wx[:, b], low[:, b]) for f, b in ((0, 2), (1, 3))]
-        height = float(min(sides))
-    metrics: dict[str, Any] = {
-        "jump_height_m": height,
-        "takeoff_time_s": None, "takeoff_velocity_m_s": None, "takeoff_angle_rad": None,
-        "landing_time_s": None, "flight_time_s": None,
-        "max_rear_leg_compression_m": float(trace["leg_compression_m"][:, rear].max()),
-        "max_front_leg_compression_m": float(trace["leg_compression_m"][:, FRONT].max()),
-        "max_rear_wheel_speed_rad_s": float(trace["wheel_speed_rad_s"][:, rear].max()),
-        "peak_hip_torque_nm": float(np.abs(trace["hip_torque_nm"]).max()),
-        "peak_hip_current_a": float(np.abs(trace["hip_current_a"]).max()),
-        "peak_wheel_current_a": float(np.abs(trace["wheel_current_a"]).max()),
-        "min_battery_voltage_v": float(trace["battery_voltage_v"].min()),
-        "energy_drawn_j": energy_j,
-        "max_body_pitch_rad": float(trace["body_pitch_rad"].max()),
-        **tip_back_metrics(t, touch, low[:, FRONT]),
-        "simulated_time_s": float(t[-1]),
-        "failed": reason is not None,
-        "failure_reason": reason,
-    }
-    if flight.takeoff_index is not None:
-        i = flight.takeoff_index
-        v = M.cg_velocity(t, np.column_stack([trace["cg_x_m"], trace["cg_y_m"], trace["cg_z_m"]]), i)
-        speed, angle = M.takeoff_velocity_and_angle(v)
-        metrics.update(takeoff_time_s=float(t[i]), takeoff_velocity_m_s=speed, takeoff_angle_rad=angle)
-        if flight.landing_index is not None:
-            metrics.update(landing_time_s=float(t[flight.landing_index]),
-                           flight_time_s=float(t[flight.landing_index] - t[i]))
-    if reason is None and flight.takeoff_index is None:
-        metrics["note"] = "no takeoff: the rear wheels never left the ground after the front wheels did"
-    return height, reason, metrics
-
-
-def crossing_and_obstacle_metrics(trace: Trace, robot: RobotSpec, obstacle: Obstacle | None,
-                                  failed: bool) -> dict[str, Any]:
-    """Where the wheel paths cross (the edge of the tallest step the jump clears) and, with an obstacle
-    in the scene, whether the robot ended up on top of it (all four wheels past its edge, on its top)."""
-    wx, wz = trace.data[:, _W_POS::3][:, :4], trace.data[:, _W_POS + 2::3][:, :4]
-    low = wz - robot.wheel_radius_m
-    low = low - low[0]
-    x, _ = M.path_crossing(wx[:, 0], low[:, 0], wx[:, 2], low[:, 2])
-    out: dict[str, Any] = {"crossing_x_m": x}
-    if obstacle is not None:
-        on_top = (wx[-1] > obstacle.distance_m) & (low[-1] > obstacle.height_m - 0.01)
-        out.update(obstacle_height_m=obstacle.height_m, obstacle_distance_m=obstacle.distance_m,
-                   obstacle_cleared=bool(on_top.all() and not failed))
-    return out
-
-
 def _landed_stop(dt: float, linger_s: float):
     """should_stop rule: end a run once it has flown, landed and lingered, or once it flipped."""
     linger = int(round(linger_s / dt))
     start = int(round((ACCELERATION_TIME_S + M.MIN_FLIGHT_S + linger_s) / dt))
 
     def should_stop(log: np.ndarray, k: int) -> bool:
-        if log[k, _UP] < 0.0 or abs(log[k, _PITCH]) > math.pi / 2:
+        if log[k, C_UP] < 0.0 or abs(log[k, C_PITCH]) > math.pi / 2:
             return True
         if k < start:
             return False
         t = log[: k + 1, 0]
-        touch = log[: k + 1, _W_TOUCH:_W_TOUCH + 4]
+        touch = log[: k + 1, C_W_TOUCH:C_W_TOUCH + 4]
         flight = M.find_rear_takeoff(t, touch, FRONT, after_s=ACCELERATION_TIME_S)
         if flight.landing_index is None:
             return False
