@@ -7,6 +7,7 @@ from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
+from numba import njit
 
 from pawjump.model import FRONT, Obstacle
 from pawjump.parameters import ACCELERATION_TIME_S
@@ -18,46 +19,53 @@ CLEAR_OF_GROUND_M = 0.002    # wheel paths count only above this height (contact
 MIN_FLIGHT_S = 0.02          # a flight shorter than this is a bounce, not a takeoff
 
 
-def _segment_intersections(p: np.ndarray, q: np.ndarray) -> np.ndarray:
-    """(k, 2) points where polylines p (n, 2) and q (m, 2) cross."""
-    if len(p) < 2 or len(q) < 2:
-        return np.empty((0, 2))
-    a0, a1 = p[:-1, None, :], p[1:, None, :]
-    b0, b1 = q[None, :-1, :], q[None, 1:, :]
-    # bounding-box prefilter keeps the dense algebra small
-    lo_a, hi_a = np.minimum(a0, a1), np.maximum(a0, a1)
-    lo_b, hi_b = np.minimum(b0, b1), np.maximum(b0, b1)
-    overlap = np.all((lo_a <= hi_b) & (lo_b <= hi_a), axis=-1)
-    ia, ib = np.nonzero(overlap)
-    if ia.size == 0:
-        return np.empty((0, 2))
-    pa, ra = p[ia], p[ia + 1] - p[ia]
-    pb, rb = q[ib], q[ib + 1] - q[ib]
-    cross = ra[:, 0] * rb[:, 1] - ra[:, 1] * rb[:, 0]
-    ok = np.abs(cross) > 1e-15
-    d = pb - pa
-    with np.errstate(divide="ignore", invalid="ignore"):
-        s = (d[:, 0] * rb[:, 1] - d[:, 1] * rb[:, 0]) / cross
-        u = (d[:, 0] * ra[:, 1] - d[:, 1] * ra[:, 0]) / cross
-    hit = ok & (s >= 0) & (s <= 1) & (u >= 0) & (u <= 1)
-    return pa[hit] + s[hit, None] * ra[hit]
+@njit(cache=True, nogil=True)
+def _crossings(px, ph, qx, qh, clear):
+    """Points (k, 2) where the polylines (px, ph) and (qx, qh) cross, using only segments whose two ends
+    are both above ``clear`` (so a path is never bridged across a touchdown). Bounding boxes first."""
+    out = []
+    for i in range(len(px) - 1):
+        if not (ph[i] > clear and ph[i + 1] > clear):
+            continue
+        ax0, ax1 = min(px[i], px[i + 1]), max(px[i], px[i + 1])
+        ay0, ay1 = min(ph[i], ph[i + 1]), max(ph[i], ph[i + 1])
+        rx, ry = px[i + 1] - px[i], ph[i + 1] - ph[i]
+        for j in range(len(qx) - 1):
+            if not (qh[j] > clear and qh[j + 1] > clear):
+                continue
+            if max(qx[j], qx[j + 1]) < ax0 or min(qx[j], qx[j + 1]) > ax1:
+                continue
+            if max(qh[j], qh[j + 1]) < ay0 or min(qh[j], qh[j + 1]) > ay1:
+                continue
+            sx, sy = qx[j + 1] - qx[j], qh[j + 1] - qh[j]
+            cross = rx * sy - ry * sx
+            if abs(cross) <= 1e-15:
+                continue
+            dx, dy = qx[j] - px[i], qh[j] - ph[i]
+            t = (dx * sy - dy * sx) / cross
+            u = (dx * ry - dy * rx) / cross
+            if 0.0 <= t <= 1.0 and 0.0 <= u <= 1.0:
+                out.append((px[i] + t * rx, ph[i] + t * ry))
+    result = np.empty((len(out), 2))
+    for k in range(len(out)):
+        result[k, 0], result[k, 1] = out[k]
+    return result
 
 
 def obstacle_height_m(front_x: np.ndarray, front_h: np.ndarray, rear_x: np.ndarray, rear_h: np.ndarray) -> float:
     """Height of the obstacle a jump clears, from one side's wheel lowest-point paths (side view).
 
-    The front and rear paths, each restricted to where the wheel is clear of the ground, are intersected;
-    the highest intersection is the tallest step edge both wheels pass over. No intersection (no flight,
-    or the rear wheel never rises to the front wheel's path) gives 0.
+    The front and rear paths, each where the wheel is clear of the ground, are intersected; the highest
+    intersection is the tallest step edge both wheels pass over. No intersection (no flight, or the rear
+    wheel never rises to the front wheel's path) gives 0.
     """
     return path_crossing(front_x, front_h, rear_x, rear_h)[1]
 
 
 def path_crossing(front_x: np.ndarray, front_h: np.ndarray, rear_x: np.ndarray, rear_h: np.ndarray) -> tuple[float | None, float]:
     """(x, height) of the highest crossing of the two wheel paths above the ground; (None, 0) if none."""
-    front = np.column_stack([front_x, front_h])[front_h > CLEAR_OF_GROUND_M]
-    rear = np.column_stack([rear_x, rear_h])[rear_h > CLEAR_OF_GROUND_M]
-    points = _segment_intersections(front, rear)
+    f = [np.ascontiguousarray(a, dtype=np.float64) for a in (front_x, front_h, rear_x, rear_h)]
+    points = _crossings(*f, CLEAR_OF_GROUND_M)
     if not len(points):
         return None, 0.0
     best = int(np.argmax(points[:, 1]))
