@@ -72,6 +72,31 @@ def path_crossing(front_x: np.ndarray, front_h: np.ndarray, rear_x: np.ndarray, 
     return float(points[best, 0]), float(points[best, 1])
 
 
+def _first_arrival(x: np.ndarray, h: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The path's height when it first reaches each x: the samples where x sets a new running maximum."""
+    new_max = np.concatenate([[True], x[1:] > np.maximum.accumulate(x)[:-1]])
+    return x[new_max], h[new_max]
+
+
+def step_clearance_m(front_x: np.ndarray, front_h: np.ndarray, rear_x: np.ndarray, rear_h: np.ndarray) -> float:
+    """Tallest step (near edge anywhere ahead) that both wheels pass over: max over x of the lower of the
+    two wheels' heights when each first reaches x.
+
+    Where the paths cross this equals the crossing height; unlike the crossing it varies continuously
+    with the paths (a near-tangent touch cannot add or remove a crossing), and it is non-zero when the
+    rear path stays below the front one (the rear apex is then the edge height).
+    """
+    fx, fh = _first_arrival(front_x, front_h)
+    rx, rh = _first_arrival(rear_x, rear_h)
+    lo, hi = max(fx[0], rx[0]), min(fx[-1], rx[-1])
+    if hi <= lo:
+        return 0.0
+    grid = np.union1d(fx[(fx >= lo) & (fx <= hi)], rx[(rx >= lo) & (rx <= hi)])
+    lower = np.minimum(np.interp(grid, fx, fh), np.interp(grid, rx, rh))
+    best = float(lower.max()) if grid.size else 0.0
+    return best if best > CLEAR_OF_GROUND_M else 0.0
+
+
 def _runs(mask: np.ndarray) -> list[tuple[int, int]]:
     """(start, stop) index pairs of the True runs of a boolean array."""
     padded = np.concatenate([[False], mask, [False]])
@@ -184,11 +209,14 @@ def jump_metrics(trace: Trace, robot: RobotSpec, energy_j: float, diverged: str 
     low = wz - r
     low = low - low[0]
     height = 0.0
+    clearance = 0.0
     if reason is None and flight.takeoff_index is not None:
         sides = [obstacle_height_m(wx[:, f], low[:, f], wx[:, b], low[:, b]) for f, b in ((0, 2), (1, 3))]
         height = float(min(sides))
+        clearance = min(step_clearance_m(wx[:, f], low[:, f], wx[:, b], low[:, b]) for f, b in ((0, 2), (1, 3)))
     metrics: dict[str, Any] = {
         "jump_height_m": height,
+        "step_clearance_m": float(clearance),
         "takeoff_time_s": None, "takeoff_velocity_m_s": None, "takeoff_angle_rad": None,
         "landing_time_s": None, "flight_time_s": None,
         "max_rear_leg_compression_m": float(trace["leg_compression_m"][:, rear].max()),

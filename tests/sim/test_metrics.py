@@ -42,3 +42,18 @@ def test_find_flight_needs_a_sustained_airborne_interval():
 def test_takeoff_angle_sign():
     speed, angle = takeoff_velocity_and_angle(np.array([1.0, 0.0, -1.0]))
     assert speed == pytest.approx(np.sqrt(2)) and angle == pytest.approx(-np.pi / 4)
+
+
+def test_step_clearance_equals_the_crossing_and_is_continuous():
+    from pawjump.metrics import step_clearance_m
+
+    fx, fz = _parabola(0.0, 0.2, 0.6)
+    rx, rz = _parabola(-0.3, 0.2, 0.6)
+    assert step_clearance_m(fx, fz, rx, rz) == pytest.approx(0.15, abs=1e-3)
+    # a rear path just below the front apex: no crossing, but the rear apex still clears a step
+    rx2, rz2 = _parabola(-0.001, 0.1999, 0.6)
+    assert obstacle_height_m(fx, fz, rx2, rz2) == 0.0
+    assert step_clearance_m(fx, fz, rx2, rz2) == pytest.approx(0.1999, abs=2e-3)
+    # never off the ground: nothing cleared
+    flat = np.zeros_like(fx)
+    assert step_clearance_m(fx, flat, rx, flat) == 0.0
