@@ -51,9 +51,9 @@ def test_step_clearance_equals_the_crossing_and_is_continuous():
     rx, rz = _parabola(-0.3, 0.2, 0.6)
     assert step_clearance_m(fx, fz, rx, rz) == pytest.approx(0.15, abs=1e-3)
     # a rear path just below the front apex: no crossing, but the rear apex still clears a step
-    rx2, rz2 = _parabola(-0.001, 0.1999, 0.6)
-    assert obstacle_height_m(fx, fz, rx2, rz2) == 0.0
-    assert step_clearance_m(fx, fz, rx2, rz2) == pytest.approx(0.1999, abs=2e-3)
+    rz2 = 0.9 * fz                          # same arc, 10 % lower everywhere: the paths never cross
+    assert obstacle_height_m(fx, fz, fx, rz2) == 0.0
+    assert step_clearance_m(fx, fz, fx, rz2) == pytest.approx(0.18, abs=1e-3)
     # never off the ground: nothing cleared
     flat = np.zeros_like(fx)
     assert step_clearance_m(fx, flat, rx, flat) == 0.0
