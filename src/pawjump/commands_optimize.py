@@ -119,7 +119,7 @@ def _design_plan(opts: dict[str, Any], overrides: dict[str, tuple[float, float]]
 
 
 def optimize(
-    optimizer: str = typer.Option("ga", "--optimizer", help="ga (thesis GA), cmaes, tpe or gp."),
+    optimizer: str = typer.Option("ga", "--optimizer", help="ga (thesis GA), cmaes (pycma), tpe (Optuna), gp (scikit-learn GP, Thompson sampling) or optuna-gp (Optuna GPSampler, needs the gp extra)."),
     population: int = typer.Option(30, "--population", help="Individuals per generation (batch size for every optimizer)."),
     generations: Optional[int] = typer.Option(None, "--generations", help="Generations (default 50 unless --evaluations is given)."),
     evaluations: Optional[int] = typer.Option(None, "--evaluations", help="Stop once this many evaluations are stored."),

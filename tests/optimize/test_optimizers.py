@@ -7,7 +7,7 @@ from pawjump.optimize import OPTIMIZER_NAMES, OptimizerSettings, StopRules, defa
 from pawjump.optimize.space import OptimizeError
 
 # per optimizer: (population, generations) giving it a fair small budget on the 8-D bowl
-BUDGET = {"ga": (20, 25), "cmaes": (12, 25), "tpe": (10, 20), "gp": (10, 12)}
+BUDGET = {"ga": (20, 25), "cmaes": (12, 25), "tpe": (10, 20), "gp": (10, 12), "optuna-gp": (8, 8)}
 
 
 def _loop(optimizer, objective):

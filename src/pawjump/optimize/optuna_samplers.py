@@ -1,4 +1,4 @@
-"""Optuna samplers (TPE) behind the ask/tell interface.
+"""Optuna samplers (TPE, and Optuna's GP sampler as ``optuna-gp``) behind the ask/tell interface.
 
 The sampler runs on an in-memory Optuna study of its own, asked a whole batch at a time (constant liar
 for the pending trials); the evaluation store is a separate study written by the driver, so resume works
@@ -38,7 +38,15 @@ def make_sampler(name: str, *, seed: int, n_startup_trials: int):
 
     if name == "tpe":
         return optuna.samplers.TPESampler(seed=seed, n_startup_trials=n_startup_trials, multivariate=True, constant_liar=True)
-    raise OptimizeError(f"optuna sampler: unknown {name!r}; allowed: tpe")
+    if name == "gp":
+        try:
+            import torch  # noqa: F401 - Optuna's GPSampler needs it
+        except ImportError as exc:
+            raise OptimizeError("optimizer optuna-gp needs PyTorch: pip install 'pawjump[gp]' "
+                                "(torch==2.13.0, the CPU build)") from exc
+        # the co-simulation is deterministic: no observation noise to learn
+        return optuna.samplers.GPSampler(seed=seed, n_startup_trials=n_startup_trials, deterministic_objective=True)
+    raise OptimizeError(f"optuna sampler: unknown {name!r}; allowed: tpe, gp")
 
 
 class OptunaSamplerOptimizer:

@@ -9,7 +9,7 @@ from pawjump.optimize.base import Optimizer, StopRules, check_population
 from pawjump.optimize.space import OptimizeError, SearchSpace
 from pawjump.parameters import PRESETS
 
-OPTIMIZER_NAMES: tuple[str, ...] = ("ga", "cmaes", "tpe", "gp")
+OPTIMIZER_NAMES: tuple[str, ...] = ("ga", "cmaes", "tpe", "gp", "optuna-gp")
 
 
 def check_optimizer_name(name: str) -> str:
@@ -95,6 +95,10 @@ def make_optimizer(settings: OptimizerSettings, space: SearchSpace) -> Optimizer
         from pawjump.optimize.optuna_samplers import OptunaSamplerOptimizer
 
         return OptunaSamplerOptimizer(space, sampler="tpe", population=settings.population, **common)
+    if settings.optimizer == "optuna-gp":
+        from pawjump.optimize.optuna_samplers import OptunaSamplerOptimizer
+
+        return OptunaSamplerOptimizer(space, sampler="gp", population=settings.population, **common)
     from pawjump.optimize.gp import GaussianProcessOptimizer
 
     return GaussianProcessOptimizer(space, population=settings.population, **common)
