@@ -11,7 +11,7 @@ import typer
 from rich.console import Console
 from rich.table import Table
 
-from pawjump.parameters import PARAMETERS_BY_NAME, PRESETS, ParameterError, preset
+from pawjump.parameters import PRESETS, ParameterError, preset
 from pawjump.robot import RobotSpecError
 
 console = Console()

@@ -24,7 +24,7 @@ from pawjump.behaviours import (JumpTiming, StandingJumpParams, StandUpParams, i
 from pawjump.control import Profile, pid_torque
 from pawjump.drivetrain import (battery_voltage, drivetrain_constants, hip_amp_motor_step, wheel_duty_factor,
                                 wheel_motor_current)
-from pawjump.model import DEFAULT_TIMESTEP_S, FRONT, LEGS, Obstacle, Plant, build_plant, crouch_pose
+from pawjump.model import DEFAULT_TIMESTEP_S, FRONT, Obstacle, Plant, build_plant
 from pawjump.parameters import ACCELERATION_TIME_S, JumpParams, ParameterError
 from pawjump.robot import RobotSpec, default_robot, load_robot
 from pawjump.metrics import (TIPBACK_MIN_LIFT_S, TIPBACK_WINDOW_S, crossing_and_obstacle_metrics,  # noqa: F401

@@ -114,6 +114,34 @@ class BestTracker:
         )
 
 
+class TrackedOptimizer:
+    """What every batch optimizer shares: one pending batch at a time (``self._asked``), the best-so-far
+    (``self._tracker``) and the stop rules (``self._rules``). Subclasses set those three in __init__."""
+
+    _asked: Any
+    _tracker: BestTracker
+    _rules: StopRules
+
+    @property
+    def generation(self) -> int:
+        return len(self._tracker.history)
+
+    def _check_can_ask(self) -> None:
+        if self._asked is not None:
+            raise OptimizeError("ask: the previous batch has not been told yet")
+
+    def _check_can_tell(self) -> None:
+        if self._asked is None:
+            raise OptimizeError("tell: nothing was asked")
+
+    def stop(self) -> dict[str, Any]:
+        return self._rules.reasons(self._tracker.history)
+
+    @property
+    def result(self) -> OptimizerResult:
+        return self._tracker.result(self.stop())
+
+
 def check_population(population: int) -> int:
     if int(population) != population or population < 2:
         raise OptimizeError(f"population: must be an integer of at least 2, got {population}")

@@ -16,11 +16,12 @@ from typing import Any, Iterator, Mapping, Sequence
 
 import numpy as np
 
-from pawjump.optimize.base import BestTracker, OptimizerResult, StopRules, check_population, clean_heights, start_vector
+from pawjump.optimize.base import (BestTracker, StopRules, TrackedOptimizer, check_population, clean_heights,
+                                  start_vector)
 from pawjump.optimize.space import OptimizeError, SearchSpace
 
 
-class CMAES:
+class CMAES(TrackedOptimizer):
     name = "cmaes"
 
     def __init__(
@@ -53,10 +54,6 @@ class CMAES:
             self._es = cma.CMAEvolutionStrategy(x0_unit, sigma0, options)
         self._asked: list[np.ndarray] | None = None
 
-    @property
-    def generation(self) -> int:
-        return len(self._tracker.history)
-
     @contextlib.contextmanager
     def _own_random_state(self) -> Iterator[None]:
         caller = np.random.get_state()
@@ -68,15 +65,13 @@ class CMAES:
             np.random.set_state(caller)
 
     def ask(self) -> list[dict[str, float]]:
-        if self._asked is not None:
-            raise OptimizeError("ask: the previous batch has not been told yet")
+        self._check_can_ask()
         with self._own_random_state():
             self._asked = [np.asarray(x, dtype=float) for x in self._es.ask()]
         return [self.space.mapping(self.space.from_unit(np.clip(x, 0.0, 1.0))) for x in self._asked]
 
     def tell(self, param_sets: Sequence[Mapping[str, float]], heights: Sequence[float]) -> None:
-        if self._asked is None:
-            raise OptimizeError("tell: nothing was asked")
+        self._check_can_tell()
         values = clean_heights(heights, len(self._asked))
         with self._own_random_state():
             self._es.tell(self._asked, list(-values))
@@ -89,6 +84,3 @@ class CMAES:
             reasons[f"cma_{key}"] = value.item() if isinstance(value, np.generic) else value
         return reasons
 
-    @property
-    def result(self) -> OptimizerResult:
-        return self._tracker.result(self.stop())

@@ -29,18 +29,12 @@ Choices the thesis leaves open (docs/optimization.md explains them):
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Any, Mapping, Sequence
+from typing import Mapping, Sequence
 
 import numpy as np
 
-from pawjump.optimize.base import (
-    BestTracker,
-    OptimizerResult,
-    StopRules,
-    check_population,
-    clean_heights,
-    start_vector,
-)
+from pawjump.optimize.base import (BestTracker, StopRules, TrackedOptimizer, check_population, clean_heights,
+                                  start_vector)
 from pawjump.optimize.space import OptimizeError, SearchSpace
 
 
@@ -97,7 +91,7 @@ def breed_children(parents: np.ndarray, n_children: int, k: np.ndarray, rng: np.
 
 # -------------------------------------------------------------------------------------------- optimizer
 
-class ThesisGA:
+class ThesisGA(TrackedOptimizer):
     """The thesis GA with ``ask``/``tell``/``stop``/``result``."""
 
     name = "ga"
@@ -123,22 +117,16 @@ class ThesisGA:
         self._survivor_heights = np.empty(0)
         self._asked: np.ndarray | None = None  # the whole population of the pending generation
 
-    @property
-    def generation(self) -> int:
-        return len(self._tracker.history)
-
     # -- ask/tell
     def ask(self) -> list[dict[str, float]]:
-        if self._asked is not None:
-            raise OptimizeError("ask: the previous batch has not been told yet")
+        self._check_can_ask()
         population = self._initial() if self.generation == 0 else self._next_population()
         self._asked = population
         new = population if self.config.reevaluate_survivors else population[len(self._survivors):]
         return [self.space.mapping(row) for row in new]
 
     def tell(self, param_sets: Sequence[Mapping[str, float]], heights: Sequence[float]) -> None:
-        if self._asked is None:
-            raise OptimizeError("tell: nothing was asked")
+        self._check_can_tell()
         n_new = len(self._asked) if self.config.reevaluate_survivors else len(self._asked) - len(self._survivors)
         new_heights = clean_heights(heights, n_new)
         if self.config.reevaluate_survivors:
@@ -152,12 +140,6 @@ class ThesisGA:
         self._population_heights = all_heights
         self._asked = None
 
-    def stop(self) -> dict[str, Any]:
-        return self._rules.reasons(self._tracker.history)
-
-    @property
-    def result(self) -> OptimizerResult:
-        return self._tracker.result(self.stop())
 
     @property
     def population_heights(self) -> np.ndarray:

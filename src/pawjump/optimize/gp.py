@@ -17,15 +17,16 @@ Everything random comes from one seeded ``numpy.random.Generator``.
 from __future__ import annotations
 
 import warnings
-from typing import Any, Mapping, Sequence
+from typing import Mapping, Sequence
 
 import numpy as np
 
-from pawjump.optimize.base import BestTracker, OptimizerResult, StopRules, check_population, clean_heights, start_vector
+from pawjump.optimize.base import (BestTracker, StopRules, TrackedOptimizer, check_population, clean_heights,
+                                  start_vector)
 from pawjump.optimize.space import OptimizeError, SearchSpace
 
 
-class GaussianProcessOptimizer:
+class GaussianProcessOptimizer(TrackedOptimizer):
     name = "gp"
 
     def __init__(
@@ -56,13 +57,8 @@ class GaussianProcessOptimizer:
         self._y = np.empty(0)
         self._asked: np.ndarray | None = None
 
-    @property
-    def generation(self) -> int:
-        return len(self._tracker.history)
-
     def ask(self) -> list[dict[str, float]]:
-        if self._asked is not None:
-            raise OptimizeError("ask: the previous batch has not been told yet")
+        self._check_can_ask()
         if len(self._y) < 2:
             self._asked = self._first_batch()
         else:
@@ -73,20 +69,13 @@ class GaussianProcessOptimizer:
         return [self.space.mapping(self.space.from_unit(u)) for u in self._asked]
 
     def tell(self, param_sets: Sequence[Mapping[str, float]], heights: Sequence[float]) -> None:
-        if self._asked is None:
-            raise OptimizeError("tell: nothing was asked")
+        self._check_can_tell()
         values = clean_heights(heights, len(self._asked))
         self._X = np.vstack([self._X, self._asked])
         self._y = np.concatenate([self._y, values])
         self._tracker.update(list(param_sets), values)
         self._asked = None
 
-    def stop(self) -> dict[str, Any]:
-        return self._rules.reasons(self._tracker.history)
-
-    @property
-    def result(self) -> OptimizerResult:
-        return self._tracker.result(self.stop())
 
     # -- batches
     def _first_batch(self) -> np.ndarray:

@@ -11,11 +11,11 @@ from __future__ import annotations
 import contextlib
 import logging
 import warnings
-from typing import Any, Iterator, Mapping, Sequence
+from typing import Iterator, Mapping, Sequence
 
-import numpy as np
 
-from pawjump.optimize.base import BestTracker, OptimizerResult, StopRules, check_population, clean_heights, start_vector
+from pawjump.optimize.base import (BestTracker, StopRules, TrackedOptimizer, check_population, clean_heights,
+                                  start_vector)
 from pawjump.optimize.space import OptimizeError, SearchSpace
 
 
@@ -49,7 +49,7 @@ def make_sampler(name: str, *, seed: int, n_startup_trials: int):
     raise OptimizeError(f"optuna sampler: unknown {name!r}; allowed: tpe, gp")
 
 
-class OptunaSamplerOptimizer:
+class OptunaSamplerOptimizer(TrackedOptimizer):
     def __init__(
         self,
         space: SearchSpace,
@@ -80,20 +80,14 @@ class OptunaSamplerOptimizer:
                 self._study.enqueue_trial(space.mapping(x0))
         self._asked: list | None = None
 
-    @property
-    def generation(self) -> int:
-        return len(self._tracker.history)
-
     def ask(self) -> list[dict[str, float]]:
-        if self._asked is not None:
-            raise OptimizeError("ask: the previous batch has not been told yet")
+        self._check_can_ask()
         with quiet_optuna():
             self._asked = [self._study.ask(self._distributions) for _ in range(self.population)]
         return [{n: float(t.params[n]) for n in self.space.names} for t in self._asked]
 
     def tell(self, param_sets: Sequence[Mapping[str, float]], heights: Sequence[float]) -> None:
-        if self._asked is None:
-            raise OptimizeError("tell: nothing was asked")
+        self._check_can_tell()
         values = clean_heights(heights, len(self._asked))
         with quiet_optuna():
             for trial, value in zip(self._asked, values):
@@ -101,9 +95,3 @@ class OptunaSamplerOptimizer:
         self._tracker.update(list(param_sets), values)
         self._asked = None
 
-    def stop(self) -> dict[str, Any]:
-        return self._rules.reasons(self._tracker.history)
-
-    @property
-    def result(self) -> OptimizerResult:
-        return self._tracker.result(self.stop())
