@@ -18,8 +18,6 @@ as many jumps. The caller runs it on the calibrated model and records the figure
 from __future__ import annotations
 
 import argparse
-import os
-import platform
 import sys
 import tempfile
 import time
@@ -31,18 +29,11 @@ from pawjump.optimize import driver
 from pawjump.optimize.evaluators import SimulationObjective, make_evaluator
 from pawjump.optimize.synthetic import Bowl
 
+sys.path.insert(0, str(__import__('pathlib').Path(__file__).resolve().parent))
+from _machine import machine  # noqa: E402
+
 WALL_TARGET_S = 45.0
 OVERHEAD_TARGET = 0.10
-
-
-def machine() -> str:
-    cpu = platform.machine()
-    try:
-        with open("/proc/cpuinfo") as f:
-            cpu = next(line.split(":", 1)[1].strip() for line in f if line.startswith("model name"))
-    except (OSError, StopIteration):
-        pass
-    return f"{cpu}, {os.cpu_count()} cores, Python {platform.python_version()}, {platform.system()}"
 
 
 def main(argv: list[str] | None = None) -> int:

@@ -21,8 +21,6 @@ from __future__ import annotations
 
 import argparse
 import csv
-import os
-import platform
 import statistics
 import sys
 import time
@@ -35,17 +33,10 @@ from pawjump.optimize.evaluators import SimulationObjective, make_evaluator
 from pawjump.optimize.optuna_samplers import quiet_optuna
 from pawjump.optimize.synthetic import Bowl
 
+sys.path.insert(0, str(__import__('pathlib').Path(__file__).resolve().parent))
+from _machine import machine  # noqa: E402
+
 CHECKPOINTS = (100, 250, 500, 1000, 1500)
-
-
-def machine() -> str:
-    cpu = platform.machine()
-    try:
-        with open("/proc/cpuinfo") as f:
-            cpu = next(line.split(":", 1)[1].strip() for line in f if line.startswith("model name"))
-    except (OSError, StopIteration):
-        pass
-    return f"{cpu}, {os.cpu_count()} cores, Python {platform.python_version()}, {platform.system()}"
 
 
 def best_curve(result: driver.RunResult) -> list[tuple[int, float]]:

@@ -7,9 +7,9 @@ mj_step; one 1.2 s jump under 40 ms of one core; a batch of 30 jumps using both 
 
 from __future__ import annotations
 
-import os
-import platform
+import sys
 import time
+from pathlib import Path
 
 import mujoco
 import numpy as np
@@ -17,6 +17,9 @@ import numpy as np
 from pawjump.parameters import PRESETS, bounds_array, JumpParams
 from pawjump.simulation import Scenario, jump_setup, run_profile, simulate, simulate_many
 from pawjump.robot import default_robot
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from _machine import machine  # noqa: E402
 
 
 def best_of(fn, repeats: int = 5) -> float:
@@ -29,8 +32,7 @@ def best_of(fn, repeats: int = 5) -> float:
 
 
 def main() -> None:
-    print(f"machine: {platform.processor() or platform.machine()}, {os.cpu_count()} cores, "
-          f"python {platform.python_version()}, mujoco {mujoco.__version__}")
+    print(f"machine: {machine()}, mujoco {mujoco.__version__}")
     robot, scenario = default_robot(), Scenario(stop_after_landing_s=10.0)
     params = PRESETS["optimized"]
     plant, profile, qpos0 = jump_setup(params, robot, scenario)

@@ -75,17 +75,24 @@ def convergence(trials: pd.DataFrame) -> "Figure":
     return fig
 
 
+_GRID_COLUMNS = 4
+
+
+def _parameter_grid(n: int):
+    """A figure with one small panel per parameter, four to a row; the unused panels hidden."""
+    nrows = -(-n // _GRID_COLUMNS)
+    fig, axes = _figure(nrows, _GRID_COLUMNS, size=(3.0, 2.5))
+    for ax in list(axes)[n:]:
+        ax.set_visible(False)
+    return fig, list(axes)[:n]
+
+
 def parameter_scatter(X: np.ndarray, y: np.ndarray, names: Sequence[str]) -> "Figure":
     """Height against each parameter over the successful trials."""
-    ncols = 4
-    nrows = -(-len(names) // ncols)
-    fig, axes = _figure(nrows, ncols, size=(3.0, 2.5))
+    fig, axes = _parameter_grid(len(names))
     for j, ax in enumerate(axes):
-        if j >= len(names):
-            ax.set_visible(False)
-            continue
         ax.scatter(X[:, j], y * MM, s=4, alpha=0.5)
-        ax.set(xlabel=names[j], ylabel="height (mm)" if j % ncols == 0 else "")
+        ax.set(xlabel=names[j], ylabel="height (mm)" if j % _GRID_COLUMNS == 0 else "")
     return fig
 
 
@@ -108,19 +115,14 @@ def sensitivity_bars(table: pd.DataFrame) -> "Figure":
 def surrogate_slices(predict, center: np.ndarray, bounds: np.ndarray, names: Sequence[str],
                      points: int = 41) -> "Figure":
     """Predicted height along each parameter through ``center`` (others held there)."""
-    ncols = 4
-    nrows = -(-len(names) // ncols)
-    fig, axes = _figure(nrows, ncols, size=(3.0, 2.5))
+    fig, axes = _parameter_grid(len(names))
     for j, ax in enumerate(axes):
-        if j >= len(names):
-            ax.set_visible(False)
-            continue
         grid = np.linspace(bounds[j, 0], bounds[j, 1], points)
         Xs = np.tile(center, (points, 1))
         Xs[:, j] = grid
         ax.plot(grid, predict(Xs) * MM)
         ax.axvline(center[j], color="k", lw=0.8, ls=":")
-        ax.set(xlabel=names[j], ylabel="predicted (mm)" if j % ncols == 0 else "")
+        ax.set(xlabel=names[j], ylabel="predicted (mm)" if j % _GRID_COLUMNS == 0 else "")
     return fig
 
 
