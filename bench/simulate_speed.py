@@ -15,7 +15,8 @@ import mujoco
 import numpy as np
 
 from pawjump.parameters import PRESETS, bounds_array, JumpParams
-from pawjump.simulation import Scenario, jump_setup, run_profile, simulate, simulate_many
+from pawjump.kernel import run_profile
+from pawjump.simulation import Scenario, jump_setup, simulate, simulate_many
 from pawjump.robot import default_robot
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))

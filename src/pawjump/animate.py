@@ -86,7 +86,9 @@ def _matplotlib_animation(trace, robot: RobotSpec, out: Path, fps: int, jump_hei
 def animate_jump(params: JumpParams, robot: RobotSpec, out: str | Path, *, fps: int = 50,
                  renderer: str = "auto", scenario=None) -> str:
     """Simulate the jump and write an animation; returns the renderer used ("mujoco" or "matplotlib")."""
-    from pawjump.simulation import Scenario, Trace, jump_setup, run_profile
+    from pawjump.kernel import run_profile   # lazy imports (start-up cost of MuJoCo and numba)
+    from pawjump.metrics import jump_metrics
+    from pawjump.simulation import Scenario, jump_setup
 
     out = Path(out)
     if out.suffix.lower() not in (".gif", ".mp4"):
@@ -103,9 +105,7 @@ def animate_jump(params: JumpParams, robot: RobotSpec, out: str | Path, *, fps: 
         except Exception:
             if renderer == "mujoco":
                 raise
-    from pawjump.simulation import jump_metrics
-
-    trace = Trace(outcome.log)
+    trace = outcome.trace
     height, _, _ = jump_metrics(trace, robot, outcome.energy_j, outcome.diverged)
     _matplotlib_animation(trace, robot, out, fps, height)
     return "matplotlib"

@@ -8,7 +8,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from pawjump.control import Profile, cumulative_angle, piecewise_linear, segment_starts
-from pawjump.model import FRONT
+from pawjump.legs import FRONT
 from pawjump.parameters import (ACCELERATION_TIME_S, FRONT_ANGLE_FINAL_RAD, FRONT_ANGLE_INITIAL_RAD,
                                 FRONT_WHEEL_FREE_END_S, REAR_ANGLE_FINAL_RAD, JumpParams)
 

@@ -15,6 +15,7 @@ from pawjump.parameters import PRESETS, ParameterError, preset
 from pawjump.robot import RobotSpecError
 
 console = Console()
+ROBOT_HELP = "Robot: paw, wlq-light or a TOML file [default: paw]."
 
 
 def parse_assignments(items: list[str] | None) -> dict[str, float]:
@@ -74,7 +75,7 @@ def scenario_from_options(params, spec, battery_v, obstacle_height, obstacle_dis
 def simulate_command(
     preset_name: str = typer.Option("optimized", "--preset", help=f"Parameter preset: {', '.join(PRESETS)}."),
     set_: Optional[list[str]] = typer.Option(None, "--set", help="Override a parameter, NAME=VALUE (SI, radians)."),
-    robot: Optional[Path] = typer.Option(None, "--robot", help="Robot description TOML (default: bundled PAW)."),
+    robot: Optional[str] = typer.Option(None, "--robot", help=ROBOT_HELP),
     battery_v: Optional[float] = typer.Option(None, "--battery-v", help="Battery voltage override (V)."),
     obstacle_height: Optional[float] = typer.Option(None, "--obstacle-height", help="Put a step of this height (m) in the path."),
     obstacle_distance: float = typer.Option(2.5, "--obstacle-distance", help="Its near edge, m ahead of the start."),
@@ -110,13 +111,13 @@ def simulate_command(
 
 
 def standup_command(
-    robot: Optional[Path] = typer.Option(None, "--robot", help="Robot description TOML (default: bundled PAW)."),
+    robot: Optional[str] = typer.Option(None, "--robot", help=ROBOT_HELP),
     as_json: bool = typer.Option(False, "--json", help="Print one JSON object."),
     plot: Optional[Path] = typer.Option(None, "--plot", help="Write the hip angle and torque figures here."),
 ) -> None:
     """Stand up from lying on the belly (thesis section 2.6)."""
     from pawjump.robot import load_robot
-    from pawjump.simulation import stand_up
+    from pawjump.manoeuvres import stand_up
 
     try:
         spec = load_robot(robot)
@@ -156,12 +157,12 @@ def _standup_figures(result, out_dir: Path) -> list[Path]:
 
 
 def standing_jump_command(
-    robot: Optional[Path] = typer.Option(None, "--robot", help="Robot description TOML (default: bundled PAW)."),
+    robot: Optional[str] = typer.Option(None, "--robot", help=ROBOT_HELP),
     as_json: bool = typer.Option(False, "--json", help="Print one JSON object."),
 ) -> None:
     """Standing jump without run-up (thesis section 4.3): CG velocity when the rear wheels leave the ground."""
     from pawjump.robot import load_robot
-    from pawjump.simulation import standing_jump
+    from pawjump.manoeuvres import standing_jump
 
     try:
         spec = load_robot(robot)
@@ -177,7 +178,7 @@ def standing_jump_command(
 def animate_command(
     preset_name: str = typer.Option("optimized", "--preset", help=f"Parameter preset: {', '.join(PRESETS)}."),
     set_: Optional[list[str]] = typer.Option(None, "--set", help="Override a parameter, NAME=VALUE."),
-    robot: Optional[Path] = typer.Option(None, "--robot", help="Robot description TOML (default: bundled PAW)."),
+    robot: Optional[str] = typer.Option(None, "--robot", help=ROBOT_HELP),
     out: Path = typer.Option(Path("jump.gif"), "--out", help="Output file (.gif or .mp4)."),
     fps: int = typer.Option(50, "--fps", min=5, max=200, help="Frames per second of simulated time."),
     renderer: str = typer.Option("auto", "--renderer", help="auto, mujoco (offscreen GL) or matplotlib."),

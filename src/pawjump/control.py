@@ -70,10 +70,13 @@ class Profile:
     wheel_reanchor: np.ndarray
 
     def packed(self) -> np.ndarray:
-        """(n_steps, 24) [hip angle, hip rate, wheel angle, wheel speed, enabled, reanchor] for the kernel."""
-        return np.ascontiguousarray(np.hstack([self.hip_angle_rad, self.hip_rate_rad_s, self.wheel_angle_rad,
-                                               self.wheel_speed_rad_s, self.wheel_enabled.astype(float),
-                                               self.wheel_reanchor.astype(float)]))
+        """(n_steps, 24): the four-leg blocks of PROFILE_BLOCKS side by side, as floats, for the kernel."""
+        return np.ascontiguousarray(np.hstack([getattr(self, name).astype(float) for name in PROFILE_BLOCKS]))
+
+
+PROFILE_BLOCKS: tuple[str, ...] = ("hip_angle_rad", "hip_rate_rad_s", "wheel_angle_rad", "wheel_speed_rad_s",
+                                   "wheel_enabled", "wheel_reanchor")
+"""The column order of ``Profile.packed``: four columns (LEGS order) per name."""
 
 
 def segment_starts(time_s: np.ndarray, switch_times_s) -> np.ndarray:

@@ -4,15 +4,18 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 from numba import njit
 
-from pawjump.model import FRONT, Obstacle
+from pawjump.legs import FRONT
 from pawjump.parameters import ACCELERATION_TIME_S
 from pawjump.robot import RobotSpec
 from pawjump.trace import C_W_POS, Trace
+
+if TYPE_CHECKING:   # only a type: the metrics need no MuJoCo
+    from pawjump.model import Obstacle
 
 CONTACT_FORCE_N = 0.5        # a wheel or the body touches the ground above this normal force
 CLEAR_OF_GROUND_M = 0.002    # wheel paths count only above this height (contact penetration is ~1 mm)
@@ -139,6 +142,29 @@ def find_rear_takeoff(time_s: np.ndarray, wheel_touch_n: np.ndarray, front: np.n
         if time_s[stop - 1] - time_s[start] >= MIN_FLIGHT_S:
             return FlightPhase(int(start), int(stop) if stop < len(time_s) else None)
     return FlightPhase(None, None)
+
+
+def first_sustained(mask: np.ndarray, time_s: np.ndarray, after_s: float, hold_s: float = MIN_FLIGHT_S) -> int | None:
+    """Index of the first True run of ``mask`` after ``after_s`` (s) lasting at least ``hold_s`` (s); None if none."""
+    for start, stop in _runs(mask & (time_s > after_s)):
+        if time_s[stop - 1] - time_s[start] >= hold_s:
+            return int(start)
+    return None
+
+
+def simple_model_state(trace: Trace, i: int, robot: RobotSpec) -> dict[str, float]:
+    """Rear-leg state at sample ``i`` in the simple model's coordinates (theta = pi/2 + hip angle, gamma =
+    nose-up pitch, d = leg length; rad, rad/s, m, m/s)."""
+    t = trace.time_s
+    rear_hip = trace["hip_angle_rad"][:, ~FRONT].mean(axis=1)
+    rear_len = robot.leg_length_m - trace["leg_compression_m"][:, ~FRONT].mean(axis=1)
+    pitch = trace["body_pitch_rad"]
+
+    def rate(x: np.ndarray) -> float:
+        return float(np.gradient(x, t)[i])
+
+    return {"theta0": float(math.pi / 2 + rear_hip[i]), "thetadot0": rate(rear_hip), "gamma0": float(pitch[i]),
+            "gammadot0": rate(pitch), "d0": float(rear_len[i]), "d0dot": rate(rear_len)}
 
 
 def cg_velocity(time_s: np.ndarray, cg_m: np.ndarray, index: int) -> np.ndarray:

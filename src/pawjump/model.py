@@ -13,10 +13,9 @@ from dataclasses import dataclass
 import mujoco
 import numpy as np
 
+from pawjump.legs import FRONT, LEGS
 from pawjump.robot import RobotSpec
 
-LEGS: tuple[str, ...] = ("fl", "fr", "rl", "rr")   # front-left, front-right, rear-left, rear-right
-FRONT = np.array([True, True, False, False])
 DEFAULT_TIMESTEP_S = 0.0005
 
 _FLOOR_BITS = 1

@@ -10,7 +10,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-from pawjump.model import LEGS  # noqa: E402
+from pawjump.legs import LEGS  # noqa: E402
 
 _FRONT_I, _REAR_I = 0, 2   # left-side legs stand for each pair in the side-view figures
 

@@ -184,16 +184,26 @@ def robot_from_mapping(data: Mapping[str, Any]) -> RobotSpec:
     return RobotSpec(**flat)
 
 
-def load_robot(path: str | Path | None = None) -> RobotSpec:
-    """Load a robot TOML file; ``None`` gives the bundled PAW."""
-    if path is None:
-        text = resources.files("pawjump.robots").joinpath("paw.toml").read_text()
-        source = "bundled paw.toml"
+BUNDLED_ROBOTS: dict[str, str] = {"paw": "paw.toml", "wlq-light": "wlq_light.toml"}   # short name -> file in robots/
+
+
+def load_robot(robot: str | Path | RobotSpec | None = None) -> RobotSpec:
+    """The robot a ``--robot`` option or a ``robot=`` argument names: ``None`` gives the bundled PAW, a
+    RobotSpec is returned as it is, a bundled robot's short name (``paw``, ``wlq-light``) loads that
+    robot, anything else is the path of a TOML file. Raises RobotSpecError naming what is wrong."""
+    if isinstance(robot, RobotSpec):
+        return robot
+    name = "paw" if robot is None else str(robot)
+    if name in BUNDLED_ROBOTS:
+        text = resources.files("pawjump.robots").joinpath(BUNDLED_ROBOTS[name]).read_text()
+        source = f"bundled {BUNDLED_ROBOTS[name]}"
     else:
-        p = Path(path)
-        if not p.is_file():
-            raise RobotSpecError(f"robot file {str(p)!r} does not exist")
-        text, source = p.read_text(), str(p)
+        path = Path(name)
+        if not path.is_file():
+            why = "does not exist" if not path.exists() else "is not a file"
+            raise RobotSpecError(f"robot: {name!r} is neither a bundled robot ({', '.join(BUNDLED_ROBOTS)}) "
+                                 f"nor a TOML file ({name!r} {why})")
+        text, source = path.read_text(), name
     try:
         data = tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:

@@ -6,7 +6,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from pawjump.model import LEGS
+from pawjump.legs import LEGS
 
 
 def _cols(prefix: str) -> list[str]:

@@ -11,7 +11,8 @@ from pawjump.design import TipBackPenalty, apply_tipback_penalty, bundled_robot,
 from pawjump.optimize.evaluators import EvaluationRecord
 from pawjump.parameters import ACCELERATION_TIME_S, PRESETS
 from pawjump.robot import FIELD_NAMES, RobotSpecError, default_robot
-from pawjump.simulation import TIPBACK_MIN_LIFT_S, Scenario, simulate, tip_back_metrics
+from pawjump.metrics import TIPBACK_MIN_LIFT_S, tip_back_metrics
+from pawjump.simulation import Scenario, simulate
 
 PAW = default_robot()
 RUN_UP = Scenario(duration_s=0.6)   # tip-back happens before the thrust at 0.5 s

@@ -7,11 +7,14 @@ import pytest
 
 from pawjump.behaviours import running_jump_profile
 from pawjump.control import Profile
-from pawjump.model import FRONT, build_plant, static_crouch_pose
+from pawjump.kernel import plant_for, run_profile
+from pawjump.legs import FRONT
+from pawjump.manoeuvres import stand_up, standing_jump
+from pawjump.model import build_plant, static_crouch_pose
 from pawjump.parameters import PRESETS, JumpParams, ParameterError
 from pawjump.robot import default_robot
-from pawjump.simulation import (Scenario, plant_for, run_profile, simulate, simulate_many, stand_up,
-                                standing_jump, time_grid)
+from pawjump.simulation import Scenario, simulate, simulate_many, time_grid
+from pawjump.trace import COL
 
 ROBOT = default_robot()
 
@@ -48,8 +51,6 @@ def test_static_sag_of_each_leg_under_the_robot_weight():
     plant = plant_for(ROBOT, 5e-4)
     out = run_profile(plant, _hold_profile(hips, 3000, 5e-4), static_crouch_pose(plant, hips))
     last = out.log[-400:]
-    from pawjump.simulation import COL
-
     sag = last[:, COL["leg_compression_m_fl"]:COL["leg_compression_m_fl"] + 4].mean(axis=0)
     normal = last[:, COL["wheel_normal_force_n_fl"]:COL["wheel_normal_force_n_fl"] + 4].mean(axis=0)
     weight = ROBOT.total_mass_kg * 9.81
@@ -65,8 +66,6 @@ def test_robot_holds_its_crouch_without_drifting():
     hips = np.where(FRONT, -1.05, p.delta_r1)
     plant = plant_for(ROBOT, 5e-4)
     out = run_profile(plant, _hold_profile(hips, 3000, 5e-4), static_crouch_pose(plant, hips))
-    from pawjump.simulation import COL
-
     x = out.log[:, COL["body_x_m"]]
     pitch = out.log[:, COL["body_pitch_rad"]]
     hip = out.log[:, COL["hip_angle_rad_fl"]:COL["hip_angle_rad_fl"] + 4]

@@ -1,7 +1,6 @@
 import math
 """Validation against the full model (section 4.3), written against docs/CONTRACTS.md."""
 
-import importlib
 from dataclasses import dataclass, field
 
 import pytest
@@ -52,18 +51,7 @@ def test_validation_rejects_an_incomplete_liftoff_state():
         validate_against_full_model(standing_jump=lambda robot=None: FakeStandingJump(front_liftoff_state=state))
 
 
-def _full_model_or_skip():
-    try:
-        simulation = importlib.import_module("pawjump.simulation")
-    except Exception as exc:  # not landed yet, or its dependencies are missing
-        pytest.skip(f"full model not available: pawjump.simulation does not import ({exc!r})")
-    if not hasattr(simulation, "standing_jump"):
-        pytest.skip("full model not available: pawjump.simulation has no standing_jump yet")
-    return simulation.standing_jump
-
-
 def test_validation_against_the_full_model():
-    _full_model_or_skip()
     result = validate_against_full_model()
     assert result.simple.took_off
     assert result.full_takeoff_velocity_m_s > 0.3      # the full model's standing jump really jumps

@@ -1,6 +1,6 @@
 """Validation of the simple model against the full model's standing jump (thesis section 4.3).
 
-The full model (``pawjump.simulation.standing_jump``, see docs/CONTRACTS.md) is run once; its rear-leg
+The full model (``pawjump.manoeuvres.standing_jump``, see docs/CONTRACTS.md) is run once; its rear-leg
 state when the front legs leave the ground becomes the simple model's initial conditions, and the two
 models' takeoff velocity and angle are compared. The simple model is also run from the thesis's own
 Table 4.3 initial conditions for reference.
@@ -8,12 +8,12 @@ Table 4.3 initial conditions for reference.
 
 from __future__ import annotations
 
-import importlib
 import math
 from dataclasses import dataclass
 from typing import Callable
 
-from pawjump.simple.params import TABLE_4_2, TABLE_4_3, InitialConditions, SimpleParams
+from pawjump.robot import load_robot
+from pawjump.simple.params import TABLE_4_3, InitialConditions, SimpleParams
 from pawjump.simple.solve import SolveOptions, StanceResult, solve_stance
 
 
@@ -61,22 +61,14 @@ def simple_params_from_robot(robot: object) -> SimpleParams:
 
 def _params_for(robot: object | None) -> SimpleParams:
     """The robot's simple-model parameters; Table 4.2 when no robot spec module is available."""
-    if robot is not None and hasattr(robot, "hip_separation_m"):
-        return simple_params_from_robot(robot)
-    try:
-        from pawjump.robot import load_robot
-    except ImportError:
-        return TABLE_4_2
     return simple_params_from_robot(load_robot(robot))
 
 
 def _full_model_standing_jump() -> Callable[..., object]:
-    """``pawjump.simulation.standing_jump``; ImportError with a clear message until it lands."""
-    try:
-        module = importlib.import_module("pawjump.simulation")
-    except ImportError as exc:
-        raise ImportError(f"validation needs the full model (pawjump.simulation.standing_jump): {exc}") from exc
-    return module.standing_jump
+    """``pawjump.manoeuvres.standing_jump``, imported lazily: MuJoCo loads only when the full model runs."""
+    from pawjump.manoeuvres import standing_jump   # lazy import (start-up cost of MuJoCo and numba)
+
+    return standing_jump
 
 
 def validate_against_full_model(
@@ -90,7 +82,7 @@ def validate_against_full_model(
 
     params: the simple model's mechanical parameters (default: :func:`simple_params_from_robot` of the
     same robot, which for the bundled PAW is Table 4.2). robot is passed to the full model unchanged.
-    standing_jump replaces ``pawjump.simulation.standing_jump`` (tests; other full models).
+    standing_jump replaces ``pawjump.manoeuvres.standing_jump`` (tests; other full models).
     """
     standing_jump = standing_jump or _full_model_standing_jump()
     params = params if params is not None else _params_for(robot)

@@ -1,0 +1,252 @@
+"""The closed loop: the numba controller + drivetrain step, the time loop around MuJoCo's C ``mj_step``,
+and the compiled-plant cache.
+
+Every array that crosses into the kernel is indexed by name: the drivetrain constants by
+``drivetrain.CONSTANT_NAMES`` (``K``), the model addresses by ``INDEX_BLOCKS`` (``IX``), the controller
+state by ``STATE_BLOCKS`` (``S``) and the desired profile by ``control.PROFILE_BLOCKS`` (``P``). Each
+layout is generated once from its tuple of names; the kernel reads e.g. ``c[K.hip_kp]`` or
+``ix[IX.hip_actuator + j]`` (numba freezes the named tuples as compile-time constants).
+"""
+
+from __future__ import annotations
+
+import ctypes
+import glob
+import math
+import os
+from collections import namedtuple
+from dataclasses import dataclass
+from functools import lru_cache
+
+import mujoco
+import numpy as np
+from numba import njit
+
+from pawjump.control import PROFILE_BLOCKS, Profile, pid_torque
+from pawjump.drivetrain import (CONSTANT_NAMES, battery_voltage, drivetrain_constants, hip_amp_motor_step,
+                                wheel_duty_factor, wheel_motor_current)
+from pawjump.model import Obstacle, Plant, build_plant, static_crouch_pose
+from pawjump.robot import RobotSpec
+from pawjump.trace import (C_B_TOUCH, C_BODY, C_CG, C_COMPRESSION, C_HIP_ANGLE, C_HIP_DES, C_HIP_I, C_HIP_T, C_IB,
+                           C_PITCH, C_SHAFT, C_UP, C_VB, C_W_DES, C_W_POS, C_W_SPEED, C_W_TOUCH, C_WHEEL_I,
+                           C_WHEEL_T, LOG_COLUMNS, Trace)
+
+
+def offsets(type_name: str, blocks: tuple[tuple[str, int], ...]):
+    """(named tuple of each block's first index, total length) of arrays laid out as ``blocks``
+    ((name, width) pairs, side by side)."""
+    starts, at = {}, 0
+    for name, width in blocks:
+        starts[name] = at
+        at += width
+    return namedtuple(type_name, starts)(**starts), at
+
+
+# drivetrain constants: c[K.name]
+K, N_CONSTANTS = offsets("ConstantIndex", tuple((name, 1) for name in CONSTANT_NAMES))
+# desired profile columns: prof[k, P.name + leg]
+P, N_PROFILE = offsets("ProfileIndex", tuple((name, 4) for name in PROFILE_BLOCKS))
+# model addresses (fields of model.PlantIndex): ix[IX.name + leg]
+INDEX_BLOCKS: tuple[tuple[str, int], ...] = (
+    ("shaft_qpos", 4), ("shaft_dof", 4), ("belt_qpos", 4), ("spring_qpos", 4), ("wheel_qpos", 4), ("wheel_dof", 4),
+    ("hip_actuator", 4), ("wheel_actuator", 4), ("wheel_body", 4), ("wheel_touch_adr", 4), ("body_touch_adr", 1),
+    ("root_body", 1),
+)
+IX, N_INDEX = offsets("PlantAddress", INDEX_BLOCKS)
+# controller state carried from step to step: state[S.name + leg]
+STATE_BLOCKS: tuple[tuple[str, int], ...] = (
+    ("hip_integral", 4),        # hip PID error integral, rad s
+    ("wheel_integral", 4),      # wheel PID error integral, rad s
+    ("hip_current", 4),         # hip motor current at the end of the last step, A
+    ("amp_integral", 4),        # hip amplifier PI integral, A s
+    ("wheel_offset", 4),        # wheel angle where the current wheel-speed segment started, rad
+    ("wheel_enabled", 4),       # 1 while the wheel amplifier was on last step
+    ("battery_current", 1),     # total battery current of the last step, A (the thesis's memory block)
+    ("energy", 1),              # energy drawn from the battery so far, J
+)
+S, N_STATE = offsets("StateIndex", STATE_BLOCKS)
+
+
+@njit(cache=True, nogil=True)
+def _control_step(k, qpos, qvel, sensordata, xpos, xmat, subtree_com, ctrl, prof, c, state, ix, log):
+    """Controller + drivetrain for one step (four hips, four wheels, the shared battery); logs row k.
+
+    The battery voltage uses the previous step's total current (the thesis's memory block). Returns 1
+    if not finite.
+    """
+    dt = c[K.dt]
+    vb = max(battery_voltage(c[K.v_bf], c[K.r_b], state[S.battery_current]), 0.5)
+    ib = 0.0
+    log[k, 0] = k * dt
+    for j in range(4):
+        theta = qpos[ix[IX.shaft_qpos + j]]
+        rate = qvel[ix[IX.shaft_dof + j]]
+        t_hip, state[S.hip_integral + j] = pid_torque(
+            theta, rate, prof[k, P.hip_angle_rad + j], prof[k, P.hip_rate_rad_s + j], state[S.hip_integral + j],
+            c[K.hip_kp], c[K.hip_kd], c[K.hip_ki], c[K.hip_ilim], dt)
+        # eqs. 2.7, 2.9, 2.14: torque -> v_a -> i_d
+        i_desired = c[K.hip_amp_gain] * (t_hip / c[K.hip_alpha_kt] / c[K.hip_amp_gain])
+        i_end, i_mean, state[S.amp_integral + j], v_m = hip_amp_motor_step(
+            i_desired, state[S.hip_current + j], state[S.amp_integral + j], rate * c[K.hip_reduction], vb,
+            c[K.hip_amp_kp], c[K.hip_amp_ki], c[K.hip_r], c[K.hip_l], c[K.hip_kw], c[K.hip_ilimit], dt)
+        state[S.hip_current + j] = i_end
+        torque = c[K.hip_alpha_kt] * i_mean
+        ctrl[ix[IX.hip_actuator + j]] = torque
+        ib += v_m * i_mean / vb
+        log[k, C_HIP_ANGLE + j] = theta + qpos[ix[IX.belt_qpos + j]]
+        log[k, C_SHAFT + j] = theta
+        log[k, C_HIP_DES + j] = prof[k, P.hip_angle_rad + j]
+        log[k, C_COMPRESSION + j] = qpos[ix[IX.spring_qpos + j]]
+        log[k, C_HIP_I + j] = i_mean
+        log[k, C_HIP_T + j] = torque
+    for j in range(4):
+        w_angle = qpos[ix[IX.wheel_qpos + j]]
+        w_rate = qvel[ix[IX.wheel_dof + j]]
+        enabled = prof[k, P.wheel_enabled + j] > 0.5
+        i_m = 0.0
+        torque = 0.0
+        if enabled:
+            new_segment = (state[S.wheel_enabled + j] < 0.5 and k > 0) or prof[k, P.wheel_reanchor + j] > 0.5
+            if new_segment:   # a new segment or re-engaging: restart the desired angle from the actual one
+                state[S.wheel_offset + j] = w_angle - prof[k, P.wheel_angle_rad + j]
+                state[S.wheel_integral + j] = 0.0
+            wheel_torque, state[S.wheel_integral + j] = pid_torque(
+                w_angle, w_rate, prof[k, P.wheel_angle_rad + j] + state[S.wheel_offset + j],
+                prof[k, P.wheel_speed_rad_s + j], state[S.wheel_integral + j],
+                c[K.wheel_kp], c[K.wheel_kd], c[K.wheel_ki], c[K.wheel_ilim], dt)
+            motor_speed = w_rate * c[K.wheel_reduction]
+            duty = wheel_duty_factor(wheel_torque / c[K.wheel_alpha_kt], motor_speed, vb,
+                                     c[K.wheel_r_amp], c[K.wheel_r], c[K.wheel_kw])
+            i_m = wheel_motor_current(duty, motor_speed, vb, c[K.wheel_r_amp], c[K.wheel_r], c[K.wheel_kw])
+            torque = c[K.wheel_alpha_kt] * i_m
+            ib += duty * i_m
+        state[S.wheel_enabled + j] = 1.0 if enabled else 0.0
+        ctrl[ix[IX.wheel_actuator + j]] = torque
+        log[k, C_W_SPEED + j] = w_rate
+        log[k, C_W_DES + j] = prof[k, P.wheel_speed_rad_s + j]
+        log[k, C_WHEEL_I + j] = i_m
+        log[k, C_WHEEL_T + j] = torque
+        log[k, C_W_TOUCH + j] = sensordata[ix[IX.wheel_touch_adr + j]]
+        for a in range(3):
+            log[k, C_W_POS + 3 * j + a] = xpos[ix[IX.wheel_body + j], a]
+    state[S.battery_current] = ib
+    state[S.energy] += vb * ib * dt
+    log[k, C_VB] = vb
+    log[k, C_IB] = ib
+    log[k, C_B_TOUCH] = sensordata[ix[IX.body_touch_adr]]
+    root = ix[IX.root_body]
+    for a in range(3):
+        log[k, C_CG + a] = subtree_com[root, a]
+        log[k, C_BODY + a] = xpos[root, a]
+    log[k, C_PITCH] = math.atan2(xmat[root, 6], xmat[root, 0])   # body x axis in world; nose up positive
+    log[k, C_UP] = xmat[root, 8]
+    if not (math.isfinite(ib) and math.isfinite(qpos[2]) and math.isfinite(qvel[0])):
+        return 1
+    return 0
+
+
+def _load_mj_step():
+    """MuJoCo's C ``mj_step(model, data)`` through ctypes, from the library beside the bindings, so the
+    time loop can call it from numba with the GIL released."""
+    here = os.path.dirname(mujoco.__file__)
+    candidates = sorted(glob.glob(os.path.join(here, "libmujoco.so*")) + glob.glob(os.path.join(here, "libmujoco*.dylib"))
+                        + glob.glob(os.path.join(here, "mujoco.dll")))
+    if not candidates:   # pragma: no cover - every wheel ships the library beside the bindings
+        raise ImportError(f"libmujoco not found beside the mujoco bindings in {here}")
+    step = ctypes.CDLL(candidates[0]).mj_step
+    step.argtypes = [ctypes.c_void_p, ctypes.c_void_p]
+    step.restype = None
+    return step
+
+
+_mj_step_c = _load_mj_step()
+
+
+@njit(nogil=True)
+def _run_chunk(k0, k1, model_ptr, data_ptr, qpos, qvel, qacc, sens, xpos, xmat, com, ctrl, prof, consts, state,
+               ix, log, frames, every):
+    """Steps k0..k1-1; returns (next k, status): status 1 = non-finite state, 0 = fine."""
+    for k in range(k0, k1):
+        if every > 0 and k % every == 0:
+            frames[k // every, :] = qpos
+        if _control_step(k, qpos, qvel, sens, xpos, xmat, com, ctrl, prof, consts, state, ix, log):
+            return k, 1
+        _mj_step_c(model_ptr, data_ptr)
+        for i in range(qacc.shape[0]):
+            if not math.isfinite(qacc[i]):
+                return k + 1, 1
+    return k1, 0
+
+
+@lru_cache(maxsize=8)
+def plant_for(robot: RobotSpec, timestep_s: float, obstacle: Obstacle | None = None) -> Plant:
+    """One compiled model per (robot, timestep, obstacle) and process."""
+    return build_plant(robot, timestep_s=timestep_s, obstacle=obstacle)
+
+
+@lru_cache(maxsize=256)
+def static_crouch(plant: Plant, hip_angles: tuple[float, ...]) -> np.ndarray:
+    """The (read-only, cached) static crouch pose of ``plant`` at these hip angles (rad, LEGS order)."""
+    q = static_crouch_pose(plant, np.array(hip_angles))
+    q.setflags(write=False)
+    return q
+
+
+def plant_addresses(plant: Plant) -> np.ndarray:
+    """The plant's MjData addresses laid out as INDEX_BLOCKS (int64)."""
+    i = plant.index
+    return np.concatenate([np.atleast_1d(getattr(i, name)) for name, _ in INDEX_BLOCKS]).astype(np.int64)
+
+
+def initial_state() -> np.ndarray:
+    """The controller state at rest: integrals and currents zero, the wheel amplifiers on."""
+    state = np.zeros(N_STATE)
+    state[S.wheel_enabled:S.wheel_enabled + 4] = 1.0
+    return state
+
+
+@dataclass(frozen=True)
+class RunOutcome:
+    log: np.ndarray
+    energy_j: float
+    diverged: str | None
+    qpos_frames: np.ndarray | None = None
+
+    @property
+    def trace(self) -> Trace:
+        return Trace(self.log)
+
+
+def run_profile(plant: Plant, profile: Profile, qpos0: np.ndarray, *, should_stop=None,
+                check_every: int = 40, qpos_every: int = 0) -> RunOutcome:
+    """Step the closed loop along a desired profile from qpos0 at rest. ``should_stop(log, k)`` may end it.
+
+    ``qpos_every > 0`` also records the full qpos every that many steps (for rendering).
+    """
+    model = plant.model
+    data = mujoco.MjData(model)
+    data.qpos[:] = qpos0
+    mujoco.mj_forward(model, data)
+    n = len(profile.time_s)
+    prof = profile.packed()
+    consts = drivetrain_constants(plant.robot, model.opt.timestep)
+    state = initial_state()
+    ix = plant_addresses(plant)
+    log = np.zeros((n, len(LOG_COLUMNS)))
+    every = int(qpos_every)
+    frames = np.zeros(((n + every - 1) // every if every else 1, model.nq))
+    bad_qacc = mujoco.mjtWarning.mjWARN_BADQACC
+    args = (model._address, data._address, data.qpos, data.qvel, data.qacc, data.sensordata, data.xpos, data.xmat,
+            data.subtree_com, data.ctrl, prof, consts, state, ix, log, frames, every)
+    diverged = None
+    k = 0
+    while k < n:
+        k, status = _run_chunk(k, min(k + check_every, n), *args)
+        if status or data.warning[bad_qacc].number > 0:
+            diverged = f"simulation diverged (non-finite or bad accelerations) at t={k * model.opt.timestep:.4f} s"
+            break
+        if should_stop is not None and should_stop(log, k - 1):
+            break
+    k = max(k - 1, 0)
+    return RunOutcome(log=log[: k + 1], energy_j=float(state[S.energy]), diverged=diverged,
+                      qpos_frames=frames[: k // every + 1] if every else None)

@@ -1,0 +1,111 @@
+"""Manoeuvres beside the running jump: the stand-up (thesis section 2.6) and the standing jump (section 4.3).
+
+Each runs the closed loop of ``pawjump.kernel`` along its behaviour's profile; their measurements
+(sustained lift-off, the simple model's state) are in ``pawjump.metrics``.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from pawjump import metrics as M
+from pawjump.behaviours import StandingJumpParams, StandUpParams, stand_up_profile, standing_jump_profile
+from pawjump.kernel import plant_for, run_profile, static_crouch
+from pawjump.legs import FRONT
+from pawjump.model import Plant
+from pawjump.robot import RobotSpec
+from pawjump.simulation import Scenario, robot_for_scenario, time_grid
+from pawjump.trace import Trace
+
+
+@dataclass(frozen=True)
+class StandUpResult:
+    final_hip_height_m: float
+    max_hip_torque_nm: float
+    max_hip_tracking_error_rad: float
+    failed: bool
+    failure_reason: str | None
+    trace: Trace = field(repr=False)
+
+    def metrics(self) -> dict[str, Any]:
+        return {"final_hip_height_m": self.final_hip_height_m, "max_hip_torque_nm": self.max_hip_torque_nm,
+                "max_hip_tracking_error_rad": self.max_hip_tracking_error_rad, "failed": self.failed,
+                "failure_reason": self.failure_reason}
+
+
+def _belly_pose(plant: Plant, hip_angles_rad: np.ndarray) -> np.ndarray:
+    qpos = plant.model.qpos0.copy()
+    qpos[2] = plant.robot.body_height_m / 2.0 + 0.001
+    qpos[3:7] = [1.0, 0.0, 0.0, 0.0]
+    qpos[plant.index.shaft_qpos] = hip_angles_rad
+    return qpos
+
+
+def stand_up(*, robot: RobotSpec | str | None = None, params: StandUpParams | None = None,
+             scenario: Scenario | None = None) -> StandUpResult:
+    """Lying on the belly with the legs parallel to the ground, command the legs to vertical."""
+    sp = params or StandUpParams()
+    scenario = scenario or Scenario(duration_s=sp.total_s)
+    spec = robot_for_scenario(robot, scenario)
+    plant = plant_for(spec, scenario.timestep_s)
+    t = time_grid(sp.total_s, scenario.timestep_s)
+    start = np.where(FRONT, sp.front_start_rad, sp.rear_start_rad)
+    outcome = run_profile(plant, stand_up_profile(sp, t), _belly_pose(plant, start))
+    trace = outcome.trace
+    error = np.abs(trace["hip_angle_rad"] - trace["hip_desired_rad"]).max()
+    reason = outcome.diverged
+    height = float(trace["body_z_m"][-1] + spec.hip_height_above_body_centre_m)   # hip axes above the ground
+    if reason is None and height < 0.8 * (spec.leg_length_m - 2 * spec.leg_travel_m):
+        reason = f"did not stand up: final body height {height:.3f} m"
+    return StandUpResult(height, float(np.abs(trace["hip_torque_nm"]).max()), float(error), reason is not None,
+                         reason, trace)
+
+
+@dataclass(frozen=True)
+class StandingJumpResult:
+    takeoff_time_s: float | None
+    takeoff_velocity_m_s: float | None
+    takeoff_angle_rad: float | None
+    front_liftoff_time_s: float | None
+    front_liftoff_state: dict[str, float] | None
+    failed: bool
+    failure_reason: str | None
+    trace: Trace = field(repr=False)
+
+    def metrics(self) -> dict[str, Any]:
+        return {"takeoff_time_s": self.takeoff_time_s, "takeoff_velocity_m_s": self.takeoff_velocity_m_s,
+                "takeoff_angle_rad": self.takeoff_angle_rad, "front_liftoff_time_s": self.front_liftoff_time_s,
+                "front_liftoff_state": self.front_liftoff_state, "failed": self.failed,
+                "failure_reason": self.failure_reason}
+
+
+def standing_jump(*, robot: RobotSpec | str | None = None, params: StandingJumpParams | None = None,
+                  scenario: Scenario | None = None) -> StandingJumpResult:
+    """Standing jump without run-up; takeoff is when the rear wheels leave the ground."""
+    sj = params or StandingJumpParams()
+    scenario = scenario or Scenario(duration_s=sj.total_s)
+    spec = robot_for_scenario(robot, scenario)
+    plant = plant_for(spec, scenario.timestep_s)
+    t = time_grid(sj.total_s, scenario.timestep_s)
+    qpos0 = static_crouch(plant, tuple(np.where(FRONT, sj.front_initial_rad, sj.rear_initial_rad)))
+    outcome = run_profile(plant, standing_jump_profile(sj, t), qpos0)
+    trace = outcome.trace
+    touch = trace["wheel_normal_force_n"]
+    time_s = trace.time_s
+    front_off = M.first_sustained(np.all(touch[:, FRONT] < M.CONTACT_FORCE_N, axis=1), time_s, sj.front_start_s)
+    rear_off = M.first_sustained(np.all(touch[:, ~FRONT] < M.CONTACT_FORCE_N, axis=1), time_s, sj.rear_start_s)
+    reason = outcome.diverged
+    takeoff = dict(takeoff_time_s=None, takeoff_velocity_m_s=None, takeoff_angle_rad=None)
+    if rear_off is not None:
+        v = M.cg_velocity(time_s, np.column_stack([trace["cg_x_m"], trace["cg_y_m"], trace["cg_z_m"]]), rear_off)
+        speed, angle = M.takeoff_velocity_and_angle(v)
+        takeoff = dict(takeoff_time_s=float(time_s[rear_off]), takeoff_velocity_m_s=speed, takeoff_angle_rad=angle)
+    elif reason is None:
+        reason = "no takeoff: the rear wheels never left the ground"
+    state = M.simple_model_state(trace, front_off, spec) if front_off is not None else None
+    return StandingJumpResult(**takeoff, front_liftoff_time_s=None if front_off is None else float(time_s[front_off]),
+                              front_liftoff_state=state, failed=reason is not None, failure_reason=reason,
+                              trace=trace)
