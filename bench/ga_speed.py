@@ -23,10 +23,10 @@ import tempfile
 import time
 from pathlib import Path
 
-from pawjump import store
-from pawjump.optimize import OptimizerSettings, StopRules, default_space, make_optimizer
-from pawjump.optimize import driver
-from pawjump.optimize.evaluators import SimulationObjective, make_evaluator
+from pawjump.optimize import OptimizerSettings, StopRules, default_space
+from pawjump.optimize.evaluators import make_evaluator
+from pawjump.optimize.objectives import SimulationObjective
+from pawjump.optimize.plan import RunPlan, run_study
 from pawjump.optimize.synthetic import Bowl
 
 sys.path.insert(0, str(__import__('pathlib').Path(__file__).resolve().parent))
@@ -56,13 +56,13 @@ def main(argv: list[str] | None = None) -> int:
           f"survivors {args.survivors}, {args.workers} workers")
     with tempfile.TemporaryDirectory() as tmp:
         url = f"sqlite:///{Path(tmp) / 'ga_speed.db'}"
-        study = store.open_study(url, "ga-speed", config=settings.resume_config(space), resume=False)
+        plan = RunPlan(settings, space, objective, url, "ga-speed")
         evaluator = make_evaluator(objective, workers=args.workers)
         try:
             warm_start = time.perf_counter()
             evaluator.evaluate([space.mapping(space.lower + 0.5 * (space.upper - space.lower))] * max(args.workers, 1))
             warm = time.perf_counter() - warm_start
-            result = driver.run(make_optimizer(settings, space), evaluator, study)
+            result = run_study(plan, evaluator, resume=False)
         finally:
             evaluator.close()
     t = result.timings

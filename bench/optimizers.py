@@ -27,9 +27,11 @@ import time
 from pathlib import Path
 
 from pawjump import store
-from pawjump.optimize import OptimizerSettings, StopRules, default_space, make_optimizer
+from pawjump.optimize import OptimizerSettings, StopRules, default_space
 from pawjump.optimize import driver
-from pawjump.optimize.evaluators import SimulationObjective, make_evaluator
+from pawjump.optimize.evaluators import make_evaluator
+from pawjump.optimize.objectives import SimulationObjective
+from pawjump.optimize.plan import RunPlan, run_study
 from pawjump.optimize.optuna_samplers import quiet_optuna
 from pawjump.optimize.synthetic import Bowl
 
@@ -56,10 +58,8 @@ def evaluations_to_reach(curve: list[tuple[int, float]], height: float) -> int |
 def run_one(name: str, seed: int, *, budget: int, population: int, evaluator, url: str) -> driver.RunResult:
     space = default_space()
     settings = OptimizerSettings(optimizer=name, population=population, seed=seed, stop_rules=StopRules(generations=None))
-    study_name = f"bench-{name}-seed{seed}-pop{population}"
-    resume = store.study_exists(url, study_name)
-    study = store.open_study(url, study_name, config=settings.resume_config(space), resume=resume)
-    return driver.run(make_optimizer(settings, space), evaluator, study, budget=budget)
+    plan = RunPlan(settings, space, evaluator.objective, url, f"bench-{name}-seed{seed}-pop{population}", budget)
+    return run_study(plan, evaluator, resume=store.study_exists(url, plan.study_name))
 
 
 def spread(values: list[float]) -> str:

@@ -5,24 +5,12 @@ from __future__ import annotations
 import json
 import math
 import time
-from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, List, Optional
 
 import typer
 
 OBJECTIVE_HELP = "simulation (default) or synthetic[:DELAY_S] (a bowl with a known maximum, for tests)"
-
-
-@dataclass(frozen=True)
-class _Plan:
-    settings: Any
-    space: Any
-    objective: Any
-    budget: int | None
-    storage_url: str
-    study_name: str
-    design: Any = None   # pawjump.design.DesignPlan for --design / held variables / --penalize-tipback / --robot
 
 
 def _parse_k(values: List[str]) -> float | dict[str, float]:
@@ -48,14 +36,10 @@ def _parse_k(values: List[str]) -> float | dict[str, float]:
 
 
 def _objective(spec: str):
-    from pawjump.optimize.evaluators import SimulationObjective
+    from pawjump.optimize.objectives import SimulationObjective
     from pawjump.optimize.space import OptimizeError
 
     if spec == "simulation":
-        try:
-            import pawjump.simulation  # noqa: F401  (fail before any work if the co-simulation is missing)
-        except ImportError as exc:
-            raise OptimizeError(f"objective: the co-simulation (pawjump.simulation) cannot be imported: {exc}") from exc
         return SimulationObjective()
     name, _, delay = spec.partition(":")
     if name == "synthetic":
@@ -63,8 +47,9 @@ def _objective(spec: str):
     raise OptimizeError(f"objective: unknown {spec!r}; allowed: {OBJECTIVE_HELP}")
 
 
-def _plan(opts: dict[str, Any]) -> _Plan:
+def _plan(opts: dict[str, Any]):
     from pawjump.optimize import OptimizerSettings, StopRules, default_space
+    from pawjump.optimize.plan import RunPlan
     from pawjump.optimize.registry import check_optimizer_name
     from pawjump.optimize.space import OptimizeError, parse_bound
     from pawjump.optimize.synthetic import Bowl
@@ -97,25 +82,27 @@ def _plan(opts: dict[str, Any]) -> _Plan:
         objective.check_names(space.names)
     prefix = "paw" if design is None else "design"
     study_name = opts["study"] or f"{prefix}-{settings.optimizer}-seed{settings.seed}"
-    return _Plan(settings, space, objective, opts["evaluations"], storage_url(opts["storage"]), study_name, design)
+    return RunPlan(settings, space, objective, storage_url(opts["storage"]), study_name, opts["evaluations"], design)
 
 
 def _design_plan(opts: dict[str, Any], overrides: dict[str, tuple[float, float]]):
     """The design run's plan, or None for a plain jump run (no --design, --robot, held variable or penalty)."""
-    from pawjump import design as D
+    from pawjump.design import DESIGN_NAMES, DesignError
+    from pawjump.optimize import default_space
+    from pawjump.optimize.objectives import TipBackPenalty
+    from pawjump.optimize.plan import parse_design_names, plan_design, split_bounds
+    from pawjump.robot import load_robot
 
-    names = D.parse_design_names(opts["design"])
+    names = parse_design_names(opts["design"])
     if opts["tipback_factor"] != 0.0 and not opts["penalize_tipback"]:
-        raise D.DesignError("tipback factor: only used with --penalize-tipback")
-    _, held = D.split_bounds(overrides)
-    wanted = names or held or opts["penalize_tipback"] or opts["robot"] or any(n in D.DESIGN_NAMES for n in overrides)
+        raise DesignError("tipback factor: only used with --penalize-tipback")
+    _, held = split_bounds(overrides)
+    wanted = names or held or opts["penalize_tipback"] or opts["robot"] or any(n in DESIGN_NAMES for n in overrides)
     if not wanted:
         return None
-    penalty = D.TipBackPenalty(opts["tipback_factor"]) if opts["penalize_tipback"] else None
-    from pawjump.optimize import default_space
-
-    return D.plan_design(default_space(), robot=D.resolve_robot(opts["robot"]), design_names=names,
-                         overrides=overrides, penalty=penalty)
+    penalty = TipBackPenalty(opts["tipback_factor"]) if opts["penalize_tipback"] else None
+    return plan_design(default_space(), robot=load_robot(opts["robot"]), design_names=names,
+                       overrides=overrides, penalty=penalty)
 
 
 def optimize(
@@ -150,18 +137,23 @@ def optimize(
     opts = dict(locals())
     from rich.console import Console
 
+    from pawjump.store import StoreError
+
     err = Console(stderr=True, soft_wrap=True)
     try:
-        plan, study_obj, evaluator = _prepare(opts)
+        plan, evaluator = _prepare(opts)
     except (ValueError, RuntimeError) as exc:
         err.print(f"[bold red]error:[/] {exc}", highlight=False)
         raise typer.Exit(2) from None
     try:
-        result = _run(plan, study_obj, evaluator, err, quiet=json_out)
+        result = _run(plan, evaluator, err, resume=opts["resume"], quiet=json_out)
     except KeyboardInterrupt:
         err.print(f"interrupted; stored evaluations are kept. Continue with the same command and --resume "
                   f"(study {plan.study_name!r} in {plan.storage_url}).", highlight=False)
         raise typer.Exit(130) from None
+    except StoreError as exc:   # the study cannot be opened as asked: a setting error, before any work
+        err.print(f"[bold red]error:[/] {exc}", highlight=False)
+        raise typer.Exit(2) from None
     except RuntimeError as exc:
         err.print(f"[bold red]error:[/] {exc}", highlight=False)
         raise typer.Exit(1) from None
@@ -171,32 +163,24 @@ def optimize(
 
 
 def _prepare(opts: dict[str, Any]):
-    """Check everything that can be checked (options, storage, study, Dask address) before any work."""
+    """Check what can be checked before any work: options, the storage, the Dask address."""
     from pawjump import store
     from pawjump.optimize.evaluators import make_evaluator
 
     plan = _plan(opts)
-    config = plan.settings.resume_config(plan.space)
-    if plan.design is not None:
-        config["design"] = plan.design.config()
-    storage = store.open_storage(plan.storage_url)
+    store.open_storage(plan.storage_url)
     evaluator = make_evaluator(plan.objective, workers=opts["workers"], dask=opts["dask"], batch_size=opts["batch_size"],
                                dask_timeout_s=opts["dask_timeout"])
-    try:
-        study = store.open_study(storage, plan.study_name, config=config, resume=opts["resume"])
-    except Exception:
-        evaluator.close()
-        raise
-    return plan, study, evaluator
+    return plan, evaluator
 
 
-def _run(plan: _Plan, study, evaluator, console, *, quiet: bool):
+def _run(plan, evaluator, console, *, resume: bool, quiet: bool):
+    """``run_study`` with a progress bar, shown from the first report on (after the study has opened)."""
     from rich.progress import BarColumn, Progress, TextColumn, TimeRemainingColumn
 
     from pawjump.optimize import driver
-    from pawjump.optimize.registry import make_optimizer
+    from pawjump.optimize.plan import run_study
 
-    optimizer = make_optimizer(plan.settings, plan.space)
     by_evaluations = plan.budget is not None
     total = plan.budget if by_evaluations else plan.settings.stop_rules.generations
     started = time.perf_counter()
@@ -206,24 +190,34 @@ def _run(plan: _Plan, study, evaluator, console, *, quiet: bool):
         TextColumn("best {task.fields[best]:.1f} mm  mean {task.fields[mean]:.1f} mm  {task.fields[rate]:.1f} evals/s"),
         TimeRemainingColumn(),
     ]
-    with Progress(*columns, console=console, disable=quiet, transient=False) as progress:
-        task = progress.add_task("optimize", total=total, gen=0, best=0.0, mean=0.0, rate=0.0)
-        state = {"new": 0}
+    progress = Progress(*columns, console=console, disable=quiet, transient=False)
+    task = progress.add_task("optimize", total=total, gen=0, best=0.0, mean=0.0, rate=0.0)
+    state = {"new": 0, "shown": False}
 
-        def on_evaluations(n: int) -> None:
-            state["new"] += n
-            rate = state["new"] / max(time.perf_counter() - started, 1e-9)
-            progress.update(task, rate=rate, advance=n if by_evaluations else 0)
+    def show() -> None:
+        if not state["shown"]:
+            progress.start()
+            state["shown"] = True
 
-        def on_generation(s: driver.GenerationSummary) -> None:
-            if by_evaluations:
-                progress.update(task, completed=min(s.evaluations, total))
-            else:
-                progress.update(task, completed=s.generation + 1)
-            progress.update(task, gen=s.generation + 1, best=1e3 * s.best_height_m, mean=1e3 * s.mean_height_m)
+    def on_evaluations(n: int) -> None:
+        show()
+        state["new"] += n
+        rate = state["new"] / max(time.perf_counter() - started, 1e-9)
+        progress.update(task, rate=rate, advance=n if by_evaluations else 0)
 
-        return driver.run(optimizer, evaluator, study, budget=plan.budget,
-                          on_generation=on_generation, on_evaluations=on_evaluations)
+    def on_generation(s: driver.GenerationSummary) -> None:
+        show()
+        if by_evaluations:
+            progress.update(task, completed=min(s.evaluations, total))
+        else:
+            progress.update(task, completed=s.generation + 1)
+        progress.update(task, gen=s.generation + 1, best=1e3 * s.best_height_m, mean=1e3 * s.mean_height_m)
+
+    try:
+        return run_study(plan, evaluator, resume=resume, on_generation=on_generation, on_evaluations=on_evaluations)
+    finally:
+        if state["shown"]:
+            progress.stop()
 
 
 def _fmt(value: float | None) -> str:
@@ -232,7 +226,7 @@ def _fmt(value: float | None) -> str:
     return f"{value:.4g}"
 
 
-def _report(plan: _Plan, result, *, json_out: bool, plot: Path | None) -> None:
+def _report(plan, result, *, json_out: bool, plot: Path | None) -> None:
     from rich.console import Console
     from rich.table import Table
 
@@ -274,7 +268,7 @@ def _report(plan: _Plan, result, *, json_out: bool, plot: Path | None) -> None:
 
 def _design_json(design, best_params) -> dict[str, Any]:
     """best_params with every variable (held ones included), the best design and what was held."""
-    from pawjump.design import best_design
+    from pawjump.optimize.report import best_design
 
     full = None if best_params is None else design.objective.individual(best_params)
     return {"best_params": full, "best_design": best_design(best_params, design.objective), **design.config()}
@@ -283,7 +277,7 @@ def _design_json(design, best_params) -> dict[str, Any]:
 def _design_table(design, best_params):
     from rich.table import Table
 
-    from pawjump.design import design_rows
+    from pawjump.optimize.report import design_rows
 
     base = design.objective.base_robot.name
     table = Table(title=f"best design beside {base} (thesis Table 6.3)")

@@ -3,10 +3,12 @@
 import pytest
 
 from pawjump import store
-from pawjump.design import DESIGN_NAMES, DesignError, DesignObjective, TipBackPenalty, design_of, plan_design
+from pawjump.design import DESIGN_NAMES, DesignError, design_of
 from pawjump.optimize import OptimizerSettings, StopRules, default_space, make_optimizer
 from pawjump.optimize import driver
-from pawjump.optimize.evaluators import InlineEvaluator, SimulationObjective
+from pawjump.optimize.evaluators import InlineEvaluator
+from pawjump.optimize.objectives import DesignObjective, SimulationObjective, TipBackPenalty
+from pawjump.optimize.plan import plan_design
 from pawjump.optimize.space import OptimizeError
 from pawjump.parameters import PARAMETER_NAMES, PRESETS
 from pawjump.robot import default_robot

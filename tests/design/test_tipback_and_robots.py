@@ -7,10 +7,11 @@ from importlib import resources
 import numpy as np
 import pytest
 
-from pawjump.design import TipBackPenalty, apply_tipback_penalty, bundled_robot, resolve_robot, robot_for_design
+from pawjump.design import robot_for_design
 from pawjump.optimize.evaluators import EvaluationRecord
+from pawjump.optimize.objectives import TipBackPenalty, apply_tipback_penalty
 from pawjump.parameters import ACCELERATION_TIME_S, PRESETS
-from pawjump.robot import FIELD_NAMES, RobotSpecError, default_robot
+from pawjump.robot import FIELD_NAMES, RobotSpecError, default_robot, load_robot
 from pawjump.metrics import TIPBACK_MIN_LIFT_S, tip_back_metrics
 from pawjump.simulation import Scenario, simulate
 
@@ -78,8 +79,8 @@ def test_tip_back_penalty_multiplies_the_height():
 
 
 def test_second_robot_loads_and_jumps():
-    wlq = bundled_robot("wlq-light")
-    assert wlq.name == "WLQ-Light" and resolve_robot("wlq-light") == wlq
+    wlq = load_robot("wlq-light")
+    assert wlq.name == "WLQ-Light"
     assert wlq.battery_voltage_v == 25.2 and wlq.hip_gear_ratio != PAW.hip_gear_ratio
     assert wlq.total_mass_kg < PAW.total_mass_kg and wlq.leg_length_m > PAW.leg_length_m
     assert wlq.body_inertia_kg_m2 == pytest.approx((0.0696, 0.2496, 0.300), rel=1e-3)   # m/12 box formula
@@ -101,6 +102,4 @@ def test_second_robot_has_a_source_note_on_every_value():
 
 def test_unknown_robot_name_is_refused(tmp_path):
     with pytest.raises(RobotSpecError, match=r"robot: 'nosuch' is neither a bundled robot \(paw, wlq-light\) nor a TOML file"):
-        resolve_robot("nosuch")
-    with pytest.raises(RobotSpecError, match="unknown bundled robot 'x'"):
-        bundled_robot("x")
+        load_robot("nosuch")

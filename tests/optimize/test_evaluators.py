@@ -1,16 +1,16 @@
 """Evaluation backends: identical records in-process, on a process pool and on Dask; retry-once for
 dying workers and raising objectives; clear errors for bad backends."""
 
-import sys
 import types
 
 import pytest
 
 from pawjump.optimize import OptimizerSettings, StopRules, default_space, make_optimizer
 from pawjump.optimize.evaluators import (
-    DaskEvaluator, EvaluationError, EvaluationRecord, InlineEvaluator, LocalPoolEvaluator, SimulationObjective,
-    make_evaluator,
+    DaskEvaluator, EvaluationError, EvaluationRecord, InlineEvaluator, LocalPoolEvaluator, make_evaluator,
 )
+from pawjump.optimize import objectives
+from pawjump.optimize.objectives import SimulationObjective
 from pawjump.optimize.space import OptimizeError
 from pawjump.optimize.synthetic import Crashing, Raising
 
@@ -108,7 +108,7 @@ def test_bad_evaluator_settings(bowl, kwargs, message):
 
 
 def test_simulation_objective_converts_results_and_invalid_params(monkeypatch):
-    """The default objective against a stand-in pawjump.simulation (the contract of docs/CONTRACTS.md)."""
+    """The default objective against a stand-in simulate_many (the contract of docs/CONTRACTS.md)."""
     calls = []
 
     def simulate_many(param_sets, *, robot=None, scenario=None, workers=None):
@@ -123,9 +123,7 @@ def test_simulation_objective_converts_results_and_invalid_params(monkeypatch):
                          "failure_reason": "tipped over" if failed else None, "trace_like": [1, 2]}))
         return out
 
-    fake = types.ModuleType("pawjump.simulation")
-    fake.simulate_many = simulate_many
-    monkeypatch.setitem(sys.modules, "pawjump.simulation", fake)
+    monkeypatch.setattr(objectives, "simulate_many", simulate_many)
     objective = SimulationObjective()
     batch = _batch(4)
     batch[1] = {**batch[1], "omega3": 45.0}

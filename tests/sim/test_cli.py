@@ -76,3 +76,13 @@ def test_animate_writes_a_gif(tmp_path):
                                  "--renderer", "matplotlib"])
     assert result.exit_code == 0, result.output
     assert out.stat().st_size > 10_000
+
+
+@pytest.mark.parametrize("command", [["simulate", "--preset", "manual"], ["standup"], ["standing-jump"]])
+def test_every_robot_option_takes_a_bundled_name(command):
+    result = runner.invoke(app, [*command, "--robot", "wlq-light", "--json"])
+    assert result.exit_code == 0, result.output
+    data = json.loads(result.stdout)
+    assert data["failed"] is False
+    if command[0] == "simulate":
+        assert data["robot"] == "WLQ-Light"

@@ -1,7 +1,7 @@
 """Evaluation: many parameter sets at once, in this process, on a local process pool, or on Dask.
 
 An *objective* is a picklable callable ``objective(param_sets) -> list[EvaluationRecord]`` (same order):
-:class:`SimulationObjective` (the co-simulation, the default) or one of ``pawjump.optimize.synthetic``.
+those of ``pawjump.optimize.objectives`` (the co-simulation, the default) or of ``pawjump.optimize.synthetic``.
 An *evaluator* runs an objective over a batch, a chunk of individuals per task, and reports each chunk
 as it finishes (so the driver can store it at once):
 
@@ -64,67 +64,6 @@ class Evaluator(Protocol):
         """Records in the order of ``param_sets``; ``on_chunk(indices, records)`` as chunks finish."""
 
     def close(self) -> None: ...
-
-
-# ------------------------------------------------------------------------------------------ objectives
-
-@dataclass(frozen=True)
-class SimulationObjective:
-    """The co-simulation (``pawjump.simulation.simulate_many``, imported in the worker when first used).
-
-    Parameter sets that do not form a valid jump (``ParameterError``) are failed evaluations with the
-    message as reason; each chunk is simulated serially in its worker (``workers=1``).
-    """
-
-    robot: Any = None
-    scenario: Any = None
-
-    def check_names(self, names: Sequence[str]) -> None:
-        from pawjump.parameters import PARAMETER_NAMES
-
-        extra = [n for n in names if n not in PARAMETER_NAMES]
-        if extra:
-            raise OptimizeError(
-                f"parameters: the co-simulation objective takes only the jump parameters "
-                f"({', '.join(PARAMETER_NAMES)}); got {', '.join(extra)}"
-            )
-
-    def __call__(self, param_sets: list[dict[str, float]]) -> list[EvaluationRecord]:
-        from pawjump.parameters import JumpParams, ParameterError
-        from pawjump.simulation import simulate_many
-
-        records: list[EvaluationRecord | None] = [None] * len(param_sets)
-        valid: list[tuple[int, JumpParams]] = []
-        for i, values in enumerate(param_sets):
-            try:
-                valid.append((i, JumpParams.from_mapping(values)))
-            except ParameterError as exc:
-                records[i] = EvaluationRecord.failure(f"invalid parameters: {exc}")
-        if valid:
-            results = simulate_many([p for _, p in valid], robot=self.robot, scenario=self.scenario, workers=1)
-            for (i, _), result in zip(valid, results, strict=True):
-                records[i] = record_from_result(result)
-        return records  # type: ignore[return-value]
-
-
-def record_from_result(result: Any) -> EvaluationRecord:
-    """A ``JumpResult`` as a record (metrics: its JSON-able scalar metrics)."""
-    metrics = {str(k): _scalar(v) for k, v in dict(result.metrics).items() if _is_scalar(v)}
-    failed = bool(result.failed)
-    return EvaluationRecord(
-        height_m=0.0 if failed else float(result.jump_height_m),
-        failed=failed,
-        failure_reason=(result.failure_reason or "failed") if failed else None,
-        metrics=metrics,
-    )
-
-
-def _is_scalar(value: Any) -> bool:
-    return value is None or isinstance(value, (bool, int, float, str)) or hasattr(value, "item") and getattr(value, "ndim", 0) == 0
-
-
-def _scalar(value: Any) -> Any:
-    return value.item() if hasattr(value, "item") and not isinstance(value, (bool, int, float, str)) else value
 
 
 # ------------------------------------------------------------------------------------------- chunks

@@ -4,9 +4,11 @@ from __future__ import annotations
 
 import csv
 from pathlib import Path
-from typing import Any, Sequence
+from typing import Any, Mapping, Sequence
 
+from pawjump.design import DESIGN_VARIABLES, DESIGN_NAMES, design_of
 from pawjump.optimize.driver import GenerationSummary, RunResult
+from pawjump.optimize.objectives import DesignObjective
 from pawjump.parameters import PARAMETERS_BY_NAME
 
 THESIS_BEST_HEIGHT_M = 0.166   # section 5.4, simulated
@@ -72,3 +74,27 @@ def write_convergence(history: Sequence[GenerationSummary], directory: Path) -> 
     fig.savefig(png_path, dpi=120)
     plt.close(fig)
     return [png_path, csv_path]
+
+
+def best_design(best_params: Mapping[str, float] | None, objective: DesignObjective) -> dict[str, float] | None:
+    """d, l, k, m of the best individual (searched, held or the base robot's)."""
+    if best_params is None:
+        return None
+    full = objective.individual(best_params)
+    return {n: full[n] for n in DESIGN_NAMES}
+
+
+def design_rows(best_params: Mapping[str, float] | None, objective: DesignObjective,
+                bounds: Mapping[str, tuple[float, float]]) -> list[dict[str, Any]]:
+    """One row per design variable: name, unit, best, base robot's value, and bounds or 'held'/'base'."""
+    best = best_design(best_params, objective)
+    base = design_of(objective.base_robot)
+    rows = []
+    for v in DESIGN_VARIABLES:
+        if v.name in bounds:
+            how = f"{bounds[v.name][0]:.4g} .. {bounds[v.name][1]:.4g}"
+        else:
+            how = "held" if v.name in objective.fixed else "base"
+        rows.append({"name": v.name, "unit": v.unit, "best": None if best is None else best[v.name],
+                     "base": base[v.name], "bounds": how})
+    return rows

@@ -1,0 +1,122 @@
+"""Run planning: what a run searches and with what (its plan), and the one way to start a run.
+
+:func:`plan_design` turns design options (searched design variables, held values, a tip-back penalty, a
+base robot) into a space and a :class:`~pawjump.optimize.objectives.DesignObjective`; :func:`run_study`
+builds the configuration a resume must match (design included), opens the study and runs the driver.
+The CLI and the benchmarks (bench/*.py) start every run through :func:`run_study`.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any, Iterable, Mapping
+
+from pawjump import store
+from pawjump.design import ALL_NAMES, DESIGN_NAMES, DesignError, design_bounds, design_of, robot_for_design
+from pawjump.optimize import driver
+from pawjump.optimize.evaluators import Evaluator, Objective
+from pawjump.optimize.objectives import DesignObjective, TipBackPenalty
+from pawjump.optimize.registry import OptimizerSettings, make_optimizer
+from pawjump.optimize.space import OptimizeError, SearchSpace
+from pawjump.robot import RobotSpec
+
+
+@dataclass(frozen=True)
+class DesignPlan:
+    """What ``pawjump optimize --design ...`` runs: the search space, the objective and the start point."""
+
+    space: Any
+    objective: DesignObjective
+    start_overrides: dict[str, float]
+    bounds: dict[str, tuple[float, float]]   # of every design variable searched
+
+    def config(self) -> dict[str, Any]:
+        return self.objective.config()
+
+
+def parse_design_names(text: str | None) -> tuple[str, ...]:
+    """``"d,l,k,m"`` -> ("d", "l", "k", "m"); any subset, each at most once."""
+    if not text:
+        return ()
+    names = tuple(n.strip() for n in text.split(",") if n.strip())
+    unknown = [n for n in names if n not in DESIGN_NAMES]
+    if unknown or not names:
+        raise DesignError(f"design: unknown variable {(unknown or [text])[0]!r}; allowed: {', '.join(DESIGN_NAMES)} "
+                          "(comma separated)")
+    if len(set(names)) != len(names):
+        raise DesignError(f"design: a variable appears twice in {text!r}")
+    return tuple(n for n in DESIGN_NAMES if n in names)
+
+
+def split_bounds(overrides: Mapping[str, tuple[float, float]]) -> tuple[dict[str, tuple[float, float]], dict[str, float]]:
+    """``--bounds`` entries into ranges and held values (LOWER == UPPER holds the variable fixed)."""
+    ranges = {n: b for n, b in overrides.items() if b[0] != b[1]}
+    fixed = {n: float(b[0]) for n, b in overrides.items() if b[0] == b[1]}
+    return ranges, fixed
+
+
+def plan_design(base_space, *, robot: RobotSpec, design_names: Iterable[str], overrides: Mapping[str, tuple[float, float]],
+                penalty: TipBackPenalty | None, scenario: Any = None) -> DesignPlan:
+    """The space (jump parameters + searched design variables, minus held ones) and its objective."""
+    names = tuple(design_names)
+    ranges, fixed = split_bounds(overrides)
+    unsearched = sorted(n for n in ranges if n in DESIGN_NAMES and n not in names)
+    if unsearched:
+        raise OptimizeError(f"bound {unsearched[0]}: {unsearched[0]} is not searched; add it to --design "
+                            f"or hold it with {unsearched[0]}=VALUE:VALUE")
+    defaults = design_bounds(robot)
+    space = (base_space.extended([(n, *defaults[n]) for n in names]) if names else base_space).with_bounds(ranges)
+    unknown = sorted(n for n in fixed if n not in space.names and n not in DESIGN_NAMES)
+    if unknown:
+        raise OptimizeError(f"bound: unknown parameter {unknown[0]!r}; allowed: {', '.join(ALL_NAMES)}")
+    kept = [v for v in space.variables if v.name not in fixed]
+    if not kept:
+        raise OptimizeError("bound: every variable is held fixed; nothing left to optimize")
+    space = type(space)(tuple(kept))
+    objective = DesignObjective(robot, tuple(n for n in names if n not in fixed), fixed, penalty, scenario)
+    objective.check_names(space.names)
+    _check_fixed_design(objective)
+    base_design = design_of(robot)
+    start = {n: base_design[n] for n in objective.design_names
+             if space.bounds[n][0] <= base_design[n] <= space.bounds[n][1]}
+    return DesignPlan(space, objective, start, {n: space.bounds[n] for n in objective.design_names})
+
+
+def _check_fixed_design(objective: DesignObjective) -> None:
+    """A held design that cannot be built is a setting error, refused before any work."""
+    held = {n: v for n, v in objective.fixed.items() if n in DESIGN_NAMES}
+    if held:
+        robot_for_design(objective.base_robot, **held)
+
+
+@dataclass(frozen=True)
+class RunPlan:
+    """Everything a run is started from: optimizer settings, space, objective, budget and where it is stored."""
+
+    settings: OptimizerSettings
+    space: SearchSpace
+    objective: Objective
+    storage_url: str
+    study_name: str
+    budget: int | None = None          # stop once this many evaluations are stored (None: the stop rules)
+    design: DesignPlan | None = None   # a design run (--design, held variables, --penalize-tipback, --robot)
+
+    def resume_config(self) -> dict[str, Any]:
+        """The JSON-able settings stored with the study; a resumed run must give the same (design included)."""
+        config = self.settings.resume_config(self.space)
+        if self.design is not None:
+            config["design"] = self.design.config()
+        return config
+
+
+def run_study(plan: RunPlan, evaluator: Evaluator, *, resume: bool,
+              on_generation: driver.GenerationCallback | None = None,
+              on_evaluations: driver.EvaluationCallback | None = None) -> driver.RunResult:
+    """Open the plan's study (``resume``: it must exist with the same configuration; otherwise it must not
+    exist) and run the plan's optimizer on ``evaluator`` until it stops or the budget is stored.
+
+    Raises ``store.StoreError`` before any evaluation when the study cannot be opened as asked.
+    """
+    study = store.open_study(plan.storage_url, plan.study_name, config=plan.resume_config(), resume=resume)
+    return driver.run(make_optimizer(plan.settings, plan.space), evaluator, study, budget=plan.budget,
+                      on_generation=on_generation, on_evaluations=on_evaluations)
