@@ -1,5 +1,6 @@
 """The evaluation store: one Optuna RDB study per optimization run, one trial per evaluation.
 
+One record type in and out: :class:`pawjump.record.Evaluation` (the store imports nothing else of pawjump).
 Schema (docs/CONTRACTS.md): ``trial.params`` holds the parameter names (plus design variables in design
 runs); COMPLETE trials have ``value = jump_height_m``; ``user_attrs`` hold every metric of the evaluation,
 ``generation``, ``individual`` (position in the generation's batch), ``optimizer`` and ``wall_time_s``.
@@ -23,7 +24,7 @@ import datetime as _dt
 import json
 import logging
 import math
-from dataclasses import dataclass, field
+from dataclasses import replace
 from pathlib import Path
 from typing import Any, Iterable, Iterator, Mapping, Sequence
 
@@ -32,6 +33,8 @@ import optuna
 import pandas as pd
 from optuna.distributions import FloatDistribution, distribution_to_json
 from optuna.trial import TrialState
+
+from pawjump.record import Evaluation, measures
 
 DEFAULT_STORAGE = "sqlite:///pawjump.db"
 CONFIG_ATTR = "pawjump_config"
@@ -43,41 +46,6 @@ _BULK_SCHEMA_VERSIONS = frozenset({"v3.2.0.a"})
 
 class StoreError(RuntimeError):
     """The store cannot be opened, or a study does not match what the caller asks of it."""
-
-
-@dataclass(frozen=True)
-class TrialRecord:
-    """One finished evaluation, ready to be stored as a trial.
-
-    ``bounds`` maps each parameter to its search bounds (lower, upper); a value outside them (the GA
-    does not clip, see docs/optimization.md) widens that trial's distribution to include it.
-    """
-
-    params: Mapping[str, float]
-    height_m: float
-    failed: bool
-    failure_reason: str | None
-    metrics: Mapping[str, Any]
-    generation: int
-    individual: int
-    optimizer: str
-    wall_time_s: float
-    bounds: Mapping[str, tuple[float, float]]
-
-
-@dataclass(frozen=True)
-class StoredEvaluation:
-    """A trial read back from the store (what resume replays)."""
-
-    number: int
-    generation: int
-    individual: int
-    params: dict[str, float]
-    height_m: float
-    failed: bool
-    failure_reason: str | None
-    metrics: dict[str, Any] = field(default_factory=dict)
-    wall_time_s: float = 0.0
 
 
 # ---------------------------------------------------------------------------------------------- storage
@@ -212,8 +180,17 @@ def _check_config(study_name: str, stored: Mapping[str, Any] | None, wanted: Map
 
 # ------------------------------------------------------------------------------------------------ write
 
-def trial_user_attrs(record: TrialRecord) -> dict[str, Any]:
-    attrs = {str(k): _jsonable(v) for k, v in record.metrics.items()}
+Bounds = Mapping[str, tuple[float, float]]
+
+
+def _check_placed(record: Evaluation) -> None:
+    if record.generation is None or record.individual is None or record.optimizer is None or not record.params:
+        raise StoreError("store: an evaluation needs its params, generation, individual and optimizer to be "
+                         "stored (Evaluation.placed)")
+
+
+def trial_user_attrs(record: Evaluation) -> dict[str, Any]:
+    attrs = {str(k): _jsonable(v) for k, v in measures(record.metrics).items()}
     attrs.update(
         generation=int(record.generation),
         individual=int(record.individual),
@@ -225,45 +202,51 @@ def trial_user_attrs(record: TrialRecord) -> dict[str, Any]:
     return attrs
 
 
-def trial_distributions(record: TrialRecord) -> dict[str, FloatDistribution]:
+def trial_distributions(record: Evaluation, bounds: Bounds) -> dict[str, FloatDistribution]:
+    """Each parameter's search bounds (lower, upper); a value outside them (the GA does not clip, see
+    docs/optimization.md) widens that trial's distribution to include it."""
     out = {}
     for name, value in record.params.items():
-        lower, upper = record.bounds[name]
+        lower, upper = bounds[name]
         out[name] = FloatDistribution(min(lower, float(value)), max(upper, float(value)))
     return out
 
 
-def _is_complete(record: TrialRecord) -> bool:
+def _is_complete(record: Evaluation) -> bool:
     return not record.failed and math.isfinite(float(record.height_m))
 
 
-def frozen_trial(record: TrialRecord) -> optuna.trial.FrozenTrial:
-    """The record as an Optuna FrozenTrial (COMPLETE with the height, or FAIL with the reason)."""
+def frozen_trial(record: Evaluation, bounds: Bounds) -> optuna.trial.FrozenTrial:
+    """The evaluation as an Optuna FrozenTrial (COMPLETE with the height, or FAIL with the reason)."""
+    _check_placed(record)
     complete = _is_complete(record)
     return optuna.trial.create_trial(
         state=TrialState.COMPLETE if complete else TrialState.FAIL,
         value=float(record.height_m) if complete else None,
         params={k: float(v) for k, v in record.params.items()},
-        distributions=trial_distributions(record),
+        distributions=trial_distributions(record, bounds),
         user_attrs=trial_user_attrs(_failed_if_not_finite(record)),
     )
 
 
-def _failed_if_not_finite(record: TrialRecord) -> TrialRecord:
+def _failed_if_not_finite(record: Evaluation) -> Evaluation:
     if record.failed or math.isfinite(float(record.height_m)):
         return record
-    return TrialRecord(**{**record.__dict__, "failed": True, "failure_reason": f"non-finite height {record.height_m}"})
+    return replace(record, failed=True, failure_reason=f"non-finite height {record.height_m}")
 
 
-def add_trials(study: optuna.Study, records: Sequence[TrialRecord]) -> None:
-    """Store finished evaluations as trials, in one transaction where the schema allows (see module doc)."""
+def add_trials(study: optuna.Study, records: Sequence[Evaluation], bounds: Bounds) -> None:
+    """Store placed evaluations (``Evaluation.placed``) as trials, in one transaction where the schema
+    allows (see module doc). ``bounds``: each parameter's search bounds (lower, upper)."""
     if not records:
         return
+    for record in records:
+        _check_placed(record)
     storage = _rdb_storage(study)
     if storage is not None and _bulk_ok(storage):
-        _bulk_insert(storage, study._study_id, records)
+        _bulk_insert(storage, study._study_id, records, bounds)
     else:
-        study.add_trials([frozen_trial(r) for r in records])
+        study.add_trials([frozen_trial(r, bounds) for r in records])
 
 
 def _rdb_storage(study: optuna.Study) -> optuna.storages.RDBStorage | None:
@@ -279,7 +262,8 @@ def _bulk_ok(storage: optuna.storages.RDBStorage) -> bool:
         return False
 
 
-def _bulk_insert(storage: optuna.storages.RDBStorage, study_id: int, records: Sequence[TrialRecord]) -> None:
+def _bulk_insert(storage: optuna.storages.RDBStorage, study_id: int, records: Sequence[Evaluation],
+                 bounds: Bounds) -> None:
     from optuna.storages._rdb import models  # Optuna's table definitions (schema checked by _bulk_ok)
     from sqlalchemy import func, insert, select
 
@@ -303,7 +287,7 @@ def _bulk_insert(storage: optuna.storages.RDBStorage, study_id: int, records: Se
             if _is_complete(record):
                 values.append(dict(trial_id=trial_id, objective=0, value=float(record.height_m),
                                    value_type=models.TrialValueModel.TrialValueType.FINITE))
-            for name, dist in trial_distributions(record).items():
+            for name, dist in trial_distributions(record, bounds).items():
                 params.append(dict(trial_id=trial_id, param_name=name, param_value=float(record.params[name]),
                                    distribution_json=distribution_to_json(dist)))
             for key, value in trial_user_attrs(record).items():
@@ -330,26 +314,27 @@ def _jsonable(value: Any) -> Any:
 
 # ------------------------------------------------------------------------------------------------- read
 
-def load_evaluations(study: optuna.Study) -> list[StoredEvaluation]:
-    """Every finished trial written by the driver, in trial-number order."""
+def load_evaluations(study: optuna.Study) -> list[Evaluation]:
+    """Every finished trial written by the driver, in trial-number order (``number`` set)."""
     out = []
     for trial in study.get_trials(deepcopy=False, states=(TrialState.COMPLETE, TrialState.FAIL)):
         attrs = trial.user_attrs
         if "generation" not in attrs or "individual" not in attrs:
             continue
         failed = trial.state == TrialState.FAIL
-        metrics = {k: v for k, v in attrs.items() if k not in RESERVED_ATTRS}
+        metrics = measures({k: v for k, v in attrs.items() if k not in RESERVED_ATTRS})  # older studies: copies
         out.append(
-            StoredEvaluation(
-                number=trial.number,
-                generation=int(attrs["generation"]),
-                individual=int(attrs["individual"]),
-                params={k: float(v) for k, v in trial.params.items()},
+            Evaluation(
                 height_m=0.0 if failed else float(trial.value),
                 failed=failed,
                 failure_reason=attrs.get("failure_reason") if failed else None,
                 metrics=metrics,
                 wall_time_s=float(attrs.get("wall_time_s", 0.0)),
+                params={k: float(v) for k, v in trial.params.items()},
+                generation=int(attrs["generation"]),
+                individual=int(attrs["individual"]),
+                optimizer=attrs.get("optimizer"),
+                number=trial.number,
             )
         )
     return out
@@ -401,9 +386,9 @@ def _trial_row(trial: optuna.trial.FrozenTrial) -> dict[str, Any]:
     return row
 
 
-def group_by_generation(evaluations: Iterable[StoredEvaluation]) -> dict[int, dict[int, StoredEvaluation]]:
+def group_by_generation(evaluations: Iterable[Evaluation]) -> dict[int, dict[int, Evaluation]]:
     """{generation: {individual: evaluation}}; the first trial wins if a slot was stored twice."""
-    out: dict[int, dict[int, StoredEvaluation]] = {}
+    out: dict[int, dict[int, Evaluation]] = {}
     for e in evaluations:
         out.setdefault(e.generation, {}).setdefault(e.individual, e)
     return out

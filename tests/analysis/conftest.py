@@ -41,22 +41,22 @@ def make_study(path: Path, name: str, X: np.ndarray, y: np.ndarray, *, failed: i
                generations: int = 1) -> str:
     """An Optuna SQLite study written by the evaluation store (one transaction): COMPLETE trials with
     value = y, then ``failed`` FAIL trials (reason "flipped") at the first rows of X."""
-    from pawjump.store import TrialRecord, add_trials, open_study
+    from pawjump.record import Evaluation
+    from pawjump.store import add_trials, open_study
 
     url = f"sqlite:///{path}"
     b = bounds_array()
     bounds = {n: (float(lo), float(hi)) for n, (lo, hi) in zip(NAMES, b)}
     per_gen = max(1, -(-len(y) // generations))
 
-    def record(i: int, height: float, fail: bool) -> TrialRecord:
-        return TrialRecord(params=dict(zip(NAMES, map(float, X[i]))), height_m=height, failed=fail,
-                           failure_reason="flipped" if fail else None, metrics={"jump_height_m": height},
-                           generation=i // per_gen, individual=i, optimizer="synthetic", wall_time_s=0.0,
-                           bounds=bounds)
+    def record(i: int, height: float, fail: bool) -> Evaluation:
+        return Evaluation(height_m=height, failed=fail, failure_reason="flipped" if fail else None,
+                          params=dict(zip(NAMES, map(float, X[i]))), generation=i // per_gen, individual=i,
+                          optimizer="synthetic")
 
     records = [record(i, float(v), False) for i, v in enumerate(y)]
     records += [record(i, 0.0, True) for i in range(failed)]
-    add_trials(open_study(url, name, config={"optimizer": "synthetic"}, resume=False), records)
+    add_trials(open_study(url, name, config={"optimizer": "synthetic"}, resume=False), records, bounds)
     return url
 
 

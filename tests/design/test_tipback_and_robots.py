@@ -8,9 +8,9 @@ import numpy as np
 import pytest
 
 from pawjump.design import robot_for_design
-from pawjump.optimize.evaluators import EvaluationRecord
 from pawjump.optimize.objectives import TipBackPenalty, apply_tipback_penalty
 from pawjump.parameters import ACCELERATION_TIME_S, PRESETS
+from pawjump.record import Evaluation
 from pawjump.robot import FIELD_NAMES, RobotSpecError, default_robot, load_robot
 from pawjump.metrics import TIPBACK_MIN_LIFT_S, tip_back_metrics
 from pawjump.simulation import Scenario, simulate
@@ -60,8 +60,7 @@ def test_tip_back_of_a_long_legged_short_robot():
 
 
 def _record(height, tipped, failed=False):
-    return EvaluationRecord(0.0 if failed else height, failed, "x" if failed else None,
-                            {"jump_height_m": height, "tipped_back": tipped})
+    return Evaluation(0.0 if failed else height, failed, "x" if failed else None, {"tipped_back": tipped})
 
 
 def test_tip_back_penalty_multiplies_the_height():
@@ -70,7 +69,7 @@ def test_tip_back_penalty_multiplies_the_height():
     penalized = apply_tipback_penalty(_record(0.2, True), half)
     assert penalized.height_m == pytest.approx(0.1) and penalized.score == pytest.approx(0.1)
     assert penalized.metrics["unpenalized_jump_height_m"] == 0.2 and penalized.metrics["tipback_penalized"] is True
-    assert penalized.metrics["jump_height_m"] == pytest.approx(0.1) and not penalized.failed
+    assert "jump_height_m" not in penalized.metrics and not penalized.failed   # the height is height_m alone
     assert apply_tipback_penalty(_record(0.2, False), zero).height_m == 0.2
     assert apply_tipback_penalty(_record(0.2, True), None).height_m == 0.2
     assert apply_tipback_penalty(_record(0.0, True, failed=True), zero).failed

@@ -7,11 +7,12 @@ import pytest
 
 from pawjump.optimize import OptimizerSettings, StopRules, default_space, make_optimizer
 from pawjump.optimize.evaluators import (
-    DaskEvaluator, EvaluationError, EvaluationRecord, InlineEvaluator, LocalPoolEvaluator, make_evaluator,
+    DaskEvaluator, EvaluationError, InlineEvaluator, LocalPoolEvaluator, make_evaluator,
 )
 from pawjump.optimize import objectives
 from pawjump.optimize.objectives import SimulationObjective
 from pawjump.optimize.space import OptimizeError
+from pawjump.record import Evaluation
 from pawjump.optimize.synthetic import Crashing, Raising
 
 
@@ -130,9 +131,7 @@ def test_simulation_objective_converts_results_and_invalid_params(monkeypatch):
     batch[2] = {**batch[2], "t_r1": 0.8, "t_r2": 0.7}          # rear rotation ends before it starts
     records = InlineEvaluator(objective).evaluate(batch)
     assert calls == [(3, 1)]
-    assert records[0] == EvaluationRecord(0.1, False, None, {"jump_height_m": 0.1, "takeoff_time_s": 0.71,
-                                                            "failed": False, "failure_reason": None},
-                                          records[0].wall_time_s)
+    assert records[0] == Evaluation(0.1, False, None, {"takeoff_time_s": 0.71}, records[0].wall_time_s)
     assert records[1].failed and records[1].failure_reason == "tipped over"
     assert records[2].failed and records[2].failure_reason.startswith("invalid parameters: t_r2")
     with pytest.raises(OptimizeError, match="takes only the jump parameters"):

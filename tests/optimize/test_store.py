@@ -1,5 +1,6 @@
 """The evaluation store: round trip, FAIL trials with reasons, fast path == Optuna's add_trial, resume checks."""
 
+import dataclasses
 import math
 
 import optuna
@@ -8,6 +9,7 @@ import pytest
 
 from pawjump import store
 from pawjump.parameters import PARAMETER_NAMES, PRESETS
+from pawjump.record import Evaluation
 
 BOUNDS = {p: (0.0, 100.0) for p in PARAMETER_NAMES}
 
@@ -20,12 +22,9 @@ def _records(n=6):
         params = {k: v + 0.01 * i for k, v in manual.items()}
         if i == 4:
             params["omega2"] = 120.0            # outside its bounds (the GA does not clip)
-        metrics = {"jump_height_m": 0.0 if failed else 0.01 * (i + 1), "takeoff_time_s": 0.7 + i,
-                   "failed": failed, "failure_reason": "tipped over" if failed else None}
-        out.append(store.TrialRecord(params=params, height_m=metrics["jump_height_m"], failed=failed,
-                                     failure_reason="tipped over" if failed else None, metrics=metrics,
-                                     generation=i // 3, individual=i % 3, optimizer="ga", wall_time_s=0.03,
-                                     bounds=BOUNDS))
+        out.append(Evaluation(height_m=0.0 if failed else 0.01 * (i + 1), failed=failed,
+                              failure_reason="tipped over" if failed else None, metrics={"takeoff_time_s": 0.7 + i},
+                              wall_time_s=0.03, params=params, generation=i // 3, individual=i % 3, optimizer="ga"))
     return out
 
 
@@ -36,8 +35,8 @@ def _study(url, name="s", resume=False, config=None):
 def test_round_trip(storage_url):
     records = _records()
     study = _study(storage_url)
-    store.add_trials(study, records[:4])
-    store.add_trials(study, records[4:])
+    store.add_trials(study, records[:4], BOUNDS)
+    store.add_trials(study, records[4:], BOUNDS)
     frame = store.trials_dataframe(storage_url, "s")
     assert list(frame.columns[:8]) == ["number", "state", "jump_height_m", "failure_reason", "generation",
                                        "individual", "optimizer", "wall_time_s"]
@@ -62,9 +61,9 @@ def test_round_trip(storage_url):
 def test_fast_path_equals_optunas_add_trial(storage_url):
     records = _records()
     fast = _study(storage_url, "fast")
-    store.add_trials(fast, records)
+    store.add_trials(fast, records, BOUNDS)
     slow = _study(storage_url, "slow")
-    slow.add_trials([store.frozen_trial(r) for r in records])
+    slow.add_trials([store.frozen_trial(r, BOUNDS) for r in records])
     pd.testing.assert_frame_equal(store.trials_dataframe(storage_url, "fast"), store.trials_dataframe(storage_url, "slow"))
     a, b = fast.get_trials(), slow.get_trials()
     assert [(t.params, t.distributions, t.user_attrs, t.state, t.value) for t in a] == \
@@ -73,16 +72,16 @@ def test_fast_path_equals_optunas_add_trial(storage_url):
 
 def test_non_finite_height_is_a_failure(storage_url):
     record = _records(1)[0]
-    bad = store.TrialRecord(**{**record.__dict__, "height_m": math.nan})
+    bad = dataclasses.replace(record, height_m=math.nan)
     study = _study(storage_url)
-    store.add_trials(study, [bad])
+    store.add_trials(study, [bad], BOUNDS)
     (trial,) = study.get_trials()
     assert trial.state.name == "FAIL" and trial.user_attrs["failure_reason"] == "non-finite height nan"
 
 
 def test_new_study_must_not_exist_and_resume_must_match(storage_url):
     study = _study(storage_url, config={"optimizer": "ga", "seed": 1})
-    store.add_trials(study, _records(2))
+    store.add_trials(study, _records(2), BOUNDS)
     with pytest.raises(store.StoreError, match=r"'s' already exists \(2 trials\); pass --resume"):
         _study(storage_url, config={"optimizer": "ga", "seed": 1})
     with pytest.raises(store.StoreError, match="started with seed=1; this run asks for seed=2"):
@@ -112,3 +111,15 @@ def test_unknown_study_in_dataframe(storage_url):
     _study(storage_url)
     with pytest.raises(store.StoreError, match="no study named 'zzz'"):
         store.trials_dataframe(storage_url, "zzz")
+
+
+def test_one_record_goes_in_and_comes_back(storage_url):
+    """The store writes an Evaluation and reads back the same Evaluation (plus its trial number)."""
+    records = _records()
+    study = _study(storage_url)
+    store.add_trials(study, records, BOUNDS)
+    back = store.load_evaluations(study)
+    assert back == [dataclasses.replace(r, number=i) for i, r in enumerate(records)]
+    assert all("jump_height_m" not in e.metrics and "failed" not in e.metrics for e in back)
+    with pytest.raises(store.StoreError, match="needs its params, generation, individual and optimizer"):
+        store.add_trials(study, [Evaluation(0.1, False)], BOUNDS)

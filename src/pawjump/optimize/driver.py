@@ -20,8 +20,9 @@ import optuna
 
 from pawjump import store
 from pawjump.optimize.base import Optimizer
-from pawjump.optimize.evaluators import EvaluationRecord, Evaluator
+from pawjump.optimize.evaluators import Evaluator
 from pawjump.optimize.space import OptimizeError
+from pawjump.record import Evaluation
 
 
 class ResumeError(RuntimeError):
@@ -127,14 +128,10 @@ def run(
         batch = clock.timed("ask", optimizer.ask)
         records, replayed = _replay(generation, batch, stored.get(generation, {}))
 
-        def on_chunk(indices: list[int], chunk_records: list[EvaluationRecord]) -> None:
-            trial_records = [
-                store.TrialRecord(params=batch[j], height_m=r.height_m, failed=r.failed,
-                                  failure_reason=r.failure_reason, metrics=r.metrics, generation=generation,
-                                  individual=j, optimizer=optimizer.name, wall_time_s=r.wall_time_s, bounds=bounds)
-                for j, r in zip(indices, chunk_records)
-            ]
-            clock.timed("store", store.add_trials, study, trial_records)
+        def on_chunk(indices: list[int], chunk_records: list[Evaluation]) -> None:
+            placed = [r.placed(params=batch[j], generation=generation, individual=j, optimizer=optimizer.name)
+                      for j, r in zip(indices, chunk_records)]
+            clock.timed("store", store.add_trials, study, placed, bounds)
             if on_evaluations is not None:
                 on_evaluations(len(indices))
 
@@ -181,8 +178,8 @@ def _population_mean(optimizer: Optimizer, heights: Sequence[float]) -> float:
 
 
 def _replay(generation: int, batch: Sequence[Mapping[str, float]],
-            stored: Mapping[int, store.StoredEvaluation]) -> tuple[list[EvaluationRecord | None], int]:
-    records: list[EvaluationRecord | None] = [None] * len(batch)
+            stored: Mapping[int, Evaluation]) -> tuple[list[Evaluation | None], int]:
+    records: list[Evaluation | None] = [None] * len(batch)
     for j, params in enumerate(batch):
         found = stored.get(j)
         if found is None:
@@ -192,7 +189,7 @@ def _replay(generation: int, batch: Sequence[Mapping[str, float]],
                 f"resume: generation {generation}, individual {j}: the store holds {found.params} but the "
                 f"optimizer asks for {dict(params)}; the study was written by other settings or code"
             )
-        records[j] = EvaluationRecord(found.height_m, found.failed, found.failure_reason, found.metrics, found.wall_time_s)
+        records[j] = found
     extra = set(stored) - set(range(len(batch)))
     if extra:
         raise ResumeError(f"resume: generation {generation} in the store has individuals {sorted(extra)} beyond the batch of {len(batch)}")

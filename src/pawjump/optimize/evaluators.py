@@ -1,6 +1,6 @@
 """Evaluation: many parameter sets at once, in this process, on a local process pool, or on Dask.
 
-An *objective* is a picklable callable ``objective(param_sets) -> list[EvaluationRecord]`` (same order):
+An *objective* is a picklable callable ``objective(param_sets) -> list[Evaluation]`` (same order):
 those of ``pawjump.optimize.objectives`` (the co-simulation, the default) or of ``pawjump.optimize.synthetic``.
 An *evaluator* runs an objective over a batch, a chunk of individuals per task, and reports each chunk
 as it finishes (so the driver can store it at once):
@@ -22,45 +22,26 @@ import math
 import time
 from concurrent.futures import ThreadPoolExecutor, as_completed
 from concurrent.futures.process import BrokenProcessPool, ProcessPoolExecutor
-from dataclasses import dataclass, field, replace
+from dataclasses import replace
 from typing import Any, Callable, Mapping, Protocol, Sequence
 
 from pawjump.optimize.space import OptimizeError
+from pawjump.record import Evaluation
 
-ChunkCallback = Callable[[list[int], list["EvaluationRecord"]], None]
+ChunkCallback = Callable[[list[int], list[Evaluation]], None]
 
 
 class EvaluationError(RuntimeError):
     """An evaluation backend cannot be used (e.g. no Dask scheduler at the address)."""
 
 
-@dataclass(frozen=True)
-class EvaluationRecord:
-    """The outcome of one evaluation. ``metrics``: JSON-able scalars (the co-simulation's metrics)."""
-
-    height_m: float
-    failed: bool
-    failure_reason: str | None = None
-    metrics: Mapping[str, Any] = field(default_factory=dict)
-    wall_time_s: float = 0.0
-
-    @classmethod
-    def failure(cls, reason: str) -> "EvaluationRecord":
-        return cls(0.0, True, reason, {"jump_height_m": 0.0, "failed": True, "failure_reason": reason})
-
-    @property
-    def score(self) -> float:
-        """The height an optimizer is told: 0.0 for a failed or non-finite evaluation."""
-        return self.height_m if not self.failed and math.isfinite(self.height_m) else 0.0
-
-
-Objective = Callable[[list[dict[str, float]]], list[EvaluationRecord]]
+Objective = Callable[[list[dict[str, float]]], list[Evaluation]]
 
 
 class Evaluator(Protocol):
     description: str
 
-    def evaluate(self, param_sets: Sequence[Mapping[str, float]], on_chunk: ChunkCallback | None = None) -> list[EvaluationRecord]:
+    def evaluate(self, param_sets: Sequence[Mapping[str, float]], on_chunk: ChunkCallback | None = None) -> list[Evaluation]:
         """Records in the order of ``param_sets``; ``on_chunk(indices, records)`` as chunks finish."""
 
     def close(self) -> None: ...
@@ -68,7 +49,7 @@ class Evaluator(Protocol):
 
 # ------------------------------------------------------------------------------------------- chunks
 
-def run_chunk(objective: Objective, chunk: list[dict[str, float]]) -> list[EvaluationRecord]:
+def run_chunk(objective: Objective, chunk: list[dict[str, float]]) -> list[Evaluation]:
     """Evaluate one chunk (in a worker); each record gets its share of the chunk's wall time."""
     start = time.perf_counter()
     records = list(objective(list(chunk)))
@@ -98,22 +79,22 @@ class _Collector:
     """Gathers records into place and forwards each finished chunk."""
 
     def __init__(self, n: int, on_chunk: ChunkCallback | None) -> None:
-        self.records: list[EvaluationRecord | None] = [None] * n
+        self.records: list[Evaluation | None] = [None] * n
         self._on_chunk = on_chunk
 
-    def deliver(self, indices: list[int], records: list[EvaluationRecord]) -> None:
+    def deliver(self, indices: list[int], records: list[Evaluation]) -> None:
         for i, r in zip(indices, records, strict=True):
             self.records[i] = r
         if self._on_chunk is not None:
             self._on_chunk(list(indices), list(records))
 
-    def done(self) -> list[EvaluationRecord]:
+    def done(self) -> list[Evaluation]:
         assert all(r is not None for r in self.records)
         return list(self.records)  # type: ignore[arg-type]
 
 
-def _retry_failure(first: str, exc: BaseException) -> EvaluationRecord:
-    return EvaluationRecord.failure(f"{_describe(exc)} (retried once; first attempt: {first})")
+def _retry_failure(first: str, exc: BaseException) -> Evaluation:
+    return Evaluation.failure(f"{_describe(exc)} (retried once; first attempt: {first})")
 
 
 # ----------------------------------------------------------------------------------------- backends
@@ -137,7 +118,7 @@ class InlineEvaluator:
                     collector.deliver([i], [self._retry(dict(param_sets[i]), _describe(exc))])
         return collector.done()
 
-    def _retry(self, params: dict[str, float], first: str) -> EvaluationRecord:
+    def _retry(self, params: dict[str, float], first: str) -> Evaluation:
         try:
             return run_chunk(self.objective, [params])[0]
         except Exception as exc:
@@ -202,7 +183,7 @@ class LocalPoolEvaluator:
             for future in as_completed(futures):
                 collector.deliver([futures[future]], [future.result()])
 
-    def _isolated(self, params: dict[str, float], first: str) -> EvaluationRecord:
+    def _isolated(self, params: dict[str, float], first: str) -> Evaluation:
         with ProcessPoolExecutor(max_workers=1, mp_context=self._context) as single:
             try:
                 return single.submit(run_chunk, self.objective, [params]).result()[0]

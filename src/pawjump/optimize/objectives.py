@@ -1,4 +1,4 @@
-"""Objectives: picklable callables ``objective(param_sets) -> list[EvaluationRecord]`` (same order).
+"""Objectives: picklable callables ``objective(param_sets) -> list[Evaluation]`` (same order).
 
 - :class:`SimulationObjective`: the co-simulation of the eight jump parameters (the default);
 - :class:`DesignObjective`: jump parameters plus design variables (thesis section 6.3, Table 6.3), with
@@ -15,7 +15,7 @@ from dataclasses import dataclass, field, replace
 from typing import Any, Mapping, Sequence
 
 from pawjump.design import ALL_NAMES, DESIGN_NAMES, DesignError, design_of, robot_for_design
-from pawjump.optimize.evaluators import EvaluationRecord
+from pawjump.record import Evaluation, measures
 from pawjump.optimize.space import OptimizeError
 from pawjump.parameters import PARAMETER_NAMES, JumpParams, ParameterError
 from pawjump.robot import RobotSpec, RobotSpecError, default_robot
@@ -41,14 +41,14 @@ class SimulationObjective:
                 f"({', '.join(PARAMETER_NAMES)}); got {', '.join(extra)}"
             )
 
-    def __call__(self, param_sets: list[dict[str, float]]) -> list[EvaluationRecord]:
-        records: list[EvaluationRecord | None] = [None] * len(param_sets)
+    def __call__(self, param_sets: list[dict[str, float]]) -> list[Evaluation]:
+        records: list[Evaluation | None] = [None] * len(param_sets)
         valid: list[tuple[int, JumpParams]] = []
         for i, values in enumerate(param_sets):
             try:
                 valid.append((i, JumpParams.from_mapping(values)))
             except ParameterError as exc:
-                records[i] = EvaluationRecord.failure(f"invalid parameters: {exc}")
+                records[i] = Evaluation.failure(f"invalid parameters: {exc}")
         if valid:
             results = simulate_many([p for _, p in valid], robot=self.robot, scenario=self.scenario, workers=1)
             for (i, _), result in zip(valid, results, strict=True):
@@ -56,11 +56,12 @@ class SimulationObjective:
         return records  # type: ignore[return-value]
 
 
-def record_from_result(result: Any) -> EvaluationRecord:
-    """A ``JumpResult`` as a record (metrics: its JSON-able scalar metrics)."""
-    metrics = {str(k): _scalar(v) for k, v in dict(result.metrics).items() if _is_scalar(v)}
+def record_from_result(result: Any) -> Evaluation:
+    """A ``JumpResult`` as an Evaluation (metrics: its JSON-able scalar metrics but height, failed and reason,
+    which the Evaluation holds in its own fields)."""
+    metrics = {str(k): _scalar(v) for k, v in measures(result.metrics).items() if _is_scalar(v)}
     failed = bool(result.failed)
-    return EvaluationRecord(
+    return Evaluation(
         height_m=0.0 if failed else float(result.jump_height_m),
         failed=failed,
         failure_reason=(result.failure_reason or "failed") if failed else None,
@@ -138,29 +139,28 @@ class DesignObjective:
                 "fixed": {n: float(v) for n, v in sorted(self.fixed.items())},
                 "tipback_penalty": None if self.penalty is None else self.penalty.factor}
 
-    def __call__(self, param_sets: list[dict[str, float]]) -> list[EvaluationRecord]:
+    def __call__(self, param_sets: list[dict[str, float]]) -> list[Evaluation]:
         return [self._evaluate(values) for values in param_sets]
 
-    def _evaluate(self, values: Mapping[str, float]) -> EvaluationRecord:
+    def _evaluate(self, values: Mapping[str, float]) -> Evaluation:
         full = self.individual(values)
         try:
             params = JumpParams.from_mapping({n: full[n] for n in PARAMETER_NAMES})
         except ParameterError as exc:
-            return EvaluationRecord.failure(f"invalid parameters: {exc}")
+            return Evaluation.failure(f"invalid parameters: {exc}")
         try:
             robot = robot_for_design(self.base_robot, **{n: full[n] for n in DESIGN_NAMES})
         except RobotSpecError as exc:
-            return EvaluationRecord.failure(f"unbuildable design: {exc}")
+            return Evaluation.failure(f"unbuildable design: {exc}")
         record = record_from_result(simulate(params, robot=robot, scenario=self.scenario, keep_trace=False))
         return apply_tipback_penalty(record, self.penalty)
 
 
-def apply_tipback_penalty(record: EvaluationRecord, penalty: TipBackPenalty | None) -> EvaluationRecord:
+def apply_tipback_penalty(record: Evaluation, penalty: TipBackPenalty | None) -> Evaluation:
     """The record with its height multiplied by ``penalty.factor`` if the jump tipped back."""
     if penalty is None or record.failed:
         return record
     tipped = bool(record.metrics.get("tipped_back"))
     height = record.height_m * penalty.factor if tipped else record.height_m
-    metrics = {**record.metrics, "unpenalized_jump_height_m": record.height_m, "tipback_penalized": tipped,
-               "jump_height_m": height}
+    metrics = {**record.metrics, "unpenalized_jump_height_m": record.height_m, "tipback_penalized": tipped}
     return replace(record, height_m=height, metrics=metrics)

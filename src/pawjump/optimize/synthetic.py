@@ -14,7 +14,7 @@ from typing import Mapping
 
 import numpy as np
 
-from pawjump.optimize.evaluators import EvaluationRecord
+from pawjump.record import Evaluation
 from pawjump.optimize.space import SearchSpace
 
 
@@ -48,18 +48,17 @@ class Bowl:
         r2 = float(sum(((params[n] - c) / w) ** 2 for (n, c), (_, w) in zip(self.centre, self.width)))
         return self.peak_m * (1.0 - r2), r2
 
-    def __call__(self, param_sets: list[dict[str, float]]) -> list[EvaluationRecord]:
+    def __call__(self, param_sets: list[dict[str, float]]) -> list[Evaluation]:
         out = []
         for params in param_sets:
             if self.delay_s:
                 time.sleep(self.delay_s)
             height, r2 = self.height(params)
             if r2 >= 1.0:
-                out.append(EvaluationRecord.failure("synthetic: outside the bowl (r >= 1)"))
+                out.append(Evaluation.failure("synthetic: outside the bowl (r >= 1)"))
                 continue
-            metrics = {"jump_height_m": height, "failed": False, "failure_reason": None, "bowl_r2": r2,
-                       "takeoff_velocity_m_s": float(np.sqrt(2 * 9.81 * height))}
-            out.append(EvaluationRecord(height, False, None, metrics))
+            metrics = {"bowl_r2": r2, "takeoff_velocity_m_s": float(np.sqrt(2 * 9.81 * height))}
+            out.append(Evaluation(height, False, None, metrics))
         return out
 
 
@@ -81,7 +80,7 @@ class Crashing:
     def around(cls, inner, name: str, threshold: float, once_dir: str | None = None) -> "Crashing":
         return cls(inner, name, threshold, once_dir, os.getpid())
 
-    def __call__(self, param_sets: list[dict[str, float]]) -> list[EvaluationRecord]:
+    def __call__(self, param_sets: list[dict[str, float]]) -> list[Evaluation]:
         for params in param_sets:
             if params[self.name] > self.threshold and os.getpid() != self.owner_pid and self._first_time(params):
                 os._exit(17)
@@ -106,7 +105,7 @@ class Raising:
     name: str
     threshold: float
 
-    def __call__(self, param_sets: list[dict[str, float]]) -> list[EvaluationRecord]:
+    def __call__(self, param_sets: list[dict[str, float]]) -> list[Evaluation]:
         for params in param_sets:
             if params[self.name] > self.threshold:
                 raise RuntimeError(f"synthetic error for {self.name}={params[self.name]!r}")
