@@ -50,13 +50,33 @@ class StoreError(RuntimeError):
 
 # ---------------------------------------------------------------------------------------------- storage
 
-def storage_url(value: str | None) -> str:
-    """The SQLAlchemy URL for ``value``: None gives the default SQLite file; a plain path becomes SQLite."""
+def storage_url(value: str | None, *, must_exist: bool = False) -> str:
+    """The SQLAlchemy URL for ``value``: None gives the default SQLite file; a plain path becomes
+    ``sqlite:///<absolute path>``; any other URL is returned as given.
+
+    The one rule for a missing SQLite file: a run may create its store, a reader may not. ``must_exist``
+    (what every reader passes) refuses an SQLite file that does not exist, since Optuna would silently
+    create an empty one; in-memory SQLite and server URLs are not checked.
+    """
     if value is None or value == "":
-        return DEFAULT_STORAGE
-    if "://" in value:
-        return value
-    return f"sqlite:///{Path(value).expanduser().resolve()}"
+        url = DEFAULT_STORAGE
+    elif "://" in value:
+        url = value
+    else:
+        url = f"sqlite:///{Path(value).expanduser().resolve()}"
+    if must_exist:
+        path = _sqlite_path(url)
+        if path is not None and not path.is_file():
+            raise StoreError(f"storage: no SQLite file at {path} (from {value!r})")
+    return url
+
+
+def _sqlite_path(url: str) -> Path | None:
+    """The file of an ``sqlite:///`` URL; None for in-memory SQLite and other databases."""
+    prefix = "sqlite:///"
+    if not url.startswith(prefix) or url in ("sqlite://", "sqlite:///:memory:"):
+        return None
+    return Path(url[len(prefix):].split("?", 1)[0])
 
 
 def open_storage(url: str | None) -> optuna.storages.RDBStorage:
@@ -92,11 +112,8 @@ def _use_wal(storage: optuna.storages.RDBStorage) -> None:
 
 
 def _check_sqlite_directory(url: str) -> None:
-    prefix = "sqlite:///"
-    if not url.startswith(prefix) or url in ("sqlite://", "sqlite:///:memory:"):
-        return
-    path = Path(url[len(prefix):].split("?", 1)[0])
-    if not path.parent.is_dir():
+    path = _sqlite_path(url)
+    if path is not None and not path.parent.is_dir():
         raise StoreError(f"storage: cannot open {url!r}: directory {str(path.parent)!r} does not exist")
 
 

@@ -11,7 +11,7 @@ from typer.testing import CliRunner
 from pawjump.cli import app
 
 from .conftest import make_study, synthetic_quadratic
-from .test_sensitivity import fake_simulate
+from .test_sensitivity import fake_evaluate
 
 runner = CliRunner()
 
@@ -55,11 +55,16 @@ def test_analyze_surrogate_json(quadratic_study, tmp_path):
 X_NAMES = ("delta_r1", "omega1", "t_f", "omega2", "t_r1", "omega3", "t_w", "t_r2")
 
 
+def fake_simulate_many(param_sets, *, robot, scenario=None, keep_trace):
+    """Stands in for the co-simulation behind the commands' default evaluator (traces kept)."""
+    assert keep_trace
+    return fake_evaluate(param_sets, robot=robot, scenario=scenario)
+
+
 def test_sensitivity_json_with_the_simulation_replaced(monkeypatch, tmp_path):
     from pawjump.analysis import sensitivity
 
-    monkeypatch.setattr(sensitivity, "_default_simulate_many",
-                        lambda: lambda sets, **kw: [fake_simulate(p, **kw) for p in sets])
+    monkeypatch.setattr(sensitivity, "simulate_many", fake_simulate_many)
     r = run("sensitivity", "--vary", "t_w=0.68,0.70", "--vary", "t_r1=0.60,0.65", "--json", "--plot", tmp_path)
     assert r.exit_code == 0, r.output
     js = json.loads(r.stdout)
@@ -73,16 +78,9 @@ def test_sensitivity_json_with_the_simulation_replaced(monkeypatch, tmp_path):
 
 
 def test_battery_json_with_the_simulation_replaced(monkeypatch):
-    import dataclasses
-
     from pawjump.analysis import sensitivity
 
-    @dataclasses.dataclass(frozen=True)
-    class Robot:
-        battery_voltage_v: float = 37.2
-
-    monkeypatch.setattr(sensitivity, "default_robot", Robot)
-    monkeypatch.setattr(sensitivity, "_single", lambda simulate: fake_simulate)
+    monkeypatch.setattr(sensitivity, "simulate_many", fake_simulate_many)
     r = run("analyze", "battery", "--voltages", "36,39", "--json")
     assert r.exit_code == 0, r.output
     pts = json.loads(r.stdout)["points"]
@@ -93,8 +91,7 @@ def test_battery_json_with_the_simulation_replaced(monkeypatch):
 def test_report_writes_one_html_page(quadratic_study, tmp_path, monkeypatch):
     from pawjump.analysis import sensitivity
 
-    monkeypatch.setattr(sensitivity, "_default_simulate_many",
-                        lambda: lambda sets, **kw: [fake_simulate(p, **kw) for p in sets])
+    monkeypatch.setattr(sensitivity, "simulate_many", fake_simulate_many)
     url, name, *_ = quadratic_study
     out = tmp_path / "report"
     r = run("report", "--storage", url, "--study", name, "--out", out, "--sobol-n", 64, "--folds", 3,

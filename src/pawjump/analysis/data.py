@@ -8,14 +8,16 @@ otherwise create an empty one).
 from __future__ import annotations
 
 from dataclasses import dataclass
-from pathlib import Path
 from typing import Sequence
 
 import numpy as np
+import optuna
 import pandas as pd
 
 from pawjump.analysis.errors import AnalysisError, UnknownParameterError, UnknownStudyError
 from pawjump.parameters import PARAMETER_NAMES
+from pawjump.store import StoreError, storage_url
+from pawjump.store import trials_dataframe as store_trials_dataframe
 
 HEIGHT_COLUMN = "jump_height_m"
 DESIGN_VARIABLES = ("d", "l", "k", "m")  # design runs of the generalized model (thesis Table 6.3)
@@ -37,30 +39,17 @@ class StudyData:
         return df
 
 
-def normalize_storage(storage: str) -> str:
-    """Return an SQLAlchemy URL; a bare file path becomes ``sqlite:///<abs path>``.
-
-    An SQLite file that does not exist is refused: Optuna would silently create an empty one.
-    """
-    if "://" not in storage:
-        path = Path(storage).expanduser().resolve()
-        _require_file(path, storage)
-        return f"sqlite:///{path}"
-    if storage.startswith("sqlite:///") and storage != "sqlite:///:memory:":
-        _require_file(Path(storage[len("sqlite:///"):]), storage)
-    return storage
-
-
-def _require_file(path: Path, storage: str) -> None:
-    if not path.is_file():
-        raise UnknownStudyError(f"storage: no SQLite file at {path} (from {storage!r})")
+def reader_url(storage: str) -> str:
+    """``store.storage_url`` as a reader asks for it: a missing SQLite file is refused, not created."""
+    try:
+        return storage_url(storage, must_exist=True)
+    except StoreError as exc:
+        raise UnknownStudyError(str(exc)) from exc
 
 
 def study_names(storage: str) -> list[str]:
-    import optuna
-
     try:
-        return list(optuna.get_all_study_names(storage=normalize_storage(storage)))
+        return list(optuna.get_all_study_names(storage=reader_url(storage)))
     except UnknownStudyError:
         raise
     except Exception as exc:  # SQLAlchemy/Optuna raise many types for a bad URL
@@ -73,11 +62,8 @@ def trials_dataframe(storage: str, study_name: str) -> pd.DataFrame:
     if study_name not in names:
         listed = ", ".join(repr(n) for n in names) or "none"
         raise UnknownStudyError(f"study: no study {study_name!r} in {storage!r}; studies there: {listed}")
-    from pawjump.store import StoreError
-    from pawjump.store import trials_dataframe as store_trials_dataframe
-
     try:
-        return store_trials_dataframe(normalize_storage(storage), study_name)
+        return store_trials_dataframe(reader_url(storage), study_name)
     except StoreError as exc:
         raise UnknownStudyError(str(exc)) from exc
 

@@ -1,21 +1,11 @@
 """Failure mode of a jump read from its trace (thesis section 6.2.2, Figures 6.6-6.8), not from parameters.
 
-Trace quantities read (1-D arrays of equal length; a (N, 2) array, one column per rear leg, is averaged;
-the per-leg columns of ``pawjump.simulation``'s trace, ``leg_compression_m_rl``/``_rr`` and
-``hip_angle_rad_rl``/``_rr``, are averaged into the rear quantities when the rear key itself is absent):
-
-=========================  =========================================================================
-``time_s``                 simulation time, s
-``body_pitch_rad``         body pitch, nose up positive, rad
-``body_pitch_rate_rad_s``  pitch rate, rad/s (optional: differentiated from pitch when absent)
-``rear_leg_compression_m`` rear spring compression, m, positive when compressed (optional when
-                           ``rear_leg_length_m`` is given: compression = longest length in the trace
-                           minus length, the legs being fully extended at spring rest)
-``rear_hip_angle_rad``     measured rear hip angle relative to the body (Figure 5.3), rad
-``cg_vz_m_s``              vertical velocity of the centre of mass, m/s (optional when ``cg_z_m`` given)
-``rear_wheel_speed_rad_s`` measured rear wheel speed, rad/s (optional; mean of ``wheel_speed_rad_s_rl``/
-                           ``_rr``; without it the brake onset is the window start)
-=========================  =========================================================================
+Read from the simulation's ``Trace`` by its named columns (the rear quantities are the mean of the two
+rear legs, ``pawjump.legs.FRONT``): ``time_s``; ``body_pitch_rad`` (nose up positive; the pitch rate is
+its time derivative); ``leg_compression_m`` (rear spring compression, positive compressed);
+``hip_angle_rad`` (rear hip angle relative to the body, Figure 5.3); ``cg_z_m`` (the CG's vertical
+velocity is its derivative); ``wheel_speed_rad_s`` (rear wheel speed). Half the robot's body length
+(``RobotSpec.body_length_m``) turns the pitch rate into the body tips' speed.
 
 Events, inside the jump window from the end of acceleration (0.5 s, Table 5.2) to takeoff (the
 ``takeoff_time_s`` metric when finite) or else ``FailureCriteria.window_end_s``:
@@ -28,7 +18,7 @@ Events, inside the jump window from the end of acceleration (0.5 s, Table 5.2) t
   rotation seen in the window away from its value at the window start (never, when the total is below
   ``min_rotation_rad``); ``rotation_lead_s = t_c - t_rot`` (positive: rotation began before the peak);
 - release ``t_rel``: first time after ``t_c`` the compression falls below ``release_fraction`` of its peak;
-- ``pitch_share`` at ``t_rel``: with v_rot = |pitch rate| * half body length (the body tips' speed from
+- ``pitch_share`` at ``t_rel``: with v_rot = |pitch rate| * half the body length (the body tips' speed from
   pitching) and v_up = max(CG vertical velocity, 0), ``v_rot^2 / (v_rot^2 + v_up^2)``, the share of the
   body's speed that is pitch rather than lift, in [0, 1]; 0 when v_rot < 0.05 m/s (not pitching).
 
@@ -42,7 +32,7 @@ Modes, first match wins (the order is the order in which the causes act during t
    springs were loaded) or ``pitch_share > max_pitch_share`` (the energy went into pitch rather than
    lift) (Figure 6.8, t_r1 early);
 4. ``unclassified`` otherwise; ``simulation_error`` when the simulation diverged or went non-finite;
-   ``trace_incomplete`` when a needed quantity is missing (the message says which).
+   ``trace_incomplete`` when the result carries no trace or the window holds too few samples.
 
 Absolute thresholds are defaults only; :func:`criteria_from_reference` derives them from a successful
 reference jump (the sweep's base), which is what :func:`pawjump.analysis.one_at_a_time` uses.
@@ -51,30 +41,14 @@ reference jump (the sweep's base), which is what :func:`pawjump.analysis.one_at_
 from __future__ import annotations
 
 from dataclasses import dataclass, replace
-from typing import Any, Mapping
+from typing import Any
 
 import numpy as np
 
+from pawjump.legs import FRONT
 from pawjump.parameters import ACCELERATION_TIME_S
-
-PAW_BODY_HALF_LENGTH_M = 0.494 / 2  # Table 2.2 body length
-
-TIME = "time_s"
-PITCH = "body_pitch_rad"
-PITCH_RATE = "body_pitch_rate_rad_s"
-REAR_COMPRESSION = "rear_leg_compression_m"
-REAR_LENGTH = "rear_leg_length_m"
-REAR_HIP = "rear_hip_angle_rad"
-CG_VZ = "cg_vz_m_s"
-CG_Z = "cg_z_m"
-REAR_WHEEL_SPEED = "rear_wheel_speed_rad_s"
-# per-leg columns of pawjump.simulation's trace that stand in for a rear quantity (averaged)
-REAR_LEG_COLUMNS = {
-    REAR_COMPRESSION: ("leg_compression_m_rl", "leg_compression_m_rr"),
-    REAR_HIP: ("hip_angle_rad_rl", "hip_angle_rad_rr"),
-    REAR_WHEEL_SPEED: ("wheel_speed_rad_s_rl", "wheel_speed_rad_s_rr"),
-}
-TRACE_KEYS = (TIME, PITCH, PITCH_RATE, REAR_COMPRESSION, REAR_LENGTH, REAR_HIP, CG_VZ, CG_Z, REAR_WHEEL_SPEED)
+from pawjump.robot import RobotSpec
+from pawjump.trace import Trace
 
 MODES = ("premature_compression", "late_rotation", "early_rotation", "unclassified", "simulation_error",
          "trace_incomplete")
@@ -94,7 +68,6 @@ class FailureCriteria:
     release_fraction: float = 0.5
     window_start_s: float = ACCELERATION_TIME_S
     window_end_s: float = 0.85
-    body_half_length_m: float = PAW_BODY_HALF_LENGTH_M
 
 
 @dataclass(frozen=True)
@@ -125,35 +98,41 @@ class TraceIncomplete(KeyError):
     pass
 
 
-def measure_events(trace: Mapping[str, Any], criteria: FailureCriteria = FailureCriteria(), *,
+def measure_events(trace: Trace, robot: RobotSpec, criteria: FailureCriteria = FailureCriteria(), *,
                    takeoff_time_s: float | None = None) -> TraceEvents:
-    """Events of the jump window; raises :class:`TraceIncomplete` naming a missing quantity."""
-    t = _series(trace, TIME)
-    pitch = _series(trace, PITCH)
-    rate = _optional(trace, PITCH_RATE, lambda: np.gradient(pitch, t))
-    comp = _optional(trace, REAR_COMPRESSION, lambda: _compression_from_length(trace))
-    hip = _series(trace, REAR_HIP)
-    vz = _optional(trace, CG_VZ, lambda: np.gradient(_series(trace, CG_Z), t))
+    """Events of the jump window of ``trace`` (a run of ``robot``); raises :class:`TraceIncomplete` when
+    the window holds fewer than 3 samples."""
+    t = trace.time_s
+    pitch = trace["body_pitch_rad"]
+    rate = np.gradient(pitch, t)
+    comp = _rear(trace, "leg_compression_m")
+    hip = _rear(trace, "hip_angle_rad")
+    vz = np.gradient(trace["cg_z_m"], t)
+    wheel = _rear(trace, "wheel_speed_rad_s")
     end = criteria.window_end_s
     if takeoff_time_s is not None and np.isfinite(takeoff_time_s) and takeoff_time_s > criteria.window_start_s:
         end = takeoff_time_s
     w = np.flatnonzero((t >= criteria.window_start_s) & (t <= end))
     if len(w) < 3:
-        raise TraceIncomplete(f"{TIME}: fewer than 3 samples between {criteria.window_start_s} and {end} s")
-    wheel = _optional(trace, REAR_WHEEL_SPEED, lambda: None)
-    ib = w[np.argmax(wheel[w])] if wheel is not None else w[0]
+        raise TraceIncomplete(f"time_s: fewer than 3 samples between {criteria.window_start_s} and {end} s")
+    ib = w[np.argmax(wheel[w])]
     braked = w[w >= ib]
     ic = braked[np.argmax(comp[braked])]
     t_rot = _rotation_onset(t[w], hip[w], criteria)
     after = w[w >= ic]
     released = after[comp[after] < criteria.release_fraction * comp[ic]]
     irel = released[0] if len(released) else w[-1]
-    share = _pitch_share(rate[irel], vz[irel], criteria)
+    share = _pitch_share(rate[irel], vz[irel], 0.5 * robot.body_length_m, criteria)
     return TraceEvents(
         brake_onset_s=float(t[ib]), peak_compression_m=float(comp[ic]), peak_compression_time_s=float(t[ic]),
         pitch_at_peak_compression_rad=float(pitch[ic]), rotation_onset_s=t_rot,
         rotation_lead_s=float(t[ic] - t_rot), release_time_s=float(t[irel]), pitch_share=share,
     )
+
+
+def _rear(trace: Trace, block: str) -> np.ndarray:
+    """The mean of the two rear legs' columns of a four-leg block."""
+    return trace[block][:, ~FRONT].mean(axis=1)
 
 
 def classify_events(events: TraceEvents, criteria: FailureCriteria = FailureCriteria()) -> Diagnosis:
@@ -172,25 +151,25 @@ def classify_events(events: TraceEvents, criteria: FailureCriteria = FailureCrit
     return Diagnosis("unclassified", "no criterion met", e)
 
 
-def classify_failure(result: Any, criteria: FailureCriteria = FailureCriteria()) -> Diagnosis:
-    """Failure mode of a JumpResult-like object (``trace``, ``failure_reason``, ``metrics``)."""
-    reason = str(_field(result, "failure_reason") or "")
+def classify_failure(result: Any, robot: RobotSpec, criteria: FailureCriteria = FailureCriteria()) -> Diagnosis:
+    """Failure mode of a ``JumpResult`` of ``robot`` (its ``trace``, ``failure_reason`` and ``metrics``)."""
+    reason = str(result.failure_reason or "")
     if "diverg" in reason.lower() or "finite" in reason.lower():
         return Diagnosis("simulation_error", reason, None)
     try:
-        events = measure_events(_field(result, "trace"), criteria, takeoff_time_s=_takeoff(result))
+        events = measure_events(_trace(result), robot, criteria, takeoff_time_s=_takeoff(result))
     except TraceIncomplete as exc:
         return Diagnosis("trace_incomplete", str(exc.args[0]), None)
     return classify_events(events, criteria)
 
 
-def criteria_from_reference(result: Any, base: FailureCriteria = FailureCriteria()) -> FailureCriteria:
+def criteria_from_reference(result: Any, robot: RobotSpec, base: FailureCriteria = FailureCriteria()) -> FailureCriteria:
     """Thresholds relative to a successful reference jump: half its pitch at peak compression; its
     rotation lead L allowed down to L - |L|/2 and up to L + |L| (L/2 to 2L for a positive lead); pitch
     share up to halfway from its own to 1 (at least ``base.max_pitch_share``). Returns ``base`` unchanged
     when the trace is incomplete."""
     try:
-        ref = measure_events(_field(result, "trace"), base, takeoff_time_s=_takeoff(result))
+        ref = measure_events(_trace(result), robot, base, takeoff_time_s=_takeoff(result))
     except TraceIncomplete:
         return base
     lead = ref.rotation_lead_s
@@ -201,8 +180,14 @@ def criteria_from_reference(result: Any, base: FailureCriteria = FailureCriteria
                    max_pitch_share=max(base.max_pitch_share, 0.5 * (1.0 + ref.pitch_share)))
 
 
-def _pitch_share(rate: float, vz: float, c: FailureCriteria) -> float:
-    v_rot = abs(rate) * c.body_half_length_m
+def _trace(result: Any) -> Trace:
+    if result.trace is None:
+        raise TraceIncomplete("trace: the result carries no trace (simulate it with keep_trace=True)")
+    return result.trace
+
+
+def _pitch_share(rate: float, vz: float, half_length_m: float, c: FailureCriteria) -> float:
+    v_rot = abs(rate) * half_length_m
     if v_rot < c.min_pitch_speed_m_s:
         return 0.0
     return float(v_rot ** 2 / (v_rot ** 2 + max(vz, 0.0) ** 2))
@@ -216,50 +201,6 @@ def _rotation_onset(t: np.ndarray, hip: np.ndarray, c: FailureCriteria) -> float
     return float(t[np.argmax(moved >= c.rotation_fraction * total)])
 
 
-def _compression_from_length(trace: Mapping[str, Any]) -> np.ndarray:
-    length = _series(trace, REAR_LENGTH)
-    return np.nanmax(length) - length
-
-
-def _series(trace: Any, key: str) -> np.ndarray:
-    value = _lookup(trace, key)
-    if value is None and _has_legs(trace, key):
-        return np.mean([_series(trace, k) for k in REAR_LEG_COLUMNS[key]], axis=0)
-    if value is None:
-        also = " or ".join(REAR_LEG_COLUMNS.get(key, ()))
-        raise TraceIncomplete(f"trace: missing {key!r}{' (or ' + also + ')' if also else ''}, "
-                              "needed for the failure mode")
-    a = np.asarray(value, dtype=float)
-    return a.mean(axis=1) if a.ndim == 2 else a
-
-
-def _optional(trace: Any, key: str, fallback) -> np.ndarray:
-    present = _lookup(trace, key) is not None or _has_legs(trace, key)
-    return _series(trace, key) if present else fallback()
-
-
-def _has_legs(trace: Any, key: str) -> bool:
-    cols = REAR_LEG_COLUMNS.get(key)
-    return bool(cols) and all(_lookup(trace, k) is not None for k in cols)
-
-
-def _lookup(trace: Any, key: str) -> Any:
-    """``trace[key]`` for a mapping, DataFrame or ``pawjump.simulation.Trace``; None when absent."""
-    if trace is None:
-        return None
-    try:
-        return trace[key]
-    except (KeyError, IndexError, TypeError, ValueError):
-        return None
-
-
-def _field(result: Any, name: str) -> Any:
-    if isinstance(result, Mapping):
-        return result.get(name)
-    return getattr(result, name, None)
-
-
 def _takeoff(result: Any) -> float | None:
-    metrics = _field(result, "metrics") or {}
-    value = metrics.get("takeoff_time_s") if isinstance(metrics, Mapping) else None
-    return float(value) if isinstance(value, (int, float)) and value is not None else None
+    value = (result.metrics or {}).get("takeoff_time_s")
+    return float(value) if isinstance(value, (int, float)) else None

@@ -1,14 +1,14 @@
 """One-at-a-time sensitivity (thesis section 6.2.2, Table 6.2) and the battery-voltage sweep.
 
-Both take an injectable ``simulate(params, *, robot=None, scenario=None) -> JumpResult`` with the
-signature of :func:`pawjump.simulation.simulate`; by default the batch ``simulate_many`` runs every point
-of a sweep at once on all cores.
+Both run their parameter sets through an *evaluator* ``evaluate(param_sets, *, robot, scenario) ->
+results`` (same order; each result a ``JumpResult`` with its trace, from which the failure mode is
+read). The default, :func:`simulate_with_traces`, is the co-simulation's ``simulate_many`` on all cores;
+tests pass a stand-in with the same signature.
 """
 
 from __future__ import annotations
 
 import dataclasses
-import inspect
 from dataclasses import dataclass
 from typing import Any, Callable, Mapping, Sequence
 
@@ -18,38 +18,16 @@ import pandas as pd
 from pawjump.analysis.errors import AnalysisError
 from pawjump.analysis.failure_modes import FailureCriteria, classify_failure, criteria_from_reference
 from pawjump.parameters import PARAMETERS_BY_NAME, JumpParams, ParameterError, preset
+from pawjump.robot import RobotSpec, load_robot
+from pawjump.simulation import JumpResult, simulate_many
 
-Simulate = Callable[..., Any]
+Evaluate = Callable[..., Sequence[Any]]
 BATTERY_FIELD = "battery_voltage_v"
 
 
-def _single(simulate: Simulate | None) -> Simulate:
-    if simulate is not None:
-        return simulate
-    try:
-        from pawjump.simulation import simulate as real_simulate
-    except ImportError as exc:
-        raise AnalysisError(
-            f"simulate: pawjump.simulation is not available ({exc}); pass simulate= explicitly") from exc
-    return real_simulate
-
-
-def _default_simulate_many() -> Callable[..., Sequence[Any]]:
-    try:
-        from pawjump.simulation import simulate_many
-    except ImportError as exc:
-        raise AnalysisError(
-            f"simulate: pawjump.simulation is not available ({exc}); pass simulate= explicitly") from exc
-    return simulate_many
-
-
-def _evaluator(simulate: Simulate | None, robot: Any, scenario: Any) -> Callable[[list[JumpParams]], list[Any]]:
-    if simulate is not None:
-        return lambda sets: [simulate(p, robot=robot, scenario=scenario) for p in sets]
-    simulate_many = _default_simulate_many()
-    # the failure modes are read from the trace, which simulate_many drops unless asked to keep it
-    keep = {"keep_trace": True} if "keep_trace" in inspect.signature(simulate_many).parameters else {}
-    return lambda sets: list(simulate_many(sets, robot=robot, scenario=scenario, **keep))
+def simulate_with_traces(param_sets: Sequence[JumpParams], *, robot: RobotSpec, scenario: Any = None) -> list[JumpResult]:
+    """The default evaluator: every set on all cores, traces kept (the failure modes are read from them)."""
+    return simulate_many(param_sets, robot=robot, scenario=scenario, keep_trace=True)
 
 
 def resolve_base(base: str | JumpParams | Mapping[str, float]) -> JumpParams:
@@ -62,7 +40,7 @@ def resolve_base(base: str | JumpParams | Mapping[str, float]) -> JumpParams:
 
 def is_failed(result: Any) -> bool:
     """A jump failed when the simulation says so or it cleared nothing (height 0)."""
-    return bool(getattr(result, "failed", False)) or not float(getattr(result, "jump_height_m", 0.0)) > 0.0
+    return bool(result.failed) or not float(result.jump_height_m) > 0.0
 
 
 @dataclass(frozen=True)
@@ -118,7 +96,7 @@ class OneAtATimeResult:
 
 def one_at_a_time(
     vary: Mapping[str, Sequence[float]], *, base: str | JumpParams | Mapping[str, float] = "optimized",
-    simulate: Simulate | None = None, robot: Any = None, scenario: Any = None,
+    evaluate: Evaluate = simulate_with_traces, robot: RobotSpec | str | None = None, scenario: Any = None,
     criteria: FailureCriteria | None = None,
 ) -> OneAtATimeResult:
     """Vary each named parameter over its values with the others at ``base``; classify failed jumps.
@@ -129,14 +107,16 @@ def one_at_a_time(
     """
     base_params = resolve_base(base)
     grid = _grid(vary, base_params)
+    spec = load_robot(robot)
     variations = [base_params.replace(**{name: value}) for name, value in grid]
     sets = list(dict.fromkeys([base_params, *variations]))  # the base point of each sweep runs once
-    by_params = dict(zip(sets, _evaluator(simulate, robot, scenario)(sets)))
+    by_params = dict(zip(sets, evaluate(sets, robot=spec, scenario=scenario), strict=True))
     base_result, rest = by_params[base_params], [by_params[v] for v in variations]
     crit = criteria or FailureCriteria()
     if criteria is None and not is_failed(base_result):
-        crit = criteria_from_reference(base_result, crit)
-    points = tuple(_point(name, value, getattr(base_params, name), r, crit) for (name, value), r in zip(grid, rest))
+        crit = criteria_from_reference(base_result, spec, crit)
+    points = tuple(_point(name, value, getattr(base_params, name), r, spec, crit)
+                   for (name, value), r in zip(grid, rest))
     return OneAtATimeResult(base=base_params, base_height_m=float(base_result.jump_height_m),
                             base_failed=is_failed(base_result), points=points)
 
@@ -160,13 +140,14 @@ def _grid(vary: Mapping[str, Sequence[float]], base: JumpParams) -> list[tuple[s
     return grid
 
 
-def _point(name: str, value: float, base_value: float, result: Any, crit: FailureCriteria) -> SweepPoint:
+def _point(name: str, value: float, base_value: float, result: Any, robot: RobotSpec,
+           crit: FailureCriteria) -> SweepPoint:
     failed = is_failed(result)
-    diagnosis = classify_failure(result, crit) if failed else None
+    diagnosis = classify_failure(result, robot, crit) if failed else None
     return SweepPoint(
         parameter=name, value=value, is_base=bool(np.isclose(value, base_value)),
         jump_height_m=float(result.jump_height_m), failed=failed,
-        failure_reason=getattr(result, "failure_reason", None),
+        failure_reason=result.failure_reason,
         failure_mode=diagnosis.mode if diagnosis else None,
         failure_detail=diagnosis.detail if diagnosis else None,
         events=diagnosis.events.as_dict() if diagnosis and diagnosis.events else None,
@@ -195,25 +176,9 @@ class BatterySweepResult:
                 "points": self.to_df().replace({np.nan: None}).to_dict(orient="records")}
 
 
-def robot_with_battery(robot: Any, voltage_v: float) -> Any:
-    """``robot`` with its fixed battery voltage replaced (``dataclasses.replace``), guarded."""
-    if not dataclasses.is_dataclass(robot) or BATTERY_FIELD not in {f.name for f in dataclasses.fields(robot)}:
-        raise AnalysisError(
-            f"robot: expected a dataclass robot spec with a {BATTERY_FIELD!r} field, got {type(robot).__name__}")
-    return dataclasses.replace(robot, **{BATTERY_FIELD: voltage_v})
-
-
-def default_robot() -> Any:
-    try:
-        from pawjump.robot import load_robot
-    except ImportError as exc:
-        raise AnalysisError(f"robot: pawjump.robot.load_robot is not available ({exc}); pass robot=") from exc
-    return load_robot()
-
-
 def battery_sweep(
     voltages_v: Sequence[float] = BATTERY_DEFAULT_V, *, params: str | JumpParams | Mapping[str, float] = "optimized",
-    robot: Any = None, simulate: Simulate | None = None, scenario: Any = None,
+    robot: RobotSpec | str | None = None, evaluate: Evaluate = simulate_with_traces, scenario: Any = None,
 ) -> BatterySweepResult:
     """Height of ``params`` (default the optimized preset) for each battery voltage (thesis: 36-39 V)."""
     volts = tuple(float(v) for v in voltages_v)
@@ -226,11 +191,8 @@ def battery_sweep(
         raise AnalysisError(f"scenario: its {BATTERY_FIELD} ({getattr(scenario, BATTERY_FIELD)} V) would override "
                             "the swept robot voltage; pass a scenario without it")
     jp = resolve_base(params)
-    robot = default_robot() if robot is None else robot
-    robots = [robot_with_battery(robot, v) for v in volts]
-    run = _single(simulate)
-    results = [run(jp, robot=r, scenario=scenario) for r in robots]
+    spec = load_robot(robot)
+    results = [evaluate([jp], robot=spec.replace(**{BATTERY_FIELD: v}), scenario=scenario)[0] for v in volts]
     return BatterySweepResult(
         params=jp, voltages_v=volts, heights_m=tuple(float(r.jump_height_m) for r in results),
-        failed=tuple(is_failed(r) for r in results),
-        failure_reasons=tuple(getattr(r, "failure_reason", None) for r in results))
+        failed=tuple(is_failed(r) for r in results), failure_reasons=tuple(r.failure_reason for r in results))

@@ -1,4 +1,9 @@
-"""CLI command ``pawjump optimize``: parse, check everything, then run the driver with a progress bar."""
+"""CLI command ``pawjump optimize``: parse, check everything, then start the run (``optimize.plan.run_study``)
+with a progress bar.
+
+Library imports inside the command functions are lazy imports (start-up cost): ``pawjump --help``
+loads no MuJoCo, numba or Optuna.
+"""
 
 from __future__ import annotations
 

@@ -11,7 +11,7 @@ from __future__ import annotations
 import html
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any, Mapping, Sequence
+from typing import Mapping, Sequence
 
 import numpy as np
 import pandas as pd
@@ -20,7 +20,7 @@ from pawjump.analysis import figures
 from pawjump.analysis.data import StudyData, successful, trials_dataframe
 from pawjump.analysis.errors import AnalysisError, TooFewTrialsError
 from pawjump.analysis.response_surface import fit_response_surface
-from pawjump.analysis.sensitivity import one_at_a_time
+from pawjump.analysis.sensitivity import Evaluate, one_at_a_time, simulate_with_traces
 from pawjump.analysis.study import surrogate_sensitivity
 from pawjump.analysis.surrogates import GP_MAX_POINTS
 from pawjump.parameters import PARAMETERS_BY_NAME
@@ -40,7 +40,7 @@ class Report:
 def build_report(
     storage: str, study: str, out_dir: Path, *, names: Sequence[str] | None = None, folds: int = 5,
     seed: int = 0, sobol_n: int = 1024, gp_max_points: int = GP_MAX_POINTS,
-    vary: Mapping[str, Sequence[float]] | None = None, simulate: Any = None,
+    vary: Mapping[str, Sequence[float]] | None = None, evaluate: Evaluate = simulate_with_traces,
 ) -> Report:
     """Write ``out_dir/index.html`` (and the tables as CSV) for ``study`` in ``storage``."""
     out_dir = Path(out_dir)
@@ -56,7 +56,7 @@ def build_report(
     _response_surface(page, data, folds, seed)
     _surrogates(page, data, folds, seed, sobol_n, gp_max_points)
     if vary:
-        _one_at_a_time(page, vary, simulate)
+        _one_at_a_time(page, vary, evaluate)
     path = out_dir / "index.html"
     path.write_text(page.render(), encoding="utf-8")
     return Report(path=path, sections=tuple(page.sections), notes=tuple(page.notes))
@@ -172,10 +172,10 @@ def _surrogates(page: _Page, data: StudyData, folds: int, seed: int, sobol_n: in
     page.figure(figures.surrogate_slices(res.comparison.predict, best, res.sobol.bounds, data.names), "slices")
 
 
-def _one_at_a_time(page: _Page, vary: Mapping[str, Sequence[float]], simulate: Any) -> None:
+def _one_at_a_time(page: _Page, vary: Mapping[str, Sequence[float]], evaluate: Evaluate) -> None:
     page.h2("One-at-a-time sensitivity (section 6.2.2)")
     try:
-        oat = one_at_a_time(vary, simulate=simulate)
+        oat = one_at_a_time(vary, evaluate=evaluate)
     except (AnalysisError, ValueError) as exc:
         page.note("One-at-a-time", str(exc))
         return

@@ -1,4 +1,8 @@
-"""CLI commands of the co-simulation: simulate, standup, standing-jump, animate."""
+"""CLI commands of the co-simulation: simulate, standup, standing-jump, animate.
+
+Library imports inside the command functions are lazy imports (start-up cost): ``pawjump --help``
+loads no MuJoCo, numba or Optuna.
+"""
 
 from __future__ import annotations
 
@@ -12,7 +16,7 @@ from rich.console import Console
 from rich.table import Table
 
 from pawjump.parameters import PRESETS, ParameterError, preset
-from pawjump.robot import RobotSpecError
+from pawjump.robot import RobotSpecError, load_robot
 
 console = Console()
 ROBOT_HELP = "Robot: paw, wlq-light or a TOML file [default: paw]."
@@ -89,7 +93,6 @@ def simulate_command(
     With --obstacle-height the robot runs at a real step; by default the jump is timed from the distance
     to it and the wheels roll on after landing (obstacle_cleared in the metrics).
     """
-    from pawjump.robot import load_robot
     from pawjump.simulation import simulate
 
     try:
@@ -116,7 +119,6 @@ def standup_command(
     plot: Optional[Path] = typer.Option(None, "--plot", help="Write the hip angle and torque figures here."),
 ) -> None:
     """Stand up from lying on the belly (thesis section 2.6)."""
-    from pawjump.robot import load_robot
     from pawjump.manoeuvres import stand_up
 
     try:
@@ -161,7 +163,6 @@ def standing_jump_command(
     as_json: bool = typer.Option(False, "--json", help="Print one JSON object."),
 ) -> None:
     """Standing jump without run-up (thesis section 4.3): CG velocity when the rear wheels leave the ground."""
-    from pawjump.robot import load_robot
     from pawjump.manoeuvres import standing_jump
 
     try:
@@ -189,7 +190,6 @@ def animate_command(
 ) -> None:
     """Side-view animation of the jump: MuJoCo offscreen rendering where GL works, else a matplotlib side view."""
     from pawjump.animate import animate_jump
-    from pawjump.robot import load_robot
 
     if renderer not in ("auto", "mujoco", "matplotlib"):
         _fail(f"--renderer: must be auto, mujoco or matplotlib, got {renderer!r}")

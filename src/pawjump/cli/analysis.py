@@ -2,6 +2,9 @@
 
 The commands only parse options, call :mod:`pawjump.analysis` and print; bad input exits with status 2
 and a one-line ``error: ...`` on stderr.
+
+Library imports inside the command functions are lazy imports (start-up cost): ``pawjump --help``
+loads no MuJoCo, numba or Optuna.
 """
 
 from __future__ import annotations
@@ -175,7 +178,7 @@ def report(storage: StorageOpt, study: StudyOpt,
            params: ParamsOpt = None, folds: FoldsOpt = 5, seed: SeedOpt = 0, sobol_n: SobolOpt = 1024,
            gp_max_points: GpPointsOpt = 400, vary: VaryOpt = None) -> None:
     """One HTML page with every table and figure of the study."""
-    from pawjump.report import build_report
+    from pawjump.analysis.report import build_report
 
     res = build_report(storage, study, out, names=_names(params), folds=folds, seed=seed, sobol_n=sobol_n,
                        gp_max_points=gp_max_points, vary=parse_vary(vary) if vary else None)

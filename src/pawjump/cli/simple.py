@@ -1,4 +1,8 @@
-"""CLI commands of the simple model: ``simple`` (one stance) and ``pi-sweep`` (the chapter 4 study)."""
+"""CLI commands of the simple model: ``simple`` (one stance) and ``pi-sweep`` (the chapter 4 study).
+
+Library imports inside the command functions are lazy imports (start-up cost): ``pawjump --help``
+loads no MuJoCo, numba or Optuna.
+"""
 
 from __future__ import annotations
 
