@@ -6,7 +6,7 @@ Each runs the closed loop of ``pawjump.kernel`` along its behaviour's profile; t
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, fields
 from typing import Any
 
 import numpy as np
@@ -31,9 +31,20 @@ class StandUpResult:
     trace: Trace = field(repr=False)
 
     def metrics(self) -> dict[str, Any]:
-        return {"final_hip_height_m": self.final_hip_height_m, "max_hip_torque_nm": self.max_hip_torque_nm,
-                "max_hip_tracking_error_rad": self.max_hip_tracking_error_rad, "failed": self.failed,
-                "failure_reason": self.failure_reason}
+        return _measures(self)
+
+
+def _measures(result: Any) -> dict[str, Any]:
+    """Every field of a manoeuvre's result but its trace, in field order."""
+    return {f.name: getattr(result, f.name) for f in fields(result) if f.name != "trace"}
+
+
+def _setup(robot: RobotSpec | str | None, scenario: Scenario | None, total_s: float):
+    """(robot spec, plant, time grid) of a manoeuvre lasting ``total_s`` (s), by default in a scenario of
+    that duration."""
+    scenario = scenario or Scenario(duration_s=total_s)
+    spec = robot_for_scenario(robot, scenario)
+    return spec, plant_for(spec, scenario.timestep_s), time_grid(total_s, scenario.timestep_s)
 
 
 def _belly_pose(plant: Plant, hip_angles_rad: np.ndarray) -> np.ndarray:
@@ -48,10 +59,7 @@ def stand_up(*, robot: RobotSpec | str | None = None, params: StandUpParams | No
              scenario: Scenario | None = None) -> StandUpResult:
     """Lying on the belly with the legs parallel to the ground, command the legs to vertical."""
     sp = params or StandUpParams()
-    scenario = scenario or Scenario(duration_s=sp.total_s)
-    spec = robot_for_scenario(robot, scenario)
-    plant = plant_for(spec, scenario.timestep_s)
-    t = time_grid(sp.total_s, scenario.timestep_s)
+    spec, plant, t = _setup(robot, scenario, sp.total_s)
     start = np.where(FRONT, sp.front_start_rad, sp.rear_start_rad)
     outcome = run_profile(plant, stand_up_profile(sp, t), _belly_pose(plant, start))
     trace = outcome.trace
@@ -76,20 +84,14 @@ class StandingJumpResult:
     trace: Trace = field(repr=False)
 
     def metrics(self) -> dict[str, Any]:
-        return {"takeoff_time_s": self.takeoff_time_s, "takeoff_velocity_m_s": self.takeoff_velocity_m_s,
-                "takeoff_angle_rad": self.takeoff_angle_rad, "front_liftoff_time_s": self.front_liftoff_time_s,
-                "front_liftoff_state": self.front_liftoff_state, "failed": self.failed,
-                "failure_reason": self.failure_reason}
+        return _measures(self)
 
 
 def standing_jump(*, robot: RobotSpec | str | None = None, params: StandingJumpParams | None = None,
                   scenario: Scenario | None = None) -> StandingJumpResult:
     """Standing jump without run-up; takeoff is when the rear wheels leave the ground."""
     sj = params or StandingJumpParams()
-    scenario = scenario or Scenario(duration_s=sj.total_s)
-    spec = robot_for_scenario(robot, scenario)
-    plant = plant_for(spec, scenario.timestep_s)
-    t = time_grid(sj.total_s, scenario.timestep_s)
+    spec, plant, t = _setup(robot, scenario, sj.total_s)
     qpos0 = static_crouch(plant, tuple(np.where(FRONT, sj.front_initial_rad, sj.rear_initial_rad)))
     outcome = run_profile(plant, standing_jump_profile(sj, t), qpos0)
     trace = outcome.trace

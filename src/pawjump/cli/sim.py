@@ -45,6 +45,14 @@ def _fail(message: str) -> None:
     raise typer.Exit(code=2)
 
 
+def _robot_or_fail(robot: str | None):
+    """``load_robot(robot)``, or the one-line error and exit status 2."""
+    try:
+        return load_robot(robot)
+    except RobotSpecError as exc:
+        _fail(str(exc))
+
+
 def _jsonable(value: Any) -> Any:
     if isinstance(value, float) and not math.isfinite(value):
         return None
@@ -121,10 +129,7 @@ def standup_command(
     """Stand up from lying on the belly (thesis section 2.6)."""
     from pawjump.manoeuvres import stand_up
 
-    try:
-        spec = load_robot(robot)
-    except RobotSpecError as exc:
-        _fail(str(exc))
+    spec = _robot_or_fail(robot)
     result = stand_up(robot=spec)
     payload = result.metrics()
     if plot is not None:
@@ -165,10 +170,7 @@ def standing_jump_command(
     """Standing jump without run-up (thesis section 4.3): CG velocity when the rear wheels leave the ground."""
     from pawjump.manoeuvres import standing_jump
 
-    try:
-        spec = load_robot(robot)
-    except RobotSpecError as exc:
-        _fail(str(exc))
+    spec = _robot_or_fail(robot)
     result = standing_jump(robot=spec)
     if as_json:
         print(json.dumps(_jsonable(result.metrics())))
