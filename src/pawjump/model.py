@@ -248,3 +248,10 @@ def static_crouch_pose(plant: Plant, hip_angles_rad: np.ndarray) -> np.ndarray:
         compression = np.clip(load * np.cos(axis_tilt) / robot.leg_stiffness_n_m, 0.0, robot.leg_travel_m)
         qpos = crouch_pose(plant, hip_angles_rad, compression)
     return qpos
+
+
+def plant_from_spec(robot: RobotSpec, spec: mujoco.MjSpec) -> Plant:
+    """Compile a (possibly edited) spec of ``robot`` into an indexed Plant; variants such as the clamped belt
+    test edit the spec that ``build_spec`` returns and compile it here."""
+    model = spec.compile()
+    return Plant(robot=robot, model=model, index=_index(model))
