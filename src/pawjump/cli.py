@@ -31,6 +31,10 @@ def _register_commands() -> None:
 
     commands_simple.register(app)
 
+    from pawjump import commands_robot
+
+    commands_robot.register(app)
+
 
 _register_commands()
 

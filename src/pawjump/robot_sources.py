@@ -11,11 +11,13 @@ lines, tables) so a ``#`` inside a string is not taken for a comment; the values
 
 from __future__ import annotations
 
+import math
 import re
+from dataclasses import fields
 from importlib import resources
 from pathlib import Path
 
-from pawjump.robot import FIELD_NAMES, RobotSpecError
+from pawjump.robot import FIELD_NAMES, RobotSpec, RobotSpecError
 
 UNSPECIFIED = "unspecified"
 _KEY = re.compile(r"[A-Za-z0-9_.-]+")
@@ -123,3 +125,19 @@ def source_tag(source: str) -> str:
 def is_thesis_value(source: str) -> bool:
     """True when a value's source is a thesis table (tag ``T2.2``, ``T2.3/...`` and so on)."""
     return bool(_THESIS_TABLE.match(source_tag(source)))
+
+
+def spec_values(spec: RobotSpec, path: str | Path | None = None) -> dict[str, dict]:
+    """Every field of ``spec``: value, unit, allowed range [low, high] (None for unbounded or text), whether
+    the low end is included, source and tag, with the sources read from ``path`` (None: bundled PAW)."""
+    sources = robot_sources(path)
+    out: dict[str, dict] = {}
+    for f in fields(spec):
+        allowed = f.metadata["range"]
+        entry = {"value": getattr(spec, f.name), "unit": f.metadata["unit"], "range": None, "low_inclusive": None,
+                 "source": sources[f.name], "tag": source_tag(sources[f.name])}
+        if allowed is not None:
+            low, high, inclusive = allowed
+            entry.update(range=[low, high if math.isfinite(high) else None], low_inclusive=inclusive)
+        out[f.name] = entry
+    return out

@@ -15,8 +15,10 @@ Pure NumPy on arrays; nothing here knows about MuJoCo or the robot.
 
 from __future__ import annotations
 
+import csv
 import math
 from dataclasses import asdict, dataclass
+from pathlib import Path
 
 import numpy as np
 
@@ -46,6 +48,7 @@ class BeltFit:
     period_s: float
     switch_off_s: float
     rest_angle_rad: float
+    stretch_slope_nm_rad: float      # signed: the torque's sign follows the hip's stand-up direction
     stretch_intercept_nm: float
     stretch_r2: float
     stretch_samples: int
@@ -89,7 +92,8 @@ def switch_off_indices(torque_nm: np.ndarray) -> tuple[int, int]:
 
 def fit_stretch(torque_nm: np.ndarray, angle_rad: np.ndarray, k_peak: int,
                 window: tuple[float, float] = STRETCH_WINDOW) -> tuple[float, float, float, int]:
-    """Eq. 2.31 over the steady stretch up to the torque peak: (|slope| K, intercept, R^2, samples used)."""
+    """Eq. 2.31 over the steady stretch up to the torque peak: (slope, intercept, R^2, samples used);
+    K_belt is the slope's absolute value."""
     mag = np.abs(torque_nm[: k_peak + 1])
     peak = mag.max()
     use = (mag >= window[0] * peak) & (mag <= window[1] * peak)
@@ -103,7 +107,7 @@ def fit_stretch(torque_nm: np.ndarray, angle_rad: np.ndarray, k_peak: int,
     slope, intercept = np.polyfit(x, y, 1)
     resid = y - (slope * x + intercept)
     r2 = 1.0 - float(resid @ resid) / float(((y - y.mean()) ** 2).sum())
-    return abs(float(slope)), float(intercept), r2, n
+    return float(slope), float(intercept), r2, n
 
 
 def _refine_peak(t: np.ndarray, z: np.ndarray, i: int, first_valid: int) -> tuple[float, float]:
@@ -177,18 +181,93 @@ def fit_belt_trace(time_s, torque_nm, shaft_angle_rad, inertia_kg_m2: float) -> 
     if not (math.isfinite(inertia_kg_m2) and inertia_kg_m2 > 0.0):
         raise BeltFitError(f"inertia_kg_m2: must be positive, got {inertia_kg_m2}")
     k_peak, k_off = switch_off_indices(torque)
-    k, intercept, r2, n = fit_stretch(torque, angle, k_peak)
+    slope, intercept, r2, n = fit_stretch(torque, angle, k_peak)
+    k = abs(slope)
     t1, a1, t2, a2, rest = ring_down_peaks(t, angle, k_peak, k_off)
     zeta = damping_ratio_from_decrement(a1, a2)
     period = t2 - t1
     return BeltFit(k_belt_nm_rad=k, zeta=zeta, c_belt_nm_s_rad=damping_from_ratio(zeta, k, inertia_kg_m2),
                    i_belt_kg_m2=float(inertia_kg_m2), a1_rad=a1, a2_rad=a2, t1_s=t1, t2_s=t2, period_s=period,
-                   switch_off_s=float(t[k_off]), rest_angle_rad=rest, stretch_intercept_nm=intercept,
+                   switch_off_s=float(t[k_off]), rest_angle_rad=rest, stretch_slope_nm_rad=slope, stretch_intercept_nm=intercept,
                    stretch_r2=r2, stretch_samples=n,
                    i_belt_from_period_kg_m2=k * (period / (2.0 * math.pi)) ** 2 * (1.0 - zeta ** 2))
 
 
+MEAN_KEYS = ("k_belt_nm_rad", "zeta", "c_belt_nm_s_rad", "i_belt_kg_m2", "a1_rad", "a2_rad", "period_s",
+             "switch_off_s", "stretch_r2", "i_belt_from_period_kg_m2")
+
+
 def mean_fit(fits: list[BeltFit]) -> dict[str, float]:
-    """The thesis's average over the hips: the mean of every identified value."""
-    keys = BeltFit.__dataclass_fields__.keys()
-    return {key: float(np.mean([getattr(f, key) for f in fits])) for key in keys}
+    """The thesis's average over the hips (its 215 N m/rad and 2.34 N m s/rad are four-hip means)."""
+    return {key: float(np.mean([getattr(f, key) for f in fits])) for key in MEAN_KEYS}
+
+
+# The test run on a robot (simulated) or read from a file (measured), fitted hip by hip.
+
+TRACE_COLUMNS = ("time_s", "torque_nm", "shaft_angle_rad")
+
+
+@dataclass(frozen=True)
+class BeltIdentification:
+    """Per-hip fits of one belt test and their mean (the thesis averages its four hips).
+
+    Arrays are (n,) time and (n, hips) torque / shaft angle, the trace the fits were made on.
+    """
+
+    fits: tuple[BeltFit, ...]
+    hips: tuple[str, ...]
+    source: str
+    time_s: np.ndarray
+    torque_nm: np.ndarray
+    shaft_angle_rad: np.ndarray
+    robot_belt: dict[str, float] | None = None     # K, C and zeta the robot spec declares, for comparison
+    threshold_nm: float | None = None
+    clamped_leg_motion_rad: float | None = None
+
+    def mean(self) -> dict[str, float]:
+        return mean_fit(list(self.fits))
+
+    def as_dict(self) -> dict:
+        out: dict = {**self.mean(), "source": self.source,
+                     "hips": [{"hip": h, **f.as_dict()} for h, f in zip(self.hips, self.fits)]}
+        if self.robot_belt is not None:
+            out["robot"] = self.robot_belt
+        if self.threshold_nm is not None:
+            out["threshold_nm"] = self.threshold_nm
+        if self.clamped_leg_motion_rad is not None:
+            out["clamped_leg_motion_rad"] = self.clamped_leg_motion_rad
+        return out
+
+
+def read_trace_csv(path) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(time_s, torque_nm, shaft_angle_rad) from a CSV with those three named columns (others ignored)."""
+    p = Path(path)
+    if not p.is_file():
+        raise BeltFitError(f"--trace: file {str(p)!r} does not exist")
+    with p.open(newline="") as fh:
+        reader = csv.DictReader(fh)
+        missing = [c for c in TRACE_COLUMNS if c not in (reader.fieldnames or [])]
+        if missing:
+            raise BeltFitError(f"--trace {p.name}: missing column(s) {', '.join(missing)}; need {', '.join(TRACE_COLUMNS)}")
+        rows = list(reader)
+    try:
+        data = np.array([[float(r[c]) for c in TRACE_COLUMNS] for r in rows], dtype=float)
+    except ValueError as exc:
+        raise BeltFitError(f"--trace {p.name}: a value is not a number ({exc})") from None
+    if data.shape[0] == 0:
+        raise BeltFitError(f"--trace {p.name}: no rows")
+    return data[:, 0], data[:, 1], data[:, 2]
+
+
+def write_trace_csv(path, time_s: np.ndarray, torque_nm: np.ndarray, shaft_angle_rad: np.ndarray) -> None:
+    """Write one hip's trace in the format ``read_trace_csv`` reads."""
+    np.savetxt(path, np.column_stack([time_s, torque_nm, shaft_angle_rad]), delimiter=",",
+               header=",".join(TRACE_COLUMNS), comments="", fmt="%.9g")
+
+
+def identify_from_trace(time_s, torque_nm, shaft_angle_rad, inertia_kg_m2: float, *,
+                        source: str = "trace") -> BeltIdentification:
+    fit = fit_belt_trace(time_s, torque_nm, shaft_angle_rad, inertia_kg_m2)
+    return BeltIdentification(fits=(fit,), hips=("trace",), source=source, time_s=np.asarray(time_s, dtype=float),
+                              torque_nm=np.asarray(torque_nm, dtype=float)[:, None],
+                              shaft_angle_rad=np.asarray(shaft_angle_rad, dtype=float)[:, None])
