@@ -22,6 +22,7 @@ from pawjump.robot import FIELD_NAMES, RobotSpec, RobotSpecError
 UNSPECIFIED = "unspecified"
 _KEY = re.compile(r"[A-Za-z0-9_.-]+")
 _THESIS_TABLE = re.compile(r"^T\d+\.\d+")
+_TAG = re.compile(r"[^\s:;,]+")
 
 
 def _skip_string(text: str, i: int) -> int:
@@ -117,9 +118,9 @@ def robot_sources(path: str | Path | None = None) -> dict[str, str]:
 
 
 def source_tag(source: str) -> str:
-    """First token of a source, trailing punctuation dropped: ``"cal: hips at the bottom"`` -> ``"cal"``."""
-    token = source.split()[0] if source.strip() else UNSPECIFIED
-    return token.rstrip(":;,.") or UNSPECIFIED
+    """A source's first token, up to a colon or space: ``"cal: hips at the bottom"`` -> ``"cal"``."""
+    match = _TAG.match(source.strip())
+    return match.group(0) if match else UNSPECIFIED
 
 
 def is_thesis_value(source: str) -> bool:

@@ -1,0 +1,109 @@
+"""Perturbed conditions (pawjump.perturb) and `pawjump robustness`."""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+import math
+
+import pytest
+from typer.testing import CliRunner
+
+from pawjump.cli import app
+from pawjump.perturb import NUMERIC_FIELDS, perturbed_conditions, uncertain_fields
+from pawjump.robot import RobotSpecError, default_robot, robot_from_mapping
+from pawjump.robot_sources import UNSPECIFIED, robot_sources
+
+runner = CliRunner()
+FIELDS = ("leg_upper_mass_fraction", "friction", "hip_rotor_inertia_kg_m2", "hip_gear_efficiency", "body_inertia_kg_m2")
+META = {f.name: f.metadata for f in dataclasses.fields(default_robot())}
+
+
+def _values(robot, name):
+    value = getattr(robot, name)
+    return list(value) if isinstance(value, tuple) else [value]
+
+
+def test_deterministic_for_a_seed():
+    robot = default_robot()
+    a = perturbed_conditions(robot, 5, 0.02, 7, fields=FIELDS)
+    assert a == perturbed_conditions(robot, 5, 0.02, 7, fields=FIELDS)
+    assert a != perturbed_conditions(robot, 5, 0.02, 8, fields=FIELDS)
+
+
+def test_only_the_chosen_fields_move_within_the_amount_and_battery_range():
+    robot = default_robot()
+    for spec, battery_v in perturbed_conditions(robot, 20, 0.01, 3, fields=FIELDS):
+        assert 36.5 <= battery_v <= 38.5
+        for name in NUMERIC_FIELDS:
+            old, new = _values(robot, name), _values(spec, name)
+            if name not in FIELDS:
+                assert new == old, name
+                continue
+            for o, n in zip(old, new):
+                assert abs(n - o) <= 0.01 * abs(o) * (1 + 1e-12), name
+        assert spec.battery_voltage_v == robot.battery_voltage_v   # the battery is the scenario's, apart
+
+
+def test_perturbed_robots_stay_inside_every_validated_range():
+    # values at the edges of their ranges: a fraction of 1, an efficiency of 1
+    robot = default_robot().replace(leg_upper_mass_fraction=1.0, hip_gear_efficiency=1.0)
+    for spec, _ in perturbed_conditions(robot, 50, 0.05, 1, fields=FIELDS):
+        robot_from_mapping({f.name: getattr(spec, f.name) for f in dataclasses.fields(spec)})   # re-validates
+        for name in FIELDS:
+            low, high, inclusive = META[name]["range"]
+            for x in _values(spec, name):
+                assert (x >= low if inclusive else x > low) and x <= high, (name, x)
+        assert spec.leg_upper_mass_fraction <= 1.0 and spec.hip_gear_efficiency <= 1.0
+
+
+def test_uncertain_fields_exclude_thesis_tables_and_the_battery():
+    sources = {name: UNSPECIFIED for name in NUMERIC_FIELDS}
+    sources.update(body_mass_kg="T2.2", hip_current_limit_a="T2.3 amplifier", friction="cal: floor",
+                   wheel_mass_kg="phys: hub", battery_voltage_v="cal")
+    chosen = uncertain_fields(sources)
+    assert "body_mass_kg" not in chosen and "hip_current_limit_a" not in chosen
+    assert {"friction", "wheel_mass_kg", "contact_dampratio"} <= set(chosen)
+    assert "battery_voltage_v" not in chosen and "name" not in chosen
+    bundled = uncertain_fields(robot_sources())
+    assert all(not robot_sources()[n].startswith("T2.") for n in bundled)
+
+
+@pytest.mark.parametrize("kwargs,fragment", [
+    (dict(fields=("wheel_colour",)), "unknown robot field 'wheel_colour'"),
+    (dict(fields=("name",)), "not a number"),
+    (dict(fields=("battery_voltage_v",)), "battery"),
+])
+def test_bad_fields_are_refused(kwargs, fragment):
+    with pytest.raises(RobotSpecError, match=fragment):
+        perturbed_conditions(default_robot(), 2, 0.01, 0, **kwargs)
+
+
+def test_bad_amount_is_refused():
+    with pytest.raises(ValueError, match="perturb: must be in"):
+        perturbed_conditions(default_robot(), 2, 0.9, 0, fields=FIELDS)
+
+
+def test_robustness_cli_json():
+    args = ["robustness", "--preset", "manual", "--samples", "3", "--seed", "5", "--perturb", "0.01", "--json"]
+    r = runner.invoke(app, args)
+    assert r.exit_code == 0, r.output
+    data = json.loads(r.stdout)
+    assert data["samples"] == 3 and data["seed"] == 5 and isinstance(data["failures"], int)
+    assert data["perturbed_fields"] == list(uncertain_fields(robot_sources()))
+    for metric in ("jump_height_m", "step_clearance_m"):
+        s = data[metric]
+        assert set(s) >= {"mean", "std", "min", "max"}
+        if data["failures"] < 3:
+            assert s["min"] <= s["mean"] <= s["max"] and s["std"] >= 0 and math.isfinite(s["mean"])
+    assert all(36.5 <= p["battery_v"] <= 38.5 for p in data["per_sample"])
+
+
+def test_robustness_cli_table_and_errors():
+    r = runner.invoke(app, ["robustness", "--samples", "2", "--field", "friction"])
+    assert r.exit_code == 0, r.output
+    assert "step_clearance_m" in r.output and "perturbed: friction" in r.output
+    r = runner.invoke(app, ["robustness", "--samples", "2", "--field", "wheel_colour"])
+    assert r.exit_code == 2 and "wheel_colour" in r.output
+    r = runner.invoke(app, ["robustness", "--set", "omega9=3"])
+    assert r.exit_code == 2 and "omega9" in r.output
