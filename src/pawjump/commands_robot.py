@@ -1,5 +1,7 @@
 """CLI commands about the robot itself: robot (its values, sources and derived quantities), identify-belt
-(thesis section 2.4.5) and robustness (the jump under perturbed uncertain values)."""
+(thesis section 2.4.5) and robustness (the jump under perturbed uncertain values).
+
+The library imports sit inside the commands (lazy, for start-up cost: `pawjump --help` stays quick)."""
 
 from __future__ import annotations
 
@@ -42,8 +44,6 @@ def _fmt(value: Any) -> str:
     return str(value)
 
 
-# ---- pawjump robot
-
 def robot_command(
     robot: Optional[Path] = typer.Option(None, "--robot", help="Robot description TOML (default: bundled PAW)."),
     as_json: bool = typer.Option(False, "--json", help="Print one JSON object."),
@@ -77,8 +77,6 @@ def robot_command(
         dtable.add_row(name, _fmt(v["value"]), v["unit"], escape(v["description"]))
     console.print(dtable)
 
-
-# ---- pawjump identify-belt
 
 def identify_belt_command(
     robot: Optional[Path] = typer.Option(None, "--robot", help="Robot description TOML (default: bundled PAW)."),
@@ -144,8 +142,6 @@ def identify_belt_command(
     for path in payload.get("figures", []):
         console.print(f"wrote {path}")
 
-
-# ---- pawjump robustness
 
 def robustness_command(
     preset_name: str = typer.Option("optimized", "--preset", help=f"Parameter preset: {', '.join(PRESETS)}."),

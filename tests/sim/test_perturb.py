@@ -107,3 +107,18 @@ def test_robustness_cli_table_and_errors():
     assert r.exit_code == 2 and "wheel_colour" in r.output
     r = runner.invoke(app, ["robustness", "--set", "omega9=3"])
     assert r.exit_code == 2 and "omega9" in r.output
+
+
+def test_robustness_reads_the_sources_of_the_robot_file(tmp_path):
+    robot = default_robot()
+    lines = []
+    for f in dataclasses.fields(robot):
+        value = getattr(robot, f.name)
+        lines.append(f"{f.name} = {json.dumps(list(value) if isinstance(value, tuple) else value)}"
+                     + ("   # T2.2" if f.name == "friction" else ""))
+    path = tmp_path / "bare.toml"
+    path.write_text("\n".join(lines) + "\n")
+    r = runner.invoke(app, ["robustness", "--robot", str(path), "--samples", "1", "--json"])
+    assert r.exit_code == 0, r.output
+    chosen = json.loads(r.stdout)["perturbed_fields"]
+    assert chosen == [n for n in NUMERIC_FIELDS if n not in ("battery_voltage_v", "friction")]

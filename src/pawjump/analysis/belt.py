@@ -202,8 +202,6 @@ def mean_fit(fits: list[BeltFit]) -> dict[str, float]:
     return {key: float(np.mean([getattr(f, key) for f in fits])) for key in MEAN_KEYS}
 
 
-# The test run on a robot (simulated) or read from a file (measured), fitted hip by hip.
-
 TRACE_COLUMNS = ("time_s", "torque_nm", "shaft_angle_rad")
 
 
