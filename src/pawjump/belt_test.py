@@ -62,6 +62,10 @@ class BeltTestParams:
             raise BeltTestError(f"ramp_rate_rad_s: must be in [0.01, 20] rad/s, got {self.ramp_rate_rad_s}")
         if not (0.05 <= self.ring_down_s <= 10.0):
             raise BeltTestError(f"ring_down_s: must be in [0.05, 10] s, got {self.ring_down_s}")
+        for name in ("front_start_rad", "rear_start_rad"):
+            if not (0.1 <= abs(getattr(self, name)) <= math.pi):
+                raise BeltTestError(f"{name}: its size must be in [0.1, pi] rad (the legs stand up towards 0), "
+                                    f"got {getattr(self, name)}")
 
     def start_angles_rad(self) -> np.ndarray:
         return np.where(FRONT, self.front_start_rad, self.rear_start_rad)
@@ -137,7 +141,10 @@ def _hold(time_s: np.ndarray, angles_rad: np.ndarray) -> Profile:
 def run_belt_test(robot: RobotSpec, params: BeltTestParams | None = None) -> BeltTestTrace:
     """Stretch the belts with the motors, switch the motors off at the threshold, record the ring-down.
 
-    Raises BeltTestError when the commanded stand-up never reaches the threshold torque.
+    The ring-down starts from the pose the motors were switched off in, at rest: the stretch is
+    quasi-static (the shaft creeps at the ramp rate times Kp / (Kp + K_belt)), and the peak ratio of eq. 2.32
+    does not depend on how a linear free oscillation starts. Raises BeltTestError when the commanded
+    stand-up never reaches the threshold torque.
     """
     p = params or BeltTestParams()
     threshold = p.threshold_nm if p.threshold_nm is not None else (
