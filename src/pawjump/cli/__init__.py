@@ -17,9 +17,9 @@ app = typer.Typer(
 def _register_commands() -> None:
     # One module per command group, each with `register(app)`. They keep their library imports inside
     # the commands (lazy imports, for start-up cost), so `pawjump --help` loads no MuJoCo, numba or Optuna.
-    from pawjump.cli import analysis, optimize, sim, simple
+    from pawjump.cli import analysis, optimize, robot, sim, simple
 
-    for group in (sim, optimize, analysis, simple):
+    for group in (sim, optimize, analysis, simple, robot):
         group.register(app)
 
 
