@@ -18,7 +18,7 @@ from typing import Any, Callable, Mapping, Sequence
 import numpy as np
 import optuna
 
-from pawjump import store
+from pawjump import lease, store
 from pawjump.optimize.base import Optimizer
 from pawjump.optimize.evaluators import EvaluationRecord, Evaluator
 from pawjump.optimize.space import OptimizeError
@@ -108,9 +108,17 @@ def run(
     """
     if budget is not None and (int(budget) != budget or budget < 1):
         raise OptimizeError(f"evaluations: must be a positive integer, got {budget}")
+    with lease.hold(study) as held:   # one writer per study (pawjump.lease)
+        return _run(optimizer, evaluator, study, held, budget=budget, on_generation=on_generation,
+                    on_evaluations=on_evaluations)
+
+
+def _run(optimizer, evaluator, study, held, *, budget, on_generation, on_evaluations) -> RunResult:
     started = time.perf_counter()
     clock = _Clock()
-    stored = store.group_by_generation(store.load_evaluations(study))
+    evaluations_stored = store.load_evaluations(study)
+    _refuse_duplicate_slots(study.study_name, evaluations_stored)
+    stored = store.group_by_generation(evaluations_stored)
     bounds = optimizer.space.bounds
     history: list[GenerationSummary] = []
     best_height, best_params = 0.0, None
@@ -134,6 +142,7 @@ def run(
                                   individual=j, optimizer=optimizer.name, wall_time_s=r.wall_time_s, bounds=bounds)
                 for j, r in zip(indices, chunk_records)
             ]
+            held.check()
             clock.timed("store", store.add_trials, study, trial_records)
             if on_evaluations is not None:
                 on_evaluations(len(indices))
@@ -197,3 +206,17 @@ def _replay(generation: int, batch: Sequence[Mapping[str, float]],
     if extra:
         raise ResumeError(f"resume: generation {generation} in the store has individuals {sorted(extra)} beyond the batch of {len(batch)}")
     return records, sum(r is not None for r in records)
+
+
+def _refuse_duplicate_slots(study_name: str, evaluations: Sequence[store.StoredEvaluation]) -> None:
+    """A (generation, individual) slot stored twice means two runs wrote the study at once: refuse it."""
+    counts: dict[tuple[int, int], int] = {}
+    for e in evaluations:
+        counts[(e.generation, e.individual)] = counts.get((e.generation, e.individual), 0) + 1
+    twice = sorted(slot for slot, n in counts.items() if n > 1)
+    if twice:
+        g, i = twice[0]
+        raise ResumeError(
+            f"resume: study {study_name!r} holds {len(twice)} slot(s) stored more than once (first: generation {g}, "
+            f"individual {i}, {counts[twice[0]]} trials): two runs wrote it at once; it cannot be replayed, "
+            "start a new study")
