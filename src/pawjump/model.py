@@ -13,7 +13,7 @@ from dataclasses import dataclass
 import mujoco
 import numpy as np
 
-from pawjump.robot import RobotSpec
+from pawjump.robot import RobotSpec, RobotSpecError
 
 LEGS: tuple[str, ...] = ("fl", "fr", "rl", "rr")   # front-left, front-right, rear-left, rear-right
 FRONT = np.array([True, True, False, False])
@@ -199,7 +199,12 @@ def _index(model: mujoco.MjModel) -> PlantIndex:
 
 
 def build_plant(robot: RobotSpec, *, timestep_s: float = DEFAULT_TIMESTEP_S, obstacle: Obstacle | None = None) -> Plant:
-    model = build_spec(robot, timestep_s=timestep_s, obstacle=obstacle).compile()
+    try:
+        model = build_spec(robot, timestep_s=timestep_s, obstacle=obstacle).compile()
+    except ValueError as exc:   # MuJoCo's compiler refuses the values (e.g. an impossible inertia)
+        message = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
+        raise RobotSpecError(f"robot {robot.name!r}: MuJoCo cannot build a model from it: "
+                             f"{message.removeprefix('Error: ')}") from exc
     return Plant(robot=robot, model=model, index=_index(model))
 
 

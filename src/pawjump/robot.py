@@ -7,15 +7,21 @@ its unit and its allowed range; the TOML comments and ``docs/robot.md`` carry ea
 from __future__ import annotations
 
 import math
-import tomllib
 from dataclasses import dataclass, field, fields, replace
 from importlib import resources
 from pathlib import Path
 from typing import Any, Mapping
 
+from pawjump import tomlfile
+
 POSITIVE = (0.0, math.inf, False)   # (low, high, low inclusive)
-NONNEG = (0.0, math.inf, True)
-FRACTION = (0.0, 1.0, False)
+# Physically defensible ranges a MuJoCo model of a wheeled-leg quadruped can simulate (issue 14, item 7):
+# from a toy (0.1 kg body, 5 mm wheels) to a large machine (1 t, 5 m); below the lower bounds the
+# compiler refuses masses/inertias (mjMINVAL) or the drivetrain divides by zero (efficiency 0).
+RATIO = (0.01, 1e4, True)             # a gear, belt or bevel stage, motor turns per output turn
+EFFICIENCY = (0.05, 1.0, True)        # a transmission stage's efficiency
+MOTOR_CONSTANT = (1e-4, 10.0, True)   # torque constant N m/A, speed constant V s/rad
+CONTROL_GAIN = (0.0, 1e6, True)       # PID gains and integral limits
 
 
 class RobotSpecError(ValueError):
@@ -33,66 +39,66 @@ class RobotSpec:
     name: str = field(metadata={"unit": "", "range": None})
     provenance: str = field(metadata={"unit": "", "range": None})
     # body
-    body_length_m: float = _f("m")
-    body_front_width_m: float = _f("m")
-    body_rear_width_m: float = _f("m")
-    body_height_m: float = _f("m")
-    hip_separation_m: float = _f("m")
-    body_mass_kg: float = _f("kg")
-    body_inertia_kg_m2: tuple[float, float, float] = _f("kg m^2")   # [roll, pitch, yaw] about x fwd, y left, z up
+    body_length_m: float = _f("m", (0.02, 5.0, True))
+    body_front_width_m: float = _f("m", (0.02, 5.0, True))
+    body_rear_width_m: float = _f("m", (0.02, 5.0, True))
+    body_height_m: float = _f("m", (0.01, 5.0, True))
+    hip_separation_m: float = _f("m", (0.01, 5.0, True))
+    body_mass_kg: float = _f("kg", (0.1, 1000.0, True))
+    body_inertia_kg_m2: tuple[float, float, float] = _f("kg m^2", (1e-6, 1000.0, True))   # [roll, pitch, yaw] about x fwd, y left, z up
     hip_height_above_body_centre_m: float = _f("m", (-1.0, 1.0, True))
-    leg_lateral_offset_m: float = _f("m", NONNEG)
+    leg_lateral_offset_m: float = _f("m", (0.0, 1.0, True))
     # leg
-    leg_length_m: float = _f("m")
-    leg_mass_kg: float = _f("kg")
-    leg_upper_mass_fraction: float = _f("-", FRACTION)
-    leg_stiffness_n_m: float = _f("N/m")
-    leg_damping_n_s_m: float = _f("N s/m", NONNEG)
-    leg_travel_m: float = _f("m")
-    wheel_radius_m: float = _f("m")
-    wheel_mass_kg: float = _f("kg")
-    wheel_rotor_inertia_kg_m2: float = _f("kg m^2", NONNEG)
+    leg_length_m: float = _f("m", (0.02, 3.0, True))
+    leg_mass_kg: float = _f("kg", (0.01, 100.0, True))
+    leg_upper_mass_fraction: float = _f("-", (0.01, 1.0, True))
+    leg_stiffness_n_m: float = _f("N/m", (1.0, 1e7, True))
+    leg_damping_n_s_m: float = _f("N s/m", (0.0, 1e5, True))
+    leg_travel_m: float = _f("m", (0.001, 1.0, True))
+    wheel_radius_m: float = _f("m", (0.005, 1.0, True))
+    wheel_mass_kg: float = _f("kg", (0.005, 100.0, True))
+    wheel_rotor_inertia_kg_m2: float = _f("kg m^2", (0.0, 0.1, True))
     # hip drive
-    hip_gear_ratio: float = _f("-")
-    hip_gear_efficiency: float = _f("-", (0.0, 1.0, True))
-    hip_belt_ratio: float = _f("-")
-    hip_belt_efficiency: float = _f("-", (0.0, 1.0, True))
-    belt_stiffness_nm_rad: float = _f("N m/rad")
-    belt_damping_nm_s_rad: float = _f("N m s/rad", NONNEG)
-    hip_rotor_inertia_kg_m2: float = _f("kg m^2")
-    hip_current_limit_a: float = _f("A")
-    hip_amp_input_gain_a_v: float = _f("A/V")
-    hip_amp_kp_v_a: float = _f("V/A", NONNEG)
-    hip_amp_ki_v_a_s: float = _f("V/(A s)", NONNEG)
-    hip_torque_constant_nm_a: float = _f("N m/A")
-    hip_speed_constant_v_s_rad: float = _f("V s/rad")
-    hip_resistance_ohm: float = _f("ohm")
-    hip_inductance_h: float = _f("H")
+    hip_gear_ratio: float = _f("-", RATIO)
+    hip_gear_efficiency: float = _f("-", EFFICIENCY)
+    hip_belt_ratio: float = _f("-", RATIO)
+    hip_belt_efficiency: float = _f("-", EFFICIENCY)
+    belt_stiffness_nm_rad: float = _f("N m/rad", (0.1, 1e7, True))
+    belt_damping_nm_s_rad: float = _f("N m s/rad", (0.0, 1e5, True))
+    hip_rotor_inertia_kg_m2: float = _f("kg m^2", (1e-10, 0.1, True))
+    hip_current_limit_a: float = _f("A", (0.01, 1000.0, True))
+    hip_amp_input_gain_a_v: float = _f("A/V", (1e-3, 1e3, True))
+    hip_amp_kp_v_a: float = _f("V/A", (0.0, 1e4, True))
+    hip_amp_ki_v_a_s: float = _f("V/(A s)", (0.0, 1e4, True))
+    hip_torque_constant_nm_a: float = _f("N m/A", MOTOR_CONSTANT)
+    hip_speed_constant_v_s_rad: float = _f("V s/rad", MOTOR_CONSTANT)
+    hip_resistance_ohm: float = _f("ohm", (1e-3, 1e3, True))
+    hip_inductance_h: float = _f("H", (1e-7, 1.0, True))
     # wheel drive
-    wheel_gear_ratio: float = _f("-")
-    wheel_gear_efficiency: float = _f("-", (0.0, 1.0, True))
-    wheel_bevel_ratio: float = _f("-")
-    wheel_bevel_efficiency: float = _f("-", (0.0, 1.0, True))
-    wheel_torque_constant_nm_a: float = _f("N m/A")
-    wheel_speed_constant_v_s_rad: float = _f("V s/rad")
-    wheel_amp_resistance_ohm: float = _f("ohm", NONNEG)
-    wheel_resistance_ohm: float = _f("ohm")
+    wheel_gear_ratio: float = _f("-", RATIO)
+    wheel_gear_efficiency: float = _f("-", EFFICIENCY)
+    wheel_bevel_ratio: float = _f("-", RATIO)
+    wheel_bevel_efficiency: float = _f("-", EFFICIENCY)
+    wheel_torque_constant_nm_a: float = _f("N m/A", MOTOR_CONSTANT)
+    wheel_speed_constant_v_s_rad: float = _f("V s/rad", MOTOR_CONSTANT)
+    wheel_amp_resistance_ohm: float = _f("ohm", (0.0, 1e3, True))
+    wheel_resistance_ohm: float = _f("ohm", (1e-3, 1e3, True))
     # battery
-    battery_voltage_v: float = _f("V")
-    battery_resistance_ohm: float = _f("ohm", NONNEG)
+    battery_voltage_v: float = _f("V", (1.0, 1000.0, True))
+    battery_resistance_ohm: float = _f("ohm", (0.0, 100.0, True))
     # control (Table 2.1)
-    hip_kp_nm_rad: float = _f("N m/rad", NONNEG)
-    hip_kd_nm_s_rad: float = _f("N m s/rad", NONNEG)
-    hip_ki_nm_rad_s: float = _f("N m/(rad s)", NONNEG)
-    hip_integral_limit_rad_s: float = _f("rad s", NONNEG)
-    wheel_kp_nm_rad: float = _f("N m/rad", NONNEG)
-    wheel_kd_nm_s_rad: float = _f("N m s/rad", NONNEG)
-    wheel_ki_nm_rad_s: float = _f("N m/(rad s)", NONNEG)
-    wheel_integral_limit_rad_s: float = _f("rad s", NONNEG)
+    hip_kp_nm_rad: float = _f("N m/rad", CONTROL_GAIN)
+    hip_kd_nm_s_rad: float = _f("N m s/rad", CONTROL_GAIN)
+    hip_ki_nm_rad_s: float = _f("N m/(rad s)", CONTROL_GAIN)
+    hip_integral_limit_rad_s: float = _f("rad s", CONTROL_GAIN)
+    wheel_kp_nm_rad: float = _f("N m/rad", CONTROL_GAIN)
+    wheel_kd_nm_s_rad: float = _f("N m s/rad", CONTROL_GAIN)
+    wheel_ki_nm_rad_s: float = _f("N m/(rad s)", CONTROL_GAIN)
+    wheel_integral_limit_rad_s: float = _f("rad s", CONTROL_GAIN)
     # contact
-    friction: float = _f("-")
-    contact_timeconst_s: float = _f("s")
-    contact_dampratio: float = _f("-")
+    friction: float = _f("-", (0.01, 10.0, True))
+    contact_timeconst_s: float = _f("s", (1e-4, 1.0, True))
+    contact_dampratio: float = _f("-", (0.01, 10.0, True))
 
     def __post_init__(self) -> None:
         for f in fields(self):
@@ -101,6 +107,10 @@ class RobotSpec:
             raise RobotSpecError(
                 f"wheel_radius_m: must be below leg_length_m - leg_travel_m = "
                 f"{self.leg_length_m - self.leg_travel_m:.4f} m, got {self.wheel_radius_m}")
+        inertia = sorted(self.body_inertia_kg_m2)
+        if inertia[2] > inertia[0] + inertia[1]:   # principal moments of any rigid body (MuJoCo checks it too)
+            raise RobotSpecError(f"body_inertia_kg_m2: no rigid body has these principal moments {list(self.body_inertia_kg_m2)} "
+                                 "(the largest must not exceed the sum of the other two)")
         if self.hip_separation_m > self.body_length_m:
             raise RobotSpecError(f"hip_separation_m: must not exceed body_length_m = {self.body_length_m} m, got {self.hip_separation_m}")
 
@@ -193,11 +203,11 @@ def load_robot(path: str | Path | None = None) -> RobotSpec:
         p = Path(path)
         if not p.is_file():
             raise RobotSpecError(f"robot file {str(p)!r} does not exist")
-        text, source = p.read_text(), str(p)
-    try:
-        data = tomllib.loads(text)
-    except tomllib.TOMLDecodeError as exc:
-        raise RobotSpecError(f"{source}: not valid TOML: {exc}") from exc
+        text, source = None, str(p)
+    try:   # size and nesting limits: pawjump.tomlfile
+        data = tomlfile.read_toml(source) if text is None else tomlfile.loads(text, source=source)
+    except tomlfile.TomlFileError as exc:
+        raise RobotSpecError(str(exc)) from None
     return robot_from_mapping(data)
 
 

@@ -43,7 +43,7 @@ def test_invalid_values_are_refused_with_the_field_named(field, value, fragment)
 def test_out_of_range_error_states_the_allowed_range():
     data = _as_mapping(default_robot())
     data["body_mass_kg"] = -3
-    with pytest.raises(RobotSpecError, match=r"allowed range \(0.0, inf\)"):
+    with pytest.raises(RobotSpecError, match=r"allowed range \[0.1, 1000.0\]"):
         robot_from_mapping(data)
 
 
