@@ -260,3 +260,12 @@ def crossing_and_obstacle_metrics(trace: Trace, robot: RobotSpec, obstacle: Obst
         out.update(obstacle_height_m=obstacle.height_m, obstacle_distance_m=obstacle.distance_m,
                    obstacle_cleared=bool(on_top.all() and not failed))
     return out
+
+
+def finite_metrics(metrics: dict[str, Any]) -> tuple[dict[str, Any], list[str]]:
+    """``metrics`` with every non-finite float (NaN, inf) replaced by None, and the names replaced.
+
+    No NaN leaves the simulation: a result, its JSON and the store see None ("not measured") instead.
+    """
+    bad = [k for k, v in metrics.items() if isinstance(v, float) and not math.isfinite(v)]
+    return {k: (None if k in bad else v) for k, v in metrics.items()}, bad

@@ -198,6 +198,28 @@ def _index(model: mujoco.MjModel) -> PlantIndex:
     )
 
 
+# Every MuJoCo warning means the step's result cannot be trusted: the bad-state ones (MuJoCo then resets
+# the data to the model's default pose, which reads as a flip or a jump), a full contact or constraint
+# buffer (contacts dropped), a bad control or a non-positive inertia.
+MUJOCO_WARNINGS: dict[str, str] = {
+    "mjWARN_BADQPOS": "bad position (qpos non-finite or huge; MuJoCo reset the state)",
+    "mjWARN_BADQVEL": "bad velocity (qvel non-finite or huge; MuJoCo reset the state)",
+    "mjWARN_BADQACC": "bad acceleration (qacc non-finite or huge; MuJoCo reset the state)",
+    "mjWARN_BADCTRL": "bad control (ctrl non-finite or huge)",
+    "mjWARN_CONTACTFULL": "contact buffer full (contacts dropped)",
+    "mjWARN_CNSTRFULL": "constraint buffer full (constraints dropped)",
+    "mjWARN_INERTIA": "non-positive-definite inertia",
+}
+
+
+def mujoco_warning(data: mujoco.MjData) -> str | None:
+    """The first MuJoCo warning raised in ``data`` (as a phrase), or None: any of them is a divergence."""
+    for name, phrase in MUJOCO_WARNINGS.items():
+        if data.warning[getattr(mujoco.mjtWarning, name)].number > 0:
+            return f"{phrase}, {name}"
+    return None
+
+
 def build_plant(robot: RobotSpec, *, timestep_s: float = DEFAULT_TIMESTEP_S, obstacle: Obstacle | None = None) -> Plant:
     try:
         model = build_spec(robot, timestep_s=timestep_s, obstacle=obstacle).compile()

@@ -52,6 +52,13 @@ ACCELERATION_TIME_S = 0.5         # τ
 FRONT_WHEEL_FREE_END_S = 0.7      # front wheels spin freely from τ to here (section 5.1)
 
 
+# What a jump parameter may be at all (wider than the Table 5.4 search bounds, which the unclipped GA
+# may leave): a leg angle within half a turn, a wheel speed within 1000 rad/s (PAW's wheel motors reach
+# ~170 rad/s at the wheel; 1e308 overflowed the profile into NaN), a time within the 5 s profile.
+VALID_RANGE_BY_UNIT: dict[str, tuple[float, float]] = {"rad": (-math.pi, math.pi), "rad/s": (-1000.0, 1000.0),
+                                                      "s": (0.0, 5.0)}
+
+
 class ParameterError(ValueError):
     """A jump parameter is unknown, non-finite or cannot form a profile."""
 
@@ -78,6 +85,10 @@ class JumpParams:
                 raise ParameterError(f"{f.name}: expected a number, got {value!r}") from exc
             if not math.isfinite(value):
                 raise ParameterError(f"{f.name}: must be finite, got {value}")
+            unit = PARAMETERS_BY_NAME[f.name].unit
+            low, high = VALID_RANGE_BY_UNIT[unit]
+            if not low <= value <= high:
+                raise ParameterError(f"{f.name}: {value:g} {unit} is outside the allowed range [{low:g}, {high:g}] {unit}")
             object.__setattr__(self, f.name, value)
         self._check_timing()
 

@@ -52,7 +52,7 @@ class RobotSpec:
     leg_length_m: float = _f("m", (0.02, 3.0, True))
     leg_mass_kg: float = _f("kg", (0.01, 100.0, True))
     leg_upper_mass_fraction: float = _f("-", (0.01, 1.0, True))
-    leg_stiffness_n_m: float = _f("N/m", (1.0, 1e7, True))
+    leg_stiffness_n_m: float = _f("N/m", (1.0, 1e9, True))
     leg_damping_n_s_m: float = _f("N s/m", (0.0, 1e5, True))
     leg_travel_m: float = _f("m", (0.001, 1.0, True))
     wheel_radius_m: float = _f("m", (0.005, 1.0, True))

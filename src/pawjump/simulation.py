@@ -24,7 +24,7 @@ from pawjump.behaviours import (JumpTiming, StandingJumpParams, StandUpParams, i
 from pawjump.control import Profile, pid_torque
 from pawjump.drivetrain import (battery_voltage, drivetrain_constants, hip_amp_motor_step, wheel_duty_factor,
                                 wheel_motor_current)
-from pawjump.model import DEFAULT_TIMESTEP_S, FRONT, Obstacle, Plant, build_plant
+from pawjump.model import DEFAULT_TIMESTEP_S, FRONT, Obstacle, Plant, build_plant, mujoco_warning
 from pawjump.parameters import ACCELERATION_TIME_S, JumpParams, ParameterError
 from pawjump.robot import RobotSpec, default_robot, load_robot
 from pawjump.metrics import (TIPBACK_MIN_LIFT_S, TIPBACK_WINDOW_S, crossing_and_obstacle_metrics,  # noqa: F401
@@ -221,15 +221,15 @@ def run_profile(plant: Plant, profile: Profile, qpos0: np.ndarray, *, should_sto
     log = np.zeros((n, len(LOG_COLUMNS)))
     every = int(qpos_every)
     frames = np.zeros(((n + every - 1) // every if every else 1, model.nq))
-    bad_qacc = mujoco.mjtWarning.mjWARN_BADQACC
     args = (model._address, data._address, data.qpos, data.qvel, data.qacc, data.sensordata, data.xpos, data.xmat,
             data.subtree_com, data.ctrl, prof, consts, state, ix, log, frames, every)
     diverged = None
     k = 0
     while k < n:
         k, status = _run_chunk(k, min(k + check_every, n), *args)
-        if status or data.warning[bad_qacc].number > 0:
-            diverged = f"simulation diverged (non-finite or bad accelerations) at t={k * model.opt.timestep:.4f} s"
+        warned = mujoco_warning(data)   # every MuJoCo warning, not only bad accelerations
+        if status or warned:
+            diverged = f"simulation diverged ({warned or 'non-finite state'}) at t={k * model.opt.timestep:.4f} s"
             break
         if should_stop is not None and should_stop(log, k - 1):
             break
@@ -330,6 +330,10 @@ def simulate(params: JumpParams | Mapping[str, float], *, robot: RobotSpec | str
     metrics.update(crossing_and_obstacle_metrics(trace, spec, scenario.obstacle, reason is not None))
     if scenario.timing is not None:
         metrics["rolling_s"] = scenario.timing.rolling_s
+    metrics, not_finite = M.finite_metrics(metrics)
+    if not_finite and reason is None:
+        height, reason = 0.0, f"non-finite metric(s): {', '.join(not_finite)}"
+        metrics.update(jump_height_m=0.0, failed=True, failure_reason=reason)
     return JumpResult(p, height, reason is not None, reason, metrics, trace if keep_trace else None)
 
 

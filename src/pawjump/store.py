@@ -317,10 +317,13 @@ def _bulk_insert(storage: optuna.storages.RDBStorage, study_id: int, records: Se
 
 
 def _jsonable(value: Any) -> Any:
+    """JSON-able, with NaN and infinities as None (no NaN is written to the store)."""
     if isinstance(value, np.generic):
-        return value.item()
+        value = value.item()
+    if isinstance(value, float) and not math.isfinite(value):
+        return None
     if isinstance(value, np.ndarray):
-        return value.tolist()
+        return _jsonable(value.tolist())
     if isinstance(value, Mapping):
         return {str(k): _jsonable(v) for k, v in value.items()}
     if isinstance(value, (list, tuple)):
