@@ -11,6 +11,8 @@ from typing import Any, List, Optional
 
 import typer
 
+from pawjump import preflight
+
 OBJECTIVE_HELP = "simulation (default) or synthetic[:DELAY_S] (a bowl with a known maximum, for tests)"
 
 
@@ -152,12 +154,15 @@ def optimize(
 
     err = Console(stderr=True, soft_wrap=True)
     try:
-        plan, study_obj, evaluator = _prepare(opts)
+        preflight.output_dir(plot, "--plot")
+        with preflight.store_errors(opts["storage"] or "the default store"):
+            plan, study_obj, evaluator = _prepare(opts)
     except (ValueError, RuntimeError) as exc:
         err.print(f"[bold red]error:[/] {exc}", highlight=False)
         raise typer.Exit(2) from None
     try:
-        result = _run(plan, study_obj, evaluator, err, quiet=json_out)
+        with preflight.store_errors(plan.storage_url):
+            result = _run(plan, study_obj, evaluator, err, quiet=json_out)
     except KeyboardInterrupt:
         err.print(f"interrupted; stored evaluations are kept. Continue with the same command and --resume "
                   f"(study {plan.study_name!r} in {plan.storage_url}).", highlight=False)
@@ -167,7 +172,10 @@ def optimize(
         raise typer.Exit(1) from None
     finally:
         evaluator.close()
-    _report(plan, result, json_out=json_out, plot=plot)
+    plot_error = _report(plan, result, json_out=json_out, plot=plot)
+    if plot_error:   # the run's result is printed and stored; only the figure is missing
+        err.print(f"[bold red]error:[/] {plot_error}", highlight=False)
+        raise typer.Exit(1)
 
 
 def _prepare(opts: dict[str, Any]):
@@ -179,7 +187,9 @@ def _prepare(opts: dict[str, Any]):
     config = plan.settings.resume_config(plan.space)
     if plan.design is not None:
         config["design"] = plan.design.config()
+    preflight.storage_url(plan.storage_url)
     storage = store.open_storage(plan.storage_url)
+    preflight.writable_store(storage)
     evaluator = make_evaluator(plan.objective, workers=opts["workers"], dask=opts["dask"], batch_size=opts["batch_size"],
                                dask_timeout_s=opts["dask_timeout"])
     try:
@@ -232,13 +242,18 @@ def _fmt(value: float | None) -> str:
     return f"{value:.4g}"
 
 
-def _report(plan: _Plan, result, *, json_out: bool, plot: Path | None) -> None:
+def _report(plan: _Plan, result, *, json_out: bool, plot: Path | None) -> str | None:
+    """Print the result (JSON or table) and write the plot; returns the plot's error, if any."""
     from rich.console import Console
     from rich.table import Table
 
     from pawjump.optimize import report
 
-    files = report.write_convergence(result.history, plot) if plot is not None else []
+    files, plot_error = [], None
+    try:
+        files = report.write_convergence(result.history, plot) if plot is not None else []
+    except OSError as exc:
+        plot_error = f"--plot: cannot write the convergence plot to {str(plot)!r}: {exc.strerror or exc}"
     if json_out:
         summary = report.summary_json(result, optimizer=plan.settings.optimizer, study=plan.study_name, storage=plan.storage_url)
         if plan.design is not None:
@@ -246,7 +261,7 @@ def _report(plan: _Plan, result, *, json_out: bool, plot: Path | None) -> None:
         if files:
             summary["plot"] = [str(f) for f in files]
         typer.echo(json.dumps(summary, indent=2, default=str))
-        return
+        return plot_error
     out = Console()
     table = Table(title=f"best of {result.evaluations} evaluations beside the thesis (Tables 5.3, 5.5)")
     for column in ("parameter", "unit", "best", "Table 5.5", "Table 5.3", "bounds"):
@@ -270,6 +285,7 @@ def _report(plan: _Plan, result, *, json_out: bool, plot: Path | None) -> None:
     out.print("Table 5.5 prints delta_r1 as 53.6 deg; the registry reads it as 0.536 rad.", style="dim", highlight=False)
     for f in files:
         out.print(f"wrote {f}", highlight=False)
+    return plot_error
 
 
 def _design_json(design, best_params) -> dict[str, Any]:

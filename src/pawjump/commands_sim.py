@@ -11,6 +11,7 @@ import typer
 from rich.console import Console
 from rich.table import Table
 
+from pawjump import preflight
 from pawjump.parameters import PRESETS, ParameterError, preset
 from pawjump.robot import RobotSpecError
 
@@ -36,7 +37,7 @@ def parse_assignments(items: list[str] | None) -> dict[str, float]:
 
 
 def _fail(message: str) -> None:
-    console.print(f"[red]error:[/red] {message}", highlight=False)
+    console.print(f"[red]error:[/red] {message}", highlight=False, soft_wrap=True)   # one line, however long
     raise typer.Exit(code=2)
 
 
@@ -92,6 +93,7 @@ def simulate_command(
     from pawjump.simulation import simulate
 
     try:
+        preflight.output_dir(plot, "--plot")
         params = preset(preset_name).replace(**parse_assignments(set_))
         spec = load_robot(robot)
         scenario = scenario_from_options(params, spec, battery_v, obstacle_height, obstacle_distance, time_to_obstacle)
@@ -119,8 +121,9 @@ def standup_command(
     from pawjump.simulation import stand_up
 
     try:
+        preflight.output_dir(plot, "--plot")
         spec = load_robot(robot)
-    except RobotSpecError as exc:
+    except (RobotSpecError, ValueError) as exc:
         _fail(str(exc))
     result = stand_up(robot=spec)
     payload = result.metrics()
@@ -193,6 +196,7 @@ def animate_command(
     if renderer not in ("auto", "mujoco", "matplotlib"):
         _fail(f"--renderer: must be auto, mujoco or matplotlib, got {renderer!r}")
     try:
+        preflight.output_file(out, "--out", suffixes=(".gif", ".mp4"))
         params = preset(preset_name).replace(**parse_assignments(set_))
         spec = load_robot(robot)
         scenario = scenario_from_options(params, spec, None, obstacle_height, obstacle_distance, time_to_obstacle)

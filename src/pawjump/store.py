@@ -127,6 +127,8 @@ def _check_sqlite_directory(url: str) -> None:
     prefix = "sqlite:///"
     if not url.startswith(prefix) or url in ("sqlite://", "sqlite:///:memory:"):
         return
+    if url[len(prefix):].startswith("file:"):   # an SQLite URI (``?uri=true``, e.g. mode=ro): SQLite checks it
+        return
     path = Path(url[len(prefix):].split("?", 1)[0])
     if not path.parent.is_dir():
         raise StoreError(f"storage: cannot open {url!r}: directory {str(path.parent)!r} does not exist")

@@ -19,6 +19,7 @@ reschedules the tasks of a worker that dies by itself before reporting a failure
 from __future__ import annotations
 
 import math
+import os
 import time
 from concurrent.futures import ThreadPoolExecutor, as_completed
 from concurrent.futures.process import BrokenProcessPool, ProcessPoolExecutor
@@ -26,6 +27,7 @@ from dataclasses import dataclass, field, replace
 from typing import Any, Callable, Mapping, Protocol, Sequence
 
 from pawjump.optimize.space import OptimizeError
+from pawjump.optimize.worker_guard import exit_with_parent
 
 ChunkCallback = Callable[[list[int], list["EvaluationRecord"]], None]
 
@@ -226,7 +228,8 @@ class LocalPoolEvaluator:
 
     def _pool(self) -> ProcessPoolExecutor:
         if self._executor is None:
-            self._executor = ProcessPoolExecutor(max_workers=self.workers, mp_context=self._context)
+            self._executor = ProcessPoolExecutor(max_workers=self.workers, mp_context=self._context,
+                                                 initializer=exit_with_parent, initargs=(os.getpid(),))
         return self._executor
 
     def _discard_pool(self) -> None:
@@ -264,7 +267,8 @@ class LocalPoolEvaluator:
                 collector.deliver([futures[future]], [future.result()])
 
     def _isolated(self, params: dict[str, float], first: str) -> EvaluationRecord:
-        with ProcessPoolExecutor(max_workers=1, mp_context=self._context) as single:
+        with ProcessPoolExecutor(max_workers=1, mp_context=self._context, initializer=exit_with_parent,
+                                 initargs=(os.getpid(),)) as single:
             try:
                 return single.submit(run_chunk, self.objective, [params]).result()[0]
             except Exception as exc:
