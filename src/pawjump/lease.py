@@ -116,9 +116,12 @@ class StudyLease:
         current = self.holder()
         now = time.time()
         if current is None:   # released between our insert and our read: try once more
-            with self.engine.begin() as conn:
-                conn.execute(sa.insert(_LEASES).values(**row))
-            return
+            try:
+                with self.engine.begin() as conn:
+                    conn.execute(sa.insert(_LEASES).values(**row))
+                return
+            except IntegrityError:
+                raise StudyLockedError(f"study: {self.study_name!r} was just taken by another run") from None
         if not self._stale(current, now):
             raise StudyLockedError(
                 f"study: {self.study_name!r} is being written by another run ({current.describe(now)}); "

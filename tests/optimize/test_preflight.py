@@ -138,3 +138,14 @@ def test_worker_processes_exit_with_their_parent(tmp_path):
     for w in alive:   # do not leave them behind if the test fails
         os.kill(w, signal.SIGKILL)
     assert not alive
+
+
+def test_corrupt_store_in_an_analysis_is_one_line(tmp_path):
+    db = tmp_path / "c.db"
+    assert _invoke("--generations", "6", "--storage", str(db), "--json").exit_code == 0
+    size = db.stat().st_size
+    with db.open("r+b") as handle:
+        handle.seek(4096)
+        handle.write(os.urandom(size - 4096))
+    result = CliRunner().invoke(app, ["analyze", "rsm", "--storage", str(db), "--study", "paw-ga-seed0"])
+    assert result.exit_code == 2 and result.output.count("\n") == 1 and result.output.startswith("error: storage:")

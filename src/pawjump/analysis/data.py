@@ -64,7 +64,8 @@ def study_names(storage: str) -> list[str]:
     except UnknownStudyError:
         raise
     except Exception as exc:  # SQLAlchemy/Optuna raise many types for a bad URL
-        raise UnknownStudyError(f"storage: cannot open {storage!r}: {exc}") from exc
+        first = (str(exc).strip().splitlines() or [""])[0]   # one line: SQLAlchemy appends the SQL and a link
+        raise UnknownStudyError(f"storage: cannot open {storage!r}: {first or type(exc).__name__}") from exc
 
 
 def trials_dataframe(storage: str, study_name: str) -> pd.DataFrame:
