@@ -149,3 +149,22 @@ def test_corrupt_store_in_an_analysis_is_one_line(tmp_path):
         handle.write(os.urandom(size - 4096))
     result = CliRunner().invoke(app, ["analyze", "rsm", "--storage", str(db), "--study", "paw-ga-seed0"])
     assert result.exit_code == 2 and result.output.count("\n") == 1 and result.output.startswith("error: storage:")
+
+
+def test_locked_store_is_one_line(tmp_path):
+    import sqlite3
+
+    import optuna
+
+    db = tmp_path / "l.db"
+    url = f"sqlite:///{db}"
+    store.open_storage(url)
+    impatient = optuna.storages.RDBStorage(url, engine_kwargs={"connect_args": {"timeout": 0.1}})
+    holder = sqlite3.connect(db)
+    holder.execute("BEGIN EXCLUSIVE")   # another process holds the write lock
+    try:
+        with pytest.raises(store.StoreError, match=r"^storage: '.*l.db' is not writable: OperationalError: database is locked$"):
+            preflight.writable_store(impatient)
+    finally:
+        holder.rollback()
+        holder.close()
