@@ -25,7 +25,7 @@ from numba import njit
 from pawjump.control import PROFILE_BLOCKS, Profile, pid_torque
 from pawjump.drivetrain import (CONSTANT_NAMES, battery_voltage, drivetrain_constants, hip_amp_motor_step,
                                 wheel_duty_factor, wheel_motor_current)
-from pawjump.model import Obstacle, Plant, build_plant, static_crouch_pose
+from pawjump.model import Obstacle, Plant, build_plant, mujoco_warning, static_crouch_pose
 from pawjump.robot import RobotSpec
 from pawjump.trace import (C_B_TOUCH, C_BODY, C_CG, C_COMPRESSION, C_HIP_ANGLE, C_HIP_DES, C_HIP_I, C_HIP_T, C_IB,
                            C_PITCH, C_SHAFT, C_UP, C_VB, C_W_DES, C_W_POS, C_W_SPEED, C_W_TOUCH, C_WHEEL_I,
@@ -235,15 +235,15 @@ def run_profile(plant: Plant, profile: Profile, qpos0: np.ndarray, *, should_sto
     log = np.zeros((n, len(LOG_COLUMNS)))
     every = int(qpos_every)
     frames = np.zeros(((n + every - 1) // every if every else 1, model.nq))
-    bad_qacc = mujoco.mjtWarning.mjWARN_BADQACC
     args = (model._address, data._address, data.qpos, data.qvel, data.qacc, data.sensordata, data.xpos, data.xmat,
             data.subtree_com, data.ctrl, prof, consts, state, ix, log, frames, every)
     diverged = None
     k = 0
     while k < n:
         k, status = _run_chunk(k, min(k + check_every, n), *args)
-        if status or data.warning[bad_qacc].number > 0:
-            diverged = f"simulation diverged (non-finite or bad accelerations) at t={k * model.opt.timestep:.4f} s"
+        warned = mujoco_warning(data)   # every MuJoCo warning, not only bad accelerations
+        if status or warned:
+            diverged = f"simulation diverged ({warned or 'non-finite state'}) at t={k * model.opt.timestep:.4f} s"
             break
         if should_stop is not None and should_stop(log, k - 1):
             break

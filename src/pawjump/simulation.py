@@ -138,6 +138,10 @@ def simulate(params: JumpParams | Mapping[str, float], *, robot: RobotSpec | str
     metrics.update(crossing_and_obstacle_metrics(trace, spec, scenario.obstacle, reason is not None))
     if scenario.timing is not None:
         metrics["rolling_s"] = scenario.timing.rolling_s
+    metrics, not_finite = M.finite_metrics(metrics)
+    if not_finite and reason is None:
+        height, reason = 0.0, f"non-finite metric(s): {', '.join(not_finite)}"
+        metrics.update(jump_height_m=0.0, failed=True, failure_reason=reason)
     return JumpResult(p, height, reason is not None, reason, metrics, trace if keep_trace else None)
 
 

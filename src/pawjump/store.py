@@ -76,6 +76,8 @@ def _sqlite_path(url: str) -> Path | None:
     prefix = "sqlite:///"
     if not url.startswith(prefix) or url in ("sqlite://", "sqlite:///:memory:"):
         return None
+    if url[len(prefix):].startswith("file:"):   # an SQLite URI (``?uri=true``, e.g. mode=ro): SQLite checks it
+        return None
     return Path(url[len(prefix):].split("?", 1)[0])
 
 
@@ -318,10 +320,13 @@ def _bulk_insert(storage: optuna.storages.RDBStorage, study_id: int, records: Se
 
 
 def _jsonable(value: Any) -> Any:
+    """JSON-able, with NaN and infinities as None (no NaN is written to the store)."""
     if isinstance(value, np.generic):
-        return value.item()
+        value = value.item()
+    if isinstance(value, float) and not math.isfinite(value):
+        return None
     if isinstance(value, np.ndarray):
-        return value.tolist()
+        return _jsonable(value.tolist())
     if isinstance(value, Mapping):
         return {str(k): _jsonable(v) for k, v in value.items()}
     if isinstance(value, (list, tuple)):
