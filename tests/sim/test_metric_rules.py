@@ -1,0 +1,249 @@
+"""Every rule of the jump metrics on constructed traces with a known answer (no simulation).
+
+A trace is built column by column through ``pawjump.trace``'s layout: each wheel rolls forward at 1 m/s
+and flies a parabolic arc (in time, hence also in x) of chosen start, end and apex; a wheel touches the
+ground (50 N) exactly while its arc is at zero. Two equal parabolas of width w in x whose starts are d
+apart cross at the height H (1 - (d / w)^2), halfway between their apices: that is the known answer.
+"""
+
+import math
+
+import numpy as np
+import pytest
+
+from pawjump.metrics import (CLEAR_OF_GROUND_M, CONTACT_FORCE_N, MIN_FLIGHT_S, find_rear_takeoff, jump_metrics,
+                             obstacle_height_m, path_crossing, step_clearance_m)
+from pawjump.model import FRONT
+from pawjump.parameters import ACCELERATION_TIME_S
+from pawjump.robot import default_robot
+from pawjump.trace import COL, LOG_COLUMNS, Trace
+
+ROBOT = default_robot()
+DT = 1e-3
+N = 1500
+T = np.arange(N) * DT
+SPEED = 1.0                      # m/s, every wheel and the CG
+START_X = (0.16, 0.16, -0.16, -0.16)   # fl, fr, rl, rr wheel x at t = 0
+G = 9.81
+
+
+def arc(t0, t1, apex):
+    """Height above the ground of a wheel flying a parabola in time from t0 to t1 with the given apex."""
+    half, mid = (t1 - t0) / 2, (t1 + t0) / 2
+    return np.clip(apex * (1 - ((T - mid) / half) ** 2), 0.0, None)
+
+
+def crossing_height(apex, width, shift):
+    """Known answer: crossing of two equal parabolas (apex, width) whose starts are ``shift`` apart."""
+    return apex * (1 - (shift / width) ** 2)
+
+
+def make_trace(arcs, *, cg_vz_at_0p8=1.5, pitch=None, up=None, body_force=None, touch=None):
+    """A trace whose wheel lowest points fly ``arcs`` (4 arrays, heights above ground, order fl fr rl rr)."""
+    data = np.zeros((N, len(LOG_COLUMNS)))
+    data[:, COL["time_s"]] = T
+    data[:, COL["body_up_z"]] = 1.0
+    for j, (leg, h) in enumerate(zip(("fl", "fr", "rl", "rr"), arcs)):
+        data[:, COL[f"wheel_x_m_{leg}"]] = START_X[j] + SPEED * T
+        data[:, COL[f"wheel_z_m_{leg}"]] = ROBOT.wheel_radius_m + h
+        data[:, COL[f"wheel_normal_force_n_{leg}"]] = np.where(h > 1e-12, 0.0, 50.0)
+    if touch is not None:
+        for j, leg in enumerate(("fl", "fr", "rl", "rr")):
+            data[:, COL[f"wheel_normal_force_n_{leg}"]] = touch[:, j]
+    data[:, COL["cg_x_m"]] = SPEED * T
+    data[:, COL["cg_z_m"]] = 0.2 + cg_vz_at_0p8 * (T - 0.8) - 0.5 * G * (T - 0.8) ** 2   # ballistic: exact central difference
+    if pitch is not None:
+        data[:, COL["body_pitch_rad"]] = pitch
+    if up is not None:
+        data[:, COL["body_up_z"]] = up
+    if body_force is not None:
+        data[:, COL["body_normal_force_n"]] = body_force
+    return Trace(data)
+
+
+# The reference jump: fronts fly 0.6-1.0 s, rears 0.8-1.2 s, all apices 0.2 m. In x each arc is 0.4 m
+# wide; front starts at 0.16 + 0.6 = 0.76 m, rear at -0.16 + 0.8 = 0.64 m: shift 0.12 m.
+FRONT_ARC, REAR_ARC = (0.6, 1.0), (0.8, 1.2)
+WIDTH, SHIFT = 0.4, 0.12
+
+
+def reference_arcs(left_apex=0.2, right_apex=0.2):
+    return [arc(*FRONT_ARC, left_apex), arc(*FRONT_ARC, right_apex), arc(*REAR_ARC, left_apex), arc(*REAR_ARC, right_apex)]
+
+
+def metrics_of(trace, energy_j=12.5, diverged=None):
+    return jump_metrics(trace, ROBOT, energy_j, diverged)
+
+
+def test_reference_jump_height_is_the_crossing_of_the_wheel_paths():
+    height, reason, m = metrics_of(make_trace(reference_arcs()))
+    expected = crossing_height(0.2, WIDTH, SHIFT)                    # 0.182 m
+    assert reason is None and not m["failed"]
+    assert height == pytest.approx(expected, abs=2e-4)
+    assert m["jump_height_m"] == height
+    assert m["step_clearance_m"] == pytest.approx(expected, abs=2e-4)  # equals the crossing where they cross
+    assert m["energy_drawn_j"] == 12.5                                 # passed through unchanged
+
+
+def test_takeoff_time_landing_and_cg_velocity_at_takeoff():
+    _, _, m = metrics_of(make_trace(reference_arcs()))
+    assert m["takeoff_time_s"] == pytest.approx(REAR_ARC[0] + DT, abs=1e-9)   # first sample with the rear wheels up
+    assert m["landing_time_s"] == pytest.approx(REAR_ARC[1], abs=1e-9)        # rear wheels back on the ground
+    assert m["flight_time_s"] == pytest.approx(REAR_ARC[1] - REAR_ARC[0] - DT, abs=1e-9)
+    t0 = m["takeoff_time_s"]
+    vz = 1.5 - G * (t0 - 0.8)                       # the ballistic CG's vertical speed at the takeoff sample
+    assert m["takeoff_velocity_m_s"] == pytest.approx(math.hypot(SPEED, vz), rel=1e-9)
+    assert m["takeoff_angle_rad"] == pytest.approx(math.atan2(vz, SPEED), rel=1e-9)
+
+
+def test_height_is_the_lower_of_the_left_and_right_crossings():
+    for left, right in ((0.15, 0.2), (0.2, 0.15)):
+        height, _, m = metrics_of(make_trace(reference_arcs(left, right)))
+        assert height == pytest.approx(crossing_height(min(left, right), WIDTH, SHIFT), abs=2e-4)
+        assert m["step_clearance_m"] == pytest.approx(crossing_height(min(left, right), WIDTH, SHIFT), abs=2e-4)
+
+
+@pytest.mark.parametrize("pitch_rad, up_z", [(1.7, 0.5), (-1.7, 0.5), (0.3, -0.2)])
+def test_a_flip_fails_the_jump_with_zero_height(pitch_rad, up_z):
+    pitch, up = np.zeros(N), np.ones(N)
+    pitch[1300:] = pitch_rad                    # after landing: a flip fails the jump wherever it happens
+    up[1300:] = up_z
+    height, reason, m = metrics_of(make_trace(reference_arcs(), pitch=pitch, up=up))
+    assert height == 0.0 and m["step_clearance_m"] == 0.0 and m["failed"]
+    assert reason.startswith("flipped") and "t=1.300" in reason
+
+
+def test_pitch_just_under_ninety_degrees_is_not_a_flip():
+    pitch = np.full(N, math.pi / 2 - 1e-6)
+    height, reason, _ = metrics_of(make_trace(reference_arcs(), pitch=pitch))
+    assert reason is None and height > 0.1
+
+
+def test_body_strike_before_landing_fails_after_landing_does_not():
+    force = np.zeros(N)
+    force[1000] = CONTACT_FORCE_N + 0.1          # body touches mid-flight
+    height, reason, m = metrics_of(make_trace(reference_arcs(), body_force=force))
+    assert height == 0.0 and m["failed"] and reason == "body struck the ground at t=1.000 s"
+    force = np.zeros(N)
+    force[1200:] = 30.0                          # from the rear landing on: a hard landing, not a failure
+    height, reason, _ = metrics_of(make_trace(reference_arcs(), body_force=force))
+    assert reason is None and height > 0.1
+    force = np.full(N, CONTACT_FORCE_N)          # at the threshold: not a touch
+    assert metrics_of(make_trace(reference_arcs(), body_force=force))[1] is None
+
+
+def test_divergence_is_the_failure_reason():
+    height, reason, m = metrics_of(make_trace(reference_arcs()), diverged="simulation diverged at t=0.9 s")
+    assert height == 0.0 and reason == "simulation diverged at t=0.9 s" and m["failed"]
+
+
+def test_crossings_count_only_above_the_two_millimetre_clearance():
+    # low arcs: apex 20 mm, rear shifted so the paths cross at 5 mm (between 2 mm and 10 mm) ...
+    apex, width = 0.02, 0.4
+    shift = width * math.sqrt(1 - 0.005 / apex)          # crossing at 5 mm
+    rear = (FRONT_ARC[0] + 0.32 - shift, FRONT_ARC[1] + 0.32 - shift)
+    arcs = [arc(*FRONT_ARC, apex), arc(*FRONT_ARC, apex), arc(*rear, apex), arc(*rear, apex)]
+    height, reason, m = metrics_of(make_trace(arcs))
+    assert reason is None
+    assert height == pytest.approx(0.005, abs=1e-4)
+    assert m["step_clearance_m"] == pytest.approx(0.005, abs=1e-4)
+    # ... and at 1.5 mm: below the clearance, the crossing is contact penetration, not a jump
+    shift = width * math.sqrt(1 - 0.0015 / apex)
+    rear = (FRONT_ARC[0] + 0.32 - shift, FRONT_ARC[1] + 0.32 - shift)
+    arcs = [arc(*FRONT_ARC, apex), arc(*FRONT_ARC, apex), arc(*rear, apex), arc(*rear, apex)]
+    height, _, m = metrics_of(make_trace(arcs))
+    assert height == 0.0 and m["step_clearance_m"] == 0.0
+    assert CLEAR_OF_GROUND_M == 0.002
+
+
+def test_rear_takeoff_counts_only_after_the_front_wheels_have_left():
+    # rear wheels hop for 40 ms at 0.52 s, before the fronts leave at 0.6 s: not the takeoff
+    arcs = reference_arcs()
+    hop = arc(0.52, 0.56, 0.003)
+    arcs[2], arcs[3] = arcs[2] + hop, arcs[3] + hop
+    trace = make_trace(arcs)
+    flight = find_rear_takeoff(T, trace["wheel_normal_force_n"], FRONT, after_s=ACCELERATION_TIME_S)
+    assert T[flight.takeoff_index] == pytest.approx(0.801, abs=1e-9)
+    assert metrics_of(trace)[2]["takeoff_time_s"] == pytest.approx(0.801, abs=1e-9)
+
+
+def test_rear_takeoff_ignores_short_hops_and_lifts_before_after_s():
+    touch = np.full((N, 4), 50.0)
+    touch[(T > 0.3) & (T < 0.4)] = 0.0                     # everything up before after_s
+    touch[(T > 0.6) & (T < 0.7), :2] = 0.0                 # fronts leave at 0.6 s, land again (a bound)
+    hop = (T > 0.75) & (T < 0.75 + MIN_FLIGHT_S - 2 * DT)  # rear hop shorter than MIN_FLIGHT_S
+    touch[hop, 2:] = 0.0
+    touch[(T > 0.9) & (T < 1.1), 2:] = 0.0                 # the real rear flight
+    flight = find_rear_takeoff(T, touch, FRONT, after_s=0.5)
+    assert T[flight.takeoff_index] == pytest.approx(0.901, abs=1e-9)
+    assert T[flight.landing_index] == pytest.approx(1.1, abs=1e-9)
+    # one rear wheel down is no takeoff
+    touch[(T > 0.9) & (T < 1.1), 3] = 50.0
+    assert find_rear_takeoff(T, touch, FRONT, after_s=0.5).takeoff_index is None
+
+
+def test_rear_takeoff_without_landing_and_without_front_lift():
+    touch = np.full((N, 4), 50.0)
+    touch[T > 0.6, :2] = 0.0
+    touch[T > 0.9, 2:] = 0.0                       # still in the air when the trace ends
+    flight = find_rear_takeoff(T, touch, FRONT, after_s=0.5)
+    assert T[flight.takeoff_index] == pytest.approx(0.901, abs=1e-9) and flight.landing_index is None
+    touch[:, :2] = 50.0                            # fronts never leave
+    flight = find_rear_takeoff(T, touch, FRONT, after_s=0.5)
+    assert flight.takeoff_index is None and flight.landing_index is None
+
+
+def test_no_takeoff_gives_zero_height_and_a_note():
+    flat = [np.zeros(N)] * 4
+    height, reason, m = metrics_of(make_trace(flat))
+    assert height == 0.0 and reason is None and not m["failed"]
+    assert m["takeoff_time_s"] is None and m["takeoff_velocity_m_s"] is None
+    assert m["note"].startswith("no takeoff")
+
+
+def test_no_crossing_gives_zero_height_but_the_step_clearance_is_the_rear_apex():
+    arcs = reference_arcs()
+    # rear arcs over exactly the fronts' x range (0.32 m wheelbase later in time), 50 mm high: always below
+    arcs[2] = arcs[3] = arc(FRONT_ARC[0] + 0.32, FRONT_ARC[1] + 0.32, 0.05)
+    height, reason, m = metrics_of(make_trace(arcs))
+    assert reason is None and height == 0.0
+    assert m["step_clearance_m"] == pytest.approx(0.05, abs=2e-4)   # the rear apex is the edge height
+    assert m["takeoff_time_s"] == pytest.approx(0.921, abs=1e-9)
+
+
+def test_several_crossings_give_the_highest():
+    x = np.linspace(0.0, 1.0, 2001)
+    front = 0.01 + 0.2 * x                                     # a rising straight path
+    rear = np.interp(x, [0, 0.25, 0.5, 0.75, 1.0], [0.005, 0.3, 0.005, 0.3, 0.005])   # zigzag: 4 crossings
+    # crossings by hand: front = rear on each zigzag leg; the last leg (0.75 -> 1.0) crosses highest
+    slope = -0.295 / 0.25
+    x_last = (0.3 - slope * 0.75 - 0.01) / (0.2 - slope)
+    x_cross, h_cross = path_crossing(x, front, x, rear)
+    assert x_cross == pytest.approx(x_last, abs=1e-9)
+    assert h_cross == pytest.approx(0.01 + 0.2 * x_last, abs=1e-9)
+    assert obstacle_height_m(x, front, x, rear) == h_cross
+
+
+def test_near_tangent_paths_step_clearance_is_continuous_the_crossing_is_not():
+    x = np.linspace(0.0, 0.6, 4001)
+    front = 0.2 * (1 - ((x - 0.3) / 0.3) ** 2)
+
+    def narrow(apex):
+        return np.clip(apex * (1 - ((x - 0.3) / 0.05) ** 2), 0.0, None)
+
+    above, below = narrow(0.2 + 1e-4), narrow(0.2 - 1e-4)     # the rear apex just over / just under
+    assert obstacle_height_m(x, front, x, above) == pytest.approx(0.2, abs=2e-4)
+    assert obstacle_height_m(x, front, x, below) == 0.0       # the crossing vanishes: a 0.2 m jump in the metric
+    high, low = step_clearance_m(x, front, x, above), step_clearance_m(x, front, x, below)
+    assert high == pytest.approx(0.2, abs=2e-4) and low == pytest.approx(0.2 - 1e-4, abs=2e-4)
+    assert abs(high - low) <= 2.1e-4                          # moves no more than the paths moved
+
+
+def test_step_clearance_uses_the_first_arrival_at_each_x():
+    # the rear wheel rolls back under the edge after passing it: only its first arrival counts
+    x = np.linspace(0.0, 0.6, 601)
+    front = 0.1 * np.ones_like(x)
+    rear_x = np.concatenate([x, x[::-1]])
+    rear_h = np.concatenate([np.full_like(x, 0.05), np.full_like(x, 0.09)])
+    assert step_clearance_m(x, front, rear_x, rear_h) == pytest.approx(0.05)
+    assert step_clearance_m(x, front, x[:10] + 5.0, rear_h[:10]) == 0.0    # no common x range
