@@ -3,13 +3,13 @@
 from __future__ import annotations
 
 import dataclasses
-import importlib
 from types import SimpleNamespace
 
 import numpy as np
 import pytest
 
 from pawjump.analysis import AnalysisError, battery_sweep, one_at_a_time
+from pawjump import simulation
 from pawjump.parameters import ParameterError, preset
 
 from .test_failure_modes import trace
@@ -93,14 +93,8 @@ def test_battery_sweep_guards():
 
 @pytest.fixture(scope="module")
 def calibrated_simulation():
-    """The co-simulation, or a skip saying why it cannot answer this test."""
-    try:
-        sim = importlib.import_module("pawjump.simulation")
-    except ImportError as exc:
-        pytest.skip(f"needs the co-simulation: pawjump.simulation is not importable ({exc})")
-    if not hasattr(sim, "simulate_many"):
-        pytest.skip("needs the co-simulation: pawjump.simulation has no simulate_many")
-    return sim
+    """The co-simulation (the real model, not the injected fake)."""
+    return simulation
 
 
 def test_real_model_sweep_around_the_optimized_preset(calibrated_simulation):

@@ -1,6 +1,7 @@
 """The driver: every evaluation stored once, resume by replay (no loss, no repeat), identical across backends."""
 
 import pandas as pd
+import distributed   # a core dependency (dask[distributed]), not an optional extra
 import pytest
 
 from pawjump import store
@@ -93,7 +94,6 @@ def test_budget_stops_after_whole_batches(storage_url, bowl):
 
 
 def test_backends_give_identical_runs(tmp_path, bowl):
-    distributed = pytest.importorskip("distributed")
     settings = _settings("ga", seed=3, generations=4)
     frames = {}
     pool = LocalPoolEvaluator(bowl, workers=2)

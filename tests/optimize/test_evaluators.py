@@ -4,6 +4,7 @@ dying workers and raising objectives; clear errors for bad backends."""
 import sys
 import types
 
+import distributed   # a core dependency (dask[distributed]), not an optional extra
 import pytest
 
 from pawjump.optimize import OptimizerSettings, StopRules, default_space, make_optimizer
@@ -79,7 +80,6 @@ def test_raising_objective_retried_then_failed_in_process(bowl):
 
 
 def test_dask_local_cluster_matches_local(bowl):
-    distributed = pytest.importorskip("distributed")
     batch = _batch(7)
     threshold = sorted(p["t_w"] for p in batch)[-2]
     objective = Raising(bowl, "t_w", threshold)

@@ -1,11 +1,11 @@
-import math
 """Validation against the full model (section 4.3), written against docs/CONTRACTS.md."""
 
-import importlib
+import math
 from dataclasses import dataclass, field
 
 import pytest
 
+from pawjump.robot import load_robot
 from pawjump.simple import TABLE_4_2, TABLE_4_3, solve_stance
 from pawjump.simple.validation import (
     simple_params_from_robot,
@@ -41,8 +41,7 @@ def test_validation_uses_the_front_liftoff_state_as_initial_conditions():
 
 
 def test_bundled_robot_gives_table_4_2():
-    robot = pytest.importorskip("pawjump.robot", reason="robot spec (co-simulation) not available")
-    assert simple_params_from_robot(robot.load_robot()) == TABLE_4_2
+    assert simple_params_from_robot(load_robot()) == TABLE_4_2
 
 
 def test_validation_rejects_an_incomplete_liftoff_state():
@@ -52,18 +51,7 @@ def test_validation_rejects_an_incomplete_liftoff_state():
         validate_against_full_model(standing_jump=lambda robot=None: FakeStandingJump(front_liftoff_state=state))
 
 
-def _full_model_or_skip():
-    try:
-        simulation = importlib.import_module("pawjump.simulation")
-    except Exception as exc:  # not landed yet, or its dependencies are missing
-        pytest.skip(f"full model not available: pawjump.simulation does not import ({exc!r})")
-    if not hasattr(simulation, "standing_jump"):
-        pytest.skip("full model not available: pawjump.simulation has no standing_jump yet")
-    return simulation.standing_jump
-
-
 def test_validation_against_the_full_model():
-    _full_model_or_skip()
     result = validate_against_full_model()
     assert result.simple.took_off
     assert result.full_takeoff_velocity_m_s > 0.3      # the full model's standing jump really jumps
