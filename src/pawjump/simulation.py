@@ -32,6 +32,7 @@ from pawjump.metrics import (TIPBACK_MIN_LIFT_S, TIPBACK_WINDOW_S, crossing_and_
 from pawjump.trace import (C_B_TOUCH, C_BODY, C_CG, C_COMPRESSION, C_HIP_ANGLE, C_HIP_DES, C_HIP_I, C_HIP_T,  # noqa: F401
                            C_IB, C_PITCH, C_SHAFT, C_UP, C_VB, C_W_DES, C_W_POS, C_W_SPEED, C_W_TOUCH, C_WHEEL_I,
                            C_WHEEL_T, COL, LOG_COLUMNS, Trace)
+from pawjump.trace import C_HIP_I_END, C_HIP_RATE, C_HIP_V, C_W_DUTY
 
 
 @dataclass(frozen=True)
@@ -91,12 +92,14 @@ def _control_step(k, qpos, qvel, sensordata, xpos, xmat, subtree_com, ctrl, prof
         log[k, C_COMPRESSION + j] = qpos[ix[12 + j]]
         log[k, C_HIP_I + j] = i_mean
         log[k, C_HIP_T + j] = torque
+        log[k, C_HIP_RATE + j], log[k, C_HIP_V + j], log[k, C_HIP_I_END + j] = rate, v_m, i_end
     for j in range(4):
         w_angle = qpos[ix[16 + j]]
         w_rate = qvel[ix[20 + j]]
         enabled = prof[k, 16 + j] > 0.5
         i_m = 0.0
         torque = 0.0
+        duty = 0.0
         if enabled:
             if (state[_S_W_ENABLED + j] < 0.5 and k > 0) or prof[k, 20 + j] > 0.5:   # new segment or re-engaging
                 state[_S_W_OFFSET + j] = w_angle - prof[k, 8 + j]
@@ -115,6 +118,7 @@ def _control_step(k, qpos, qvel, sensordata, xpos, xmat, subtree_com, ctrl, prof
         log[k, C_W_DES + j] = prof[k, 12 + j]
         log[k, C_WHEEL_I + j] = i_m
         log[k, C_WHEEL_T + j] = torque
+        log[k, C_W_DUTY + j] = duty
         log[k, C_W_TOUCH + j] = sensordata[ix[36 + j]]
         for a in range(3):
             log[k, C_W_POS + 3 * j + a] = xpos[ix[32 + j], a]

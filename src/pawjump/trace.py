@@ -20,6 +20,8 @@ LOG_COLUMNS: tuple[str, ...] = tuple(
     + ["battery_voltage_v", "battery_current_a"] + _cols("wheel_normal_force_n") + ["body_normal_force_n"]
     + ["cg_x_m", "cg_y_m", "cg_z_m", "body_x_m", "body_y_m", "body_z_m", "body_pitch_rad", "body_up_z"]
     + [f"wheel_{a}_m_{leg}" for leg in LEGS for a in ("x", "y", "z")]
+    # drivetrain state for the energy books (tests/sim/test_energy_books.py)
+    + _cols("hip_shaft_rate_rad_s") + _cols("hip_motor_voltage_v") + _cols("hip_current_end_a") + _cols("wheel_duty")
 )
 COL = {name: i for i, name in enumerate(LOG_COLUMNS)}
 
@@ -36,6 +38,8 @@ C_HIP_I, C_WHEEL_I = COL["hip_current_a_fl"], COL["wheel_current_a_fl"]
 C_HIP_T, C_WHEEL_T = COL["hip_torque_nm_fl"], COL["wheel_torque_nm_fl"]
 C_VB, C_IB, C_W_TOUCH, C_B_TOUCH = COL["battery_voltage_v"], COL["battery_current_a"], COL["wheel_normal_force_n_fl"], COL["body_normal_force_n"]
 C_CG, C_BODY, C_PITCH, C_UP, C_W_POS = COL["cg_x_m"], COL["body_x_m"], COL["body_pitch_rad"], COL["body_up_z"], COL["wheel_x_m_fl"]
+C_HIP_RATE, C_HIP_V, C_HIP_I_END, C_W_DUTY = (COL["hip_shaft_rate_rad_s_fl"], COL["hip_motor_voltage_v_fl"],
+                                              COL["hip_current_end_a_fl"], COL["wheel_duty_fl"])
 
 
 @dataclass(frozen=True)
