@@ -247,3 +247,80 @@ def test_step_clearance_uses_the_first_arrival_at_each_x():
     rear_h = np.concatenate([np.full_like(x, 0.05), np.full_like(x, 0.09)])
     assert step_clearance_m(x, front, rear_x, rear_h) == pytest.approx(0.05)
     assert step_clearance_m(x, front, x[:10] + 5.0, rear_h[:10]) == 0.0    # no common x range
+
+
+def test_summary_metrics_read_the_right_legs_and_extremes():
+    trace = make_trace(reference_arcs())
+    d = trace.data
+    legs = ("fl", "fr", "rl", "rr")
+    for j, leg in enumerate(legs):
+        d[:, COL[f"leg_compression_m_{leg}"]] = 0.01 * (j + 1) * np.sin(np.pi * T / T[-1])   # 0.01 .. 0.04 m peaks
+        d[:, COL[f"wheel_speed_rad_s_{leg}"]] = np.where(T > 0.7, -90.0, 10.0 * (j + 1))     # negative ones ignored
+    d[700, COL["hip_torque_nm_rl"]] = -41.0
+    d[710, COL["hip_torque_nm_fl"]] = 30.0
+    d[720, COL["hip_current_a_fr"]] = -17.0
+    d[730, COL["wheel_current_a_rr"]] = -9.0
+    d[:, COL["battery_voltage_v"]] = 37.2
+    d[740, COL["battery_voltage_v"]] = 31.5
+    d[750, COL["body_pitch_rad"]] = 0.9
+    d[760, COL["body_pitch_rad"]] = -1.2                      # max pitch is signed: nose up
+    _, _, m = metrics_of(trace)
+    assert m["max_front_leg_compression_m"] == pytest.approx(0.02, abs=1e-5)
+    assert m["max_rear_leg_compression_m"] == pytest.approx(0.04, abs=1e-5)
+    assert m["max_rear_wheel_speed_rad_s"] == 40.0
+    assert m["peak_hip_torque_nm"] == 41.0 and m["peak_hip_current_a"] == 17.0 and m["peak_wheel_current_a"] == 9.0
+    assert m["min_battery_voltage_v"] == 31.5 and m["max_body_pitch_rad"] == 0.9
+    assert m["simulated_time_s"] == T[-1]
+
+
+@pytest.mark.parametrize("lift, wheels, expected", [
+    ((0.2, 0.3), [0, 1], (True, 0.201, 0.098)),      # both fronts up 100 ms inside the window: tip-back
+    ((0.2, 0.23), [0, 1], (False, None, 0.028)),     # 30 ms: tyre chatter
+    ((0.2, 0.3), [0], (False, None, 0.0)),           # one front wheel up is no lift
+    ((0.1, 0.16), [0, 1], (True, 0.101, 0.058)),     # just over the 50 ms minimum
+    ((0.55, 0.7), [0, 1], (False, None, 0.0)),       # after the acceleration phase: the jump itself
+    ((0.0, 0.04), [0, 1], (False, None, 0.0)),       # start-up settling, before the window
+])
+def test_tip_back_window_and_minimum_lift(lift, wheels, expected):
+    from pawjump.metrics import TIPBACK_MIN_LIFT_S, TIPBACK_WINDOW_S, tip_back_metrics
+
+    touch = np.full((N, 4), 50.0)
+    up = (T > lift[0]) & (T < lift[1])
+    touch[np.ix_(up, wheels)] = 0.0
+    m = tip_back_metrics(T, touch, np.zeros((N, 2)))
+    tipped, start, longest = expected
+    assert m["tipped_back"] is tipped and m["front_wheels_lift_before_thrust"] is tipped
+    assert m["tip_back_time_s"] == (None if start is None else pytest.approx(start, abs=1e-9))
+    assert m["front_lift_longest_s"] == pytest.approx(longest, abs=1e-9)
+    assert TIPBACK_WINDOW_S == (0.05, ACCELERATION_TIME_S) and TIPBACK_MIN_LIFT_S == 0.05
+
+
+def test_tip_back_front_clearance_is_the_lower_front_wheel_inside_the_window():
+    from pawjump.metrics import tip_back_metrics
+
+    clearance = np.zeros((N, 2))
+    clearance[300, 0], clearance[300, 1] = 0.03, 0.02      # lower wheel 20 mm
+    clearance[320, 0] = 0.05                               # only one wheel up: min is 0
+    clearance[800, :] = 0.2                                # outside the window: ignored
+    m = tip_back_metrics(T, np.full((N, 4), 50.0), clearance)
+    assert m["front_clearance_max_m"] == pytest.approx(0.02)
+    assert tip_back_metrics(T, np.full((N, 4), 50.0), np.full((N, 2), -0.01))["front_clearance_max_m"] == 0.0
+
+
+def test_crossing_point_and_obstacle_cleared():
+    from pawjump.metrics import crossing_and_obstacle_metrics
+    from pawjump.model import Obstacle
+
+    trace = make_trace(reference_arcs())
+    x_cross = 0.76 + WIDTH / 2 - SHIFT / 2                 # halfway between the apices: 0.90 m
+    out = crossing_and_obstacle_metrics(trace, ROBOT, None, failed=False)
+    assert out == {"crossing_x_m": pytest.approx(x_cross, abs=1e-3)}
+    # every wheel ends past x = 1.0 m at ground height: on top of a 5 mm step at 1.0 m, not of a 20 mm one
+    # nor of one whose edge is past the rear wheels
+    step = crossing_and_obstacle_metrics(trace, ROBOT, Obstacle(height_m=0.005, distance_m=1.0), failed=False)
+    assert step["obstacle_cleared"] is True and step["obstacle_height_m"] == 0.005 and step["obstacle_distance_m"] == 1.0
+    assert crossing_and_obstacle_metrics(trace, ROBOT, Obstacle(0.02, 1.0), failed=False)["obstacle_cleared"] is False
+    assert crossing_and_obstacle_metrics(trace, ROBOT, Obstacle(0.005, 1.4), failed=False)["obstacle_cleared"] is False
+    assert crossing_and_obstacle_metrics(trace, ROBOT, Obstacle(0.005, 1.0), failed=True)["obstacle_cleared"] is False
+    flat = make_trace([np.zeros(N)] * 4)
+    assert crossing_and_obstacle_metrics(flat, ROBOT, None, failed=False)["crossing_x_m"] is None

@@ -1,0 +1,117 @@
+"""The drivetrain kernels against the circuit laws they implement, integrated independently here."""
+
+import math
+
+import numpy as np
+import pytest
+
+from pawjump.drivetrain import (CONSTANT_NAMES, drivetrain_constants, hip_amp_motor_step, motor_limits,
+                                wheel_duty_factor, wheel_motor_current)
+from pawjump.robot import default_robot
+
+R = default_robot()
+KP, KI, RES, L, KW, LIMIT, DT = (R.hip_amp_kp_v_a, R.hip_amp_ki_v_a_s, R.hip_resistance_ohm, R.hip_inductance_h,
+                                 R.hip_speed_constant_v_s_rad, R.hip_current_limit_a, 5e-4)
+
+
+def _winding(i0, v_of_i, speed, n=20000):
+    """Explicit fine integration of L di/dt = v(i) - R i - K_w w over one step: (end, mean) current."""
+    h = DT / n
+    i, total = i0, 0.0
+    for _ in range(n):
+        total += i * h
+        i += h * (v_of_i(i) - RES * i - KW * speed) / L
+    return i, total / DT
+
+
+@pytest.mark.parametrize("desired, i0, integral, speed", [(10.0, 0.0, 0.0, 0.0), (-6.0, 3.0, 0.2, 150.0),
+                                                           (2.0, 2.5, -0.1, -300.0)])
+def test_unsaturated_step_is_the_pi_loop_on_the_rl_winding(desired, i0, integral, speed):
+    vb = 37.2
+    i_end, i_mean, new_integral, v_start = hip_amp_motor_step(desired, i0, integral, speed, vb, KP, KI, RES, L, KW,
+                                                              LIMIT, DT)
+    # the PI amplifier with feed-forward: v = K_P (i_d - i) + K_I E + R i_d + K_w w, continuously in the step
+    end, mean = _winding(i0, lambda i: KP * (desired - i) + KI * integral + RES * desired + KW * speed, speed)
+    assert abs(v_start) < vb
+    assert v_start == pytest.approx(KP * (desired - i0) + KI * integral + RES * desired + KW * speed, rel=1e-12)
+    assert i_end == pytest.approx(end, rel=1e-3, abs=1e-4)
+    assert i_mean == pytest.approx(mean, rel=1e-3, abs=1e-4)
+    assert new_integral == pytest.approx(integral + (desired - i_mean) * DT, rel=1e-12)
+
+
+def test_saturated_step_puts_the_battery_across_the_winding_and_holds_the_integral():
+    vb, speed = 24.0, 100.0
+    i_end, i_mean, integral, v = hip_amp_motor_step(19.0, 0.0, 0.5, speed, vb, KP, KI, RES, L, KW, LIMIT, DT)
+    end, mean = _winding(0.0, lambda i: vb, speed)
+    assert v == vb and integral == 0.5                       # anti-windup: no integration while saturated
+    assert i_end == pytest.approx(end, rel=1e-3) and i_mean == pytest.approx(mean, rel=1e-3)
+    i_end, _, _, v = hip_amp_motor_step(-19.0, 0.0, 0.0, -speed, vb, KP, KI, RES, L, KW, LIMIT, DT)
+    assert v == -vb and i_end < 0
+
+
+def test_current_is_clipped_to_the_amplifier_limit():
+    # the demand is clipped first; a wound-up integral (K_I E = 5 V) would still push the current past it
+    i_end, i_mean, _, _ = hip_amp_motor_step(50.0, 19.9, 500.0, 0.0, 37.2, KP, KI, RES, L, KW, LIMIT, DT)
+    assert i_end == LIMIT and i_mean == LIMIT
+    i_end, i_mean, _, _ = hip_amp_motor_step(-50.0, -19.9, -500.0, 0.0, 37.2, KP, KI, RES, L, KW, LIMIT, DT)
+    assert i_end == -LIMIT and i_mean == -LIMIT
+    i_end, _, _, _ = hip_amp_motor_step(50.0, 0.0, 0.0, 0.0, 37.2, KP, KI, RES, L, KW, LIMIT, DT)
+    assert 18.0 < i_end < LIMIT                               # demand clipped to 20 A: approached, not passed
+
+
+@pytest.mark.parametrize("duty, speed", [(0.6, 300.0), (-0.4, -100.0), (0.2, 800.0), (1.0, 0.0)])
+def test_wheel_current_obeys_the_pwm_circuit(duty, speed):
+    """Averaged PWM bridge: lambda v_b = i (R + lambda^2 R_amp) + K_w w (eq. 2.27)."""
+    vb = 36.0
+    i = wheel_motor_current(duty, speed, vb, R.wheel_amp_resistance_ohm, R.wheel_resistance_ohm,
+                            R.wheel_speed_constant_v_s_rad)
+    lhs = duty * vb
+    rhs = i * (R.wheel_resistance_ohm + duty ** 2 * R.wheel_amp_resistance_ohm) + R.wheel_speed_constant_v_s_rad * speed
+    assert lhs == pytest.approx(rhs, rel=1e-12, abs=1e-12)
+
+
+def test_duty_factor_is_the_smaller_root_and_full_duty_when_unreachable():
+    args = (36.0, R.wheel_amp_resistance_ohm, R.wheel_resistance_ohm, R.wheel_speed_constant_v_s_rad)
+    lam = wheel_duty_factor(8.0, 100.0, *args)
+    a, c = 8.0 * args[1], args[3] * 100.0 + 8.0 * args[2]
+    roots = np.roots([a, -args[0], c])
+    assert lam == pytest.approx(min(roots.real), rel=1e-12)
+    assert wheel_duty_factor(60.0, 0.0, *args) == 1.0        # discriminant < 0: full duty
+    assert wheel_duty_factor(-60.0, 0.0, *args) == -1.0
+    assert wheel_duty_factor(0.0, 0.0, *args) == 0.0
+
+
+def test_no_load_speeds_are_where_back_emf_equals_the_supply():
+    limits = motor_limits(R)
+    v = R.battery_voltage_v
+    # hip: at the no-load speed the saturated winding carries no current
+    w_motor = limits.hip_no_load_speed_rad_s * R.hip_reduction
+    i_end, i_mean, _, _ = hip_amp_motor_step(20.0, 0.0, 0.0, w_motor, v, KP, KI, RES, L, KW, LIMIT, DT)
+    assert i_end == pytest.approx(0.0, abs=1e-9) and i_mean == pytest.approx(0.0, abs=1e-9)
+    # wheel: full duty at the no-load speed gives zero current
+    w_wheel = limits.wheel_no_load_speed_rad_s * R.wheel_reduction
+    assert wheel_motor_current(1.0, w_wheel, v, R.wheel_amp_resistance_ohm, R.wheel_resistance_ohm,
+                               R.wheel_speed_constant_v_s_rad) == pytest.approx(0.0, abs=1e-9)
+    assert motor_limits(R, supply_v=v / 2).hip_no_load_speed_rad_s == pytest.approx(limits.hip_no_load_speed_rad_s / 2)
+
+
+def test_constants_are_packed_in_the_order_the_kernel_reads():
+    c = dict(zip(CONSTANT_NAMES, drivetrain_constants(R, 2.5e-4)))
+    assert c["dt"] == 2.5e-4 and c["v_bf"] == R.battery_voltage_v and c["r_b"] == R.battery_resistance_ohm
+    assert c["hip_alpha_kt"] == pytest.approx(R.hip_gear_ratio * R.hip_gear_efficiency * R.hip_belt_ratio
+                                              * R.hip_belt_efficiency * R.hip_torque_constant_nm_a)
+    assert c["hip_reduction"] == pytest.approx(R.hip_gear_ratio * R.hip_belt_ratio)
+    assert c["wheel_alpha_kt"] == pytest.approx(R.wheel_gear_ratio * R.wheel_gear_efficiency * R.wheel_bevel_ratio
+                                                * R.wheel_bevel_efficiency * R.wheel_torque_constant_nm_a)
+    assert c["wheel_reduction"] == pytest.approx(R.wheel_gear_ratio * R.wheel_bevel_ratio)
+    for name, field in [("hip_kp", "hip_kp_nm_rad"), ("hip_kd", "hip_kd_nm_s_rad"), ("hip_ki", "hip_ki_nm_rad_s"),
+                        ("hip_ilim", "hip_integral_limit_rad_s"), ("wheel_kp", "wheel_kp_nm_rad"),
+                        ("wheel_kd", "wheel_kd_nm_s_rad"), ("wheel_ki", "wheel_ki_nm_rad_s"),
+                        ("wheel_ilim", "wheel_integral_limit_rad_s"), ("hip_amp_gain", "hip_amp_input_gain_a_v"),
+                        ("hip_amp_kp", "hip_amp_kp_v_a"), ("hip_amp_ki", "hip_amp_ki_v_a_s"), ("hip_r", "hip_resistance_ohm"),
+                        ("hip_l", "hip_inductance_h"), ("hip_kw", "hip_speed_constant_v_s_rad"),
+                        ("hip_ilimit", "hip_current_limit_a"), ("wheel_r_amp", "wheel_amp_resistance_ohm"),
+                        ("wheel_r", "wheel_resistance_ohm"), ("wheel_kw", "wheel_speed_constant_v_s_rad")]:
+        assert c[name] == getattr(R, field), name
+    assert len(set(CONSTANT_NAMES)) == len(CONSTANT_NAMES) == 25
+    assert math.isfinite(sum(c.values()))
