@@ -98,6 +98,89 @@ def calibrated_simulation():
 
 
 def test_real_model_sweep_around_the_optimized_preset(calibrated_simulation):
+    """What the calibrated model does around Table 5.5 (docs/analysis.md, one-at-a-time), as physics:
+
+    - t_w (front-wheel brake): braking earlier leaves the body less forward speed to turn into the jump,
+      so the height rises with t_w up to the optimum; braking 40 ms too late, the rear rotation has long
+      started before the brake (rotation leads braking), and the jump fails as ``early_rotation``.
+    - t_r1 (rear rotation start): starting it 40 ms late loses height against the 0.60-0.62 s band; the
+      optimized value is at the top of that band (within 2 mm of its best point), whatever the metric does
+      within 1 ms of it (the old test required a 1 ms spike of the crossing metric, a discontinuity).
+    Every failure must be a named physical mode: ``unclassified`` and ``simulation_error`` fail this test.
+    """
+    res = one_at_a_time({"t_w": [0.70, 0.71, 0.73, 0.76], "t_r1": [0.60, 0.62, 0.65]})
+    base = res.base_height_m
+    assert not res.base_failed
+    h = {(p.parameter, round(p.value, 3)): p for p in res.points}
+    table = res.to_df()[["parameter", "value", "jump_height_m", "failure_mode"]].to_string()
+
+    early = [h["t_w", v].jump_height_m for v in (0.70, 0.71)]
+    assert early[0] < early[1] < base, table                        # height rises with t_w to the optimum
+    assert not h["t_w", 0.73].failed and h["t_w", 0.73].jump_height_m < base, table   # past it: lower
+    late_brake = h["t_w", 0.76]
+    assert late_brake.failed and late_brake.failure_mode == "early_rotation", table
+
+    band = [h["t_r1", v].jump_height_m for v in (0.60, 0.62)]
+    assert base >= max(band) - 0.002, table                         # the optimum tops the 0.60-0.62 s band
+    assert h["t_r1", 0.65].jump_height_m < min(band), table          # late rotation loses height
+    named = {"premature_compression", "late_rotation", "early_rotation"}
+    assert all(p.failure_mode in named for p in res.points if p.failed), table
+    assert all(p.failure_mode is None for p in res.points if not p.failed)
+    assert res.base_height_m == pytest.approx(0.166)
+
+
+def test_sweep_json_layout_matches_the_cli_contract():
+    js = one_at_a_time({"omega3": [-20.0, -10.0]}, simulate=fake_simulate).to_json_dict()
+    assert set(js) >= {"base", "sweeps"} and js["base"] == OPT.as_dict()
+    assert set(js["sweeps"]) == {"omega3"}
+    assert set(js["sweeps"]["omega3"][0]) >= {"value", "jump_height_m", "failed", "failure_mode"}
+
+
+def test_every_set_is_validated_before_anything_is_simulated():
+    def never(*a, **k):
+        raise AssertionError("simulated before validating")
+
+    with pytest.raises(ParameterError, match="t_r2"):
+        one_at_a_time({"t_w": [0.7], "t_r1": [0.80]}, simulate=never)  # t_r1 after t_r2 = 0.747
+    with pytest.raises(ParameterError, match="unknown parameter 'omega9'"):
+        one_at_a_time({"omega9": [1.0]}, simulate=never)
+    with pytest.raises(AnalysisError, match="vary"):
+        one_at_a_time({}, simulate=never)
+    with pytest.raises(ParameterError, match="preset: unknown 'best'"):
+        one_at_a_time({"t_w": [0.7]}, base="best", simulate=never)
+
+
+@dataclasses.dataclass(frozen=True)
+class FakeRobot:
+    mass_kg: float = 20.0
+    battery_voltage_v: float = 37.2
+
+
+def test_battery_sweep_replaces_the_robot_voltage():
+    res = battery_sweep([36.0, 37.2, 39.0], robot=FakeRobot(), simulate=fake_simulate)
+    np.testing.assert_allclose(res.heights_m, [0.166 * 36 / 37.2, 0.166, 0.166 * 39 / 37.2])
+    assert list(res.to_df().columns) == ["battery_voltage_v", "jump_height_m", "failed", "failure_reason"]
+
+
+def test_battery_sweep_guards():
+    with pytest.raises(AnalysisError, match="battery_voltage_v"):
+        battery_sweep([37.0], robot=SimpleNamespace(battery_voltage_v=37.0), simulate=fake_simulate)
+    with pytest.raises(AnalysisError, match=r"battery_voltage_v: must be in \(0, 100\] V, got -1"):
+        battery_sweep([-1.0], robot=FakeRobot(), simulate=fake_simulate)
+    with pytest.raises(AnalysisError, match="scenario: its battery_voltage_v"):
+        battery_sweep([37.0], robot=FakeRobot(), simulate=fake_simulate,
+                      scenario=SimpleNamespace(battery_voltage_v=38.0))
+
+
+# ------------------------------------------------------------------------------------------ real model
+
+@pytest.fixture(scope="module")
+def calibrated_simulation():
+    """The co-simulation (the real model, not the injected fake)."""
+    return simulation
+
+
+def test_real_model_sweep_around_the_optimized_preset(calibrated_simulation):
     """What the calibrated model measurably does around Table 5.5 (docs/analysis.md, one-at-a-time).
 
     Measured (calibrated model, optimized preset 144.4 mm):

@@ -1,4 +1,10 @@
-"""Both presets against the calibration targets of issue 2 (docs/calibration.md has the record)."""
+"""Both presets against the calibration targets of issue 2 (docs/calibration.md has the record).
+
+These are calibration targets, not validations: the robot file's "cal" values were fitted to reach them
+(scripts/calibrate.py), so passing says the fit still holds, not that the model predicts the thesis. A
+target the fit misses is kept as xfail(strict=True) with the measured value, so a recalibration that
+reaches it turns the run red until the mark is removed.
+"""
 
 import pytest
 
@@ -30,4 +36,6 @@ def test_optimized_preset_inside_target(heights):
 
 
 def test_optimized_preset_within_15_percent_of_the_thesis(heights):
+    """Calibration target (fitted, see the module docstring): 166 mm +-15 % = 141.1-190.9 mm. Met by
+    3.3 mm at 144.4 mm; the tighter 145-190 mm target above is missed."""
     assert heights["optimized"].jump_height_m == pytest.approx(0.166, rel=0.15)

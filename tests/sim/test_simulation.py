@@ -86,13 +86,29 @@ def test_same_parameters_give_an_identical_trace(optimized):
 
 
 def test_finer_step_gives_the_same_jump(optimized):
+    """Halving the step keeps the jump mode: height within 2 mm (optimized: 144.43 mm at 0.5 ms, 144.52 mm
+    at 0.25 ms, 143.90 mm at 0.125 ms: not bimodal), the same peak compression and wheel speed."""
     fine = simulate(PRESETS["optimized"], scenario=Scenario(timestep_s=2.5e-4))
-    assert fine.failed == optimized.failed
-    assert fine.jump_height_m == pytest.approx(optimized.jump_height_m, abs=0.01)
-    assert fine.metrics["max_rear_leg_compression_m"] == pytest.approx(optimized.metrics["max_rear_leg_compression_m"], abs=0.003)
-    assert fine.metrics["max_rear_wheel_speed_rad_s"] == pytest.approx(optimized.metrics["max_rear_wheel_speed_rad_s"], rel=0.03)
-    if optimized.metrics["takeoff_time_s"] is not None:
-        assert fine.metrics["takeoff_time_s"] == pytest.approx(optimized.metrics["takeoff_time_s"], abs=0.01)
+    assert fine.failed == optimized.failed is False
+    assert fine.jump_height_m == pytest.approx(optimized.jump_height_m, abs=0.002)
+    assert fine.metrics["step_clearance_m"] == pytest.approx(optimized.metrics["step_clearance_m"], abs=0.002)
+    assert fine.metrics["max_rear_leg_compression_m"] == pytest.approx(optimized.metrics["max_rear_leg_compression_m"], abs=0.001)
+    assert fine.metrics["max_rear_wheel_speed_rad_s"] == pytest.approx(optimized.metrics["max_rear_wheel_speed_rad_s"], rel=0.01)
+
+
+@pytest.mark.xfail(strict=True, reason="not converged: the rear tyres chatter (1-4 ms bounces at 60-110 N) for "
+                   "~15 ms before the final lift-off, and which bounce is the last one moves with the step; "
+                   "optimized takeoff 0.9520 s at 0.5 ms, 0.94925 s at 0.25 ms (2.75 ms apart, one step is 0.5 ms)")
+def test_finer_step_gives_the_same_takeoff_time_within_one_step(optimized):
+    fine = simulate(PRESETS["optimized"], scenario=Scenario(timestep_s=2.5e-4), keep_trace=False)
+    assert fine.metrics["takeoff_time_s"] == pytest.approx(optimized.metrics["takeoff_time_s"], abs=5e-4)
+
+
+@pytest.mark.xfail(strict=True, reason="not converged at 0.5 ms: manual preset 85.70 mm at 0.5 ms, 87.91 mm at "
+                   "0.25 ms, 87.43 mm at 0.125 ms (2.2 mm apart at the default step)")
+def test_finer_step_gives_the_same_manual_jump_height(manual):
+    fine = simulate(PRESETS["manual"], scenario=Scenario(timestep_s=2.5e-4), keep_trace=False)
+    assert fine.jump_height_m == pytest.approx(manual.jump_height_m, abs=0.002)
 
 
 def test_metrics_are_complete_and_finite(manual):
