@@ -1,7 +1,8 @@
 """Plant: build the MuJoCo model of a wheeled-leg quadruped from a RobotSpec.
 
 Per leg: body -> gearbox shaft (hip hinge, motor rotor reflected as armature) -> leg (belt hinge,
-K_belt/C_belt as implicit joint stiffness and damping, eq. 2.30) -> spring carriage (slide joint,
+K_belt/C_belt as joint stiffness and damping, eq. 2.30; implicitfast integrates only the damping
+implicitly, the stiffness is explicit) -> spring carriage (slide joint,
 positive = compression, stiffness k, range [0, travel]) -> wheel (hinge, sphere tyre).
 World frame: x forward, y left, z up; hip angles are rotations about +y, positive sweeps the leg back.
 """
