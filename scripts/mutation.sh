@@ -22,7 +22,8 @@ for mod in "${MODULES[@]}"; do
   sed "s#MODULE#$mod#; s#TESTS#${TESTS[$mod]}#" "$ROOT/scripts/mutation.toml" > "$work/session.toml"
   (
     cd "$work"
-    export PYTHONPATH=src MPLBACKEND=Agg NUMBA_CACHE_DIR="$work/.numba" PATH="$BIN:$PATH"
+    # bounds-checked numba: a mutant indexing past an array raises instead of reading stray memory
+    export PYTHONPATH=src MPLBACKEND=Agg NUMBA_CACHE_DIR="$work/.numba" NUMBA_BOUNDSCHECK=1 PATH="$BIN:$PATH"
     cosmic-ray init session.toml session.sqlite
     cr-filter-operators session.sqlite session.toml
     cosmic-ray baseline session.toml

@@ -6,8 +6,10 @@ import pytest
 from pawjump.optimize import OPTIMIZER_NAMES, OptimizerSettings, StopRules, default_space, make_optimizer
 from pawjump.optimize.space import OptimizeError
 
-# per optimizer: (population, generations) giving it a fair small budget on the 8-D bowl
-BUDGET = {"ga": (20, 25), "cmaes": (12, 25), "tpe": (10, 20), "gp": (10, 12), "optuna-gp": (8, 8)}
+# per optimizer: (population, generations) giving it a fair small budget on the 8-D bowl. optuna-gp fits a
+# GP per asked point (~1 s each on this machine), so it gets the smallest budget that still reaches the
+# 90 % mark (6 x 6; 6 x 4 reaches 0.167 of 0.2 m), and the property tests below run it for 2 generations.
+BUDGET = {"ga": (20, 25), "cmaes": (12, 25), "tpe": (10, 20), "gp": (10, 12), "optuna-gp": (6, 6)}
 
 
 def _loop(optimizer, objective):
@@ -40,14 +42,14 @@ def test_reaches_the_known_maximum(name, bowl):
 
 @pytest.mark.parametrize("name", OPTIMIZER_NAMES)
 def test_same_seed_same_run(name, bowl):
-    runs = [_loop(_make(name, seed=s, generations=3), bowl) for s in (7, 7, 8)]
+    runs = [_loop(_make(name, seed=s, generations=2), bowl) for s in (7, 7, 8)]   # gen 2 is model-driven
     assert runs[0] == runs[1]
     assert runs[0] != runs[2]
 
 
 @pytest.mark.parametrize("name", [n for n in OPTIMIZER_NAMES if n != "ga"])
 def test_box_optimizers_stay_in_bounds(name, bowl, space):
-    for batch in _loop(_make(name, generations=3), bowl):
+    for batch in _loop(_make(name, generations=2), bowl):
         values = np.array([space.vector(p) for p in batch])
         assert np.all(values >= space.lower) and np.all(values <= space.upper)
 

@@ -324,3 +324,111 @@ def test_crossing_point_and_obstacle_cleared():
     assert crossing_and_obstacle_metrics(trace, ROBOT, Obstacle(0.005, 1.0), failed=True)["obstacle_cleared"] is False
     flat = make_trace([np.zeros(N)] * 4)
     assert crossing_and_obstacle_metrics(flat, ROBOT, None, failed=False)["crossing_x_m"] is None
+
+
+# ------------------------------------------------------------------------------------------ edge cases
+# Found by mutation testing (docs/testing.md): each pins one rule of the crossing and clearance code.
+
+def test_segments_that_touch_the_clearance_are_not_bridged():
+    """A segment counts only when both of its ends are above the clearance (strictly): a coarse sample
+    that dips to or below 2 mm is a touchdown, and the crossing on it is not a jump."""
+    clear = CLEAR_OF_GROUND_M
+    x = np.array([0.0, 1.0])
+    rising = np.array([0.003, 0.006])                      # both ends above the clearance
+    assert path_crossing(x, np.array([0.010, 0.004]), x, rising)[1] == pytest.approx(0.010 - 0.006 * 7 / 9, abs=1e-12)
+    for front_end in (0.0, clear):                         # front segment ends on / at the clearance
+        assert path_crossing(x, np.array([0.010, front_end]), x, rising) == (None, 0.0)
+    for rear in ([0.003, clear], [clear, 0.006]):           # rear segment starts or ends at the clearance
+        assert path_crossing(x, np.array([0.010, 0.004]), x, np.array(rear)) == (None, 0.0)
+    assert path_crossing(x, np.array([clear, 0.010]), x, rising) == (None, 0.0)
+
+
+def test_crossing_must_lie_on_both_segments_not_on_their_extension():
+    # the front segment crosses the rear segment's line at x = 1.238, past the rear segment's end at 1.0
+    front_x, front_h = np.array([0.9, 1.5]), np.array([0.5, 0.01])
+    rear_x, rear_h = np.array([0.0, 1.0]), np.array([0.1, 0.2])
+    assert path_crossing(front_x, front_h, rear_x, rear_h) == (None, 0.0)
+    assert path_crossing(rear_x, rear_h, front_x, front_h) == (None, 0.0)
+
+
+def test_coincident_stretches_are_not_crossings():
+    x = np.array([0.0, 1.0])
+    assert path_crossing(x, np.array([0.1, 0.1]), x + 0.5, np.array([0.1, 0.1])) == (None, 0.0)
+    assert path_crossing(x, np.array([0.1, 0.2]), x, np.array([0.2, 0.3])) == (None, 0.0)   # parallel
+
+
+def test_crossings_are_found_whatever_the_direction_and_sampling_of_the_paths():
+    """Coarse and fine polylines, traversed forwards or backwards (a wheel rolling back), cross at the
+    same point: the bounding-box pruning must not drop a segment that spans many of the other's."""
+    x = np.linspace(0.0, 1.0, 2001)
+    front = 0.01 + 0.2 * x
+    zig_x, zig_h = np.array([0, 0.25, 0.5, 0.75, 1.0]), np.array([0.005, 0.3, 0.005, 0.3, 0.005])
+    expected = path_crossing(x, front, zig_x, zig_h)
+    for fx, fh in ((x, front), (x[::-1], front[::-1])):
+        for rx, rh in ((zig_x, zig_h), (zig_x[::-1], zig_h[::-1])):
+            assert path_crossing(fx, fh, rx, rh) == pytest.approx(expected, abs=1e-12)
+            assert path_crossing(rx, rh, fx, fh) == pytest.approx(expected, abs=1e-12)
+    # a falling coarse path over a fine one: the coarse segment spans hundreds of fine ones
+    falling_x, falling_h = np.array([0.0, 1.0]), np.array([0.25, 0.003])
+    hit = (0.25 - 0.01) / (0.2 + 0.247)
+    for fx, fh in ((x, front), (x[::-1], front[::-1])):
+        assert path_crossing(falling_x[::-1], falling_h[::-1], fx, fh)[0] == pytest.approx(hit, abs=1e-9)
+        assert path_crossing(fx, fh, falling_x[::-1], falling_h[::-1])[0] == pytest.approx(hit, abs=1e-9)
+
+
+def test_step_clearance_maximum_can_sit_on_either_paths_samples_or_at_the_range_end():
+    # front apex at an interior front sample, rear high and coarse: the maximum is at the front's sample
+    front_x, front_h = np.array([0.0, 0.5, 1.0]), np.array([0.0, 0.1, 0.0])
+    flat_x, flat_h = np.array([0.0, 1.0]), np.array([0.2, 0.2])
+    assert step_clearance_m(front_x, front_h, flat_x, flat_h) == pytest.approx(0.1)
+    assert step_clearance_m(flat_x, flat_h, front_x, front_h) == pytest.approx(0.1)
+    # the rear path ends at its highest point, at the end of the common x range
+    rising_x, rising_h = np.array([0.0, 0.5]), np.array([0.0, 0.1])
+    assert step_clearance_m(flat_x, flat_h, rising_x, rising_h) == pytest.approx(0.1)
+    assert step_clearance_m(rising_x, rising_h, flat_x, flat_h) == pytest.approx(0.1)
+    # ... or starts at it, at the beginning of the range
+    falling_x, falling_h = np.array([0.5, 1.0]), np.array([0.1, 0.0])
+    assert step_clearance_m(flat_x, flat_h, falling_x, falling_h) == pytest.approx(0.1)
+    assert step_clearance_m(falling_x, falling_h, flat_x, flat_h) == pytest.approx(0.1)
+
+
+def test_flight_duration_boundary_is_min_flight_s():
+    from pawjump.metrics import find_flight
+
+    for steps, counted in ((20, True), (19, False)):        # airborne samples span steps * DT
+        touch = np.full((N, 4), 50.0)
+        touch[600:600 + steps + 1] = 0.0
+        assert (find_flight(T, touch).takeoff_index is not None) is counted
+        rear = np.full((N, 4), 50.0)
+        rear[550:1400, :2] = 0.0
+        rear[600:600 + steps + 1, 2:] = 0.0
+        assert (find_rear_takeoff(T, rear, FRONT).takeoff_index is not None) is counted
+    touch = np.full((N, 4), 50.0)
+    touch[1000:] = 0.0                                        # airborne until the trace ends
+    flight = find_flight(T, touch)
+    assert flight.takeoff_index == 1000 and flight.landing_index is None
+    touch[1400:] = 50.0
+    assert find_flight(T, touch).landing_index == 1400
+
+
+def test_rear_takeoff_default_counts_from_the_start():
+    touch = np.full((N, 4), 50.0)
+    touch[100:200, :2] = 0.0
+    touch[300:400, 2:] = 0.0
+    assert find_rear_takeoff(T, touch, FRONT).takeoff_index == 300
+    assert find_rear_takeoff(T, touch, FRONT, after_s=0.35).takeoff_index is None
+
+
+def test_crossing_point_is_the_left_sides_and_the_last_sample_decides_on_top():
+    from pawjump.metrics import crossing_and_obstacle_metrics
+    from pawjump.model import Obstacle
+
+    trace = make_trace(reference_arcs(left_apex=0.2, right_apex=0.12))
+    assert crossing_and_obstacle_metrics(trace, ROBOT, None, False)["crossing_x_m"] == pytest.approx(0.90, abs=1e-3)
+    d = trace.data
+    for leg in ("fl", "fr", "rl", "rr"):
+        d[-1, COL[f"wheel_x_m_{leg}"]] = 2.0
+    assert crossing_and_obstacle_metrics(trace, ROBOT, Obstacle(0.005, 2.0), False)["obstacle_cleared"] is False  # on the edge
+    assert crossing_and_obstacle_metrics(trace, ROBOT, Obstacle(0.005, 1.99), False)["obstacle_cleared"] is True
+    d[-1, COL["wheel_z_m_rr"]] -= 0.1                         # the last sample: the wheel fell off
+    assert crossing_and_obstacle_metrics(trace, ROBOT, Obstacle(0.005, 1.99), False)["obstacle_cleared"] is False
