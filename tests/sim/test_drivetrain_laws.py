@@ -115,3 +115,40 @@ def test_constants_are_packed_in_the_order_the_kernel_reads():
         assert c[name] == getattr(R, field), name
     assert len(set(CONSTANT_NAMES)) == len(CONSTANT_NAMES) == 25
     assert math.isfinite(sum(c.values()))
+
+
+def test_integral_term_enters_the_target_current_through_the_loop_gain():
+    """A wound-up integral (K_I E = 0.5 V) shifts the unsaturated target by K_I E / (K_P + R)."""
+    desired, integral = 5.0, 50.0
+    i_end, _, _, _ = hip_amp_motor_step(desired, desired, integral, 0.0, 37.2, KP, KI, RES, L, KW, LIMIT, DT)
+    end, _ = _winding(desired, lambda i: KP * (desired - i) + KI * integral + RES * desired, 0.0)
+    assert i_end == pytest.approx(end, rel=1e-4)
+    target = desired + KI * integral / (KP + RES)
+    assert i_end == pytest.approx(target + (desired - target) * math.exp(-DT * (KP + RES) / L), rel=1e-12)
+
+
+def test_duty_factor_at_the_edge_of_reachability_and_above_full_duty():
+    vb, r_amp, r_w, kw = 36.0, R.wheel_amp_resistance_ohm, R.wheel_resistance_ohm, R.wheel_speed_constant_v_s_rad
+    args = (vb, r_amp, r_w, kw)
+    desired = 50.0                                           # reachable only just: discriminant 0.25 V^2
+    a = desired * r_amp
+    c = (vb * vb - 0.25) / (4 * a)
+    speed = (c - desired * r_w) / kw
+    lam = wheel_duty_factor(desired, speed, *args)
+    assert lam == pytest.approx(2 * c / (vb + 0.5), rel=1e-12) and lam < 1.0
+    assert wheel_motor_current(lam, speed, *args) == pytest.approx(desired, rel=1e-9)
+    # a root above 1 (back-emf above the supply) is clipped to full duty
+    assert 2 * (kw * 2500.0 + 1.0 * r_w) / (vb + math.sqrt(vb * vb - 4 * r_amp * (kw * 2500.0 + r_w))) > 1.0
+    assert wheel_duty_factor(1.0, 2500.0, *args) == 1.0
+    assert wheel_duty_factor(-1.0, -2500.0, *args) == -1.0
+    # unreachable small currents (discriminant < 0 at an absurd speed) still give full duty of their sign
+    for desired, speed in ((0.5, 2e5), (-0.5, -2e5)):
+        assert vb * vb - 4 * desired * r_amp * (kw * speed + desired * r_w) < 0
+        assert wheel_duty_factor(desired, speed, *args) == math.copysign(1.0, desired)
+
+
+def test_motor_limits_are_a_frozen_record():
+    import dataclasses
+
+    with pytest.raises(dataclasses.FrozenInstanceError):
+        motor_limits(R).hip_stall_torque_nm = 0.0
