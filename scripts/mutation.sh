@@ -3,6 +3,8 @@
 # Runs in a throwaway copy of the tree (the working tree is never mutated), with only the fast tests that
 # cover each module (constructed traces and the drivetrain kernels, no MuJoCo run).
 # Usage: scripts/mutation.sh [metrics|drivetrain ...]   (default: both). Needs the `mutation` extra.
+# SAMPLE=N keeps a seeded random sample of N mutants per module (SEED=0 by default): a full metrics.py
+# run is ~660 mutants at 3-15 s each depending on the machine's load.
 # Prints cr-report per module; the sessions are kept in $OUT (default: a temp folder) for cr-html.
 set -euo pipefail
 ROOT=$(cd "$(dirname "$0")/.." && pwd)
@@ -26,6 +28,7 @@ for mod in "${MODULES[@]}"; do
     export PYTHONPATH=src MPLBACKEND=Agg NUMBA_CACHE_DIR="$work/.numba" NUMBA_BOUNDSCHECK=1 PATH="$BIN:$PATH"
     cosmic-ray init session.toml session.sqlite
     cr-filter-operators session.sqlite session.toml
+    [ -z "${SAMPLE:-}" ] || python "$ROOT/scripts/mutation_sample.py" session.sqlite "$SAMPLE" "${SEED:-0}"
     cosmic-ray baseline session.toml
     nice -n 5 cosmic-ray exec session.toml session.sqlite
     cr-report session.sqlite --show-pending | tail -n 4
