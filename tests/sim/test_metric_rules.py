@@ -338,8 +338,11 @@ def test_segments_that_touch_the_clearance_are_not_bridged():
     assert path_crossing(x, np.array([0.010, 0.004]), x, rising)[1] == pytest.approx(0.010 - 0.006 * 7 / 9, abs=1e-12)
     for front_end in (0.0, clear):                         # front segment ends on / at the clearance
         assert path_crossing(x, np.array([0.010, front_end]), x, rising) == (None, 0.0)
-    for rear in ([0.003, clear], [clear, 0.006]):           # rear segment starts or ends at the clearance
-        assert path_crossing(x, np.array([0.010, 0.004]), x, np.array(rear)) == (None, 0.0)
+    # rear segments ending / starting exactly at the clearance, each crossing a front segment above it
+    assert path_crossing(x, np.array([0.003, 0.010]), x, np.array([0.008, 0.004]))[1] > clear   # reference
+    assert path_crossing(x, np.array([0.003, 0.010]), x, np.array([0.008, clear])) == (None, 0.0)
+    assert path_crossing(x, np.array([0.010, 0.003]), x, np.array([0.004, 0.008]))[1] > clear   # reference
+    assert path_crossing(x, np.array([0.010, 0.003]), x, np.array([clear, 0.008])) == (None, 0.0)
     assert path_crossing(x, np.array([clear, 0.010]), x, rising) == (None, 0.0)
 
 
@@ -432,3 +435,33 @@ def test_crossing_point_is_the_left_sides_and_the_last_sample_decides_on_top():
     assert crossing_and_obstacle_metrics(trace, ROBOT, Obstacle(0.005, 1.99), False)["obstacle_cleared"] is True
     d[-1, COL["wheel_z_m_rr"]] -= 0.1                         # the last sample: the wheel fell off
     assert crossing_and_obstacle_metrics(trace, ROBOT, Obstacle(0.005, 1.99), False)["obstacle_cleared"] is False
+
+
+def test_flight_of_exactly_min_flight_s_counts():
+    from pawjump.metrics import find_flight
+
+    t = np.array([0.0, 0.01, 0.02, 0.03, 0.04])            # airborne from 0.0 to 0.02 s: exactly 20 ms
+    touch = np.full((5, 4), 50.0)
+    touch[:3] = 0.0
+    assert t[2] - t[0] == MIN_FLIGHT_S
+    assert find_flight(t, touch, after_s=-1.0).takeoff_index == 0
+    rear = np.full((5, 4), 50.0)
+    rear[:, :2] = 0.0
+    rear[:3, 2:] = 0.0
+    assert find_rear_takeoff(t, rear, FRONT, after_s=-1.0).takeoff_index == 0
+
+
+def test_cg_velocity_is_one_sided_at_the_ends_of_the_trace():
+    from pawjump.metrics import cg_velocity
+
+    t = np.arange(5) * 0.5
+    cg = np.column_stack([t ** 2, np.zeros(5), 3 * t])
+    assert cg_velocity(t, cg, 0) == pytest.approx([0.5, 0.0, 3.0])          # forward difference
+    assert cg_velocity(t, cg, 4) == pytest.approx([3.5, 0.0, 3.0])          # backward difference
+    assert cg_velocity(t, cg, 2) == pytest.approx([2.0, 0.0, 3.0])          # central: exact for t^2
+
+
+def test_body_exactly_on_its_side_is_not_yet_flipped():
+    up = np.ones(N)
+    up[1300:] = 0.0                                          # body z axis horizontal: not past 90 deg
+    assert metrics_of(make_trace(reference_arcs(), up=up))[1] is None
