@@ -377,6 +377,11 @@ def test_crossings_are_found_whatever_the_direction_and_sampling_of_the_paths():
     for fx, fh in ((x, front), (x[::-1], front[::-1])):
         assert path_crossing(falling_x[::-1], falling_h[::-1], fx, fh)[0] == pytest.approx(hit, abs=1e-9)
         assert path_crossing(fx, fh, falling_x[::-1], falling_h[::-1])[0] == pytest.approx(hit, abs=1e-9)
+        # the same falling line, traversed backwards with one more point first: the crossing is on its
+        # second segment, whose x range is entered from beyond the other path's end
+        back_x, back_h = np.array([1.2, 1.0, 0.0]), np.array([0.01, 0.003, 0.25])
+        assert path_crossing(fx, fh, back_x, back_h)[0] == pytest.approx(hit, abs=1e-9)
+        assert path_crossing(back_x, back_h, fx, fh)[0] == pytest.approx(hit, abs=1e-9)
 
 
 def test_step_clearance_maximum_can_sit_on_either_paths_samples_or_at_the_range_end():
