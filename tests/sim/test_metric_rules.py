@@ -470,3 +470,37 @@ def test_body_exactly_on_its_side_is_not_yet_flipped():
     up = np.ones(N)
     up[1300:] = 0.0                                          # body z axis horizontal: not past 90 deg
     assert metrics_of(make_trace(reference_arcs(), up=up))[1] is None
+
+
+def test_paths_meeting_at_a_sample_point_or_a_path_end_cross_there():
+    front_x, front_h = np.array([0.0, 1.0]), np.array([0.01, 0.02])
+    through_end = (np.array([0.5, 1.5]), np.array([0.03, 0.01]))    # passes through the front's last point
+    assert path_crossing(front_x, front_h, *through_end) == pytest.approx((1.0, 0.02), abs=1e-12)
+    starts_there = (np.array([1.0, 2.0]), np.array([0.02, 0.05]))  # starts on the front's last point
+    assert path_crossing(front_x, front_h, *starts_there) == pytest.approx((1.0, 0.02), abs=1e-12)
+    assert path_crossing(*starts_there, front_x, front_h) == pytest.approx((1.0, 0.02), abs=1e-12)
+
+
+def test_pitch_of_exactly_ninety_degrees_is_not_past_it():
+    pitch = np.full(N, math.pi / 2)
+    assert metrics_of(make_trace(reference_arcs(), pitch=pitch))[1] is None
+
+
+def test_half_a_newton_is_the_touch_threshold():
+    """Contact forces above 0.5 N are a touch: a 1 N graze of the body fails the jump, a wheel pressing
+    1 N is on the ground (no takeoff while one rear wheel carries it)."""
+    force = np.zeros(N)
+    force[1000] = 1.0
+    assert metrics_of(make_trace(reference_arcs(), body_force=force))[1].startswith("body struck")
+    touch = np.full((N, 4), 50.0)
+    touch[600:1400, :2] = 0.0
+    touch[800:1000, 2:] = 0.0
+    touch[800:1000, 3] = 1.0
+    assert find_rear_takeoff(T, touch, FRONT, after_s=0.5).takeoff_index is None
+    touch[800:1000, 3] = 0.4
+    assert find_rear_takeoff(T, touch, FRONT, after_s=0.5).takeoff_index == 800
+
+
+def test_rear_takeoff_default_after_s_excludes_the_first_sample():
+    touch = np.zeros((N, 4))                                  # everything airborne from t = 0
+    assert find_rear_takeoff(T, touch, FRONT).takeoff_index == 1
