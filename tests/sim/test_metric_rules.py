@@ -504,3 +504,56 @@ def test_half_a_newton_is_the_touch_threshold():
 def test_rear_takeoff_default_after_s_excludes_the_first_sample():
     touch = np.zeros((N, 4))                                  # everything airborne from t = 0
     assert find_rear_takeoff(T, touch, FRONT).takeoff_index == 1
+
+
+def test_heights_are_measured_from_each_wheels_resting_point_at_the_start():
+    """Contact penetration (~1 mm at rest) is removed by measuring from the first sample, not the last:
+    here every wheel rests 1 mm into the ground and ends the run 50 mm up, on top of a step."""
+    from pawjump.metrics import crossing_and_obstacle_metrics
+    from pawjump.model import Obstacle
+
+    trace = make_trace(reference_arcs())
+    d = trace.data
+    for leg in ("fl", "fr", "rl", "rr"):
+        d[:, COL[f"wheel_z_m_{leg}"]] -= 0.001
+        d[-10:, COL[f"wheel_z_m_{leg}"]] += 0.05
+    height, reason, m = metrics_of(trace)
+    assert reason is None and height == pytest.approx(crossing_height(0.2, WIDTH, SHIFT), abs=2e-4)
+    assert m["step_clearance_m"] == pytest.approx(crossing_height(0.2, WIDTH, SHIFT), abs=2e-4)
+    assert crossing_and_obstacle_metrics(trace, ROBOT, Obstacle(0.0595, 1.0), False)["obstacle_cleared"] is True
+    assert crossing_and_obstacle_metrics(trace, ROBOT, Obstacle(0.0605, 1.0), False)["obstacle_cleared"] is False
+
+
+def test_a_wheel_at_exactly_the_threshold_is_on_the_ground():
+    touch = np.full((N, 4), 50.0)
+    touch[600:1400, :2] = 0.0
+    touch[800:1000, 2:] = 0.0
+    touch[800:1000, 3] = CONTACT_FORCE_N
+    assert find_rear_takeoff(T, touch, FRONT, after_s=0.5).takeoff_index is None
+
+
+def test_find_flight_ignores_flights_before_after_s():
+    from pawjump.metrics import find_flight
+
+    touch = np.full((N, 4), 50.0)
+    touch[200:300] = 0.0
+    assert find_flight(T, touch, after_s=0.5).takeoff_index is None
+    assert find_flight(T, touch, after_s=0.1).takeoff_index == 200
+
+
+def test_step_clearance_of_exactly_the_clearance_is_nothing():
+    flat_x, flat_h = np.array([0.0, 1.0]), np.array([0.1, 0.1])
+    bump_x, bump_h = np.array([0.0, 0.5, 1.0]), np.array([0.0, CLEAR_OF_GROUND_M, 0.0])
+    assert step_clearance_m(flat_x, flat_h, bump_x, bump_h) == 0.0
+    bump_h[1] = 0.0021
+    assert step_clearance_m(flat_x, flat_h, bump_x, bump_h) == pytest.approx(0.0021)
+
+
+def test_tip_back_window_opens_after_its_start():
+    from pawjump.metrics import tip_back_metrics
+
+    t = np.array([0.0, 0.05, 0.075, 0.1, 0.2, 0.3])         # 0.1 - 0.05 is exactly the 50 ms minimum
+    touch = np.full((6, 4), 50.0)
+    touch[1:4, :2] = 0.0                                     # fronts up at 0.05, 0.075, 0.1 s
+    m = tip_back_metrics(t, touch, np.zeros((6, 2)))
+    assert not m["tipped_back"] and m["front_lift_longest_s"] == pytest.approx(0.025)
