@@ -30,6 +30,7 @@ from pawjump.robot import RobotSpec
 from pawjump.trace import (C_B_TOUCH, C_BODY, C_CG, C_COMPRESSION, C_HIP_ANGLE, C_HIP_DES, C_HIP_I, C_HIP_T, C_IB,
                            C_PITCH, C_SHAFT, C_UP, C_VB, C_W_DES, C_W_POS, C_W_SPEED, C_W_TOUCH, C_WHEEL_I,
                            C_WHEEL_T, LOG_COLUMNS, Trace)
+from pawjump.trace import C_HIP_I_END, C_HIP_RATE, C_HIP_V, C_W_DUTY
 
 
 def offsets(type_name: str, blocks: tuple[tuple[str, int], ...]):
@@ -99,12 +100,14 @@ def _control_step(k, qpos, qvel, sensordata, xpos, xmat, subtree_com, ctrl, prof
         log[k, C_COMPRESSION + j] = qpos[ix[IX.spring_qpos + j]]
         log[k, C_HIP_I + j] = i_mean
         log[k, C_HIP_T + j] = torque
+        log[k, C_HIP_RATE + j], log[k, C_HIP_V + j], log[k, C_HIP_I_END + j] = rate, v_m, i_end
     for j in range(4):
         w_angle = qpos[ix[IX.wheel_qpos + j]]
         w_rate = qvel[ix[IX.wheel_dof + j]]
         enabled = prof[k, P.wheel_enabled + j] > 0.5
         i_m = 0.0
         torque = 0.0
+        duty = 0.0
         if enabled:
             new_segment = (state[S.wheel_enabled + j] < 0.5 and k > 0) or prof[k, P.wheel_reanchor + j] > 0.5
             if new_segment:   # a new segment or re-engaging: restart the desired angle from the actual one
@@ -126,6 +129,7 @@ def _control_step(k, qpos, qvel, sensordata, xpos, xmat, subtree_com, ctrl, prof
         log[k, C_W_DES + j] = prof[k, P.wheel_speed_rad_s + j]
         log[k, C_WHEEL_I + j] = i_m
         log[k, C_WHEEL_T + j] = torque
+        log[k, C_W_DUTY + j] = duty
         log[k, C_W_TOUCH + j] = sensordata[ix[IX.wheel_touch_adr + j]]
         for a in range(3):
             log[k, C_W_POS + 3 * j + a] = xpos[ix[IX.wheel_body + j], a]

@@ -1,6 +1,7 @@
 """The driver: every evaluation stored once, resume by replay (no loss, no repeat), identical across backends."""
 
 import pandas as pd
+import distributed   # a core dependency (dask[distributed]), not an optional extra
 import pytest
 
 from pawjump import store
@@ -9,7 +10,7 @@ from pawjump.optimize import driver
 from pawjump.optimize.evaluators import InlineEvaluator, LocalPoolEvaluator, DaskEvaluator
 from pawjump.optimize.space import OptimizeError
 
-POPULATION = {"ga": 10, "cmaes": 8, "tpe": 6, "gp": 6, "optuna-gp": 6}
+POPULATION = {"ga": 10, "cmaes": 8, "tpe": 6, "gp": 6, "optuna-gp": 4}   # optuna-gp: ~1 s a point; 5 x 4 > 15
 
 
 def _settings(name, seed=0, generations=5):
@@ -93,7 +94,6 @@ def test_budget_stops_after_whole_batches(storage_url, bowl):
 
 
 def test_backends_give_identical_runs(tmp_path, bowl):
-    distributed = pytest.importorskip("distributed")
     settings = _settings("ga", seed=3, generations=4)
     frames = {}
     pool = LocalPoolEvaluator(bowl, workers=2)

@@ -1,10 +1,11 @@
-import math
 """Validation against the full model (section 4.3), written against docs/CONTRACTS.md."""
 
+import math
 from dataclasses import dataclass, field
 
 import pytest
 
+from pawjump.robot import load_robot
 from pawjump.simple import TABLE_4_2, TABLE_4_3, solve_stance
 from pawjump.simple.validation import (
     simple_params_from_robot,
@@ -40,8 +41,7 @@ def test_validation_uses_the_front_liftoff_state_as_initial_conditions():
 
 
 def test_bundled_robot_gives_table_4_2():
-    robot = pytest.importorskip("pawjump.robot", reason="robot spec (co-simulation) not available")
-    assert simple_params_from_robot(robot.load_robot()) == TABLE_4_2
+    assert simple_params_from_robot(load_robot()) == TABLE_4_2
 
 
 def test_validation_rejects_an_incomplete_liftoff_state():
