@@ -17,6 +17,7 @@ from pawjump.trace import C_W_POS, Trace
 CONTACT_FORCE_N = 0.5        # a wheel or the body touches the ground above this normal force
 CLEAR_OF_GROUND_M = 0.002    # wheel paths count only above this height (contact penetration is ~1 mm)
 MIN_FLIGHT_S = 0.02          # a flight shorter than this is a bounce, not a takeoff
+CHATTER_GAP_M = 0.001        # a tyre whose lowest point is this close to the ground should be touching it
 
 
 @njit(cache=True, nogil=True)
@@ -197,8 +198,36 @@ def tip_back_metrics(time_s: np.ndarray, wheel_touch_n: np.ndarray, front_cleara
             "front_wheels_lift_before_thrust": tipped}
 
 
-def jump_metrics(trace: Trace, robot: RobotSpec, energy_j: float, diverged: str | None) -> tuple[float, str | None, dict]:
-    """All metrics of a running jump from its trace; returns (height, failure reason, metrics)."""
+def rear_contact_chatter_fraction(time_s: np.ndarray, wheel_touch_n: np.ndarray, wheel_low_m: np.ndarray,
+                                  start_s: float, takeoff_index: int | None) -> float | None:
+    """Fraction of the steps from ``start_s`` (t_w: the rear wheels start braking) to the rear takeoff in
+    which a rear tyre whose lowest point is within CHATTER_GAP_M of the ground reads zero normal force
+    (below CONTACT_FORCE_N): a tyre that should be pressed on the floor but is not (numerical chatter).
+
+    ``wheel_low_m`` (n, 4): each wheel's lowest point above the floor (centre z minus radius). None when
+    there is no takeoff or no step in the window.
+    """
+    if takeoff_index is None:
+        return None
+    window = np.zeros(len(time_s), dtype=bool)
+    window[:takeoff_index] = True
+    window &= time_s >= start_s
+    if not window.any():
+        return None
+    rear = ~FRONT
+    near = wheel_low_m[:, rear] <= CHATTER_GAP_M
+    unloaded = wheel_touch_n[:, rear] < CONTACT_FORCE_N
+    chatter = np.any(near & unloaded, axis=1) & window
+    return float(chatter.sum() / window.sum())
+
+
+def jump_metrics(trace: Trace, robot: RobotSpec, energy_j: float, diverged: str | None,
+                 brake_start_s: float | None = None) -> tuple[float, str | None, dict]:
+    """All metrics of a running jump from its trace; returns (height, failure reason, metrics).
+
+    ``brake_start_s``: when the rear wheels switch to omega3 (t_w, plus any rolling time); it starts the
+    window of ``rear_contact_chatter_fraction`` (None: not measured).
+    """
     t = trace.time_s
     touch = trace["wheel_normal_force_n"]
     flight = find_rear_takeoff(t, touch, FRONT, after_s=ACCELERATION_TIME_S)
@@ -207,6 +236,8 @@ def jump_metrics(trace: Trace, robot: RobotSpec, energy_j: float, diverged: str 
     r = robot.wheel_radius_m
     wx, wz = trace.data[:, C_W_POS::3][:, :4], trace.data[:, C_W_POS + 2::3][:, :4]
     low = wz - r
+    chatter = (None if brake_start_s is None else
+               rear_contact_chatter_fraction(t, touch, low, brake_start_s, flight.takeoff_index))
     low = low - low[0]
     height = 0.0
     clearance = 0.0
@@ -228,6 +259,7 @@ def jump_metrics(trace: Trace, robot: RobotSpec, energy_j: float, diverged: str 
         "min_battery_voltage_v": float(trace["battery_voltage_v"].min()),
         "energy_drawn_j": energy_j,
         "max_body_pitch_rad": float(trace["body_pitch_rad"].max()),
+        "rear_contact_chatter_fraction": chatter,
         **tip_back_metrics(t, touch, low[:, FRONT]),
         "simulated_time_s": float(t[-1]),
         "failed": reason is not None,

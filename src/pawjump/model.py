@@ -83,6 +83,11 @@ def wheel_centre_depth_m(robot: RobotSpec) -> float:
     return robot.leg_length_m - robot.wheel_radius_m
 
 
+def wheel_axle_inertia_kg_m2(robot: RobotSpec) -> float:
+    """Inertia about the wheel axle: the tyre (a solid sphere of the wheel mass) plus the reflected rotor."""
+    return 0.4 * robot.wheel_mass_kg * robot.wheel_radius_m ** 2 + robot.wheel_rotor_inertia_kg_m2 * robot.wheel_reduction ** 2
+
+
 def _add_leg(spec: mujoco.MjSpec, body, name: str, hip_pos: np.ndarray, robot: RobotSpec) -> None:
     hinge = mujoco.mjtJoint.mjJNT_HINGE
     depth = wheel_centre_depth_m(robot)
@@ -117,7 +122,7 @@ def _add_leg(spec: mujoco.MjSpec, body, name: str, hip_pos: np.ndarray, robot: R
                     armature=robot.wheel_rotor_inertia_kg_m2 * robot.wheel_reduction ** 2)
     r = robot.wheel_radius_m
     wheel.add_geom(name=f"tyre_{name}", type=mujoco.mjtGeom.mjGEOM_SPHERE, size=[r, 0, 0],
-                   mass=robot.wheel_mass_kg, contype=_WHEEL_BITS, conaffinity=_FLOOR_BITS, condim=3,
+                   mass=robot.wheel_mass_kg, contype=_WHEEL_BITS, conaffinity=_FLOOR_BITS, condim=1,
                    friction=[robot.friction, 0.005, 0.0001],
                    solref=[robot.contact_timeconst_s, robot.contact_dampratio], rgba=[0.1, 0.1, 0.1, 1])
     wheel.add_site(name=f"touch_{name}", type=mujoco.mjtGeom.mjGEOM_SPHERE, size=[r * 1.1, 0, 0],
@@ -140,7 +145,7 @@ def build_spec(robot: RobotSpec, *, timestep_s: float = DEFAULT_TIMESTEP_S,
     spec.option.timestep = timestep_s
     spec.option.integrator = mujoco.mjtIntegrator.mjINT_IMPLICITFAST
     spec.option.cone = mujoco.mjtCone.mjCONE_PYRAMIDAL
-    spec.worldbody.add_geom(name="floor", type=mujoco.mjtGeom.mjGEOM_PLANE, size=[20, 5, 0.1],
+    spec.worldbody.add_geom(name="floor", type=mujoco.mjtGeom.mjGEOM_PLANE, size=[20, 5, 0.1], condim=1,
                             contype=_FLOOR_BITS, conaffinity=_WHEEL_BITS | _BODY_BITS,
                             friction=[robot.friction, 0.005, 0.0001],
                             solref=[robot.contact_timeconst_s, robot.contact_dampratio], rgba=[0.8, 0.8, 0.75, 1])

@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import math
 import tomllib
-from dataclasses import dataclass, field, fields, replace
+from dataclasses import MISSING, dataclass, field, fields, replace
 from importlib import resources
 from pathlib import Path
 from typing import Any, Mapping
@@ -22,8 +22,8 @@ class RobotSpecError(ValueError):
     """A robot description value is missing, unknown, of the wrong type or out of range."""
 
 
-def _f(unit: str, allowed: tuple = POSITIVE) -> Any:
-    return field(metadata={"unit": unit, "range": allowed})
+def _f(unit: str, allowed: tuple = POSITIVE, **default: Any) -> Any:
+    return field(metadata={"unit": unit, "range": allowed}, **default)
 
 
 @dataclass(frozen=True)
@@ -93,6 +93,10 @@ class RobotSpec:
     friction: float = _f("-")
     contact_timeconst_s: float = _f("s")
     contact_dampratio: float = _f("-")
+    # fields added after the first robot files: a file without them gets these defaults (docs/robot.md)
+    tyre_slip_velocity_m_s: float = _f("m/s", default=0.05)          # floor of the tyre law's regularisation speed
+    hip_gearbox_friction_nm: float = _f("N m", NONNEG, default=0.0)  # Coulomb loss at the gearbox shaft (leg side)
+    hip_gearbox_damping_nm_s_rad: float = _f("N m s/rad", NONNEG, default=0.0)   # viscous loss there
 
     def __post_init__(self) -> None:
         for f in fields(self):
@@ -137,6 +141,7 @@ class RobotSpec:
 
 
 FIELD_NAMES: tuple[str, ...] = tuple(f.name for f in fields(RobotSpec))
+OPTIONAL_FIELDS: frozenset[str] = frozenset(f.name for f in fields(RobotSpec) if f.default is not MISSING)
 
 
 def _range_text(allowed: tuple) -> str:
@@ -178,7 +183,7 @@ def robot_from_mapping(data: Mapping[str, Any]) -> RobotSpec:
             if k not in FIELD_NAMES:
                 raise RobotSpecError(f"unknown robot field {k!r}")
             flat[k] = v
-    missing = [n for n in FIELD_NAMES if n not in flat]
+    missing = [n for n in FIELD_NAMES if n not in flat and n not in OPTIONAL_FIELDS]
     if missing:
         raise RobotSpecError(f"missing robot field(s): {', '.join(missing)}")
     return RobotSpec(**flat)

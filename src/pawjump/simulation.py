@@ -24,7 +24,8 @@ from pawjump.behaviours import (JumpTiming, StandingJumpParams, StandUpParams, i
 from pawjump.control import Profile, pid_torque
 from pawjump.drivetrain import (battery_voltage, drivetrain_constants, hip_amp_motor_step, wheel_duty_factor,
                                 wheel_motor_current)
-from pawjump.model import DEFAULT_TIMESTEP_S, FRONT, Obstacle, Plant, build_plant
+from pawjump.model import DEFAULT_TIMESTEP_S, FRONT, Obstacle, Plant, build_plant, wheel_axle_inertia_kg_m2
+from pawjump.tyre import apply_tyre_friction, mj_com_vel_c, tyre_constants
 from pawjump.parameters import ACCELERATION_TIME_S, JumpParams, ParameterError
 from pawjump.robot import RobotSpec, default_robot, load_robot
 from pawjump.metrics import (TIPBACK_MIN_LIFT_S, TIPBACK_WINDOW_S, crossing_and_obstacle_metrics,  # noqa: F401
@@ -158,13 +159,15 @@ _mj_step_c = _load_mj_step()
 
 @njit(nogil=True)
 def _run_chunk(k0, k1, model_ptr, data_ptr, qpos, qvel, qacc, sens, xpos, xmat, com, ctrl, prof, consts, state,
-               ix, log, frames, every):
+               ix, log, frames, every, cvel, xfrc, tyre_consts):
     """Steps k0..k1-1; returns (next k, status): status 1 = non-finite state, 0 = fine."""
     for k in range(k0, k1):
         if every > 0 and k % every == 0:
             frames[k // every, :] = qpos
         if _control_step(k, qpos, qvel, sens, xpos, xmat, com, ctrl, prof, consts, state, ix, log):
             return k, 1
+        mj_com_vel_c(model_ptr, data_ptr)
+        apply_tyre_friction(xpos, cvel, com, sens, xfrc, ix[32:36], ix[36:40], ix[41], tyre_consts)
         _mj_step_c(model_ptr, data_ptr)
         for i in range(qacc.shape[0]):
             if not math.isfinite(qacc[i]):
@@ -222,8 +225,9 @@ def run_profile(plant: Plant, profile: Profile, qpos0: np.ndarray, *, should_sto
     every = int(qpos_every)
     frames = np.zeros(((n + every - 1) // every if every else 1, model.nq))
     bad_qacc = mujoco.mjtWarning.mjWARN_BADQACC
+    tyre = tyre_constants(plant.robot, model.opt.timestep, wheel_axle_inertia_kg_m2(plant.robot))
     args = (model._address, data._address, data.qpos, data.qvel, data.qacc, data.sensordata, data.xpos, data.xmat,
-            data.subtree_com, data.ctrl, prof, consts, state, ix, log, frames, every)
+            data.subtree_com, data.ctrl, prof, consts, state, ix, log, frames, every, data.cvel, data.xfrc_applied, tyre)
     diverged = None
     k = 0
     while k < n:
@@ -324,7 +328,8 @@ def simulate(params: JumpParams | Mapping[str, float], *, robot: RobotSpec | str
     except mujoco.FatalError as exc:   # pragma: no cover - MuJoCo aborts only on corrupt models
         return JumpResult(p, 0.0, True, f"simulation diverged: {exc}", {"failed": True, "failure_reason": str(exc)})
     trace = Trace(outcome.log)
-    height, reason, metrics = jump_metrics(trace, spec, outcome.energy_j, outcome.diverged)
+    rolling = scenario.timing.rolling_s if scenario.timing is not None else 0.0
+    height, reason, metrics = jump_metrics(trace, spec, outcome.energy_j, outcome.diverged, p.t_w + rolling)
     if not math.isfinite(height):
         height, reason = 0.0, reason or "non-finite jump height"
     metrics.update(crossing_and_obstacle_metrics(trace, spec, scenario.obstacle, reason is not None))
