@@ -1,6 +1,7 @@
 """Plant: build the MuJoCo model of a wheeled-leg quadruped from a RobotSpec.
 
-Per leg: body -> gearbox shaft (hip hinge, motor rotor reflected as armature) -> leg (belt hinge,
+Per leg: body -> gearbox shaft (hip hinge, motor rotor reflected as armature, gearbox Coulomb and
+viscous loss as the joint's frictionloss and damping) -> leg (belt hinge,
 K_belt/C_belt as implicit joint stiffness and damping, eq. 2.30) -> spring carriage (slide joint,
 positive = compression, stiffness k, range [0, travel]) -> wheel (hinge, sphere tyre).
 World frame: x forward, y left, z up; hip angles are rotations about +y, positive sweeps the leg back.
@@ -97,7 +98,8 @@ def _add_leg(spec: mujoco.MjSpec, body, name: str, hip_pos: np.ndarray, robot: R
 
     shaft = body.add_body(name=f"shaft_{name}", pos=hip_pos.tolist(), mass=1e-3, inertia=[1e-6, 1e-6, 1e-6])
     shaft.add_joint(name=f"hip_{name}", type=hinge, axis=[0, 1, 0],
-                    armature=robot.hip_rotor_inertia_kg_m2 * robot.hip_reduction ** 2)
+                    armature=robot.hip_rotor_inertia_kg_m2 * robot.hip_reduction ** 2,
+                    frictionloss=robot.hip_gearbox_friction_nm, damping=robot.hip_gearbox_damping_nm_s_rad)
 
     leg = shaft.add_body(name=f"leg_{name}", pos=[0, 0, 0])
     belt = leg.add_joint(name=f"belt_{name}", type=hinge, axis=[0, 1, 0],

@@ -13,7 +13,7 @@ N the tyre's normal force of the previous step (the touch sensor), v_s the horiz
 the contact point (the tyre's lowest point) and v_reg the regularisation speed. Below v_reg the tyre
 grips like a stiff viscous contact (creep v_s = F v_reg / (mu N), as a real tyre's slip stiffness); at
 and above it the force is mu N against the slip. The law is explicit, so v_reg has a floor that keeps it
-stable: v_reg >= 1.5 dt mu N / m_t, with m_t = I_wheel / r^2 the tyre's tangential inertia (a step never
+stable: v_reg >= 1.2 dt mu N / m_t, with m_t = I_wheel / r^2 the tyre's tangential inertia (a step never
 reverses the slip). The slip velocity is taken from the current velocities (mj_comVel after the
 step), so the law has no delay; N is the previous step's. Contacts off the floor (an obstacle's top or face) keep MuJoCo's friction.
 """
@@ -48,7 +48,7 @@ def _load_mj_com_vel():
 mj_com_vel_c = _load_mj_com_vel()
 
 FLOOR_BAND_M = 0.004   # the explicit law acts while the tyre's lowest point is within this of the floor
-STABILITY_FACTOR = 1.5  # v_reg >= this x dt mu N r^2 / I: one step removes at most 1/1.5 of the slip
+STABILITY_FACTOR = 1.2  # v_reg >= this x dt mu N r^2 / I: one step removes at most 1/1.2 of the slip
 TYRE_CONSTANT_NAMES: tuple[str, ...] = ("dt", "friction", "radius", "wheel_inertia", "v_reg_min")
 
 
