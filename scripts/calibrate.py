@@ -1,8 +1,9 @@
-"""Calibrate the robot values the thesis does not give against its own simulated results.
+"""Calibrate the robot values that stay unknown (issue 9) against the thesis's simulated results.
 
 Targets (thesis sections 5.1, 5.4): manual preset 93 mm, optimized preset 166 mm, rear wheels
-saturating near 82 rad/s with the optimized preset. Random search (seeded) over physically
-plausible ranges of the unlisted values; prints a table and the best candidate as TOML lines.
+saturating near 82 rad/s with the optimized preset. The physical values (rotor and gearbox inertia,
+carriage mass, friction, hip height) are not searched. Random search (seeded) over the ranges below,
+the loss averaged over small perturbations of each candidate; prints a table and the best candidate.
 
     .venv/bin/python scripts/calibrate.py --samples 300 --seed 1
 """
@@ -19,21 +20,22 @@ from pawjump.parameters import PRESETS
 from pawjump.robot import default_robot
 from pawjump.simulation import simulate
 
-# name: (low, high, log-uniform?) -- plausible ranges, reasons in docs/calibration.md
+# name: (low, high, log-uniform?) -- only the values that stay unknown once the physical ones are set
+# (docs/robot.md); reasons for each range in docs/calibration.md
 RANGES = {
-    "wheel_radius_m": (0.030, 0.060, False),
-    "leg_damping_n_s_m": (3.0, 40.0, True),
-    "hip_rotor_inertia_kg_m2": (1e-7, 1.5e-5, True),
-    "contact_timeconst_s": (0.002, 0.010, True),
-    "friction": (0.6, 1.3, False),
-    "leg_travel_m": (0.04, 0.09, False),
-    "leg_upper_mass_fraction": (0.3, 0.9, False),
-    "hip_height_above_body_centre_m": (-0.084, 0.03, False),
-    "wheel_rotor_inertia_kg_m2": (2e-7, 3e-6, True),
+    "wheel_radius_m": (0.030, 0.060, False),            # small rubber tyres (thesis: no size); the hips follow it
+    "leg_damping_n_s_m": (3.0, 40.0, True),              # spring-guide friction, damping ratio 0.01-0.13
+    "leg_travel_m": (0.04, 0.09, False),                 # telescoping spring stroke
+    "contact_timeconst_s": (0.002, 0.010, True),         # tyre/floor normal compliance
+    "contact_dampratio": (0.7, 2.0, False),
+    "tyre_slip_velocity_m_s": (0.1, 0.5, True),          # peak-grip slip ratio 5-20 % at 2-3 m/s
+    "hip_gearbox_friction_nm": (1.1, 3.0, False),        # must hold a horizontal leg (1.1 N m), Fig. 2.13
 }
-# thesis value, accepted range (issue 2 targets), scale of the penalty outside the range
-TARGETS = {"manual_m": (0.093, (0.080, 0.110), 0.01), "optimized_m": (0.166, (0.145, 0.190), 0.01),
+# thesis value, accepted range (issue 9 targets), scale of the penalty outside the range
+TARGETS = {"manual_m": (0.093, (0.084, 0.102), 0.01), "optimized_m": (0.166, (0.141, 0.190), 0.01),
            "wheel_rad_s": (82.0, (72.0, 92.0), 5.0)}
+PERTURB = 0.01       # relative size of the perturbations the loss is averaged over (not a knife edge)
+N_PERTURB = 3        # perturbed copies per candidate, plus the candidate itself
 
 
 def calibration_loss(got: dict[str, float]) -> float:
@@ -55,13 +57,30 @@ def sample(rng: np.random.Generator) -> dict[str, float]:
     return out
 
 
-def evaluate(values: dict[str, float]) -> dict[str, float]:
-    robot = default_robot().replace(**values)
+def robot_for(values: dict[str, float]):
+    """The bundled PAW with these values; the hip axes stay one wheel radius above the belly (docs/robot.md)."""
+    base = default_robot()
+    values = {**values, "hip_height_above_body_centre_m": values["wheel_radius_m"] - base.body_height_m / 2}
+    return base.replace(**values)
+
+
+def _measure(robot) -> dict[str, float]:
     manual = simulate(PRESETS["manual"], robot=robot, keep_trace=False)
     optimized = simulate(PRESETS["optimized"], robot=robot, keep_trace=False)
-    got = {"manual_m": manual.jump_height_m, "optimized_m": optimized.jump_height_m,
-           "wheel_rad_s": optimized.metrics["max_rear_wheel_speed_rad_s"]}
-    return {**values, **got, "loss": calibration_loss(got)}
+    # step_clearance_m: the continuous companion of the crossing height (a near-tangent crossing cannot flip it)
+    return {"manual_m": manual.metrics["step_clearance_m"], "optimized_m": optimized.metrics["step_clearance_m"],
+            "wheel_rad_s": optimized.metrics["max_rear_wheel_speed_rad_s"]}
+
+
+def evaluate(values: dict[str, float], seed: int = 0) -> dict[str, float]:
+    """Loss averaged over the candidate and N_PERTURB copies with every value scaled by U(1 +- PERTURB)."""
+    rng = np.random.default_rng(seed)
+    copies = [values] + [{k: v * rng.uniform(1 - PERTURB, 1 + PERTURB) for k, v in values.items()}
+                         for _ in range(N_PERTURB)]
+    got = [_measure(robot_for(c)) for c in copies]
+    mean = {k: float(np.mean([g[k] for g in got])) for k in got[0]}
+    spread = float(np.ptp([g["optimized_m"] for g in got]))
+    return {**values, **mean, "optimized_spread_m": spread, "loss": float(np.mean([calibration_loss(g) for g in got]))}
 
 
 def main() -> None:
