@@ -76,7 +76,7 @@ DESIGN_BY_NAME: dict[str, DesignVariable] = {v.name: v for v in DESIGN_VARIABLES
 
 # ------------------------------------------------------------------------------------------- robots
 
-BUNDLED_ROBOTS: dict[str, str] = {"paw": "paw.toml", "wlq-light": "wlq_light.toml"}
+BUNDLED_ROBOTS: dict[str, str] = {"paw": "paw.toml", "paw-light-drive": "paw_light_drive.toml", "wlq-light": "wlq_light.toml"}
 
 
 def bundled_robot(name: str) -> RobotSpec:

@@ -16,12 +16,15 @@ REQUIRED = {"jump_height_m", "takeoff_time_s", "takeoff_velocity_m_s", "takeoff_
 
 
 def test_simulate_json_as_a_user_runs_it():
-    out = subprocess.run([*PAWJUMP, "simulate", "--preset", "manual", "--json"], capture_output=True, text=True,
-                         check=True, timeout=300)
+    import importlib.resources as res
+
+    with res.as_file(res.files("pawjump.robots").joinpath("paw_light_drive.toml")) as light:   # a robot that jumps
+        out = subprocess.run([*PAWJUMP, "simulate", "--preset", "manual", "--robot", str(light), "--json"],
+                             capture_output=True, text=True, check=True, timeout=300)
     data = json.loads(out.stdout)
     assert REQUIRED <= set(data)
     assert data["params"]["t_w"] == 0.70 and data["failed"] is False
-    assert data["jump_height_m"] > 0
+    assert data["jump_height_m"] > 0 and data["robot"] == "PAW-light-drive"
 
 
 def test_simulate_set_and_plot(tmp_path):

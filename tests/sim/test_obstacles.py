@@ -6,20 +6,24 @@ import pytest
 from pawjump.behaviours import JumpTiming, running_jump_profile
 from pawjump.model import Obstacle
 from pawjump.parameters import PRESETS
+from pawjump.design import bundled_robot
 from pawjump.simulation import Scenario, plan_for_obstacle, simulate, time_grid
 
 P = PRESETS["optimized"]
+# The physical PAW's presets clear almost nothing (docs/calibration.md); the obstacle machinery is tested
+# on the light-drive corner, which jumps like the thesis's simulation.
+ROBOT = bundled_robot("paw-light-drive")
 
 
 def _run(height, timing):
     ob = Obstacle(height_m=height, distance_m=2.5)
-    return simulate(P, scenario=Scenario(obstacle=ob, timing=timing, duration_s=1.6, stop_after_landing_s=0.3),
-                    keep_trace=False)
+    return simulate(P, robot=ROBOT, scenario=Scenario(obstacle=ob, timing=timing, duration_s=1.6,
+                                                      stop_after_landing_s=0.3), keep_trace=False)
 
 
 @pytest.fixture(scope="module")
 def timing():
-    return plan_for_obstacle(P, Obstacle(height_m=0.1, distance_m=2.5))
+    return plan_for_obstacle(P, Obstacle(height_m=0.1, distance_m=2.5), robot=ROBOT)
 
 
 def test_timed_jump_lands_on_a_step_it_can_clear(timing):
@@ -30,7 +34,7 @@ def test_timed_jump_lands_on_a_step_it_can_clear(timing):
 
 
 def test_step_taller_than_the_jump_is_not_cleared(timing):
-    free = simulate(P, keep_trace=False).jump_height_m
+    free = simulate(P, robot=ROBOT, keep_trace=False).jump_height_m
     result = _run(free + 0.04, timing)
     assert result.metrics["obstacle_cleared"] is False
 
@@ -42,7 +46,7 @@ def test_untimed_jump_runs_into_the_step():
 
 def test_obstacle_too_close_is_a_clear_error():
     with pytest.raises(ValueError, match="distance_m: 0.8 m is too close"):
-        plan_for_obstacle(P, Obstacle(height_m=0.1, distance_m=0.8))
+        plan_for_obstacle(P, Obstacle(height_m=0.1, distance_m=0.8), robot=ROBOT)
     with pytest.raises(ValueError, match="height_m"):
         Obstacle(height_m=-0.1, distance_m=2.0)
 
