@@ -103,6 +103,9 @@ def calibrated_simulation():
     return sim
 
 
+@pytest.mark.xfail(strict=True, reason="encodes the issue-2 calibrated model's sweep (optimized preset 144.4 mm); "
+                                       "the physical PAW of issue 9 clears 0 mm there (docs/calibration.md); "
+                                       "to be regenerated with docs/analysis.md (issue 9 item 10)")
 def test_real_model_sweep_around_the_optimized_preset(calibrated_simulation):
     """What the calibrated model measurably does around Table 5.5 (docs/analysis.md, one-at-a-time).
 

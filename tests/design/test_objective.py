@@ -3,7 +3,8 @@
 import pytest
 
 from pawjump import store
-from pawjump.design import DESIGN_NAMES, DesignError, DesignObjective, TipBackPenalty, design_of, plan_design
+from pawjump.design import (DESIGN_NAMES, DesignError, DesignObjective, TipBackPenalty, bundled_robot, design_of,
+                            plan_design)
 from pawjump.optimize import OptimizerSettings, StopRules, default_space, make_optimizer
 from pawjump.optimize import driver
 from pawjump.optimize.evaluators import InlineEvaluator, SimulationObjective
@@ -16,9 +17,11 @@ MANUAL = PRESETS["manual"].as_dict()
 
 
 def test_paw_design_individual_scores_as_the_plain_simulation():
-    individual = {**MANUAL, **design_of(PAW)}
-    designed = DesignObjective(PAW, DESIGN_NAMES)([individual])[0]
-    plain = SimulationObjective()([MANUAL])[0]
+    # on PAW-light-drive, a robot whose manual preset jumps (the physical PAW's clears 0 mm, docs/calibration.md)
+    light = bundled_robot("paw-light-drive")
+    individual = {**MANUAL, **design_of(light)}
+    designed = DesignObjective(light, DESIGN_NAMES)([individual])[0]
+    plain = SimulationObjective(robot=light)([MANUAL])[0]
     assert designed == plain and designed.height_m > 0.05
 
 

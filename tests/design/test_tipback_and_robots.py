@@ -48,12 +48,18 @@ def test_tip_back_on_constructed_contact_traces(lifted, expected):
 
 
 def test_tip_back_of_a_long_legged_short_robot():
-    """Legs 0.30 m, hips 0.20 m apart, fast run-up: the front wheels rise ~15 mm before the thrust."""
-    short = robot_for_design(PAW, d=0.30, l=0.20)
+    """Legs 0.30 m, hips 0.20 m apart, fast run-up: the front wheels rise ~7 mm before the thrust
+    (~15 mm with MuJoCo's tyre friction before issue 9; the explicit tyre law grips differently).
+
+    On PAW-light-drive (the issue-2 corner, docs/calibration.md): the physical PAW's heavier carriage and
+    higher hips change the run-up, and this test is about the detector, not about PAW's values.
+    """
+    light = bundled_robot("paw-light-drive")
+    short = robot_for_design(light, d=0.30, l=0.20)
     tipped = simulate(PRESETS["optimized"].replace(omega1=70.0), robot=short, scenario=RUN_UP).metrics
     assert tipped["tipped_back"] and 0.1 < tipped["tip_back_time_s"] < 0.3
-    assert tipped["front_lift_longest_s"] > 0.1 and tipped["front_clearance_max_m"] > 0.008
-    paw = simulate(PRESETS["optimized"], robot=PAW, scenario=RUN_UP).metrics
+    assert tipped["front_lift_longest_s"] > 0.1 and tipped["front_clearance_max_m"] > 0.005
+    paw = simulate(PRESETS["optimized"], robot=light, scenario=RUN_UP).metrics
     assert not paw["tipped_back"] and paw["front_lift_longest_s"] < 0.01 and paw["front_clearance_max_m"] < 0.001
 
 
@@ -99,7 +105,7 @@ def test_second_robot_has_a_source_note_on_every_value():
 
 
 def test_unknown_robot_name_is_refused(tmp_path):
-    with pytest.raises(RobotSpecError, match=r"robot: 'nosuch' is neither a bundled robot \(paw, wlq-light\) nor a TOML file"):
+    with pytest.raises(RobotSpecError, match=r"robot: 'nosuch' is neither a bundled robot \(paw, paw-light-drive, wlq-light\) nor a TOML file"):
         resolve_robot("nosuch")
     with pytest.raises(RobotSpecError, match="unknown bundled robot 'x'"):
         bundled_robot("x")
