@@ -10,10 +10,7 @@ layout is generated once from its tuple of names; the kernel reads e.g. ``c[K.hi
 
 from __future__ import annotations
 
-import ctypes
-import glob
 import math
-import os
 from collections import namedtuple
 from dataclasses import dataclass
 from functools import lru_cache
@@ -25,11 +22,14 @@ from numba import njit
 from pawjump.control import PROFILE_BLOCKS, Profile, pid_torque
 from pawjump.drivetrain import (CONSTANT_NAMES, battery_voltage, drivetrain_constants, hip_amp_motor_step,
                                 wheel_duty_factor, wheel_motor_current)
-from pawjump.model import Obstacle, Plant, build_plant, mujoco_warning, static_crouch_pose
+from pawjump.mjc import mj_com_vel_c, mj_step_c
+from pawjump.model import (Obstacle, Plant, build_plant, mujoco_warning, static_crouch_pose,
+                           wheel_axle_inertia_kg_m2)
 from pawjump.robot import RobotSpec
 from pawjump.trace import (C_B_TOUCH, C_BODY, C_CG, C_COMPRESSION, C_HIP_ANGLE, C_HIP_DES, C_HIP_I, C_HIP_T, C_IB,
                            C_PITCH, C_SHAFT, C_UP, C_VB, C_W_DES, C_W_POS, C_W_SPEED, C_W_TOUCH, C_WHEEL_I,
                            C_WHEEL_T, LOG_COLUMNS, Trace)
+from pawjump.tyre import apply_tyre_friction, tyre_constants
 from pawjump.trace import C_HIP_I_END, C_HIP_RATE, C_HIP_V, C_W_DUTY
 
 
@@ -149,33 +149,20 @@ def _control_step(k, qpos, qvel, sensordata, xpos, xmat, subtree_com, ctrl, prof
     return 0
 
 
-def _load_mj_step():
-    """MuJoCo's C ``mj_step(model, data)`` through ctypes, from the library beside the bindings, so the
-    time loop can call it from numba with the GIL released."""
-    here = os.path.dirname(mujoco.__file__)
-    candidates = sorted(glob.glob(os.path.join(here, "libmujoco.so*")) + glob.glob(os.path.join(here, "libmujoco*.dylib"))
-                        + glob.glob(os.path.join(here, "mujoco.dll")))
-    if not candidates:   # pragma: no cover - every wheel ships the library beside the bindings
-        raise ImportError(f"libmujoco not found beside the mujoco bindings in {here}")
-    step = ctypes.CDLL(candidates[0]).mj_step
-    step.argtypes = [ctypes.c_void_p, ctypes.c_void_p]
-    step.restype = None
-    return step
-
-
-_mj_step_c = _load_mj_step()
-
-
 @njit(nogil=True)
 def _run_chunk(k0, k1, model_ptr, data_ptr, qpos, qvel, qacc, sens, xpos, xmat, com, ctrl, prof, consts, state,
-               ix, log, frames, every):
-    """Steps k0..k1-1; returns (next k, status): status 1 = non-finite state, 0 = fine."""
+               ix, log, frames, every, cvel, xfrc, tyre_consts):
+    """Steps k0..k1-1; returns (next k, status): status 1 = non-finite state, 0 = fine. Before each
+    ``mj_step`` the tyre-floor friction (``pawjump.tyre``) is applied from the current velocities."""
     for k in range(k0, k1):
         if every > 0 and k % every == 0:
             frames[k // every, :] = qpos
         if _control_step(k, qpos, qvel, sens, xpos, xmat, com, ctrl, prof, consts, state, ix, log):
             return k, 1
-        _mj_step_c(model_ptr, data_ptr)
+        mj_com_vel_c(model_ptr, data_ptr)
+        apply_tyre_friction(xpos, cvel, com, sens, xfrc, ix[IX.wheel_body:IX.wheel_body + 4],
+                            ix[IX.wheel_touch_adr:IX.wheel_touch_adr + 4], ix[IX.root_body], tyre_consts)
+        mj_step_c(model_ptr, data_ptr)
         for i in range(qacc.shape[0]):
             if not math.isfinite(qacc[i]):
                 return k + 1, 1
@@ -239,8 +226,9 @@ def run_profile(plant: Plant, profile: Profile, qpos0: np.ndarray, *, should_sto
     log = np.zeros((n, len(LOG_COLUMNS)))
     every = int(qpos_every)
     frames = np.zeros(((n + every - 1) // every if every else 1, model.nq))
+    tyre = tyre_constants(plant.robot, model.opt.timestep, wheel_axle_inertia_kg_m2(plant.robot))
     args = (model._address, data._address, data.qpos, data.qvel, data.qacc, data.sensordata, data.xpos, data.xmat,
-            data.subtree_com, data.ctrl, prof, consts, state, ix, log, frames, every)
+            data.subtree_com, data.ctrl, prof, consts, state, ix, log, frames, every, data.cvel, data.xfrc_applied, tyre)
     diverged = None
     k = 0
     while k < n:

@@ -7,7 +7,7 @@ its unit and its allowed range; the TOML comments and ``docs/robot.md`` carry ea
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field, fields, replace
+from dataclasses import MISSING, dataclass, field, fields, replace
 from importlib import resources
 from pathlib import Path
 from typing import Any, Mapping
@@ -28,8 +28,8 @@ class RobotSpecError(ValueError):
     """A robot description value is missing, unknown, of the wrong type or out of range."""
 
 
-def _f(unit: str, allowed: tuple = POSITIVE) -> Any:
-    return field(metadata={"unit": unit, "range": allowed})
+def _f(unit: str, allowed: tuple = POSITIVE, **default: Any) -> Any:
+    return field(metadata={"unit": unit, "range": allowed}, **default)
 
 
 @dataclass(frozen=True)
@@ -99,6 +99,10 @@ class RobotSpec:
     friction: float = _f("-", (0.01, 10.0, True))
     contact_timeconst_s: float = _f("s", (1e-4, 1.0, True))
     contact_dampratio: float = _f("-", (0.01, 10.0, True))
+    # fields added after the first robot files: a file without them gets these defaults (docs/robot.md)
+    tyre_slip_velocity_m_s: float = _f("m/s", (0.01, 2.0, True), default=0.05)   # floor of the tyre law's regularisation speed
+    hip_gearbox_friction_nm: float = _f("N m", (0.0, 20.0, True), default=0.0)   # Coulomb loss at the gearbox shaft (leg side)
+    hip_gearbox_damping_nm_s_rad: float = _f("N m s/rad", (0.0, 5.0, True), default=0.0)   # viscous loss there
 
     def __post_init__(self) -> None:
         for f in fields(self):
@@ -147,6 +151,7 @@ class RobotSpec:
 
 
 FIELD_NAMES: tuple[str, ...] = tuple(f.name for f in fields(RobotSpec))
+OPTIONAL_FIELDS: frozenset[str] = frozenset(f.name for f in fields(RobotSpec) if f.default is not MISSING)
 
 
 def _range_text(allowed: tuple) -> str:
@@ -188,13 +193,13 @@ def robot_from_mapping(data: Mapping[str, Any]) -> RobotSpec:
             if k not in FIELD_NAMES:
                 raise RobotSpecError(f"unknown robot field {k!r}")
             flat[k] = v
-    missing = [n for n in FIELD_NAMES if n not in flat]
+    missing = [n for n in FIELD_NAMES if n not in flat and n not in OPTIONAL_FIELDS]
     if missing:
         raise RobotSpecError(f"missing robot field(s): {', '.join(missing)}")
     return RobotSpec(**flat)
 
 
-BUNDLED_ROBOTS: dict[str, str] = {"paw": "paw.toml", "wlq-light": "wlq_light.toml"}   # short name -> file in robots/
+BUNDLED_ROBOTS: dict[str, str] = {"paw": "paw.toml", "paw-light-drive": "paw_light_drive.toml", "wlq-light": "wlq_light.toml"}   # short name -> file in robots/
 
 
 def load_robot(robot: str | Path | RobotSpec | None = None) -> RobotSpec:

@@ -132,7 +132,8 @@ def simulate(params: JumpParams | Mapping[str, float], *, robot: RobotSpec | str
     except mujoco.FatalError as exc:   # pragma: no cover - MuJoCo aborts only on corrupt models
         return JumpResult(p, 0.0, True, f"simulation diverged: {exc}", {"failed": True, "failure_reason": str(exc)})
     trace = outcome.trace
-    height, reason, metrics = jump_metrics(trace, spec, outcome.energy_j, outcome.diverged)
+    rolling = scenario.timing.rolling_s if scenario.timing is not None else 0.0
+    height, reason, metrics = jump_metrics(trace, spec, outcome.energy_j, outcome.diverged, p.t_w + rolling)
     if not math.isfinite(height):
         height, reason = 0.0, reason or "non-finite jump height"
     metrics.update(crossing_and_obstacle_metrics(trace, spec, scenario.obstacle, reason is not None))

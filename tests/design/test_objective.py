@@ -11,16 +11,18 @@ from pawjump.optimize.objectives import DesignObjective, SimulationObjective, Ti
 from pawjump.optimize.plan import plan_design
 from pawjump.optimize.space import OptimizeError
 from pawjump.parameters import PARAMETER_NAMES, PRESETS
-from pawjump.robot import default_robot
+from pawjump.robot import default_robot, load_robot
 
 PAW = default_robot()
 MANUAL = PRESETS["manual"].as_dict()
 
 
 def test_paw_design_individual_scores_as_the_plain_simulation():
-    individual = {**MANUAL, **design_of(PAW)}
-    designed = DesignObjective(PAW, DESIGN_NAMES)([individual])[0]
-    plain = SimulationObjective()([MANUAL])[0]
+    # on PAW-light-drive, a robot whose manual preset jumps (the physical PAW's clears 0 mm, docs/calibration.md)
+    light = load_robot("paw-light-drive")
+    individual = {**MANUAL, **design_of(light)}
+    designed = DesignObjective(light, DESIGN_NAMES)([individual])[0]
+    plain = SimulationObjective(robot=light)([MANUAL])[0]
     assert designed == plain and designed.height_m > 0.05
 
 
