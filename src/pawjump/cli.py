@@ -31,6 +31,10 @@ def _register_commands() -> None:
 
     commands_simple.register(app)
 
+    from pawjump import commands_export
+
+    commands_export.register(app)
+
 
 _register_commands()
 

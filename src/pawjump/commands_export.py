@@ -1,0 +1,43 @@
+"""CLI commands that take the robot or its results out of pawjump: export-mjcf, view, export-trials."""
+
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+from typing import Optional
+
+import typer
+
+from pawjump.parameters import PRESETS, ParameterError
+from pawjump.robot import RobotSpecError
+
+
+def fail(message: str, code: int = 2) -> None:
+    """Print ``error: message`` on stderr and exit with ``code`` (2: bad input)."""
+    print(f"error: {message}", file=sys.stderr)
+    raise typer.Exit(code=code)
+
+
+def export_mjcf_command(
+    out: Path = typer.Option(..., "--out", help="Folder to write paw.xml, scene.xml and README.md into."),
+    robot: Optional[Path] = typer.Option(None, "--robot", help="Robot description TOML (default: bundled PAW)."),
+    obstacle_height: Optional[float] = typer.Option(None, "--obstacle-height", help="Put a step of this height (m) in the scene."),
+    obstacle_distance: float = typer.Option(2.5, "--obstacle-distance", help="Its near edge, m ahead of the start."),
+) -> None:
+    """Write the robot as a MuJoCo Menagerie-style folder (open it with python -m mujoco.viewer --mjcf DIR/scene.xml)."""
+    from pawjump.mjcf_export import export_mjcf, robot_source_text
+    from pawjump.model import Obstacle
+    from pawjump.robot import load_robot
+
+    try:
+        spec = load_robot(robot)
+        obstacle = None if obstacle_height is None else Obstacle(height_m=obstacle_height, distance_m=obstacle_distance)
+        folder = export_mjcf(out, spec, robot_toml_text=robot_source_text(robot), obstacle=obstacle)
+    except (RobotSpecError, ValueError, OSError) as exc:
+        fail(str(exc))
+    for path in folder.files:
+        print(f"wrote {path}")
+
+
+def register(app: typer.Typer) -> None:
+    app.command("export-mjcf")(export_mjcf_command)
