@@ -39,5 +39,37 @@ def export_mjcf_command(
         print(f"wrote {path}")
 
 
+def view_command(
+    preset_name: str = typer.Option("optimized", "--preset", help=f"Parameter preset: {', '.join(PRESETS)}."),
+    set_: Optional[list[str]] = typer.Option(None, "--set", help="Override a parameter, NAME=VALUE (SI, radians)."),
+    standup: bool = typer.Option(False, "--standup", help="Replay the stand-up (thesis section 2.6) instead of the jump."),
+    robot: Optional[Path] = typer.Option(None, "--robot", help="Robot description TOML (default: bundled PAW)."),
+    fps: float = typer.Option(60.0, "--fps", help="Frames per second of simulated time shown."),
+) -> None:
+    """Replay a simulated jump (or the stand-up) in MuJoCo's viewer, in real time; close the window to quit."""
+    from pawjump.commands_sim import parse_assignments
+    from pawjump.parameters import preset
+    from pawjump.replay import jump_replay, standup_replay
+    from pawjump.robot import load_robot
+    from pawjump.viewer import NoDisplayError, check_display, play
+
+    try:
+        check_display()
+        spec = load_robot(robot)
+        if standup:
+            replay = standup_replay(spec, fps=fps)
+        else:
+            replay = jump_replay(preset(preset_name).replace(**parse_assignments(set_)), spec, fps=fps)
+    except NoDisplayError as exc:
+        fail(str(exc), code=1)
+    except (ParameterError, RobotSpecError, ValueError) as exc:
+        fail(str(exc))
+    try:
+        play(replay)
+    except NoDisplayError as exc:
+        fail(str(exc), code=1)
+
+
 def register(app: typer.Typer) -> None:
     app.command("export-mjcf")(export_mjcf_command)
+    app.command("view")(view_command)

@@ -199,8 +199,9 @@ Every body carries an explicit `<inertial>` copied from pawjump's compiled model
 principal moments and axes), so the export has exactly the masses and inertias pawjump simulates.
 
 ## Actuators (MuJoCo's own servos, not pawjump's drivetrain)
-pawjump drives each motor through a PID, the amplifier and an RL motor model (thesis section 2.4), which
-MuJoCo has no element for. The export gives MuJoCo servos with the same gains and torque limits:
+pawjump computes each motor's torque outside MuJoCo, through a PID, the amplifier and an RL motor model
+with the shared battery (thesis section 2.4). The export gives MuJoCo servos with the same gains and
+torque limits instead:
 
 | actuator | type | gains | force limit |
 |---|---|---|---|

@@ -406,6 +406,7 @@ class StandUpResult:
     failed: bool
     failure_reason: str | None
     trace: Trace = field(repr=False)
+    qpos_frames: np.ndarray | None = field(default=None, repr=False)   # every ``qpos_every`` steps, if asked
 
     def metrics(self) -> dict[str, Any]:
         return {"final_hip_height_m": self.final_hip_height_m, "max_hip_torque_nm": self.max_hip_torque_nm,
@@ -422,15 +423,17 @@ def _belly_pose(plant: Plant, hip_angles_rad: np.ndarray) -> np.ndarray:
 
 
 def stand_up(*, robot: RobotSpec | str | None = None, params: StandUpParams | None = None,
-             scenario: Scenario | None = None) -> StandUpResult:
-    """Lying on the belly with the legs parallel to the ground, command the legs to vertical."""
+             scenario: Scenario | None = None, qpos_every: int = 0) -> StandUpResult:
+    """Lying on the belly with the legs parallel to the ground, command the legs to vertical.
+
+    ``qpos_every > 0`` also keeps the full qpos every that many steps (for replay and rendering)."""
     sp = params or StandUpParams()
     scenario = scenario or Scenario(duration_s=sp.total_s)
     spec = _robot_with_scenario(_coerce_robot(robot), scenario)
     plant = plant_for(spec, scenario.timestep_s)
     t = time_grid(sp.total_s, scenario.timestep_s)
     start = np.where(FRONT, sp.front_start_rad, sp.rear_start_rad)
-    outcome = run_profile(plant, stand_up_profile(sp, t), _belly_pose(plant, start))
+    outcome = run_profile(plant, stand_up_profile(sp, t), _belly_pose(plant, start), qpos_every=qpos_every)
     trace = Trace(outcome.log)
     error = np.abs(trace["hip_angle_rad"] - trace["hip_desired_rad"]).max()
     reason = outcome.diverged
@@ -438,7 +441,7 @@ def stand_up(*, robot: RobotSpec | str | None = None, params: StandUpParams | No
     if reason is None and height < 0.8 * (spec.leg_length_m - 2 * spec.leg_travel_m):
         reason = f"did not stand up: final body height {height:.3f} m"
     return StandUpResult(height, float(np.abs(trace["hip_torque_nm"]).max()), float(error), reason is not None,
-                         reason, trace)
+                         reason, trace, outcome.qpos_frames)
 
 
 @dataclass(frozen=True)

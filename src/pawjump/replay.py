@@ -1,0 +1,61 @@
+"""Recorded runs for looking at: the full MuJoCo state at a fixed frame rate (viewer, animation).
+
+A replay is simulated exactly as :func:`pawjump.simulation.simulate` would run it (same plant, profile
+and start), with qpos recorded every few steps; nothing here changes the physics.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from pawjump.model import Plant
+from pawjump.parameters import JumpParams
+from pawjump.robot import RobotSpec
+from pawjump.simulation import Scenario, Trace, jump_setup, plant_for, run_profile, stand_up
+from pawjump.behaviours import StandUpParams
+
+
+@dataclass(frozen=True, eq=False)
+class Replay:
+    """``qpos_frames`` (n_frames, nq) of ``plant.model``, one every ``frame_dt_s`` of simulated time."""
+
+    plant: Plant
+    qpos_frames: np.ndarray
+    frame_dt_s: float
+    trace: Trace = field(repr=False)
+    energy_j: float = 0.0
+    diverged: str | None = None
+
+    @property
+    def times_s(self) -> np.ndarray:
+        return np.arange(len(self.qpos_frames)) * self.frame_dt_s
+
+
+def steps_per_frame(fps: float, timestep_s: float) -> int:
+    """Simulation steps between two recorded frames at ``fps`` frames per simulated second."""
+    if not (1.0 <= fps <= 1000.0):
+        raise ValueError(f"fps: must be in [1, 1000] frames per second, got {fps}")
+    return max(1, int(round(1.0 / (fps * timestep_s))))
+
+
+def jump_replay(params: JumpParams, robot: RobotSpec, *, scenario: Scenario | None = None,
+                fps: float = 50.0) -> Replay:
+    """The running jump over the scenario's whole duration, recorded at ``fps``."""
+    scenario = scenario or Scenario()
+    plant, profile, qpos0 = jump_setup(params, robot, scenario)
+    every = steps_per_frame(fps, scenario.timestep_s)
+    outcome = run_profile(plant, profile, qpos0, qpos_every=every)
+    return Replay(plant, outcome.qpos_frames, every * scenario.timestep_s, Trace(outcome.log), outcome.energy_j,
+                  outcome.diverged)
+
+
+def standup_replay(robot: RobotSpec, *, fps: float = 50.0) -> Replay:
+    """The stand-up from lying on the belly (thesis section 2.6), recorded at ``fps``."""
+    sp = StandUpParams()
+    scenario = Scenario(duration_s=sp.total_s)
+    every = steps_per_frame(fps, scenario.timestep_s)
+    result = stand_up(robot=robot, params=sp, scenario=scenario, qpos_every=every)
+    return Replay(plant_for(robot, scenario.timestep_s), result.qpos_frames, every * scenario.timestep_s,
+                  result.trace, 0.0, result.failure_reason)
