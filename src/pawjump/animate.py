@@ -1,111 +1,350 @@
-"""Side-view animation of a jump: MuJoCo offscreen rendering where GL works, a matplotlib side view otherwise."""
+"""Side-view animation of a jump, for papers and talks: MP4 (imageio-ffmpeg's own ffmpeg) or GIF.
+
+MuJoCo renders offscreen where GL works (``MUJOCO_GL=egl`` on a headless machine): a rendering-only
+variant of the simulated model adds a checker floor, distance marks every 0.5 m and spoked wheel discs
+(massless, collision-free geoms; the physics ran on the unchanged model and only its qpos is replayed
+here). A fixed orthographic camera frames the whole run, so each frame's pixels map linearly to metres
+and the distance labels and the time stamp drawn on top line up with the scene. Where GL is missing, a
+matplotlib side view draws the same run to scale: wheels as circles of the tyre radius on the ground,
+with a spoke that turns with the wheel.
+"""
 
 from __future__ import annotations
 
-import os
+import math
+from dataclasses import dataclass
 from pathlib import Path
+from typing import Callable, Iterator, Sequence
 
+import mujoco
 import numpy as np
+from PIL import Image, ImageDraw, ImageFont
+from rich.console import Console
+from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeRemainingColumn
 
+from pawjump.metrics import jump_metrics
+from pawjump.model import LEGS, Obstacle, build_spec
 from pawjump.parameters import JumpParams
+from pawjump.replay import Replay, jump_replay
 from pawjump.robot import RobotSpec
 
-
-def _mujoco_frames(plant, qpos_frames: np.ndarray, width: int = 640, height: int = 360) -> list[np.ndarray]:
-    os.environ.setdefault("MUJOCO_GL", "egl")
-    import mujoco
-
-    data = mujoco.MjData(plant.model)
-    camera = mujoco.MjvCamera()
-    camera.type = mujoco.mjtCamera.mjCAMERA_FREE
-    camera.azimuth, camera.elevation, camera.distance = 90.0, -5.0, 1.6
-    frames = []
-    with mujoco.Renderer(plant.model, height, width) as renderer:
-        for q in qpos_frames:
-            data.qpos[:] = q
-            mujoco.mj_forward(plant.model, data)
-            camera.lookat[:] = [data.qpos[0], 0.0, 0.2]
-            renderer.update_scene(data, camera)
-            frames.append(renderer.render().copy())
-    return frames
+FORMATS = (".mp4", ".gif")
+MARK_SPACING_M = 0.5
+_CAMERA = "side"
+_CAMERA_PITCH_RAD = math.radians(12.0)   # looks down a little, so the checker floor shows
+_SPOKES = 3
+_VISUAL_GROUP = 1
+_FLOOR_HALF_WIDTH_M = 0.6   # the drawn floor strip: in an orthographic view a wide floor fills the frame
 
 
-def _write_frames(frames: list[np.ndarray], out: Path, fps: int) -> None:
-    from PIL import Image
+@dataclass(frozen=True)
+class Framing:
+    """An orthographic side view: world x in [x_min, x_max] and z in [z_min, z_max] fill the frame."""
 
-    if out.suffix.lower() == ".gif":
-        images = [Image.fromarray(f) for f in frames]
-        images[0].save(out, save_all=True, append_images=images[1:], duration=int(1000 / fps), loop=0)
-        return
+    x_min: float
+    x_max: float
+    z_min: float
+    z_max: float
+    width_px: int
+    height_px: int
+
+    @property
+    def metres_per_px(self) -> float:
+        return max((self.x_max - self.x_min) / self.width_px, (self.z_max - self.z_min) / self.height_px)
+
+    @property
+    def centre(self) -> tuple[float, float]:
+        return 0.5 * (self.x_min + self.x_max), 0.5 * (self.z_min + self.z_max)
+
+
+def frame_the_run(replay: Replay, robot: RobotSpec, obstacle: Obstacle | None, width_px: int, height_px: int) -> Framing:
+    """A view holding every frame of the body and its wheels (and the obstacle's near edge), 10% margin."""
+    x = replay.qpos_frames[:, 0]
+    z = replay.qpos_frames[:, 2]
+    reach = 0.5 * robot.body_length_m + robot.wheel_radius_m + 0.1
+    x_lo, x_hi = float(x.min()) - reach, float(x.max()) + reach
+    if obstacle is not None:
+        x_hi = max(x_hi, obstacle.distance_m + 0.3)
+    z_lo = -_FLOOR_HALF_WIDTH_M * math.sin(_CAMERA_PITCH_RAD) - 0.06   # the floor strip's near edge and its labels
+    z_hi = float(z.max()) + 0.5 * robot.body_height_m + 0.15
+    pad_x, pad_z = 0.05 * (x_hi - x_lo), 0.05 * (z_hi - z_lo)
+    x_lo, x_hi, z_lo, z_hi = x_lo - pad_x, x_hi + pad_x, z_lo - pad_z, z_hi + pad_z
+    scale = max((x_hi - x_lo) / width_px, (z_hi - z_lo) / height_px)   # metres per pixel, both axes
+    grow_x, grow_z = scale * width_px - (x_hi - x_lo), scale * height_px - (z_hi - z_lo)
+    return Framing(x_lo - grow_x / 2, x_hi + grow_x / 2, z_lo, z_hi + grow_z, width_px, height_px)
+
+
+# ------------------------------------------------------------------------------------- rendering model
+
+def _visual(geom) -> None:
+    """Make a geom drawn only: no mass, no contacts."""
+    geom.mass = 0.0
+    geom.contype = 0
+    geom.conaffinity = 0
+    geom.group = _VISUAL_GROUP
+
+
+def _checker_floor(spec: mujoco.MjSpec) -> None:
+    tex = spec.add_texture(name="checker", type=mujoco.mjtTexture.mjTEXTURE_2D, builtin=mujoco.mjtBuiltin.mjBUILTIN_CHECKER,
+                           rgb1=[0.82, 0.82, 0.78], rgb2=[0.62, 0.64, 0.66], width=256, height=256,
+                           mark=mujoco.mjtMark.mjMARK_EDGE, markrgb=[0.45, 0.45, 0.45])
+    mat = spec.add_material(name="checker", texuniform=True, texrepeat=[1.0 / (2 * 0.25), 1.0 / (2 * 0.25)])
+    mat.textures[mujoco.mjtTextureRole.mjTEXROLE_RGB] = tex.name
+    floor = next(g for g in spec.worldbody.geoms if g.name == "floor")
+    floor.material = "checker"
+    floor.rgba = [1, 1, 1, 1]
+    floor.size = [floor.size[0], _FLOOR_HALF_WIDTH_M, floor.size[2]]   # drawn size only: a plane collides everywhere
+    for geom in spec.worldbody.geoms:
+        if geom.name == "obstacle":   # this model is never stepped: narrowing the step only changes the drawing
+            geom.size = [geom.size[0], _FLOOR_HALF_WIDTH_M, geom.size[2]]
+            geom.rgba = [0.55, 0.58, 0.65, 1]
+    sky = spec.add_texture(name="sky", type=mujoco.mjtTexture.mjTEXTURE_SKYBOX, builtin=mujoco.mjtBuiltin.mjBUILTIN_GRADIENT,
+                           rgb1=[0.85, 0.9, 0.97], rgb2=[0.55, 0.65, 0.8], width=256, height=1536)
+    del sky
+
+
+def _distance_marks(spec: mujoco.MjSpec, x_min: float, x_max: float) -> None:
+    start = math.ceil(x_min / MARK_SPACING_M) * MARK_SPACING_M
+    for i, x in enumerate(np.arange(start, x_max, MARK_SPACING_M)):
+        geom = spec.worldbody.add_geom(name=f"mark_{i}", type=mujoco.mjtGeom.mjGEOM_BOX, size=[0.006, _FLOOR_HALF_WIDTH_M, 0.0005],
+                                       pos=[float(x), 0.0, 0.0005], rgba=[0.1, 0.1, 0.1, 1])
+        _visual(geom)
+
+
+def _spoked_wheels(spec: mujoco.MjSpec, robot: RobotSpec) -> None:
+    """Hide each sphere tyre and draw a disc of the same radius with spokes on both faces."""
+    r = robot.wheel_radius_m
+    half_width = 0.35 * r
+    for leg in LEGS:
+        wheel = spec.body(f"wheel_{leg}")
+        tyre = next(g for g in wheel.geoms if g.name == f"tyre_{leg}")
+        tyre.rgba = [0, 0, 0, 0]
+        disc = wheel.add_geom(name=f"disc_{leg}", type=mujoco.mjtGeom.mjGEOM_CYLINDER, size=[r, half_width, 0],
+                              quat=[math.cos(math.pi / 4), math.sin(math.pi / 4), 0, 0], rgba=[0.12, 0.12, 0.12, 1])
+        _visual(disc)
+        for side in (-1.0, 1.0):
+            for k in range(_SPOKES):
+                a = math.pi * k / _SPOKES
+                spoke = wheel.add_geom(name=f"spoke_{leg}_{int(side > 0)}_{k}", type=mujoco.mjtGeom.mjGEOM_BOX,
+                                       size=[0.85 * r, 0.001, 0.09 * r], pos=[0, side * (half_width + 0.001), 0],
+                                       quat=[math.cos(a / 2), 0, math.sin(a / 2), 0], rgba=[0.95, 0.75, 0.1, 1])
+                _visual(spoke)
+
+
+def _side_camera(spec: mujoco.MjSpec, framing: Framing) -> None:
+    cx, cz = framing.centre
+    distance = 5.0
+    p = _CAMERA_PITCH_RAD
+    spec.worldbody.add_camera(name=_CAMERA, pos=[cx, -distance * math.cos(p), cz + distance * math.sin(p)],
+                              xyaxes=[1, 0, 0, 0, math.sin(p), math.cos(p)], proj=mujoco.mjtProjection.mjPROJ_ORTHOGRAPHIC,
+                              fovy=framing.metres_per_px * framing.height_px)
+
+
+def rendering_model(robot: RobotSpec, obstacle: Obstacle | None, framing: Framing, timestep_s: float) -> mujoco.MjModel:
+    """The simulated model plus drawn-only geoms and the side camera (same bodies, joints, masses, qpos)."""
+    spec = build_spec(robot, timestep_s=timestep_s, obstacle=obstacle)
+    _checker_floor(spec)
+    _distance_marks(spec, framing.x_min - 1.0, framing.x_max + 1.0)
+    _spoked_wheels(spec, robot)
+    _side_camera(spec, framing)
+    spec.visual.headlight.ambient = [0.45, 0.45, 0.45]
+    spec.visual.headlight.diffuse = [0.6, 0.6, 0.6]
+    spec.visual.global_.offwidth = max(framing.width_px, 640)
+    spec.visual.global_.offheight = max(framing.height_px, 480)
+    return spec.compile()
+
+
+# ------------------------------------------------------------------------------------------- overlays
+
+def _font(size: int):
+    return ImageFont.load_default(size=size)
+
+
+def _world_to_px(model: mujoco.MjModel, data: mujoco.MjData, framing: Framing, point: Sequence[float]) -> tuple[float, float]:
+    """Pixel of a world point under the orthographic side camera."""
+    cam = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_CAMERA, _CAMERA)
+    rel = np.asarray(point) - data.cam_xpos[cam]
+    axes = data.cam_xmat[cam].reshape(3, 3)
+    scale = framing.height_px / model.cam_fovy[cam]
+    return framing.width_px / 2 + rel @ axes[:, 0] * scale, framing.height_px / 2 - rel @ axes[:, 1] * scale
+
+
+def _overlay(image: np.ndarray, time_s: float, marks: list[tuple[float, float, str]], title: str) -> np.ndarray:
+    picture = Image.fromarray(image)
+    draw = ImageDraw.Draw(picture)
+    size = max(12, image.shape[0] // 24)
+    for u, v, text in marks:
+        draw.text((u, v + 4), text, fill=(20, 20, 20), font=_font(size * 3 // 4), anchor="ma")
+    draw.text((10, 8), f"t = {time_s:5.2f} s", fill=(255, 255, 255), font=_font(size), stroke_width=2,
+              stroke_fill=(0, 0, 0))
+    draw.text((image.shape[1] - 10, 8), title, fill=(255, 255, 255), font=_font(size * 3 // 4), anchor="ra",
+              stroke_width=2, stroke_fill=(0, 0, 0))
+    return np.asarray(picture)
+
+
+def mujoco_frames(replay: Replay, robot: RobotSpec, obstacle: Obstacle | None, framing: Framing,
+                  title: str) -> Iterator[np.ndarray]:
+    """Rendered frames (height, width, 3) uint8 with the time stamp and distance labels drawn on."""
+    model = rendering_model(robot, obstacle, framing, replay.plant.model.opt.timestep)
+    data = mujoco.MjData(model)
+    option = mujoco.MjvOption()
+    option.geomgroup[_VISUAL_GROUP] = 1
+    with mujoco.Renderer(model, framing.height_px, framing.width_px) as renderer:
+        mujoco.mj_forward(model, data)
+        start = math.ceil(framing.x_min / MARK_SPACING_M) * MARK_SPACING_M
+        marks = [(*_world_to_px(model, data, framing, [x, -_FLOOR_HALF_WIDTH_M, 0.0]), f"{x:g} m")
+                 for x in np.arange(start, framing.x_max, MARK_SPACING_M)]
+        for time_s, qpos in zip(replay.times_s, replay.qpos_frames):
+            data.qpos[:] = qpos
+            mujoco.mj_forward(model, data)
+            renderer.update_scene(data, camera=_CAMERA, scene_option=option)
+            yield _overlay(renderer.render(), float(time_s), marks, title)
+
+
+# ----------------------------------------------------------------------------------- matplotlib fallback
+
+def _wheel_angles_rad(replay: Replay) -> np.ndarray:
+    """(n_frames, 4) wheel rotation angles at the frame times, integrated from the traced wheel speeds."""
+    t = replay.trace.time_s
+    speed = replay.trace["wheel_speed_rad_s"]
+    angle = np.concatenate([np.zeros((1, 4)), np.cumsum(0.5 * (speed[1:] + speed[:-1]) * np.diff(t)[:, None], axis=0)])
+    return np.stack([np.interp(replay.times_s, t, angle[:, j]) for j in range(4)], axis=1)
+
+
+def matplotlib_frames(replay: Replay, robot: RobotSpec, obstacle: Obstacle | None, framing: Framing,
+                      title: str) -> Iterator[np.ndarray]:
+    """Side view to scale: body, legs, tyres as circles of the wheel radius with a turning spoke."""
     import matplotlib
 
     matplotlib.use("Agg")
-    import matplotlib.animation as animation
     import matplotlib.pyplot as plt
+    from matplotlib.patches import Circle, Polygon, Rectangle
 
-    fig = plt.figure(figsize=(frames[0].shape[1] / 100, frames[0].shape[0] / 100), dpi=100)
-    ax = fig.add_axes([0, 0, 1, 1]); ax.axis("off")
-    image = ax.imshow(frames[0])
-    anim = animation.FuncAnimation(fig, lambda i: image.set_data(frames[i]), frames=len(frames))
-    anim.save(out, writer=animation.FFMpegWriter(fps=fps))
-    plt.close(fig)
+    tr = replay.trace
+    r = robot.wheel_radius_m
+    dpi = 100
+    fig = plt.figure(figsize=(framing.width_px / dpi, framing.height_px / dpi), dpi=dpi)
+    ax = fig.add_axes([0.07, 0.14, 0.91, 0.78])
+    ax.set(xlim=(framing.x_min, framing.x_max), ylim=(framing.z_min, framing.z_max), xlabel="x (m)", ylabel="z (m)")
+    ax.set_aspect("equal", adjustable="box")
+    ax.axhspan(framing.z_min - 1.0, 0.0, color="0.85", zorder=0)
+    ax.axhline(0.0, color="k", lw=1)
+    ax.set_xticks(np.arange(math.ceil(framing.x_min / MARK_SPACING_M) * MARK_SPACING_M, framing.x_max, MARK_SPACING_M))
+    ax.grid(alpha=0.3)
+    if obstacle is not None:
+        ax.add_patch(Rectangle((obstacle.distance_m, 0.0), obstacle.depth_m, obstacle.height_m, color="0.55"))
+    ax.set_title(title, fontsize=9)
+    stamp = ax.text(0.01, 0.97, "", transform=ax.transAxes, ha="left", va="top")
+    body = Polygon(np.zeros((4, 2)), closed=True, color="C3", alpha=0.85)
+    ax.add_patch(body)
+    legs = [ax.plot([], [], "-", color="0.3", lw=3)[0] for _ in LEGS]
+    tyres = [ax.add_patch(Circle((0, 0), r, color="0.1")) for _ in LEGS]
+    spokes = [ax.plot([], [], "-", color="gold", lw=2)[0] for _ in LEGS]
+    angles = _wheel_angles_rad(replay)
+    half_l, half_h = robot.body_length_m / 2, robot.body_height_m / 2
+    hip_x, hip_z = robot.hip_separation_m / 2, robot.hip_height_above_body_centre_m
+    try:
+        for i, time_s in enumerate(replay.times_s):
+            k = min(int(np.searchsorted(tr.time_s, time_s)), len(tr.time_s) - 1)
+            bx, bz, p = tr["body_x_m"][k], tr["body_z_m"][k], tr["body_pitch_rad"][k]
+            rot = np.array([[math.cos(p), -math.sin(p)], [math.sin(p), math.cos(p)]])
+            corners = np.array([[half_l, half_h], [-half_l, half_h], [-half_l, -half_h], [half_l, -half_h]])
+            body.set_xy(corners @ rot.T + [bx, bz])
+            for j, leg in enumerate(LEGS):
+                hip = np.array([hip_x if leg.startswith("f") else -hip_x, hip_z]) @ rot.T + [bx, bz]
+                centre = np.array([tr[f"wheel_x_m_{leg}"][k], tr[f"wheel_z_m_{leg}"][k]])
+                legs[j].set_data([hip[0], centre[0]], [hip[1], centre[1]])
+                tyres[j].center = tuple(centre)
+                a = angles[i, j]
+                spokes[j].set_data([centre[0] - r * math.cos(a), centre[0] + r * math.cos(a)],
+                                   [centre[1] + r * math.sin(a), centre[1] - r * math.sin(a)])
+            stamp.set_text(f"t = {time_s:5.2f} s")
+            fig.canvas.draw()
+            yield np.asarray(fig.canvas.buffer_rgba())[:, :, :3].copy()
+    finally:
+        plt.close(fig)
 
 
-def _matplotlib_animation(trace, robot: RobotSpec, out: Path, fps: int, jump_height_m: float) -> None:
-    import matplotlib
+# --------------------------------------------------------------------------------------------- writers
 
-    matplotlib.use("Agg")
-    import matplotlib.animation as animation
-    import matplotlib.pyplot as plt
-
-    from pawjump.plots import side_view_frames
-
-    times = np.arange(0.0, trace.time_s[-1], 1.0 / fps)
-    frames = side_view_frames(trace, robot, times)
-    xs = np.concatenate([f[:, 0] for f in frames])
-    fig, ax = plt.subplots(figsize=(8, 3))
-    ax.set(xlim=(xs.min() - 0.1, xs.max() + 0.1), ylim=(-0.02, 0.6), aspect="equal", xlabel="x (m)", ylabel="z (m)")
-    ax.axhline(0, color="k", lw=1)
-    if jump_height_m > 0:
-        ax.axhline(jump_height_m, color="C3", ls="--", lw=1, label=f"cleared {jump_height_m * 1000:.0f} mm")
-        ax.legend(loc="upper left", fontsize=8)
-    line, = ax.plot([], [], "-o", lw=3)
-    label = ax.text(0.99, 0.95, "", transform=ax.transAxes, ha="right", va="top")
-
-    def draw(i):
-        line.set_data(frames[i][:, 0], frames[i][:, 1])
-        label.set_text(f"t = {times[i]:.2f} s")
-        return line, label
-
-    anim = animation.FuncAnimation(fig, draw, frames=len(frames), blit=True)
-    writer = animation.PillowWriter(fps=fps) if out.suffix.lower() == ".gif" else animation.FFMpegWriter(fps=fps)
-    anim.save(out, writer=writer)
-    plt.close(fig)
+def check_output(out: Path) -> None:
+    if out.suffix.lower() not in FORMATS:
+        raise ValueError(f"--out: the file must end in .mp4 or .gif, got {out.name!r}")
 
 
-def animate_jump(params: JumpParams, robot: RobotSpec, out: str | Path, *, fps: int = 50,
-                 renderer: str = "auto", scenario=None) -> str:
-    """Simulate the jump and write an animation; returns the renderer used ("mujoco" or "matplotlib")."""
-    from pawjump.simulation import Scenario, Trace, jump_setup, run_profile
-
-    out = Path(out)
-    if out.suffix.lower() not in (".gif", ".mp4"):
-        raise ValueError(f"--out: the file must end in .gif or .mp4, got {out.name!r}")
+def write_video(frames: Iterator[np.ndarray], out: Path, fps: float, n_frames: int,
+                on_frame: Callable[[], None] = lambda: None) -> int:
+    """Write frames to ``out`` (.mp4: H.264 through imageio-ffmpeg; .gif: Pillow); returns the frame count."""
+    check_output(out)
     out.parent.mkdir(parents=True, exist_ok=True)
-    scenario = scenario or Scenario()
-    plant, profile, qpos0 = jump_setup(params, robot, scenario)
-    every = max(1, int(round(1.0 / (fps * scenario.timestep_s))))
-    outcome = run_profile(plant, profile, qpos0, qpos_every=every)
-    if renderer in ("auto", "mujoco"):
-        try:
-            _write_frames(_mujoco_frames(plant, outcome.qpos_frames), out, fps)
-            return "mujoco"
-        except Exception:
-            if renderer == "mujoco":
-                raise
-    from pawjump.simulation import jump_metrics
+    if out.suffix.lower() == ".gif":
+        images = []
+        for frame in frames:
+            images.append(Image.fromarray(frame))
+            on_frame()
+        images[0].save(out, save_all=True, append_images=images[1:], duration=round(1000 / fps), loop=0)
+        return len(images)
+    import imageio_ffmpeg
 
-    trace = Trace(outcome.log)
-    height, _, _ = jump_metrics(trace, robot, outcome.energy_j, outcome.diverged)
-    _matplotlib_animation(trace, robot, out, fps, height)
-    return "matplotlib"
+    writer = None
+    count = 0
+    try:
+        for frame in frames:
+            if writer is None:
+                writer = imageio_ffmpeg.write_frames(str(out), (frame.shape[1], frame.shape[0]), fps=fps,
+                                                     codec="libx264", pix_fmt_out="yuv420p", macro_block_size=2,
+                                                     quality=8)
+                writer.send(None)
+            writer.send(np.ascontiguousarray(frame))
+            count += 1
+            on_frame()
+    finally:
+        if writer is not None:
+            writer.close()
+    return count
+
+
+def _even(n: int) -> int:
+    return n + (n % 2)
+
+
+def animate_replay(replay: Replay, robot: RobotSpec, out: str | Path, *, obstacle: Obstacle | None = None,
+                   renderer: str = "auto", width_px: int = 768, height_px: int = 432, title: str = "",
+                   console: Console | None = None, progress: bool = True) -> tuple[str, int]:
+    """Write the replay as a video; returns (renderer used, frames written).
+
+    ``renderer``: "mujoco" (offscreen GL, raises if GL is unavailable), "matplotlib", or "auto" (MuJoCo,
+    falling back to matplotlib when no GL context can be made).
+    """
+    out = Path(out)
+    check_output(out)
+    if renderer not in ("auto", "mujoco", "matplotlib"):
+        raise ValueError(f"renderer: must be auto, mujoco or matplotlib, got {renderer!r}")
+    framing = frame_the_run(replay, robot, obstacle, _even(width_px), _even(height_px))
+    fps = 1.0 / replay.frame_dt_s
+    n = len(replay.qpos_frames)
+    columns = (TextColumn("rendering {task.fields[name]}"), BarColumn(), MofNCompleteColumn(), TimeRemainingColumn())
+    with Progress(*columns, console=console or Console(stderr=True), disable=not progress, transient=True) as bar:
+        task = bar.add_task("frames", total=n, name=out.name)
+        tick = lambda: bar.advance(task)   # noqa: E731 - tiny local helper
+        if renderer in ("auto", "mujoco"):
+            try:
+                return "mujoco", write_video(mujoco_frames(replay, robot, obstacle, framing, title), out, fps, n, tick)
+            except (mujoco.FatalError, RuntimeError, OSError, ImportError):   # no GL context on this machine
+                if renderer == "mujoco":
+                    raise
+                bar.reset(task)
+        return "matplotlib", write_video(matplotlib_frames(replay, robot, obstacle, framing, title), out, fps, n, tick)
+
+
+def animate_jump(params: JumpParams, robot: RobotSpec, out: str | Path, *, fps: int = 50, renderer: str = "auto",
+                 scenario=None, width_px: int = 768, height_px: int = 432, progress: bool = True) -> str:
+    """Simulate the jump and write its animation; returns the renderer used ("mujoco" or "matplotlib")."""
+    check_output(Path(out))
+    replay = jump_replay(params, robot, scenario=scenario, fps=fps)
+    height, _, _ = jump_metrics(replay.trace, robot, replay.energy_j, replay.diverged)
+    obstacle = scenario.obstacle if scenario is not None else None
+    title = f"{robot.name} running jump, {height * 1000:.0f} mm cleared"
+    used, _ = animate_replay(replay, robot, out, obstacle=obstacle, renderer=renderer, width_px=width_px,
+                             height_px=height_px, title=title, progress=progress)
+    return used
