@@ -10,7 +10,24 @@ app = typer.Typer(
     no_args_is_help=True,
     add_completion=False,
     pretty_exceptions_enable=False,
+    rich_markup_mode=None,   # help text is plain: units in brackets ("[s]") and URLs show as written
 )
+
+
+def _print_version(value: bool) -> None:
+    if value:
+        from pawjump import __version__
+
+        print(f"pawjump {__version__}")
+        raise typer.Exit()
+
+
+@app.callback()
+def _main_options(
+    version: bool = typer.Option(False, "--version", callback=_print_version, is_eager=True,
+                                 help="Print the version and exit."),
+) -> None:
+    """Simulate, optimize and explain jumps of wheeled-leg quadruped robots (default robot: PAW)."""
 
 
 def _register_commands() -> None:

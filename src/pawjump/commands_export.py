@@ -70,6 +70,25 @@ def view_command(
         fail(str(exc), code=1)
 
 
+def export_trials_command(
+    storage: str = typer.Option(..., "--storage", help="Optuna storage: SQLAlchemy URL (sqlite:///file.db) or SQLite file."),
+    study: str = typer.Option(..., "--study", help="Study name."),
+    out: Path = typer.Option(..., "--out", help="Table to write: .csv or .parquet."),
+) -> None:
+    """Write every trial of a study (parameters, height, state, failure reason, all metrics) as one table."""
+    from pawjump.store import StoreError, trials_dataframe
+    from pawjump.tables import check_table_path, write_table
+
+    try:
+        check_table_path(out)
+        frame = trials_dataframe(storage, study)
+        path = write_table(frame, out)
+    except (StoreError, ValueError, OSError) as exc:
+        fail(str(exc))
+    print(f"wrote {path} ({len(frame)} trials)")
+
+
 def register(app: typer.Typer) -> None:
     app.command("export-mjcf")(export_mjcf_command)
     app.command("view")(view_command)
+    app.command("export-trials")(export_trials_command)

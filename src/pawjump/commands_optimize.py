@@ -149,12 +149,13 @@ def optimize(
     """Optimize the running jump (thesis section 5.3): the thesis GA by default, on the default PAW."""
     opts = dict(locals())
     from rich.console import Console
+    from rich.markup import escape
 
     err = Console(stderr=True, soft_wrap=True)
     try:
         plan, study_obj, evaluator = _prepare(opts)
     except (ValueError, RuntimeError) as exc:
-        err.print(f"[bold red]error:[/] {exc}", highlight=False)
+        err.print(f"[bold red]error:[/] {escape(str(exc))}", highlight=False)
         raise typer.Exit(2) from None
     try:
         result = _run(plan, study_obj, evaluator, err, quiet=json_out)
@@ -163,7 +164,7 @@ def optimize(
                   f"(study {plan.study_name!r} in {plan.storage_url}).", highlight=False)
         raise typer.Exit(130) from None
     except RuntimeError as exc:
-        err.print(f"[bold red]error:[/] {exc}", highlight=False)
+        err.print(f"[bold red]error:[/] {escape(str(exc))}", highlight=False)
         raise typer.Exit(1) from None
     finally:
         evaluator.close()

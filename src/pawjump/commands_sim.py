@@ -9,12 +9,15 @@ from typing import Any, Optional
 
 import typer
 from rich.console import Console
+from rich.markup import escape
 from rich.table import Table
 
 from pawjump.parameters import PRESETS, ParameterError, preset
 from pawjump.robot import RobotSpecError
+from pawjump.tables import check_table_path, write_table
 
 console = Console()
+err_console = Console(stderr=True)
 
 
 def parse_assignments(items: list[str] | None) -> dict[str, float]:
@@ -36,7 +39,7 @@ def parse_assignments(items: list[str] | None) -> dict[str, float]:
 
 
 def _fail(message: str) -> None:
-    console.print(f"[red]error:[/red] {message}", highlight=False)
+    err_console.print(f"[red]error:[/red] {escape(message)}", highlight=False, soft_wrap=True)
     raise typer.Exit(code=2)
 
 
@@ -82,6 +85,7 @@ def simulate_command(
                                           help="Roll at omega1 until the jump's crossing point meets the edge."),
     as_json: bool = typer.Option(False, "--json", help="Print one JSON object."),
     plot: Optional[Path] = typer.Option(None, "--plot", help="Write the thesis-style figures to this folder."),
+    trace: Optional[Path] = typer.Option(None, "--trace", help="Write the run's time series to this .csv or .parquet file."),
 ) -> None:
     """Simulate the five-phase running jump (thesis section 5.1) and print its metrics.
 
@@ -95,10 +99,14 @@ def simulate_command(
         params = preset(preset_name).replace(**parse_assignments(set_))
         spec = load_robot(robot)
         scenario = scenario_from_options(params, spec, battery_v, obstacle_height, obstacle_distance, time_to_obstacle)
+        if trace is not None:
+            check_table_path(trace, "--trace")
     except (ParameterError, RobotSpecError, ValueError) as exc:
         _fail(str(exc))
-    result = simulate(params, robot=spec, scenario=scenario, keep_trace=plot is not None)
+    result = simulate(params, robot=spec, scenario=scenario, keep_trace=plot is not None or trace is not None)
     payload = {**result.metrics, "params": params.as_dict(), "preset": preset_name, "robot": spec.name}
+    if trace is not None:
+        payload["trace"] = str(write_table(result.to_dataframe(), trace, "--trace"))
     if plot is not None:
         from pawjump.plots import jump_figures
 
@@ -107,6 +115,8 @@ def simulate_command(
         print(json.dumps(_jsonable(payload)))
         return
     _print_metrics(f"{spec.name} running jump, preset {preset_name}", result.metrics)
+    if trace is not None:
+        console.print(f"wrote {payload['trace']}", highlight=False)
 
 
 def standup_command(

@@ -1,0 +1,100 @@
+"""CLI basics: --version, plain help text, errors on stderr, trace and trials tables through pandas."""
+
+import subprocess
+import sys
+
+import numpy as np
+import pandas as pd
+import pytest
+from typer.testing import CliRunner
+
+import pawjump
+from pawjump import store
+from pawjump.cli import app
+from pawjump.parameters import PARAMETER_NAMES, bounds_array, preset
+from pawjump.tables import read_table
+from pawjump.trace import LOG_COLUMNS
+
+runner = CliRunner()
+
+
+def test_version():
+    out = subprocess.run([sys.executable, "-m", "pawjump.cli", "--version"], capture_output=True, text=True,
+                         timeout=120, check=True)
+    assert out.stdout.strip() == f"pawjump {pawjump.__version__}"
+
+
+def test_help_keeps_bracketed_units_and_defaults():
+    simple = runner.invoke(app, ["simple", "--help"])
+    assert "Stance time limit [s]." in simple.stdout
+    optimize = runner.invoke(app, ["optimize", "--help"])
+    assert "sqlite:///pawjump.db" in " ".join(optimize.stdout.split())
+
+
+@pytest.mark.parametrize("args,fragment", [
+    (["simulate", "--set", "omega9=3"], "unknown parameter 'omega9'"),
+    (["simulate", "--robot", "/no/such/robot.toml"], "does not exist"),
+    (["simulate", "--trace", "run.xlsx"], "--trace: the file must end in .csv or .parquet"),
+    (["standup", "--robot", "/no/such/robot.toml"], "does not exist"),
+    (["animate", "--out", "jump.avi"], "must end in .mp4 or .gif"),
+    (["export-trials", "--storage", "/no/such/dir/x.db", "--study", "s", "--out", "t.csv"], "does not exist"),
+])
+def test_command_errors_go_to_stderr_with_exit_2(args, fragment):
+    result = runner.invoke(app, args)
+    assert result.exit_code == 2
+    assert fragment in " ".join(result.stderr.split())
+    assert result.stdout == ""
+
+
+@pytest.mark.parametrize("suffix", [".csv", ".parquet"])
+def test_simulate_trace_round_trips_through_pandas(tmp_path, suffix):
+    path = tmp_path / f"trace{suffix}"
+    result = runner.invoke(app, ["simulate", "--preset", "manual", "--json", "--trace", str(path)])
+    assert result.exit_code == 0, result.output
+    frame = pd.read_csv(path) if suffix == ".csv" else pd.read_parquet(path)
+    assert list(frame.columns) == list(LOG_COLUMNS)
+    from pawjump.simulation import simulate
+
+    expected = simulate(preset("manual")).to_dataframe()
+    assert len(frame) == len(expected) > 1000
+    np.testing.assert_allclose(frame.to_numpy(), expected.to_numpy(), rtol=1e-12, atol=1e-12)
+
+
+def _study_with_a_failure(url):
+    study = store.open_study(url, "s", config={"optimizer": "test"}, resume=False)
+    bounds = {n: (float(lo), float(hi)) for n, (lo, hi) in zip(PARAMETER_NAMES, bounds_array())}
+    base = preset("manual").as_dict()
+    records = [
+        store.TrialRecord(params=base, height_m=0.12, failed=False, failure_reason=None,
+                          metrics={"takeoff_time_s": 0.71, "state": {"theta0": 1.2}}, generation=0, individual=0,
+                          optimizer="test", wall_time_s=0.03, bounds=bounds),
+        store.TrialRecord(params={**base, "omega2": 79.0}, height_m=0.0, failed=True,
+                          failure_reason="tipped back", metrics={"takeoff_time_s": None}, generation=0,
+                          individual=1, optimizer="test", wall_time_s=0.02, bounds=bounds),
+    ]
+    store.add_trials(study, records)
+
+
+@pytest.mark.parametrize("suffix", [".csv", ".parquet"])
+def test_export_trials_round_trips_through_pandas(tmp_path, suffix):
+    url = f"sqlite:///{tmp_path / 'study.db'}"
+    _study_with_a_failure(url)
+    out = tmp_path / f"trials{suffix}"
+    result = runner.invoke(app, ["export-trials", "--storage", url, "--study", "s", "--out", str(out)])
+    assert result.exit_code == 0, result.output
+    assert "2 trials" in result.stdout
+    frame = read_table(out)
+    expected = store.trials_dataframe(url, "s")
+    assert list(frame.columns) == list(expected.columns)
+    assert frame["state"].tolist() == ["COMPLETE", "FAIL"]
+    assert frame["jump_height_m"].tolist() == [0.12, 0.0]
+    assert frame["failure_reason"].iloc[1] == "tipped back"
+    np.testing.assert_allclose(frame[list(PARAMETER_NAMES)].to_numpy(float),
+                               expected[list(PARAMETER_NAMES)].to_numpy(float))
+
+
+def test_export_trials_unknown_study(tmp_path):
+    url = f"sqlite:///{tmp_path / 'study.db'}"
+    _study_with_a_failure(url)
+    result = runner.invoke(app, ["export-trials", "--storage", url, "--study", "nope", "--out", str(tmp_path / "t.csv")])
+    assert result.exit_code == 2 and "no study named 'nope'" in result.stderr
