@@ -23,6 +23,7 @@ import datetime as _dt
 import json
 import logging
 import math
+import warnings
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Iterable, Iterator, Mapping, Sequence
@@ -170,6 +171,8 @@ def open_study(
             raise StoreError(f"study: no study named {study_name!r} to resume; run without --resume to start it")
         study = optuna.load_study(study_name=study_name, storage=storage)
         _check_config(study_name, study.user_attrs.get(CONFIG_ATTR), config)
+        if study.metric_names is None:   # a study written before the objective was named
+            name_objective(study)
         return study
     if exists:
         n = len(optuna.load_study(study_name=study_name, storage=storage).get_trials(deepcopy=False))
@@ -180,7 +183,18 @@ def open_study(
     with _quiet():
         study = optuna.create_study(storage=storage, study_name=study_name, direction="maximize")
     study.set_user_attr(CONFIG_ATTR, config)
+    name_objective(study)
     return study
+
+
+OBJECTIVE_NAME = "jump_height_m"
+
+
+def name_objective(study: optuna.Study) -> None:
+    """Name the study's one objective ``jump_height_m`` (optuna-dashboard shows it instead of "Objective 0")."""
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", optuna.exceptions.ExperimentalWarning)
+        study.set_metric_names([OBJECTIVE_NAME])
 
 
 @contextlib.contextmanager
@@ -237,16 +251,36 @@ def _is_complete(record: TrialRecord) -> bool:
     return not record.failed and math.isfinite(float(record.height_m))
 
 
-def frozen_trial(record: TrialRecord) -> optuna.trial.FrozenTrial:
-    """The record as an Optuna FrozenTrial (COMPLETE with the height, or FAIL with the reason)."""
+def trial_times(records: Sequence[TrialRecord], end: _dt.datetime) -> list[tuple[_dt.datetime, _dt.datetime]]:
+    """(start, complete) of each record of a batch that finished at ``end``: the batch laid out back to
+    back, each record lasting its ``wall_time_s``, the last one ending at ``end`` (a chunk of evaluations
+    is run in one worker and stored when it finishes)."""
+    times: list[tuple[_dt.datetime, _dt.datetime]] = []
+    for record in reversed(records):
+        start = end - _dt.timedelta(seconds=max(float(record.wall_time_s), 0.0))
+        times.append((start, end))
+        end = start
+    return times[::-1]
+
+
+def _now_utc() -> _dt.datetime:
+    return _dt.datetime.now(_dt.timezone.utc).replace(tzinfo=None)  # RDBStorage keeps naive UTC
+
+
+def frozen_trial(record: TrialRecord, times: tuple[_dt.datetime, _dt.datetime] | None = None) -> optuna.trial.FrozenTrial:
+    """The record as an Optuna FrozenTrial (COMPLETE with the height, or FAIL with the reason), started
+    and completed at ``times`` (default: now minus its wall time, and now)."""
     complete = _is_complete(record)
-    return optuna.trial.create_trial(
+    start, end = times or trial_times([record], _now_utc())[0]
+    trial = optuna.trial.create_trial(
         state=TrialState.COMPLETE if complete else TrialState.FAIL,
         value=float(record.height_m) if complete else None,
         params={k: float(v) for k, v in record.params.items()},
         distributions=trial_distributions(record),
         user_attrs=trial_user_attrs(_failed_if_not_finite(record)),
     )
+    trial.datetime_start, trial.datetime_complete = start, end
+    return trial
 
 
 def _failed_if_not_finite(record: TrialRecord) -> TrialRecord:
@@ -263,7 +297,7 @@ def add_trials(study: optuna.Study, records: Sequence[TrialRecord]) -> None:
     if storage is not None and _bulk_ok(storage):
         _bulk_insert(storage, study._study_id, records)
     else:
-        study.add_trials([frozen_trial(r) for r in records])
+        study.add_trials([frozen_trial(r, t) for r, t in zip(records, trial_times(records, _now_utc()))])
 
 
 def _rdb_storage(study: optuna.Study) -> optuna.storages.RDBStorage | None:
@@ -284,14 +318,14 @@ def _bulk_insert(storage: optuna.storages.RDBStorage, study_id: int, records: Se
     from sqlalchemy import func, insert, select
 
     trials = models.TrialModel.__table__
-    now = _dt.datetime.now(_dt.timezone.utc).replace(tzinfo=None)  # RDBStorage keeps naive UTC
     records = [_failed_if_not_finite(r) for r in records]
+    times = trial_times(records, _now_utc())
     with storage.engine.begin() as conn:
         number = conn.execute(select(func.count()).select_from(trials).where(trials.c.study_id == study_id)).scalar_one()
         last_id = conn.execute(select(func.max(trials.c.trial_id))).scalar_one() or 0
         conn.execute(insert(trials), [
-            dict(number=number + offset, study_id=study_id, datetime_start=now, datetime_complete=now,
-                 state=TrialState.COMPLETE if _is_complete(r) else TrialState.FAIL)
+            dict(number=number + offset, study_id=study_id, datetime_start=times[offset][0],
+                 datetime_complete=times[offset][1], state=TrialState.COMPLETE if _is_complete(r) else TrialState.FAIL)
             for offset, r in enumerate(records)
         ])
         ids = dict(conn.execute(
