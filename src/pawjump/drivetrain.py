@@ -88,6 +88,9 @@ def wheel_motor_current(duty: float, motor_speed_rad_s: float, battery_v: float,
 
 @dataclass(frozen=True)
 class MotorLimits:
+    """Torques at the leg or wheel (N m) and no-load speeds at the leg or wheel (rad/s) from the motor
+    model alone; see `motor_limits`."""
+
     hip_current_limited_torque_nm: float
     hip_stall_torque_nm: float
     wheel_stall_torque_nm: float

@@ -1,7 +1,7 @@
 """Export a robot as a MuJoCo Menagerie-style folder: ``paw.xml``, ``scene.xml``, ``README.md``.
 
 The robot file is written by MuJoCo itself (``MjSpec.to_xml``) from the same spec pawjump simulates
-(:func:`pawjump.model.build_spec`), with three changes that make it stand on its own:
+(`pawjump.model.build_spec`), with three changes that make it stand on its own:
 
 - every body gets an explicit ``<inertial>`` copied from the compiled model (mass, centre of mass,
   principal axes and moments), because MuJoCo's XML writer drops inertials the spec left implicit and
@@ -9,7 +9,7 @@ The robot file is written by MuJoCo itself (``MjSpec.to_xml``) from the same spe
 - the hip and wheel drives, which pawjump computes outside MuJoCo (PID -> amplifier -> motor), become
   MuJoCo actuators: position servos on the hips with Table 2.1's hip gains, velocity servos on the
   wheels with Table 2.1's wheel derivative gain, each force-limited by the motor model's torque limit
-  (current-limited hip torque, wheel stall torque, :func:`pawjump.drivetrain.motor_limits`);
+  (current-limited hip torque, wheel stall torque, `pawjump.drivetrain.motor_limits`);
 - a ``home`` keyframe: legs vertical, springs pre-compressed by their static load.
 
 ``scene.xml`` holds the floor (same friction and contact softness as the simulation's floor), a light,
@@ -41,7 +41,7 @@ NO_SOURCE = "(no source given in the robot file)"
 
 @dataclass(frozen=True)
 class ExportedFolder:
-    """Paths of the files :func:`export_mjcf` wrote."""
+    """Paths of the files `export_mjcf` wrote."""
 
     robot_xml: Path
     scene_xml: Path

@@ -64,6 +64,8 @@ class PlantIndex:
 
 @dataclass(frozen=True, eq=False)
 class Plant:
+    """A compiled MuJoCo model of ``robot`` with the addresses the controller reads (``index``)."""
+
     robot: RobotSpec
     model: mujoco.MjModel
     index: PlantIndex
@@ -135,6 +137,14 @@ def _add_obstacle(spec: mujoco.MjSpec, obstacle: Obstacle, robot: RobotSpec) -> 
 
 def build_spec(robot: RobotSpec, *, timestep_s: float = DEFAULT_TIMESTEP_S,
                obstacle: Obstacle | None = None) -> mujoco.MjSpec:
+    """The editable MuJoCo spec: floor, light, optional obstacle, the robot (module docstring) with torque
+    actuators ``hip_*``/``wheel_*`` that the controller drives, and touch sensors on wheels and body.
+
+    Args:
+        robot: The robot description.
+        timestep_s: Integration step, s (implicit-fast integrator, pyramidal friction cones).
+        obstacle: A step to place ahead of the robot, or None for open ground.
+    """
     spec = mujoco.MjSpec()
     spec.modelname = robot.name
     spec.option.timestep = timestep_s
@@ -199,6 +209,7 @@ def _index(model: mujoco.MjModel) -> PlantIndex:
 
 
 def build_plant(robot: RobotSpec, *, timestep_s: float = DEFAULT_TIMESTEP_S, obstacle: Obstacle | None = None) -> Plant:
+    """Compile `build_spec` once and index it by name."""
     model = build_spec(robot, timestep_s=timestep_s, obstacle=obstacle).compile()
     return Plant(robot=robot, model=model, index=_index(model))
 

@@ -133,6 +133,8 @@ PRESETS: dict[str, JumpParams] = {
 
 
 def preset(name: str) -> JumpParams:
+    """The preset ``name`` (manual: Table 5.3; optimized: Table 5.5; optimized-deg: Table 5.5 with
+    delta_r1 read as 53.6 degrees); ParameterError listing the presets for any other name."""
     try:
         return PRESETS[name]
     except KeyError:

@@ -1,6 +1,6 @@
 """Recorded runs for looking at: the full MuJoCo state at a fixed frame rate (viewer, animation).
 
-A replay is simulated exactly as :func:`pawjump.simulation.simulate` would run it (same plant, profile
+A replay is simulated exactly as `pawjump.simulation.simulate` would run it (same plant, profile
 and start), with qpos recorded every few steps; nothing here changes the physics.
 """
 

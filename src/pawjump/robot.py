@@ -202,6 +202,7 @@ def load_robot(path: str | Path | None = None) -> RobotSpec:
 
 
 def default_robot() -> RobotSpec:
+    """The bundled PAW (``robots/paw.toml``), loaded once per process."""
     return _DEFAULT if _DEFAULT is not None else load_robot()
 
 

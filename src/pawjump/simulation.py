@@ -243,6 +243,20 @@ def run_profile(plant: Plant, profile: Profile, qpos0: np.ndarray, *, should_sto
 
 @dataclass(frozen=True)
 class JumpResult:
+    """The outcome of one running jump, as `simulate` returns it.
+
+    Attributes:
+        params: The eight jump parameters simulated.
+        jump_height_m: The obstacle height the jump clears, in m (thesis section 5.2): the height of the
+            crossing point of the front and rear wheel paths; 0.0 when the jump failed.
+        failed: True when the jump failed (tipped over or back, diverged, never took off, ...).
+        failure_reason: One line saying why, or None.
+        metrics: Every measurement by name (``takeoff_time_s``, ``takeoff_velocity_m_s``,
+            ``landing_time_s``, ``max_rear_wheel_speed_rad_s``, ``min_battery_voltage_v``, ...), SI units in
+            the names; the JSON that ``pawjump simulate --json`` prints.
+        trace: The time series of the run (`pawjump.trace.Trace`), or None with ``keep_trace=False``.
+    """
+
     params: JumpParams | None
     jump_height_m: float
     failed: bool
@@ -251,6 +265,11 @@ class JumpResult:
     trace: Trace | None = field(default=None, repr=False)
 
     def to_dataframe(self):
+        """The trace as a pandas DataFrame, one row per time step and one column per logged signal.
+
+        Raises:
+            ValueError: The result was computed with ``keep_trace=False``.
+        """
         if self.trace is None:
             raise ValueError("this result was computed without its trace (keep_trace=False)")
         return self.trace.to_dataframe()
@@ -309,10 +328,43 @@ def jump_setup(params: JumpParams, robot: RobotSpec, scenario: Scenario) -> tupl
 
 def simulate(params: JumpParams | Mapping[str, float], *, robot: RobotSpec | str | None = None,
              scenario: Scenario | None = None, keep_trace: bool = True) -> JumpResult:
-    """Simulate PAW's five-phase running jump (section 5.1) and measure it.
+    """Simulate PAW's five-phase running jump (thesis section 5.1) and measure it.
 
-    Never raises for a failed or diverging jump: those return ``failed=True`` with a reason and height 0.
-    Raises ParameterError for bad parameters and RobotSpecError for a bad robot.
+    The robot accelerates from a crouch to wheel speed omega1 during the first 0.5 s (tau), then the front
+    legs thrust, the rear wheels speed up to omega2 (pitching the body up), slow to omega3 (compressing
+    the rear springs) and the rear legs rotate, throwing the robot into the air.
+
+    Args:
+        params: The eight jump parameters, as a `pawjump.parameters.JumpParams` or a mapping of
+            name to value (SI units, radians). Their meaning, unit and Table 5.4 search bounds (the
+            bounds are what the optimizers search; any value that forms a valid profile is simulated):
+
+            | name | unit | Table 5.4 bounds | meaning |
+            |---|---|---|---|
+            | `delta_r1` | rad | 0.54 to 0.68 | initial rear leg angle relative to the body |
+            | `omega1` | rad/s | 30 to 70 | wheel speed at the end of the acceleration phase |
+            | `t_f` | s | 0.52 to 0.64 | end time of the front leg thrust segment |
+            | `omega2` | rad/s | 40 to 80 | increased rear wheel speed, pitches the body up |
+            | `t_r1` | s | 0.53 to 0.66 | start time of the rear leg rotation segment |
+            | `omega3` | rad/s | -20 to 50 | slow rear wheel speed, compresses the rear springs |
+            | `t_w` | s | 0.58 to 0.73 | time the rear wheel speed switches from omega2 to omega3 |
+            | `t_r2` | s | 0.67 to 0.79 | end time of the rear leg rotation segment |
+
+            Times are measured from the start of the run. ``pawjump.PRESETS`` holds the thesis's manual
+            (Table 5.3) and optimized (Table 5.5) sets.
+        robot: The robot: a `pawjump.robot.RobotSpec`, the path of a robot TOML file, or None for
+            the bundled PAW.
+        scenario: Duration, time step, battery voltage, an optional obstacle and the rolling before and
+            after the jump (`Scenario`); None gives the defaults.
+        keep_trace: Keep the full time series in the result (set False in large batches to save memory).
+
+    Returns:
+        The `JumpResult`. A failed or diverging jump is not an exception: it returns
+        ``failed=True`` with a reason and a height of 0.
+
+    Raises:
+        ParameterError: A parameter is unknown, missing, non-finite or cannot form a profile.
+        RobotSpecError: The robot description is invalid.
     """
     p = _coerce_params(params)
     scenario = scenario or Scenario()
@@ -400,6 +452,9 @@ def simulate_many(param_sets: Sequence[JumpParams | Mapping[str, float]], *, rob
 
 @dataclass(frozen=True)
 class StandUpResult:
+    """The stand-up (thesis section 2.6): hip-axis height at the end (m), the largest hip torque (N m) and
+    hip tracking error (rad), whether it failed and why, and the trace."""
+
     final_hip_height_m: float
     max_hip_torque_nm: float
     max_hip_tracking_error_rad: float
@@ -446,6 +501,10 @@ def stand_up(*, robot: RobotSpec | str | None = None, params: StandUpParams | No
 
 @dataclass(frozen=True)
 class StandingJumpResult:
+    """The standing jump (thesis section 4.3): takeoff time (s), CG speed (m/s) and angle (rad) when the
+    rear wheels leave the ground, the front lift-off time and the simple model's state there (its initial
+    conditions), whether it failed and why, and the trace."""
+
     takeoff_time_s: float | None
     takeoff_velocity_m_s: float | None
     takeoff_angle_rad: float | None

@@ -39,6 +39,6 @@ def _flat(frame: pd.DataFrame) -> pd.DataFrame:
 
 
 def read_table(path: str | Path) -> pd.DataFrame:
-    """Read a table :func:`write_table` wrote."""
+    """Read a table `write_table` wrote."""
     p = check_table_path(path, "path")
     return pd.read_csv(p) if p.suffix.lower() == ".csv" else pd.read_parquet(p, engine="pyarrow")

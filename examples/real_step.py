@@ -1,0 +1,35 @@
+"""Jump onto a real step: time the jump from the distance to it, then simulate the run with the step there.
+
+    python examples/real_step.py --height 0.08 --distance 2.0
+"""
+
+import argparse
+
+import pawjump
+from pawjump.model import Obstacle
+from pawjump.simulation import Scenario, plan_for_obstacle
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--height", type=float, default=0.08, help="step height, m")
+    parser.add_argument("--distance", type=float, default=2.0, help="its near edge ahead of the start, m")
+    parser.add_argument("--preset", default="optimized", choices=sorted(pawjump.PRESETS), help="jump parameters")
+    args = parser.parse_args()
+
+    params = pawjump.PRESETS[args.preset]
+    step = Obstacle(height_m=args.height, distance_m=args.distance)
+    timing = plan_for_obstacle(params, step)   # roll at omega1 until the crossing point meets the edge
+    print(f"roll {timing.rolling_s:.3f} s before the jump")
+    scenario = Scenario(obstacle=step, timing=timing, duration_s=1.6, stop_after_landing_s=0.3)
+    result = pawjump.simulate(params, scenario=scenario)
+    m = result.metrics
+    at = lambda key: "none" if m[key] is None else f"{m[key]:.3f} s"   # noqa: E731 - None: did not happen
+    print(f"{args.height * 1000:.0f} mm step at {args.distance} m: cleared = {m['obstacle_cleared']}; "
+          f"takeoff at {at('takeoff_time_s')}, landing at {at('landing_time_s')}")
+    if result.failed:
+        print(f"failed: {result.failure_reason}")
+
+
+if __name__ == "__main__":
+    main()

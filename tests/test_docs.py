@@ -1,0 +1,88 @@
+"""The docs build with warnings as errors, their examples run, and the docstrings say what they claim."""
+
+import importlib
+import os
+import re
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+import yaml
+
+import pawjump
+from pawjump.parameters import JUMP_PARAMETERS
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def _env() -> dict[str, str]:
+    env = {**os.environ, "MPLBACKEND": "Agg", "NO_MKDOCS_2_WARNING": "1"}
+    env["PYTHONPATH"] = os.pathsep.join([str(ROOT / "src"), env.get("PYTHONPATH", "")]).rstrip(os.pathsep)
+    return env
+
+
+def test_mkdocs_build_strict(tmp_path):
+    out = subprocess.run([sys.executable, "-m", "mkdocs", "build", "--strict", "--site-dir", str(tmp_path / "site")],
+                         cwd=ROOT, env=_env(), capture_output=True, text=True, timeout=600)
+    assert out.returncode == 0, out.stderr[-3000:]
+    api = (tmp_path / "site" / "api" / "index.html").read_text()
+    assert "pawjump.simulation.simulate" in api and "pawjump.simulation.JumpResult" in api
+
+
+def _documented_members():
+    text = (ROOT / "docs" / "api.md").read_text()
+    for module, members in re.findall(r"::: (pawjump[\w.]*)\n    options:\n      members: \[([^\]]*)\]", text):
+        for name in (m.strip() for m in members.split(",")):
+            yield module, name
+
+
+@pytest.mark.parametrize("module,name", list(_documented_members()))
+def test_every_documented_member_has_a_docstring(module, name):
+    obj = getattr(importlib.import_module(module), name)
+    if isinstance(obj, (tuple, dict)):   # module constants are documented by the module's own text
+        return
+    doc = (obj.__doc__ or "").strip()
+    assert doc and not doc.startswith(f"{name}("), f"{module}.{name} has no docstring of its own"
+
+
+def test_simulate_docstring_gives_each_parameter_its_unit_and_table_5_4_bounds():
+    doc = pawjump.simulate.__doc__
+    rows = dict(re.findall(r"\| `(\w+)` \| ([^|]+\|[^|]+)\|", doc))
+    assert set(rows) == {p.name for p in JUMP_PARAMETERS}
+    for p in JUMP_PARAMETERS:
+        unit, bounds = (c.strip() for c in rows[p.name].split("|"))
+        assert unit == p.unit
+        assert bounds == f"{p.lower:g} to {p.upper:g}"
+    assert pawjump.JumpResult.__doc__ and "jump_height_m" in pawjump.JumpResult.__doc__
+
+
+EXAMPLES = [
+    ("simulate_and_plot.py", ["--out", "{tmp}"], "wrote"),
+    ("optimize_and_analyze.py", ["--evaluations", "10", "--population", "5", "--out", "{tmp}"], "best of 10 jumps"),
+    ("custom_robot.py", ["--out", "{tmp}"], "a bad value is refused: leg_stiffness_n_m"),
+    ("real_step.py", ["--height", "0.05", "--distance", "1.5"], "cleared ="),
+]
+
+
+def test_examples_folder_is_the_list_tested():
+    assert sorted(p.name for p in (ROOT / "examples").glob("*.py")) == sorted(e[0] for e in EXAMPLES)
+
+
+@pytest.mark.parametrize("script,args,expected", EXAMPLES, ids=[e[0] for e in EXAMPLES])
+def test_example_runs(tmp_path, script, args, expected):
+    argv = [a.format(tmp=tmp_path) for a in args]
+    out = subprocess.run([sys.executable, str(ROOT / "examples" / script), *argv], cwd=tmp_path, env=_env(),
+                         capture_output=True, text=True, timeout=600)
+    assert out.returncode == 0, out.stderr[-3000:]
+    assert expected in out.stdout, out.stdout
+
+
+def test_license_and_citation():
+    assert (ROOT / "LICENSE").read_text().startswith("MIT License")
+    citation = yaml.safe_load((ROOT / "CITATION.cff").read_text())
+    assert citation["cff-version"] == "1.2.0" and citation["version"] == pawjump.__version__
+    thesis = next(r for r in citation["references"] if r["type"] == "thesis")
+    assert thesis["title"] == "Jumping Behaviour for a Wheeled Quadruped Robot: Analysis and Experiments"
+    assert thesis["authors"][0]["family-names"] == "Harmat" and thesis["year"] == 2008
+    assert "## [Unreleased]" in (ROOT / "CHANGELOG.md").read_text()
