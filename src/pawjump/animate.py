@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from functools import lru_cache
 from pathlib import Path
 from typing import Callable, Iterator, Sequence
 
@@ -98,9 +99,8 @@ def _checker_floor(spec: mujoco.MjSpec) -> None:
         if geom.name == "obstacle":   # this model is never stepped: narrowing the step only changes the drawing
             geom.size = [geom.size[0], _FLOOR_HALF_WIDTH_M, geom.size[2]]
             geom.rgba = [0.55, 0.58, 0.65, 1]
-    sky = spec.add_texture(name="sky", type=mujoco.mjtTexture.mjTEXTURE_SKYBOX, builtin=mujoco.mjtBuiltin.mjBUILTIN_GRADIENT,
-                           rgb1=[0.85, 0.9, 0.97], rgb2=[0.55, 0.65, 0.8], width=256, height=1536)
-    del sky
+    spec.add_texture(name="sky", type=mujoco.mjtTexture.mjTEXTURE_SKYBOX, builtin=mujoco.mjtBuiltin.mjBUILTIN_GRADIENT,
+                     rgb1=[0.85, 0.9, 0.97], rgb2=[0.55, 0.65, 0.8], width=256, height=1536)
 
 
 def _distance_marks(spec: mujoco.MjSpec, x_min: float, x_max: float) -> None:
@@ -156,6 +156,7 @@ def rendering_model(robot: RobotSpec, obstacle: Obstacle | None, framing: Framin
 
 # ------------------------------------------------------------------------------------------- overlays
 
+@lru_cache(maxsize=8)
 def _font(size: int):
     return ImageFont.load_default(size=size)
 

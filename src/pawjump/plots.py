@@ -121,17 +121,3 @@ def profile_figure(profile, path: str | Path, title: str = "Desired profiles") -
     plt.close(fig)
     return path
 
-
-def side_view_frames(trace, robot, times_s) -> list[np.ndarray]:
-    """Stick-figure side view (x, z) of body and legs at the given times, as (n, 2) point arrays."""
-    frames = []
-    for t in times_s:
-        k = min(int(np.searchsorted(trace.time_s, t)), len(trace.time_s) - 1)
-        bx, bz, p = trace["body_x_m"][k], trace["body_z_m"][k], trace["body_pitch_rad"][k]
-        axis = np.array([np.cos(p), np.sin(p)])
-        half = robot.hip_separation_m / 2
-        front_hip, rear_hip = np.array([bx, bz]) + half * axis, np.array([bx, bz]) - half * axis
-        fw = np.array([trace["wheel_x_m_fl"][k], trace["wheel_z_m_fl"][k]])
-        rw = np.array([trace["wheel_x_m_rl"][k], trace["wheel_z_m_rl"][k]])
-        frames.append(np.array([fw, front_hip, rear_hip, rw]))
-    return frames

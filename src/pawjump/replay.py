@@ -10,11 +10,11 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from pawjump.behaviours import StandUpParams
 from pawjump.model import Plant
 from pawjump.parameters import JumpParams
 from pawjump.robot import RobotSpec
 from pawjump.simulation import Scenario, Trace, jump_setup, plant_for, run_profile, stand_up
-from pawjump.behaviours import StandUpParams
 
 
 @dataclass(frozen=True, eq=False)
