@@ -23,20 +23,24 @@ from pawjump.trace import Trace
 
 @dataclass(frozen=True)
 class StandUpResult:
+    """The stand-up (thesis section 2.6): hip-axis height at the end (m), the largest hip torque (N m) and
+    hip tracking error (rad), whether it failed and why, the trace, and the qpos frames if asked."""
+
     final_hip_height_m: float
     max_hip_torque_nm: float
     max_hip_tracking_error_rad: float
     failed: bool
     failure_reason: str | None
     trace: Trace = field(repr=False)
+    qpos_frames: np.ndarray | None = field(default=None, repr=False)   # every ``qpos_every`` steps, if asked
 
     def metrics(self) -> dict[str, Any]:
         return _measures(self)
 
 
 def _measures(result: Any) -> dict[str, Any]:
-    """Every field of a manoeuvre's result but its trace, in field order."""
-    return {f.name: getattr(result, f.name) for f in fields(result) if f.name != "trace"}
+    """Every field of a manoeuvre's result but its trace and frames, in field order."""
+    return {f.name: getattr(result, f.name) for f in fields(result) if f.name not in ("trace", "qpos_frames")}
 
 
 def _setup(robot: RobotSpec | str | None, scenario: Scenario | None, total_s: float):
@@ -56,12 +60,14 @@ def _belly_pose(plant: Plant, hip_angles_rad: np.ndarray) -> np.ndarray:
 
 
 def stand_up(*, robot: RobotSpec | str | None = None, params: StandUpParams | None = None,
-             scenario: Scenario | None = None) -> StandUpResult:
-    """Lying on the belly with the legs parallel to the ground, command the legs to vertical."""
+             scenario: Scenario | None = None, qpos_every: int = 0) -> StandUpResult:
+    """Lying on the belly with the legs parallel to the ground, command the legs to vertical.
+
+    ``qpos_every > 0`` also keeps the full qpos every that many steps (for replay and rendering)."""
     sp = params or StandUpParams()
     spec, plant, t = _setup(robot, scenario, sp.total_s)
     start = np.where(FRONT, sp.front_start_rad, sp.rear_start_rad)
-    outcome = run_profile(plant, stand_up_profile(sp, t), _belly_pose(plant, start))
+    outcome = run_profile(plant, stand_up_profile(sp, t), _belly_pose(plant, start), qpos_every=qpos_every)
     trace = outcome.trace
     error = np.abs(trace["hip_angle_rad"] - trace["hip_desired_rad"]).max()
     reason = outcome.diverged
@@ -69,11 +75,15 @@ def stand_up(*, robot: RobotSpec | str | None = None, params: StandUpParams | No
     if reason is None and height < 0.8 * (spec.leg_length_m - 2 * spec.leg_travel_m):
         reason = f"did not stand up: final body height {height:.3f} m"
     return StandUpResult(height, float(np.abs(trace["hip_torque_nm"]).max()), float(error), reason is not None,
-                         reason, trace)
+                         reason, trace, outcome.qpos_frames)
 
 
 @dataclass(frozen=True)
 class StandingJumpResult:
+    """The standing jump (thesis section 4.3): takeoff time (s), CG speed (m/s) and angle (rad) when the
+    rear wheels leave the ground, the front lift-off time and the simple model's state there (its initial
+    conditions), whether it failed and why, and the trace."""
+
     takeoff_time_s: float | None
     takeoff_velocity_m_s: float | None
     takeoff_angle_rad: float | None

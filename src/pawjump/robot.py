@@ -227,6 +227,7 @@ def load_robot(robot: str | Path | RobotSpec | None = None) -> RobotSpec:
 
 
 def default_robot() -> RobotSpec:
+    """The bundled PAW (``robots/paw.toml``), loaded once per process."""
     return _DEFAULT if _DEFAULT is not None else load_robot()
 
 

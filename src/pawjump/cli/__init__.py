@@ -11,15 +11,32 @@ app = typer.Typer(
     no_args_is_help=True,
     add_completion=False,
     pretty_exceptions_enable=False,
+    rich_markup_mode=None,   # help text is plain: units in brackets ("[s]") and URLs show as written
 )
+
+
+def _print_version(value: bool) -> None:
+    if value:
+        from pawjump import __version__
+
+        print(f"pawjump {__version__}")
+        raise typer.Exit()
+
+
+@app.callback()
+def _main_options(
+    version: bool = typer.Option(False, "--version", callback=_print_version, is_eager=True,
+                                 help="Print the version and exit."),
+) -> None:
+    """Simulate, optimize and explain jumps of wheeled-leg quadruped robots (default robot: PAW)."""
 
 
 def _register_commands() -> None:
     # One module per command group, each with `register(app)`. They keep their library imports inside
     # the commands (lazy imports, for start-up cost), so `pawjump --help` loads no MuJoCo, numba or Optuna.
-    from pawjump.cli import analysis, optimize, robot, sim, simple
+    from pawjump.cli import analysis, export, optimize, robot, sim, simple
 
-    for group in (sim, optimize, analysis, simple, robot):
+    for group in (sim, optimize, analysis, simple, robot, export):
         group.register(app)
 
 

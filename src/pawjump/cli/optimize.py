@@ -143,6 +143,7 @@ def optimize(
     """Optimize the running jump (thesis section 5.3): the thesis GA by default, on the default PAW."""
     opts = dict(locals())
     from rich.console import Console
+    from rich.markup import escape
 
     from pawjump.store import StoreError
 
@@ -152,7 +153,7 @@ def optimize(
         with preflight.store_errors(opts["storage"] or "the default store"):
             plan, evaluator = _prepare(opts)
     except (ValueError, RuntimeError) as exc:
-        err.print(f"[bold red]error:[/] {exc}", highlight=False)
+        err.print(f"[bold red]error:[/] {escape(str(exc))}", highlight=False)
         raise typer.Exit(2) from None
     try:
         with preflight.store_errors(plan.storage_url):
@@ -165,7 +166,7 @@ def optimize(
         err.print(f"[bold red]error:[/] {exc}", highlight=False)
         raise typer.Exit(2) from None
     except RuntimeError as exc:
-        err.print(f"[bold red]error:[/] {exc}", highlight=False)
+        err.print(f"[bold red]error:[/] {escape(str(exc))}", highlight=False)
         raise typer.Exit(1) from None
     finally:
         evaluator.close()

@@ -205,7 +205,7 @@ def _replay(generation: int, batch: Sequence[Mapping[str, float]],
     return records, sum(r is not None for r in records)
 
 
-def _refuse_duplicate_slots(study_name: str, evaluations: Sequence[store.StoredEvaluation]) -> None:
+def _refuse_duplicate_slots(study_name: str, evaluations: Sequence[Evaluation]) -> None:
     """A (generation, individual) slot stored twice means two runs wrote the study at once: refuse it."""
     counts: dict[tuple[int, int], int] = {}
     for e in evaluations:

@@ -1,0 +1,94 @@
+"""CLI commands that take the robot or its results out of pawjump: export-mjcf, view, export-trials."""
+
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+from typing import Optional
+
+import typer
+
+from pawjump.parameters import PRESETS, ParameterError
+from pawjump.robot import RobotSpecError
+
+
+def fail(message: str, code: int = 2) -> None:
+    """Print ``error: message`` on stderr and exit with ``code`` (2: bad input)."""
+    print(f"error: {message}", file=sys.stderr)
+    raise typer.Exit(code=code)
+
+
+def export_mjcf_command(
+    out: Path = typer.Option(..., "--out", help="Folder to write paw.xml, scene.xml and README.md into."),
+    robot: Optional[Path] = typer.Option(None, "--robot", help="Robot description TOML (default: bundled PAW)."),
+    obstacle_height: Optional[float] = typer.Option(None, "--obstacle-height", help="Put a step of this height (m) in the scene."),
+    obstacle_distance: float = typer.Option(2.5, "--obstacle-distance", help="Its near edge, m ahead of the start."),
+) -> None:
+    """Write the robot as a MuJoCo Menagerie-style folder (open it with python -m mujoco.viewer --mjcf DIR/scene.xml)."""
+    from pawjump.mjcf_export import export_mjcf, robot_source_text
+    from pawjump.model import Obstacle
+    from pawjump.robot import load_robot
+
+    try:
+        spec = load_robot(robot)
+        obstacle = None if obstacle_height is None else Obstacle(height_m=obstacle_height, distance_m=obstacle_distance)
+        folder = export_mjcf(out, spec, robot_toml_text=robot_source_text(robot), obstacle=obstacle)
+    except (RobotSpecError, ValueError, OSError) as exc:
+        fail(str(exc))
+    for path in folder.files:
+        print(f"wrote {path}")
+
+
+def view_command(
+    preset_name: str = typer.Option("optimized", "--preset", help=f"Parameter preset: {', '.join(PRESETS)}."),
+    set_: Optional[list[str]] = typer.Option(None, "--set", help="Override a parameter, NAME=VALUE (SI, radians)."),
+    standup: bool = typer.Option(False, "--standup", help="Replay the stand-up (thesis section 2.6) instead of the jump."),
+    robot: Optional[Path] = typer.Option(None, "--robot", help="Robot description TOML (default: bundled PAW)."),
+    fps: float = typer.Option(60.0, "--fps", help="Frames per second of simulated time shown."),
+) -> None:
+    """Replay a simulated jump (or the stand-up) in MuJoCo's viewer, in real time; close the window to quit."""
+    from pawjump.cli.sim import parse_assignments
+    from pawjump.parameters import preset
+    from pawjump.replay import jump_replay, standup_replay
+    from pawjump.robot import load_robot
+    from pawjump.viewer import NoDisplayError, check_display, play
+
+    try:
+        check_display()
+        spec = load_robot(robot)
+        if standup:
+            replay = standup_replay(spec, fps=fps)
+        else:
+            replay = jump_replay(preset(preset_name).replace(**parse_assignments(set_)), spec, fps=fps)
+    except NoDisplayError as exc:
+        fail(str(exc), code=1)
+    except (ParameterError, RobotSpecError, ValueError) as exc:
+        fail(str(exc))
+    try:
+        play(replay)
+    except NoDisplayError as exc:
+        fail(str(exc), code=1)
+
+
+def export_trials_command(
+    storage: str = typer.Option(..., "--storage", help="Optuna storage: SQLAlchemy URL (sqlite:///file.db) or SQLite file."),
+    study: str = typer.Option(..., "--study", help="Study name."),
+    out: Path = typer.Option(..., "--out", help="Table to write: .csv or .parquet."),
+) -> None:
+    """Write every trial of a study (parameters, height, state, failure reason, all metrics) as one table."""
+    from pawjump.store import StoreError, trials_dataframe
+    from pawjump.tables import check_table_path, write_table
+
+    try:
+        check_table_path(out)
+        frame = trials_dataframe(storage, study)
+        path = write_table(frame, out)
+    except (StoreError, ValueError, OSError) as exc:
+        fail(str(exc))
+    print(f"wrote {path} ({len(frame)} trials)")
+
+
+def register(app: typer.Typer) -> None:
+    app.command("export-mjcf")(export_mjcf_command)
+    app.command("view")(view_command)
+    app.command("export-trials")(export_trials_command)
