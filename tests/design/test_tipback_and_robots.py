@@ -106,5 +106,5 @@ def test_second_robot_has_a_source_note_on_every_value():
 
 
 def test_unknown_robot_name_is_refused(tmp_path):
-    with pytest.raises(RobotSpecError, match=r"robot: 'nosuch' is neither a bundled robot \(paw, wlq-light\) nor a TOML file"):
+    with pytest.raises(RobotSpecError, match=r"robot: 'nosuch' is neither a bundled robot \(paw, paw-light-drive, wlq-light\) nor a TOML file"):
         load_robot("nosuch")
