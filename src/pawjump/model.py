@@ -96,7 +96,9 @@ def _add_leg(spec: mujoco.MjSpec, body, name: str, hip_pos: np.ndarray, robot: R
     upper_mass = robot.leg_upper_mass_fraction * robot.leg_mass_kg
     lower_mass = max(leg_rest - upper_mass, 1e-3)
 
-    shaft = body.add_body(name=f"shaft_{name}", pos=hip_pos.tolist(), mass=1e-3, inertia=[1e-6, 1e-6, 1e-6])
+    # ipos must be set with an explicit mass: MuJoCo 4.0.1 compiles an unset ipos at the body's pos (again)
+    shaft = body.add_body(name=f"shaft_{name}", pos=hip_pos.tolist(), ipos=[0, 0, 0], mass=1e-3,
+                          inertia=[1e-6, 1e-6, 1e-6])
     shaft.add_joint(name=f"hip_{name}", type=hinge, axis=[0, 1, 0],
                     armature=robot.hip_rotor_inertia_kg_m2 * robot.hip_reduction ** 2,
                     frictionloss=robot.hip_gearbox_friction_nm, damping=robot.hip_gearbox_damping_nm_s_rad)
@@ -158,6 +160,7 @@ def build_spec(robot: RobotSpec, *, timestep_s: float = DEFAULT_TIMESTEP_S,
     body = spec.worldbody.add_body(name="body", pos=[0, 0, robot.leg_length_m])
     body.add_freejoint(name="root")
     body.explicitinertial = True
+    body.ipos = [0, 0, 0]   # unset, MuJoCo 4.0.1 puts the CoM at pos above the chassis centre
     body.mass = robot.body_mass_kg
     body.inertia = list(robot.body_inertia_kg_m2)
     width = 0.5 * (robot.body_front_width_m + robot.body_rear_width_m)
