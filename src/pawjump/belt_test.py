@@ -44,7 +44,9 @@ class BeltTestParams:
     ``threshold_nm`` is the motor torque at the leg at which the motors switch off; ``None`` takes
     ``threshold_fraction`` of the hip's current-limited torque (the thesis gives no number; Figure 2.7's
     ramp stays well inside the motors' range). The legs are commanded from the belly pose (legs parallel to
-    the ground, as the stand-up starts) towards vertical at ``ramp_rate_rad_s``.
+    the ground, as the stand-up starts) towards vertical at ``ramp_rate_rad_s``. ``gearbox_loss`` keeps the
+    robot's gearbox Coulomb and viscous loss on the shafts (as in the thesis's test on the real robot, whose
+    eq. 2.33 then lumps it into C_belt); False tests the belt alone.
     """
 
     threshold_nm: float | None = None
@@ -54,6 +56,7 @@ class BeltTestParams:
     timestep_s: float = DEFAULT_TIMESTEP_S
     front_start_rad: float = -math.pi / 2
     rear_start_rad: float = math.pi / 2
+    gearbox_loss: bool = True
 
     def __post_init__(self) -> None:
         if self.threshold_nm is not None and not (0.0 < self.threshold_nm < 1e4):
@@ -149,6 +152,8 @@ def run_belt_test(robot: RobotSpec, params: BeltTestParams | None = None) -> Bel
     stand-up never reaches the threshold torque.
     """
     p = params or BeltTestParams()
+    if not p.gearbox_loss:
+        robot = robot.replace(hip_gearbox_friction_nm=0.0, hip_gearbox_damping_nm_s_rad=0.0)
     threshold = p.threshold_nm if p.threshold_nm is not None else (
         p.threshold_fraction * motor_limits(robot).hip_current_limited_torque_nm)
     plant = clamped_plant(robot, p)

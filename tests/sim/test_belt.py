@@ -15,6 +15,7 @@ from typer.testing import CliRunner
 from pawjump.analysis.belt import (BeltFitError, damping_from_ratio, damping_ratio, damping_ratio_from_decrement,
                                    fit_belt_trace)
 from pawjump.analysis.belt_sim import identify_belt_in_simulation
+from pawjump.belt_test import BeltTestParams
 from pawjump.cli import app
 from pawjump.robot import default_robot
 
@@ -91,8 +92,9 @@ def test_a_trace_without_switch_off_is_refused():
 
 
 def test_simulated_belt_test_on_paw_with_a_physical_rotor():
+    """The belt alone (gearbox loss off): the test gives back the robot's own K, C and zeta."""
     paw = default_robot().replace(hip_rotor_inertia_kg_m2=PHYSICAL_ROTOR_KG_M2)
-    ident = identify_belt_in_simulation(paw)
+    ident = identify_belt_in_simulation(paw, BeltTestParams(gearbox_loss=False))
     mean = ident.mean()
     assert mean["k_belt_nm_rad"] == pytest.approx(paw.belt_stiffness_nm_rad, rel=0.05)
     assert mean["c_belt_nm_s_rad"] == pytest.approx(paw.belt_damping_nm_s_rad, rel=0.10)
@@ -102,10 +104,29 @@ def test_simulated_belt_test_on_paw_with_a_physical_rotor():
     assert ident.clamped_leg_motion_rad < 1e-3 * np.abs(ident.shaft_angle_rad).max()   # the clamps hold
 
 
+@pytest.mark.xfail(strict=True, reason="with the bundled 1.5 N m gearbox Coulomb loss on the shafts (as the "
+                   "thesis's real test had) the two-peak decrement reads C = 4.88 N m s/rad (zeta 0.61), 2.1x the "
+                   "2.34 of Table 2.2: the Coulomb loss nearly stops the second peak (A2 0.0007 rad vs 0.014 "
+                   "without); see docs/calibration.md")
+def test_simulated_belt_test_with_the_gearbox_loss_gives_back_table_2_2():
+    mean = identify_belt_in_simulation(default_robot()).mean()
+    assert mean["k_belt_nm_rad"] == pytest.approx(215.0, rel=0.05)
+    assert mean["c_belt_nm_s_rad"] == pytest.approx(2.34, rel=0.10)
+
+
+def test_gearbox_coulomb_loss_reads_as_extra_belt_damping():
+    """A Coulomb loss shortens the ring-down: eq. 2.33 lumps it into C (the thesis measured the belt so)."""
+    with_loss = identify_belt_in_simulation(default_robot()).mean()
+    alone = identify_belt_in_simulation(default_robot(), BeltTestParams(gearbox_loss=False)).mean()
+    assert with_loss["k_belt_nm_rad"] == pytest.approx(alone["k_belt_nm_rad"], rel=0.02)
+    assert with_loss["c_belt_nm_s_rad"] > 1.5 * alone["c_belt_nm_s_rad"]
+    assert 0.0 < with_loss["zeta"] < 1.0
+
+
 def test_simulated_belt_test_follows_the_robot_belt():
     robot = default_robot().replace(hip_rotor_inertia_kg_m2=4e-6, belt_stiffness_nm_rad=320.0,
                                     belt_damping_nm_s_rad=1.6)
-    mean = identify_belt_in_simulation(robot).mean()
+    mean = identify_belt_in_simulation(robot, BeltTestParams(gearbox_loss=False)).mean()
     assert mean["k_belt_nm_rad"] == pytest.approx(320.0, rel=0.05)
     assert mean["c_belt_nm_s_rad"] == pytest.approx(1.6, rel=0.10)
 
@@ -113,7 +134,7 @@ def test_simulated_belt_test_follows_the_robot_belt():
 def test_simulated_belt_test_on_an_overdamped_shaft_says_so():
     robot = default_robot().replace(hip_rotor_inertia_kg_m2=1e-7)   # reflects 1e-3 kg m^2: zeta ~2.5
     with pytest.raises(BeltFitError, match=r"no second peak.*zeta = 2\.\d"):
-        identify_belt_in_simulation(robot)
+        identify_belt_in_simulation(robot, BeltTestParams(gearbox_loss=False))
 
 
 def _robot_file(tmp_path, rotor_kg_m2: float):
@@ -144,7 +165,7 @@ def test_cli_json_keys_figures_and_trace_round_trip(tmp_path):
 
 
 def test_cli_overdamped_is_a_one_line_error(tmp_path):
-    r = runner.invoke(app, ["identify-belt", "--robot", str(_robot_file(tmp_path, 1e-7))])
+    r = runner.invoke(app, ["identify-belt", "--robot", str(_robot_file(tmp_path, 1e-7)), "--no-gearbox-loss"])
     assert r.exit_code == 2
     assert "no second peak" in r.output and "zeta =" in r.output
     assert "Traceback" not in r.output and len(r.output.strip().splitlines()) == 1

@@ -89,6 +89,9 @@ def identify_belt_command(
                                                                              "current-limited torque)."),
     save_trace: Optional[Path] = typer.Option(None, "--save-trace", help="Simulated test: write hip fl's trace "
                                                                            "as a CSV that --trace reads."),
+    gearbox_loss: bool = typer.Option(True, "--gearbox-loss/--no-gearbox-loss",
+                                      help="Simulated test: keep the gearbox Coulomb + viscous loss on the "
+                                           "shafts (the real test had it; eq. 2.33 then lumps it into C)."),
     as_json: bool = typer.Option(False, "--json", help="Print one JSON object."),
     plot: Optional[Path] = typer.Option(None, "--plot", help="Write Figures 2.7 and 2.8 into this folder."),
 ) -> None:
@@ -112,7 +115,7 @@ def identify_belt_command(
             i_belt = inertia if inertia is not None else robot_belt(spec)["i_belt_kg_m2"]
             ident = identify_from_trace(*read_trace_csv(trace), i_belt, source=str(trace))
         else:
-            ident = identify_belt_in_simulation(spec, BeltTestParams(threshold_nm=threshold))
+            ident = identify_belt_in_simulation(spec, BeltTestParams(threshold_nm=threshold, gearbox_loss=gearbox_loss))
             if save_trace is not None:
                 write_trace_csv(save_trace, ident.time_s, ident.torque_nm[:, 0], ident.shaft_angle_rad[:, 0])
     except (RobotSpecError, BeltFitError, BeltTestError) as exc:
