@@ -160,7 +160,8 @@ def build_spec(robot: RobotSpec, *, timestep_s: float = DEFAULT_TIMESTEP_S,
     body = spec.worldbody.add_body(name="body", pos=[0, 0, robot.leg_length_m])
     body.add_freejoint(name="root")
     body.explicitinertial = True
-    body.ipos = [0, 0, 0]   # unset, MuJoCo 4.0.1 puts the CoM at pos above the chassis centre
+    # ipos must be set: left unset, MuJoCo 4.0.1 puts the CoM at pos above the chassis centre
+    body.ipos = [robot.body_com_forward_m, 0.0, robot.body_com_height_m]
     body.mass = robot.body_mass_kg
     body.inertia = list(robot.body_inertia_kg_m2)
     width = 0.5 * (robot.body_front_width_m + robot.body_rear_width_m)

@@ -103,6 +103,9 @@ class RobotSpec:
     tyre_slip_velocity_m_s: float = _f("m/s", (0.01, 2.0, True), default=0.05)   # floor of the tyre law's regularisation speed
     hip_gearbox_friction_nm: float = _f("N m", (0.0, 20.0, True), default=0.0)   # Coulomb loss at the gearbox shaft (leg side)
     hip_gearbox_damping_nm_s_rad: float = _f("N m s/rad", (0.0, 5.0, True), default=0.0)   # viscous loss there
+    # the chassis's centre of mass relative to the chassis box centre (battery, electronics): 0 = the centroid
+    body_com_forward_m: float = _f("m", (-1.0, 1.0, True), default=0.0)
+    body_com_height_m: float = _f("m", (-1.0, 1.0, True), default=0.0)
 
     def __post_init__(self) -> None:
         for f in fields(self):
