@@ -30,6 +30,10 @@ RANGES = {
     "contact_dampratio": (0.7, 2.0, False),
     "tyre_slip_velocity_m_s": (0.1, 0.5, True),          # peak-grip slip ratio 5-20 % at 2-3 m/s
     "hip_gearbox_friction_nm": (1.1, 3.0, False),        # must hold a horizontal leg (1.1 N m), Fig. 2.13
+    # issue 9 round 2: the thesis gives neither the chassis CoM nor the hip axis height
+    "body_com_height_m": (-0.084, 0.084, False),         # anywhere inside the 0.168 m box (battery, electronics)
+    "body_com_forward_m": (-0.05, 0.05, False),          # within 10 % of the body length of the centroid
+    "hip_above_min_m": (0.0, 0.05, False),               # hip axes above the lowest the stand-up allows (r - h/2)
 }
 # thesis value, accepted range (issue 9 targets), scale of the penalty outside the range
 TARGETS = {"manual_m": (0.093, (0.084, 0.102), 0.01), "optimized_m": (0.166, (0.141, 0.190), 0.01),
@@ -58,9 +62,12 @@ def sample(rng: np.random.Generator) -> dict[str, float]:
 
 
 def robot_for(values: dict[str, float]):
-    """The bundled PAW with these values; the hip axes stay one wheel radius above the belly (docs/robot.md)."""
+    """The bundled PAW with these values; the hip axes sit ``hip_above_min_m`` above the lowest position the
+    stand-up allows, one wheel radius above the belly (docs/robot.md)."""
     base = default_robot()
-    values = {**values, "hip_height_above_body_centre_m": values["wheel_radius_m"] - base.body_height_m / 2}
+    values = dict(values)
+    above = values.pop("hip_above_min_m", 0.0)
+    values["hip_height_above_body_centre_m"] = values["wheel_radius_m"] - base.body_height_m / 2 + above
     return base.replace(**values)
 
 
@@ -92,7 +99,9 @@ def main() -> None:
     ap.add_argument("--refine-generations", type=int, default=0, help="CMA-ES generations after the random search")
     args = ap.parse_args()
     rng = np.random.default_rng(args.seed)
-    candidates = [dict(zip(RANGES, [min(max(getattr(default_robot(), n), RANGES[n][0]), RANGES[n][1]) for n in RANGES]))]
+    robot = default_robot()
+    current = {n: getattr(robot, n) if hasattr(robot, n) else 0.0 for n in RANGES}
+    candidates = [{n: min(max(v, RANGES[n][0]), RANGES[n][1]) for n, v in current.items()}]
     candidates += [sample(rng) for _ in range(args.samples)]
     t0 = time.time()
     with ProcessPoolExecutor(args.workers) as pool:

@@ -88,6 +88,9 @@ def test_battery_sweep_guards():
 
 # ------------------------------------------------------------------------------------------ real model
 
+@pytest.mark.xfail(strict=True, reason="issue 9 round 2: on the bundled physical PAW (chassis CoM at its centre) "
+                   "the optimized preset does not take off (0 mm), so there is no optimum to sweep around; the "
+                   "expectations below describe the issue-2 model (docs/calibration.md)")
 def test_real_model_sweep_around_the_optimized_preset():
     """What the calibrated model does around Table 5.5 (docs/analysis.md, one-at-a-time), as physics:
 

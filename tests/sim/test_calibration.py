@@ -1,9 +1,10 @@
 """Both presets against the calibration targets of issue 9 (docs/calibration.md has the record).
 
 With the physical values of issue 9 (real hip rotor and gearbox inertia, a 0.45 kg carriage, friction
-0.9, hips one wheel radius above the belly, gearbox loss) the presets no longer reach the thesis's
-heights; the missed targets are strict xfails carrying the measured numbers, so a model change that
-reaches them shows up as an XPASS.
+0.9, hips one wheel radius above the belly, gearbox loss) and, since round 2, the chassis's centre of
+mass at the chassis centre (it was 0.212 m above it), the presets do not take off at all; the missed
+targets are strict xfails carrying the measured numbers, so a model change that reaches them shows up
+as an XPASS.
 """
 
 import pytest
@@ -17,21 +18,32 @@ def results():
     return {name: simulate(PRESETS[name], keep_trace=False) for name in ("manual", "optimized")}
 
 
-@pytest.mark.xfail(strict=True, reason="physical PAW: the manual preset clears 0 mm (step_clearance 0 mm), "
-                                       "target 84-102 mm (thesis 93, robot 89); see docs/calibration.md")
+@pytest.mark.xfail(strict=True, reason="physical PAW: the manual preset does not take off (0 mm, step_clearance "
+                                       "0 mm), target 84-102 mm (thesis 93, robot 89); see docs/calibration.md")
 def test_manual_preset_inside_target(results):
     assert 0.084 <= results["manual"].jump_height_m <= 0.102
 
 
-@pytest.mark.xfail(strict=True, reason="physical PAW: the optimized preset clears 0 mm (step_clearance 6.9 mm), "
-                                       "target >= 141 mm (thesis 166, robot 168); see docs/calibration.md")
+@pytest.mark.xfail(strict=True, reason="physical PAW: the optimized preset does not take off (0 mm, step_clearance "
+                                       "0 mm), target >= 141 mm (thesis 166, robot 168); see docs/calibration.md")
 def test_optimized_preset_reaches_target(results):
     assert results["optimized"].jump_height_m >= 0.141
 
 
-def test_rear_wheels_saturate_near_82_rad_s_whatever_omega2_asks():
+@pytest.fixture(scope="module")
+def rear_wheel_peaks():
+    """Peak rear wheel speed (rad/s) of the optimized preset with omega2 = 97.2 and 120 rad/s."""
+    return [simulate(PRESETS["optimized"].replace(omega2=w), keep_trace=False).metrics["max_rear_wheel_speed_rad_s"]
+            for w in (97.2, 120.0)]
+
+
+def test_rear_wheels_saturate_whatever_omega2_asks(rear_wheel_peaks):
     """Thesis 6.2.2: omega2 = 97.2 and 120 rad/s both gave 77 rad/s on the robot (82 in simulation)."""
-    peaks = [simulate(PRESETS["optimized"].replace(omega2=w), keep_trace=False).metrics["max_rear_wheel_speed_rad_s"]
-             for w in (97.2, 120.0)]
-    assert all(72.0 <= p <= 92.0 for p in peaks)
-    assert abs(peaks[0] - peaks[1]) < 2.0
+    assert abs(rear_wheel_peaks[0] - rear_wheel_peaks[1]) < 2.0
+
+
+@pytest.mark.xfail(strict=True, reason="physical PAW: the rear wheels peak at 72.0 / 71.6 rad/s (omega2 97.2 / "
+                                       "120), 0.4 rad/s under the 72-92 target (thesis 82, robot 77): with no "
+                                       "takeoff the wheels brake from where the pitch-up left them")
+def test_rear_wheels_saturate_near_82_rad_s(rear_wheel_peaks):
+    assert all(72.0 <= p <= 92.0 for p in rear_wheel_peaks)

@@ -93,8 +93,27 @@ def presets_two_steps():
     return out
 
 
+@pytest.fixture(scope="module")
+def light_drive_two_steps():
+    """PAW-light-drive takes off, so its braking window (t_w to the rear takeoff) exists."""
+    robot = load_robot("paw-light-drive")
+    return {(name, dt): simulate(PRESETS[name], robot=robot, scenario=Scenario(timestep_s=dt), keep_trace=False)
+            for name in ("manual", "optimized") for dt in (5e-4, 2.5e-4)}
+
+
 @pytest.mark.parametrize("name", ["manual", "optimized"])
-def test_rear_tyres_do_not_chatter_while_braking(presets_two_steps, name):
+def test_rear_tyres_do_not_chatter_while_braking(light_drive_two_steps, name):
+    coarse = light_drive_two_steps[name, 5e-4].metrics["rear_contact_chatter_fraction"]
+    fine = light_drive_two_steps[name, 2.5e-4].metrics["rear_contact_chatter_fraction"]
+    assert coarse is not None and fine is not None
+    assert coarse < 0.05 and fine < 0.05
+    assert abs(coarse - fine) < 0.02                    # not a step-size artefact
+
+
+@pytest.mark.xfail(strict=True, reason="physical PAW: neither preset takes off, so the chatter window (t_w to "
+                   "the rear takeoff) does not exist and the metric is None (docs/calibration.md)")
+@pytest.mark.parametrize("name", ["manual", "optimized"])
+def test_rear_tyres_do_not_chatter_while_braking_physical_paw(presets_two_steps, name):
     coarse = presets_two_steps[name, 5e-4].metrics["rear_contact_chatter_fraction"]
     fine = presets_two_steps[name, 2.5e-4].metrics["rear_contact_chatter_fraction"]
     assert coarse is not None and fine is not None

@@ -85,29 +85,39 @@ def test_same_parameters_give_an_identical_trace(optimized):
 
 
 def test_finer_step_gives_the_same_jump(optimized):
-    """Halving the step keeps the jump mode: height within 2 mm (optimized: 144.43 mm at 0.5 ms, 144.52 mm
-    at 0.25 ms, 143.90 mm at 0.125 ms: not bimodal), the same peak compression and wheel speed."""
+    """Halving the step keeps the outcome of the bundled PAW's optimized preset: no takeoff at either step
+    (issue 9 round 2), within 2 mm, the same peak compression, wheel speed and body pitch."""
     fine = simulate(PRESETS["optimized"], scenario=Scenario(timestep_s=2.5e-4))
     assert fine.failed == optimized.failed is False
     assert fine.jump_height_m == pytest.approx(optimized.jump_height_m, abs=0.002)
     assert fine.metrics["step_clearance_m"] == pytest.approx(optimized.metrics["step_clearance_m"], abs=0.002)
     assert fine.metrics["max_rear_leg_compression_m"] == pytest.approx(optimized.metrics["max_rear_leg_compression_m"], abs=0.001)
     assert fine.metrics["max_rear_wheel_speed_rad_s"] == pytest.approx(optimized.metrics["max_rear_wheel_speed_rad_s"], rel=0.01)
+    assert fine.metrics["max_body_pitch_rad"] == pytest.approx(optimized.metrics["max_body_pitch_rad"], abs=0.01)
 
 
-@pytest.mark.xfail(strict=True, reason="not converged: the rear tyres chatter (1-4 ms bounces at 60-110 N) for "
-                   "~15 ms before the final lift-off, and which bounce is the last one moves with the step; "
-                   "optimized takeoff 0.9520 s at 0.5 ms, 0.94925 s at 0.25 ms (2.75 ms apart, one step is 0.5 ms)")
-def test_finer_step_gives_the_same_takeoff_time_within_one_step(optimized):
-    fine = simulate(PRESETS["optimized"], scenario=Scenario(timestep_s=2.5e-4), keep_trace=False)
-    assert fine.metrics["takeoff_time_s"] == pytest.approx(optimized.metrics["takeoff_time_s"], abs=5e-4)
+# The bundled (physical) PAW does not take off (docs/calibration.md), so takeoff timing and crossing heights
+# are checked on PAW-light-drive, the robot that jumps.
+LIGHT = "paw-light-drive"
 
 
-@pytest.mark.xfail(strict=True, reason="not converged at 0.5 ms: manual preset 85.70 mm at 0.5 ms, 87.91 mm at "
-                   "0.25 ms, 87.43 mm at 0.125 ms (2.2 mm apart at the default step)")
-def test_finer_step_gives_the_same_manual_jump_height(manual):
-    fine = simulate(PRESETS["manual"], scenario=Scenario(timestep_s=2.5e-4), keep_trace=False)
-    assert fine.jump_height_m == pytest.approx(manual.jump_height_m, abs=0.002)
+@pytest.mark.xfail(strict=True, reason="not converged on PAW-light-drive: optimized takeoff 0.9615 s at 0.5 ms, "
+                   "0.95425 s at 0.25 ms, 0.952625 s at 0.125 ms (7.25 ms apart at the default step; its light "
+                   "carriage on the stiff 0.05 m/s tyre grip is the step-sensitive part)")
+def test_finer_step_gives_the_same_takeoff_time_within_one_step():
+    coarse = simulate(PRESETS["optimized"], robot=LIGHT, keep_trace=False)
+    fine = simulate(PRESETS["optimized"], robot=LIGHT, scenario=Scenario(timestep_s=2.5e-4), keep_trace=False)
+    assert coarse.metrics["takeoff_time_s"] is not None
+    assert fine.metrics["takeoff_time_s"] == pytest.approx(coarse.metrics["takeoff_time_s"], abs=5e-4)
+
+
+@pytest.mark.xfail(strict=True, reason="not converged on PAW-light-drive at 0.5 ms: manual preset 80.51 mm at "
+                   "0.5 ms, 85.31 mm at 0.25 ms, 89.29 mm at 0.125 ms (step_clearance 95.16 / 95.41 / 97.47 mm)")
+def test_finer_step_gives_the_same_manual_jump_height():
+    coarse = simulate(PRESETS["manual"], robot=LIGHT, keep_trace=False)
+    fine = simulate(PRESETS["manual"], robot=LIGHT, scenario=Scenario(timestep_s=2.5e-4), keep_trace=False)
+    assert coarse.jump_height_m > 0
+    assert fine.jump_height_m == pytest.approx(coarse.jump_height_m, abs=0.002)
 
 
 def test_metrics_are_complete_and_finite(manual):
