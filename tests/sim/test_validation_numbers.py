@@ -58,16 +58,18 @@ def test_simple_model_from_the_full_liftoff_state_matches_the_doc(validation):
 
 
 def test_the_doc_states_the_disagreement_the_models_show(validation):
-    """The prose ('N % faster and X rad flatter') agrees with the computed comparison, and the comparison
-    is a disagreement: the simple model (constant hip rate, unlimited torque, massless legs) is faster
-    than the back-emf-limited full model and leaves flatter."""
+    """The prose ('N % faster and X rad flatter/steeper') agrees with the computed comparison, and the
+    comparison is a disagreement: the simple model (constant hip rate, unlimited torque, massless legs) is
+    faster than the back-emf-limited full model, and leaves at an angle more than 0.3 rad off (flatter on
+    the issue-2 model, whose CoM sat 0.212 m above the chassis; steeper since the CoM fix of round 2)."""
     result, _ = validation
-    m = re.search(r"simple model is ([\d.]+) % faster and ([\d.]+) rad\s+flatter", DOC.read_text())
+    m = re.search(r"simple model is ([\d.]+) % faster and ([\d.]+) rad\s+(flatter|steeper)", DOC.read_text())
     assert m, "docs/simple_model.md: the sentence stating the disagreement is missing"
     assert 100 * result.velocity_relative_difference == pytest.approx(float(m.group(1)), abs=0.05 + 1e-9), REGENERATE
-    assert -result.angle_difference_rad == pytest.approx(float(m.group(2)), abs=0.0005 + 1e-9), REGENERATE
+    sign = -1.0 if m.group(3) == "flatter" else 1.0
+    assert sign * result.angle_difference_rad == pytest.approx(float(m.group(2)), abs=0.0005 + 1e-9), REGENERATE
     assert result.velocity_relative_difference > 0.2      # disagreement, not the thesis's 'fairly good'
-    assert result.angle_difference_rad < -0.3
+    assert abs(result.angle_difference_rad) > 0.3
 
 
 def test_standing_jump_takeoff_velocity_from_a_fit_of_the_cg_track(validation):
