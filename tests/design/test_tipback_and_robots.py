@@ -50,14 +50,16 @@ def test_tip_back_on_constructed_contact_traces(lifted, expected):
 
 
 def test_tip_back_of_a_long_legged_short_robot():
-    """Legs 0.30 m, hips 0.20 m apart, fast run-up: the front wheels rise ~7 mm before the thrust
-    (~15 mm with MuJoCo's tyre friction before issue 9; the explicit tyre law grips differently).
+    """Legs 0.30 m, hips 0.20 m apart, CoM 0.30 m above the chassis centre, fast run-up: the front wheels
+    rise before the thrust and stay up. The CoM is where the unset ipos put it for this design before issue
+    9 round 2 (at the leg length); with PAW-light-drive's 0.212 m the front lifts only 1.1 mm for 55 ms,
+    with the CoM at the box centre not at all (docs/calibration.md). The test is about the detector.
 
     On PAW-light-drive (the issue-2 corner, docs/calibration.md): the physical PAW's heavier carriage and
     higher hips change the run-up, and this test is about the detector, not about PAW's values.
     """
     light = load_robot("paw-light-drive")
-    short = robot_for_design(light, d=0.30, l=0.20)
+    short = robot_for_design(light, d=0.30, l=0.20).replace(body_com_height_m=0.30)
     tipped = simulate(PRESETS["optimized"].replace(omega1=70.0), robot=short, scenario=RUN_UP).metrics
     assert tipped["tipped_back"] and 0.1 < tipped["tip_back_time_s"] < 0.3
     assert tipped["front_lift_longest_s"] > 0.1 and tipped["front_clearance_max_m"] > 0.005
@@ -106,5 +108,5 @@ def test_second_robot_has_a_source_note_on_every_value():
 
 
 def test_unknown_robot_name_is_refused(tmp_path):
-    with pytest.raises(RobotSpecError, match=r"robot: 'nosuch' is neither a bundled robot \(paw, wlq-light\) nor a TOML file"):
+    with pytest.raises(RobotSpecError, match=r"robot: 'nosuch' is neither a bundled robot \(paw, paw-light-drive, wlq-light\) nor a TOML file"):
         load_robot("nosuch")
