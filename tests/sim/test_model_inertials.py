@@ -51,3 +51,12 @@ def test_whole_robot_centre_of_mass_at_start():
     expected = (robot.body_mass_kg * robot.leg_length_m + legs * leg_com_z) / (robot.body_mass_kg + legs)
     np.testing.assert_allclose(com[2], expected, atol=1e-9)
     assert com[2] < robot.leg_length_m   # below the chassis centre: the legs hang under it
+
+
+def test_chassis_centre_of_mass_follows_the_robot_offsets():
+    robot = default_robot().replace(body_com_forward_m=-0.03, body_com_height_m=0.05)
+    m = build_plant(robot).model
+    np.testing.assert_allclose(m.body_ipos[_body(m, "body")], [-0.03, 0.0, 0.05], atol=1e-9)
+    from pawjump.robot import load_robot
+    light = build_plant(load_robot("paw-light-drive")).model   # the issue-2 corner keeps the old, high CoM
+    np.testing.assert_allclose(light.body_ipos[_body(light, "body")], [0.0, 0.0, 0.212], atol=1e-9)
