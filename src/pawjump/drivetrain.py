@@ -13,6 +13,7 @@ from dataclasses import dataclass
 import numpy as np
 from numba import njit
 
+from pawjump.model import wheel_axle_inertia_kg_m2
 from pawjump.robot import RobotSpec
 
 
@@ -83,6 +84,45 @@ def wheel_motor_current(duty: float, motor_speed_rad_s: float, battery_v: float,
     return (duty * battery_v - speed_const * motor_speed_rad_s) / (resistance_ohm + duty * duty * amp_resistance_ohm)
 
 
+TRANSMISSION_STABILITY = 1.2   # w_reg >= this x dt (1 - eta) |n tau_m| / I: one step never reverses the speed
+
+
+@njit(cache=True, nogil=True)
+def transmission_regularisation_rad_s(stage_torque_nm: float, efficiency: float, inertia_kg_m2: float,
+                                      dt_s: float) -> float:
+    """Output speed w_reg below which `transmitted_torque` ramps its loss in (rad/s at the output).
+
+    Near w = 0 the loss acts on the output like a viscous term of (1 - eta) |n tau_m| / w_reg N m s/rad;
+    applied explicitly over a step on the output's own inertia I (the reflected rotor, plus the tyre at
+    the wheel), it is stable without overshoot while w_reg >= 1.2 dt (1 - eta) |n tau_m| / I (the same
+    rule as the tyre law's regularisation). A tiny floor keeps the ratio finite at zero torque.
+    """
+    return max(1e-6, TRANSMISSION_STABILITY * dt_s * (1.0 - efficiency) * abs(stage_torque_nm) / inertia_kg_m2)
+
+
+@njit(cache=True, nogil=True)
+def transmitted_torque(motor_torque_nm: float, output_speed_rad_s: float, ratio: float, efficiency: float,
+                       output_inertia_kg_m2: float, dt_s: float) -> float:
+    """Output torque of a lossy transmission (ratio n, efficiency eta) by the direction of power flow.
+
+    Motor driving the load (n tau_m w_out >= 0): tau_out = eta n tau_m, the load gets eta of the motor's
+    power. Load driving the motor (n tau_m w_out < 0): tau_out = n tau_m / eta, the motor gets eta of the
+    load's power. The efficiency is a per-direction power ratio (Simscape Driveline Simple Gear, constant
+    efficiency meshing losses), with the thesis's one eta for both directions. The loss fraction
+    (1 - eta) ramps in as tanh(|w_out| / w_reg) (a regularised Coulomb law; Simscape smooths the same
+    switch with a tanh of a power threshold; w_reg from
+    `transmission_regularisation_rad_s`), so the torque is continuous through w_out = 0 and the
+    transmission never returns more power than it takes in.
+    """
+    stage = ratio * motor_torque_nm
+    flow = stage * output_speed_rad_s
+    w_reg = transmission_regularisation_rad_s(stage, efficiency, output_inertia_kg_m2, dt_s)
+    loss = (1.0 - efficiency) * math.tanh(abs(output_speed_rad_s) / w_reg)
+    if flow >= 0.0:
+        return stage * (1.0 - loss)
+    return stage / (1.0 - loss)
+
+
 # ----------------------------------------------------------------------------------------------------
 # Python-level helpers on a RobotSpec (tests, docs, plots)
 
@@ -137,6 +177,10 @@ def drivetrain_constants(robot: RobotSpec, dt_s: float) -> np.ndarray:
         "wheel_reduction": robot.wheel_reduction,
         "wheel_r_amp": robot.wheel_amp_resistance_ohm, "wheel_r": robot.wheel_resistance_ohm,
         "wheel_kw": robot.wheel_speed_constant_v_s_rad,
+        "hip_kt": robot.hip_torque_constant_nm_a, "hip_eta": robot.hip_alpha / robot.hip_reduction,
+        "hip_inertia": robot.hip_rotor_inertia_kg_m2 * robot.hip_reduction ** 2,
+        "wheel_kt": robot.wheel_torque_constant_nm_a, "wheel_eta": robot.wheel_alpha / robot.wheel_reduction,
+        "wheel_inertia": wheel_axle_inertia_kg_m2(robot),
     }
     return np.array([values[n] for n in CONSTANT_NAMES], dtype=np.float64)
 
@@ -145,4 +189,5 @@ CONSTANT_NAMES: tuple[str, ...] = (
     "dt", "v_bf", "r_b", "hip_kp", "hip_kd", "hip_ki", "hip_ilim", "wheel_kp", "wheel_kd", "wheel_ki",
     "wheel_ilim", "hip_alpha_kt", "hip_reduction", "hip_amp_gain", "hip_amp_kp", "hip_amp_ki", "hip_r", "hip_l",
     "hip_kw", "hip_ilimit", "wheel_alpha_kt", "wheel_reduction", "wheel_r_amp", "wheel_r", "wheel_kw",
+    "hip_kt", "hip_eta", "hip_inertia", "wheel_kt", "wheel_eta", "wheel_inertia",
 )

@@ -21,7 +21,7 @@ from numba import njit
 
 from pawjump.control import PROFILE_BLOCKS, Profile, pid_torque
 from pawjump.drivetrain import (CONSTANT_NAMES, battery_voltage, drivetrain_constants, hip_amp_motor_step,
-                                wheel_duty_factor, wheel_motor_current)
+                                transmitted_torque, wheel_duty_factor, wheel_motor_current)
 from pawjump.mjc import mj_com_vel_c, mj_step_c
 from pawjump.model import (Obstacle, Plant, build_plant, mujoco_warning, static_crouch_pose,
                            wheel_axle_inertia_kg_m2)
@@ -91,7 +91,7 @@ def _control_step(k, qpos, qvel, sensordata, xpos, xmat, subtree_com, ctrl, prof
             i_desired, state[S.hip_current + j], state[S.amp_integral + j], rate * c[K.hip_reduction], vb,
             c[K.hip_amp_kp], c[K.hip_amp_ki], c[K.hip_r], c[K.hip_l], c[K.hip_kw], c[K.hip_ilimit], dt)
         state[S.hip_current + j] = i_end
-        torque = c[K.hip_alpha_kt] * i_mean
+        torque = transmitted_torque(c[K.hip_kt] * i_mean, rate, c[K.hip_reduction], c[K.hip_eta], c[K.hip_inertia], dt)
         ctrl[ix[IX.hip_actuator + j]] = torque
         ib += v_m * i_mean / vb
         log[k, C_HIP_ANGLE + j] = theta + qpos[ix[IX.belt_qpos + j]]
@@ -121,7 +121,8 @@ def _control_step(k, qpos, qvel, sensordata, xpos, xmat, subtree_com, ctrl, prof
             duty = wheel_duty_factor(wheel_torque / c[K.wheel_alpha_kt], motor_speed, vb,
                                      c[K.wheel_r_amp], c[K.wheel_r], c[K.wheel_kw])
             i_m = wheel_motor_current(duty, motor_speed, vb, c[K.wheel_r_amp], c[K.wheel_r], c[K.wheel_kw])
-            torque = c[K.wheel_alpha_kt] * i_m
+            torque = transmitted_torque(c[K.wheel_kt] * i_m, w_rate, c[K.wheel_reduction], c[K.wheel_eta],
+                                        c[K.wheel_inertia], dt)
             ib += duty * i_m
         state[S.wheel_enabled + j] = 1.0 if enabled else 0.0
         ctrl[ix[IX.wheel_actuator + j]] = torque
@@ -197,6 +198,39 @@ def initial_state() -> np.ndarray:
 
 
 @dataclass(frozen=True)
+class ClosedLoop:
+    """The arrays one run of the closed loop reads and writes; ``step`` advances it. ``run_profile`` is
+    this plus the stop rules; the energy books step it one step at a time."""
+
+    args: tuple             # _run_chunk's arguments after (k0, k1)
+    state: np.ndarray       # controller state, STATE_BLOCKS
+    log: np.ndarray         # (n steps, LOG_COLUMNS)
+    frames: np.ndarray      # qpos every ``every`` steps
+    every: int
+
+    def step(self, k0: int, k1: int) -> tuple[int, int]:
+        """Steps k0..k1-1 (control, tyre law, mj_step); returns _run_chunk's (next k, status)."""
+        return _run_chunk(k0, k1, *self.args)
+
+
+def closed_loop(plant: Plant, profile: Profile, data: mujoco.MjData, *, qpos_every: int = 0) -> ClosedLoop:
+    """The closed loop of ``plant`` (whose model ``data`` belongs to) along ``profile``, at step 0."""
+    model = plant.model
+    n = len(profile.time_s)
+    prof = profile.packed()
+    consts = drivetrain_constants(plant.robot, model.opt.timestep)
+    state = initial_state()
+    ix = plant_addresses(plant)
+    log = np.zeros((n, len(LOG_COLUMNS)))
+    every = int(qpos_every)
+    frames = np.zeros(((n + every - 1) // every if every else 1, model.nq))
+    tyre = tyre_constants(plant.robot, model.opt.timestep, wheel_axle_inertia_kg_m2(plant.robot))
+    args = (model._address, data._address, data.qpos, data.qvel, data.qacc, data.sensordata, data.xpos, data.xmat,
+            data.subtree_com, data.ctrl, prof, consts, state, ix, log, frames, every, data.cvel, data.xfrc_applied, tyre)
+    return ClosedLoop(args=args, state=state, log=log, frames=frames, every=every)
+
+
+@dataclass(frozen=True)
 class RunOutcome:
     log: np.ndarray
     energy_j: float
@@ -219,20 +253,12 @@ def run_profile(plant: Plant, profile: Profile, qpos0: np.ndarray, *, should_sto
     data.qpos[:] = qpos0
     mujoco.mj_forward(model, data)
     n = len(profile.time_s)
-    prof = profile.packed()
-    consts = drivetrain_constants(plant.robot, model.opt.timestep)
-    state = initial_state()
-    ix = plant_addresses(plant)
-    log = np.zeros((n, len(LOG_COLUMNS)))
-    every = int(qpos_every)
-    frames = np.zeros(((n + every - 1) // every if every else 1, model.nq))
-    tyre = tyre_constants(plant.robot, model.opt.timestep, wheel_axle_inertia_kg_m2(plant.robot))
-    args = (model._address, data._address, data.qpos, data.qvel, data.qacc, data.sensordata, data.xpos, data.xmat,
-            data.subtree_com, data.ctrl, prof, consts, state, ix, log, frames, every, data.cvel, data.xfrc_applied, tyre)
+    loop = closed_loop(plant, profile, data, qpos_every=qpos_every)
+    state, log, frames, every = loop.state, loop.log, loop.frames, loop.every
     diverged = None
     k = 0
     while k < n:
-        k, status = _run_chunk(k, min(k + check_every, n), *args)
+        k, status = loop.step(k, min(k + check_every, n))
         warned = mujoco_warning(data)   # every MuJoCo warning, not only bad accelerations
         if status or warned:
             diverged = f"simulation diverged ({warned or 'non-finite state'}) at t={k * model.opt.timestep:.4f} s"
