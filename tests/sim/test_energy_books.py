@@ -1,23 +1,29 @@
-"""Energy books of a whole running jump, both presets.
+"""Energy books of a whole running jump: both presets, on the bundled PAW and on PAW-light-drive.
 
 (a) Electrical, from the trace alone: what the battery delivers at its terminals (the kernel's
     ``energy_drawn_j``) = motor copper losses + wheel-amplifier losses + magnetic energy + mechanical
-    work at the motor rotors, plus two terms the model's own equations create (listed, each bounded).
-    The ideal source's energy = terminal energy + battery loss. Every term is computed here from the
-    circuit equations (hip: the RL winding's exact exponential over the step, reconstructed from the
-    logged mean and end currents; wheel: eq. 2.27 with the logged duty), so the book holds to rounding:
-    tolerance 1e-9 of the energy drawn (float64 sums of ~10^4 terms).
-(b) Mechanical, from MuJoCo's forces: the run is replayed step by step (same kernel, same mj_step; the
-    replayed trace is asserted identical to simulate()'s) with MuJoCo's energy computation on. Work of
-    the actuators, the joint dampers (implicit: -B v_{k+1}) and the constraints (contacts, spring end
-    stops) over each step (force at the step start times the mean velocity of the step) = change of
-    kinetic + potential (gravity + joint springs) energy. Semi-implicit Euler does not conserve energy
-    exactly; its error is first order in the step, so the residual must (i) be below 0.1 % of the
-    actuators' gross work and (ii) halve, within 30 %, when the step halves: a missing or wrong force
-    would not vanish with dt. Measured (0.5 ms): residual -0.016 J (manual) and +0.007 J (optimized) of
-    ~110 J of actuator work; at 0.25 ms -0.007 J and +0.003 J.
+    work at the motor rotors + the back-emf term (K_w - K_t) i w_m (Table 2.3's wheel constants differ
+    by 3.6 %; booked explicitly, see docs/testing.md), plus one term the model's discretisation creates
+    (bounded). The ideal source's energy = terminal energy + battery loss. Every term is computed here
+    from the circuit equations (hip: the RL winding's exact exponential over the step, reconstructed from
+    the logged mean and end currents; wheel: eq. 2.27 with the logged duty), so the book holds to
+    rounding: tolerance 1e-9 of the energy drawn (float64 sums of ~10^4 terms).
+(b) Mechanical, from MuJoCo's forces: the run is replayed step by step through the kernel's own loop
+    (``kernel.closed_loop(...).step``: controller, tyre law, mj_step; the replayed trace is asserted
+    identical to simulate()'s) with MuJoCo's energy computation on. Work over each step (force of the
+    step times the mean velocity of the step) of the actuators, the joint dampers (implicit: -B v_{k+1};
+    the hip gearbox's viscous loss is one of them), the gearbox Coulomb loss (frictionloss rows of
+    qfrc_constraint), the contacts and spring end stops (the other constraint rows) and the tyre law
+    (xfrc_applied, mapped to joint forces) = change of kinetic + potential (gravity + joint springs)
+    energy. Semi-implicit Euler with explicit tyre and controller forces does not conserve energy
+    exactly; its error is first order in the step, so the residual must (i) be below 0.2 % of the
+    actuators' gross work and (ii) shrink by half (+-35 %) when the step halves: a missing or wrong
+    force would not vanish with dt.
+(c) Between them, the transmissions: rotor work (trace) = joint work at the kernel's sampled speeds
+    (MuJoCo) + transmission loss, and the loss is >= 0 in every step of every motor (the efficiency acts
+    by the direction of power flow, drivetrain.transmitted_torque).
 
-Measured terms (0.5 ms, J) are in docs/testing.md.
+Measured terms are in docs/testing.md.
 """
 
 from dataclasses import dataclass
@@ -28,19 +34,22 @@ import pytest
 
 from pawjump import kernel
 from pawjump import simulation as S
-from pawjump.trace import LOG_COLUMNS
-from pawjump.drivetrain import drivetrain_constants
 from pawjump.model import build_plant
 from pawjump.parameters import PRESETS
-from pawjump.robot import default_robot
+from pawjump.robot import RobotSpec, load_robot
+from pawjump.trace import Trace
 
-ROBOT = default_robot()
 ROUNDING = 1e-9
+ROBOTS = ("paw", "paw-light-drive")
+DT = S.Scenario().timestep_s
 
 
-@pytest.fixture(scope="module", params=["manual", "optimized"])
+@pytest.fixture(scope="module", params=[(r, p) for r in ROBOTS for p in ("manual", "optimized")],
+                ids=lambda rp: f"{rp[0]}-{rp[1]}")
 def jump(request):
-    return request.param, S.simulate(PRESETS[request.param])
+    robot_name, preset = request.param
+    robot = S.robot_for_scenario(robot_name, S.Scenario())
+    return robot, preset, S.simulate(PRESETS[preset], robot=robot)
 
 
 @dataclass
@@ -55,13 +64,9 @@ class Electrical:
     constant_mismatch: float   # (K_w - K_t) i w_m: back-emf power not turned into rotor work
     pi_sampling: float     # hip: the kernel books the PI amplifier's start-of-step voltage over the step
     hip_electrical: float
-    hip_rotor_positive: float
-    hip_rotor_negative: float
-    wheel_rotor_negative: float
 
 
-def electrical_book(trace, dt) -> Electrical:
-    r = ROBOT
+def electrical_book(trace: Trace, dt: float, r: RobotSpec) -> Electrical:
     vb, ib = trace["battery_voltage_v"], trace["battery_current_a"]
     ib_prev = np.concatenate([[0.0], ib[:-1]])
     # hips: the winding follows i(t) = i_inf + (i0 - i_inf) exp(-t / tau) over each step
@@ -96,22 +101,19 @@ def electrical_book(trace, dt) -> Electrical:
                                 * np.sum(w_wheel * i_w) * dt),
         pi_sampling=float(r.hip_amp_kp_v_a * np.sum(np.where(saturated, 0.0, int_i2 - i0 * int_i))),
         hip_electrical=float(np.sum(v_m * i_mean) * dt),
-        hip_rotor_positive=float(hip_rotor[hip_rotor > 0].sum()),
-        hip_rotor_negative=float(hip_rotor[hip_rotor < 0].sum()),
-        wheel_rotor_negative=float(wheel_rotor[wheel_rotor < 0].sum()),
     )
 
 
 def test_energy_drawn_is_the_battery_terminal_energy_of_the_trace(jump):
-    _, result = jump
-    book = electrical_book(result.trace, S.Scenario().timestep_s)
+    robot, _, result = jump
+    book = electrical_book(result.trace, DT, robot)
     assert result.metrics["energy_drawn_j"] == pytest.approx(book.terminal, rel=ROUNDING)
     assert book.source == pytest.approx(book.terminal + book.battery_loss, rel=ROUNDING)
 
 
 def test_electrical_book_closes(jump):
-    _, result = jump
-    b = electrical_book(result.trace, S.Scenario().timestep_s)
+    robot, _, result = jump
+    b = electrical_book(result.trace, DT, robot)
     spent = b.copper + b.amplifier + b.magnetic + b.rotor_work + b.constant_mismatch + b.pi_sampling
     assert b.terminal == pytest.approx(spent, rel=ROUNDING)
     assert b.copper > 0 and b.amplifier > 0 and b.rotor_work > 0
@@ -122,96 +124,122 @@ def test_electrical_model_artefacts_are_small(jump):
     physical R_b i_b^2 (0.03 % measured), and the hip PI voltage held at its start-of-step value (0.1 % of
     the hip energy measured). Bounds: 0.3 % and 1 %, ten times the measured, so a change of the kernel
     that books energy differently shows up."""
-    _, result = jump
-    dt = S.Scenario().timestep_s
-    b = electrical_book(result.trace, dt)
+    robot, _, result = jump
+    b = electrical_book(result.trace, DT, robot)
     ib = result.trace["battery_current_a"]
-    physical = ROBOT.battery_resistance_ohm * np.sum(ib ** 2) * dt
+    physical = robot.battery_resistance_ohm * np.sum(ib ** 2) * DT
     assert abs(b.battery_loss - physical) <= 3e-3 * physical
     assert abs(b.pi_sampling) <= 1e-2 * b.hip_electrical
 
 
-@pytest.mark.xfail(strict=True, reason="model bug: the hip and wheel transmissions apply their efficiency as a "
-                   "constant torque factor in both directions, so a backdriven gearbox returns more work to the "
-                   "motor than the load put in (negative loss); reported in docs/testing.md")
-def test_a_backdriven_gearbox_creates_no_energy(jump):
-    _, result = jump
-    b = electrical_book(result.trace, S.Scenario().timestep_s)
-    hip_eta = ROBOT.hip_alpha / ROBOT.hip_reduction
-    wheel_eta = ROBOT.wheel_alpha / ROBOT.wheel_reduction
-    # while the load drives the rotor (rotor work < 0) the joint work is rotor work / eta in a lossy gearbox;
-    # the model gives rotor work * eta, so its 'loss' (1 - eta) * rotor work is negative
-    assert (1 - hip_eta) * b.hip_rotor_negative >= 0 and (1 - wheel_eta) * b.wheel_rotor_negative >= 0
+def test_back_emf_mismatch_is_the_only_unbooked_power(jump):
+    """Table 2.3's wheel motor has K_t = 0.0163 N m/A but K_w = 0.0169 V s/rad (an ideal DC motor has
+    K_t = K_w in SI); the values are the thesis's and are kept. The book carries the difference
+    (K_w - K_t) i w_m as its own line. With the constants made equal (K_w := K_t on both motors) the
+    same jump's book closes without that line, so it is the only power the motor model leaves unbooked."""
+    robot, preset, result = jump
+    b = electrical_book(result.trace, DT, robot)
+    wheel = robot.wheel_speed_constant_v_s_rad - robot.wheel_torque_constant_nm_a
+    assert wheel > 0 and abs(b.constant_mismatch) > 1e3 * ROUNDING * b.terminal   # without it the book is open
+    if preset != "manual":
+        return   # the matched-constants jump once per robot is enough
+    ideal = robot.replace(wheel_speed_constant_v_s_rad=robot.wheel_torque_constant_nm_a,
+                          hip_speed_constant_v_s_rad=robot.hip_torque_constant_nm_a)
+    matched = electrical_book(S.simulate(PRESETS[preset], robot=ideal).trace, DT, ideal)
+    assert matched.constant_mismatch == 0.0
+    assert matched.terminal == pytest.approx(matched.copper + matched.amplifier + matched.magnetic
+                                             + matched.rotor_work + matched.pi_sampling, rel=ROUNDING)
 
-
-@pytest.mark.xfail(strict=True, reason="robot data: PAW's wheel motor has K_t = 0.0163 N m/A but K_w = 0.0169 V s/rad "
-                   "(thesis Table 2.3); an ideal DC motor has K_t = K_w in SI, so 3.6 % of the back-emf power "
-                   "vanishes; reported in docs/testing.md")
-def test_back_emf_power_is_the_rotor_work(jump):
-    _, result = jump
-    b = electrical_book(result.trace, S.Scenario().timestep_s)
-    assert abs(b.constant_mismatch) <= 1e-3 * b.rotor_work
-
-
-# ------------------------------------------------------------------------------------------ mechanical
 
 @dataclass
 class Mechanical:
     kinetic: float          # change over the run
     potential: float        # gravity + joint springs, change over the run
-    actuators: float        # joint work of the motor torques (force at step start x mean step velocity)
+    actuators: float        # joint work of the motor torques (force of the step x mean step velocity)
     actuators_gross: float
     actuators_at_step_start: float   # the same torques times the step-start velocity the kernel samples
-    damping: float          # joint dampers (belt, leg), implicit: -B v_{k+1}
-    constraints: float      # contacts (normal, friction) and the spring end stops
+    gearbox_damping: float  # hip shaft dampers (the gearbox's viscous loss), implicit: -B v_{k+1}
+    other_damping: float    # belt and leg dampers
+    gearbox_friction: float  # the gearbox Coulomb loss: frictionloss rows of the constraint force
+    contacts: float         # contacts (normal; friction off the floor) and the spring end stops
+    tyre: float             # the tyre law's friction (xfrc_applied at the wheels)
+    tyre_at_step_start: np.ndarray   # per step: the tyre law's force x slip velocity (<= 0), J
+    step_residual: np.ndarray        # per step: energy change - work of every force, J
+    hold_gross: float       # sum over steps of |actuator force x (mean - step-start velocity)| dt
+    output_power_w: np.ndarray       # per step: joint power of each motor at its sampled speed, (n, 8) hips + wheels
     log: np.ndarray
 
 
-def mechanical_book(preset: str, dt: float, n_steps: int) -> Mechanical:
-    """Replay the jump step by step with MuJoCo's energy on; the kernel and mj_step calls are those of
-    simulation.run_profile, so the trace is the same."""
-    params, scenario = PRESETS[preset], S.Scenario(timestep_s=dt)
-    _, profile, qpos0 = S.jump_setup(params, ROBOT, scenario)
-    plant = build_plant(ROBOT, timestep_s=dt)
+def mechanical_book(robot: RobotSpec, preset: str, dt: float, n_steps: int) -> Mechanical:
+    """Replay the jump step by step, through the kernel's own loop, with MuJoCo's energy on."""
+    scenario = S.Scenario(timestep_s=dt)
+    _, profile, qpos0 = S.jump_setup(PRESETS[preset], robot, scenario)
+    plant = build_plant(robot, timestep_s=dt)
     model = plant.model
     model.opt.enableflags |= mujoco.mjtEnableBit.mjENBL_ENERGY
     data = mujoco.MjData(model)
     data.qpos[:] = qpos0
     mujoco.mj_forward(model, data)
-    prof, consts = profile.packed(), drivetrain_constants(ROBOT, dt)
-    state = kernel.initial_state()
-    ix = kernel.plant_addresses(plant)
-    log = np.zeros((len(profile.time_s), len(LOG_COLUMNS)))
+    loop = kernel.closed_loop(plant, profile, data)
+    index = plant.index
+    hip_dofs, wheel_dofs = np.asarray(index.shaft_dof), np.asarray(index.wheel_dof)
+    motors = np.concatenate([hip_dofs, wheel_dofs])
+    wheels = np.asarray(index.wheel_body)
+    gearbox = np.zeros(model.nv, dtype=bool)
+    gearbox[hip_dofs] = True
     damping = model.dof_damping
-    e0 = data.energy.copy()
-    work = np.zeros((n_steps, 4))
+    energy = np.zeros(n_steps + 1)   # energy[k]: kinetic + potential at the start of step k
+    work = np.zeros((n_steps, 7))
+    tyre_start = np.zeros(n_steps)
+    output_power = np.zeros((n_steps, 8))
+    qfrc_tyre = np.zeros(model.nv)
+    hold = np.zeros(n_steps)
     for k in range(n_steps):
-        kernel._control_step(k, data.qpos, data.qvel, data.sensordata, data.xpos, data.xmat, data.subtree_com,
-                        data.ctrl, prof, consts, state, ix, log)
         v0 = data.qvel.copy()
-        mujoco.mj_step(model, data)
+        assert loop.step(k, k + 1) == (k + 1, 0)
         v1 = data.qvel
         mean_v = 0.5 * (v0 + v1)
-        work[k] = (data.qfrc_actuator @ mean_v, -(damping * v1) @ mean_v, data.qfrc_constraint @ mean_v,
-                   data.qfrc_actuator @ v0)
+        # kinematics (xipos, Jacobians) are still those of the step's start: mj_step integrates only qpos, qvel
+        qfrc_tyre[:] = 0.0
+        for b in wheels:
+            mujoco.mj_applyFT(model, data, data.xfrc_applied[b, :3].copy(), data.xfrc_applied[b, 3:].copy(),
+                              data.xipos[b].copy(), int(b), qfrc_tyre)
+        rows = slice(0, data.nefc)
+        friction = data.efc_type[rows] == mujoco.mjtConstraint.mjCNSTR_FRICTION_DOF
+        friction_work = float(np.sum(data.efc_force[rows][friction] * mean_v[data.efc_id[rows][friction]]))
+        damper = -(damping * v1) * mean_v
+        work[k] = (data.qfrc_actuator @ mean_v, data.qfrc_actuator @ v0, damper[gearbox].sum(),
+                   damper[~gearbox].sum(), friction_work, data.qfrc_constraint @ mean_v - friction_work,
+                   qfrc_tyre @ mean_v)
+        tyre_start[k] = qfrc_tyre @ v0 * dt
+        output_power[k] = data.qfrc_actuator[motors] * v0[motors]
+        energy[k] = data.energy.sum()   # mj_step computed it at the step's start state
+        hold[k] = abs(data.qfrc_actuator @ (mean_v - v0))
+        if k == 0:
+            e0 = data.energy.copy()
     mujoco.mj_forward(model, data)
+    energy[n_steps] = data.energy.sum()
     change = data.energy - e0
     work *= dt
     return Mechanical(kinetic=float(change[1]), potential=float(change[0]), actuators=float(work[:, 0].sum()),
-                      actuators_gross=float(np.abs(work[:, 0]).sum()), actuators_at_step_start=float(work[:, 3].sum()),
-                      damping=float(work[:, 1].sum()), constraints=float(work[:, 2].sum()), log=log[:n_steps])
+                      actuators_gross=float(np.abs(work[:, 0]).sum()), actuators_at_step_start=float(work[:, 1].sum()),
+                      gearbox_damping=float(work[:, 2].sum()), other_damping=float(work[:, 3].sum()),
+                      gearbox_friction=float(work[:, 4].sum()), contacts=float(work[:, 5].sum()),
+                      tyre=float(work[:, 6].sum()), tyre_at_step_start=tyre_start, output_power_w=output_power,
+                      step_residual=np.diff(energy) - work.sum(axis=1) + work[:, 1], hold_gross=float(hold.sum() * dt),
+                      log=loop.log[:n_steps])
 
 
 def _residual(m: Mechanical) -> float:
-    return m.kinetic + m.potential - (m.actuators + m.damping + m.constraints)
+    return m.kinetic + m.potential - (m.actuators + m.gearbox_damping + m.other_damping + m.gearbox_friction
+                                      + m.contacts + m.tyre)
 
 
 @pytest.fixture(scope="module")
 def books(jump):
-    name, result = jump
-    dt = S.Scenario().timestep_s
+    robot, preset, result = jump
     n = len(result.trace.time_s)
-    return name, result, mechanical_book(name, dt, n), mechanical_book(name, dt / 2, 2 * n)
+    return robot, result, mechanical_book(robot, preset, DT, n), mechanical_book(robot, preset, DT / 2, 2 * n)
 
 
 def test_replay_is_the_simulated_jump(books):
@@ -220,27 +248,74 @@ def test_replay_is_the_simulated_jump(books):
 
 
 def test_mechanical_book_closes_to_the_integrator_error(books):
+    """The net residual is below 0.1 % of the actuators' gross work (measured <= 0.02 %), and the
+    per-step residuals, whose sum over the run is the integrator's first-order error, halve (+-20 %)
+    with the step (measured 0.50-0.51 on all four jumps): a missing or wrong force would leave a
+    per-step residual that does not vanish with dt. (The net residual alone is a sum of errors of both
+    signs and does not halve cleanly: +5.4 mJ -> +4.9 mJ on PAW-light-drive's optimized jump.)"""
     _, _, m, fine = books
-    coarse_residual, fine_residual = _residual(m), _residual(fine)
-    assert abs(coarse_residual) <= 1e-3 * m.actuators_gross
-    assert abs(fine_residual) == pytest.approx(abs(coarse_residual) / 2, rel=0.3)   # first order in dt
-    assert m.damping < 0 and m.constraints < 0          # dampers and contacts only dissipate over a jump
+    assert np.sum(m.step_residual) == pytest.approx(_residual(m), abs=1e-9)
+    assert abs(_residual(m)) <= 1e-3 * m.actuators_gross
+    coarse_gross, fine_gross = np.abs(m.step_residual).sum(), np.abs(fine.step_residual).sum()
+    assert fine_gross == pytest.approx(coarse_gross / 2, rel=0.2)   # first order in dt
+
+
+def test_every_loss_term_dissipates(books):
+    """Dampers, the gearbox's Coulomb loss, contacts and the tyre law only take energy out over a jump.
+    The tyre law's force x slip velocity is -mu N |v|^2 / max(|v|, v_reg) <= 0; MuJoCo applies it with
+    the step's Jacobian while the law found the contact point's velocity with the previous step's
+    kinematics (mj_comVel on the last mj_step's positions), so a step where the slip reverses can show
+    a positive power of order dt: bounded at 1e-6 of the tyre's dissipation (measured 3e-9, one step)."""
+    robot, _, m, _ = books
+    assert m.other_damping < 0 and m.contacts < 0 and m.tyre < 0
+    tyre = m.tyre_at_step_start
+    assert tyre[tyre > 0].sum() <= 1e-6 * abs(tyre.sum())
+    if robot.hip_gearbox_damping_nm_s_rad > 0:
+        assert m.gearbox_damping < 0
+    else:
+        assert m.gearbox_damping == 0.0
+    if robot.hip_gearbox_friction_nm > 0:
+        assert m.gearbox_friction < 0
+    else:
+        assert m.gearbox_friction == 0.0
+
+
+def _rotor_power_w(trace: Trace, r: RobotSpec) -> np.ndarray:
+    """K_t i w_m of each motor, (n, 8): hips then wheels."""
+    hip = r.hip_torque_constant_nm_a * trace["hip_shaft_rate_rad_s"] * r.hip_reduction * trace["hip_current_a"]
+    wheel = r.wheel_torque_constant_nm_a * trace["wheel_speed_rad_s"] * r.wheel_reduction * trace["wheel_current_a"]
+    return np.hstack([hip, wheel])
+
+
+def test_a_backdriven_gearbox_creates_no_energy(books):
+    """Transmission loss = rotor power (trace) - joint power at the sampled speed (MuJoCo's actuator
+    force): in every step of every motor 0 <= loss <= (1 - eta) x the larger of the two (the efficiency
+    is a ratio of powers in the direction they flow), and the loads do drive the motors in these jumps
+    (braking wheels, hips pushed back), so the reverse direction is exercised."""
+    robot, result, m, _ = books
+    rotor = _rotor_power_w(result.trace, robot)
+    loss = rotor - m.output_power_w
+    eta = np.r_[np.full(4, robot.hip_alpha / robot.hip_reduction), np.full(4, robot.wheel_alpha / robot.wheel_reduction)]
+    scale = np.maximum(np.abs(rotor), np.abs(m.output_power_w))
+    assert np.all(loss >= -ROUNDING * (1 + scale))
+    assert np.all(loss <= (1 - eta) * scale + ROUNDING * (1 + scale))
+    backdriven = rotor < 0
+    assert backdriven[:, :4].any() and backdriven[:, 4:].any()
 
 
 def test_motor_work_reaches_the_joints_through_the_gearbox(books):
-    """Mechanical work at the rotors (trace) = joint work at the kernel's sampled speeds (MuJoCo) +
-    gearbox loss (1 - eta) K_t i w_m. The joints then move at the step's mean speed, not the sampled one:
-    that zero-order-hold term is first order in dt too (0.7 J of 109 J at 0.5 ms, 0.3 J at 0.25 ms)."""
-    _, result, m, fine = books
+    """Mechanical work at the rotors (trace) = joint work at the kernel's sampled speeds (MuJoCo, which
+    applies the torque the trace logs) + transmission loss (> 0 over a jump). The joints then move at the step's mean speed, not the sampled one: that
+    zero-order-hold term vanishes with the step: at most 1 % of the gross work, and its gross sum at
+    least halves with the step (measured 0.50 on PAW, 0.32 on PAW-light-drive, whose light hip rotor
+    makes the shaft's own mode fast against 0.5 ms)."""
+    robot, result, m, fine = books
     tr = result.trace
-    dt = S.Scenario().timestep_s
-    r = ROBOT
-    hip_rotor = r.hip_torque_constant_nm_a * tr["hip_shaft_rate_rad_s"] * r.hip_reduction * tr["hip_current_a"]
-    wheel_rotor = r.wheel_torque_constant_nm_a * tr["wheel_speed_rad_s"] * r.wheel_reduction * tr["wheel_current_a"]
-    gearbox = ((1 - r.hip_alpha / r.hip_reduction) * hip_rotor.sum()
-               + (1 - r.wheel_alpha / r.wheel_reduction) * wheel_rotor.sum()) * dt
-    rotor = (hip_rotor.sum() + wheel_rotor.sum()) * dt
-    assert rotor == pytest.approx(m.actuators_at_step_start + gearbox, rel=ROUNDING)
-    hold, hold_fine = m.actuators - m.actuators_at_step_start, fine.actuators - fine.actuators_at_step_start
-    assert abs(hold) <= 0.01 * m.actuators_gross
-    assert abs(hold_fine) == pytest.approx(abs(hold) / 2, rel=0.3)
+    logged = np.hstack([tr["hip_torque_nm"] * tr["hip_shaft_rate_rad_s"], tr["wheel_torque_nm"] * tr["wheel_speed_rad_s"]])
+    np.testing.assert_allclose(m.output_power_w, logged, rtol=ROUNDING, atol=ROUNDING)   # MuJoCo applied the logged torque
+    rotor = float(_rotor_power_w(tr, robot).sum() * DT)
+    loss = rotor - float(logged.sum() * DT)
+    assert loss > 0
+    assert rotor == pytest.approx(m.actuators_at_step_start + loss, rel=ROUNDING)
+    assert abs(m.actuators - m.actuators_at_step_start) <= 0.01 * m.actuators_gross
+    assert fine.hold_gross <= 0.6 * m.hold_gross
