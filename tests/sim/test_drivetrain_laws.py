@@ -6,7 +6,8 @@ import numpy as np
 import pytest
 
 from pawjump.drivetrain import (CONSTANT_NAMES, drivetrain_constants, hip_amp_motor_step, motor_limits,
-                                wheel_duty_factor, wheel_motor_current)
+                                transmission_regularisation_rad_s, transmitted_torque, wheel_duty_factor,
+                                wheel_motor_current)
 from pawjump.robot import default_robot
 
 R = default_robot()
@@ -111,9 +112,14 @@ def test_constants_are_packed_in_the_order_the_kernel_reads():
                         ("hip_amp_kp", "hip_amp_kp_v_a"), ("hip_amp_ki", "hip_amp_ki_v_a_s"), ("hip_r", "hip_resistance_ohm"),
                         ("hip_l", "hip_inductance_h"), ("hip_kw", "hip_speed_constant_v_s_rad"),
                         ("hip_ilimit", "hip_current_limit_a"), ("wheel_r_amp", "wheel_amp_resistance_ohm"),
-                        ("wheel_r", "wheel_resistance_ohm"), ("wheel_kw", "wheel_speed_constant_v_s_rad")]:
+                        ("wheel_r", "wheel_resistance_ohm"), ("wheel_kw", "wheel_speed_constant_v_s_rad"),
+                        ("hip_kt", "hip_torque_constant_nm_a"), ("wheel_kt", "wheel_torque_constant_nm_a")]:
         assert c[name] == getattr(R, field), name
-    assert len(set(CONSTANT_NAMES)) == len(CONSTANT_NAMES) == 25
+    assert c["hip_eta"] == pytest.approx(R.hip_gear_efficiency * R.hip_belt_efficiency)
+    assert c["wheel_eta"] == pytest.approx(R.wheel_gear_efficiency * R.wheel_bevel_efficiency)
+    assert c["hip_inertia"] == pytest.approx(R.hip_rotor_inertia_kg_m2 * c["hip_reduction"] ** 2)
+    assert c["wheel_inertia"] > R.wheel_rotor_inertia_kg_m2 * c["wheel_reduction"] ** 2   # + the tyre
+    assert len(set(CONSTANT_NAMES)) == len(CONSTANT_NAMES) == 31
     assert math.isfinite(sum(c.values()))
 
 
@@ -152,3 +158,54 @@ def test_motor_limits_are_a_frozen_record():
 
     with pytest.raises(dataclasses.FrozenInstanceError):
         motor_limits(R).hip_stall_torque_nm = 0.0
+
+
+# transmission efficiency by the direction of power flow (drivetrain.transmitted_torque)
+N_T, ETA, I_OUT = 97.98, 0.69, 1e-3   # hip-like ratio and efficiency, a light output inertia (kg m^2)
+
+
+@pytest.mark.parametrize("motor_torque", [0.4, -0.4])
+def test_transmission_gives_eta_forward_and_one_over_eta_backdriven(motor_torque):
+    """Well above the regularisation speed: motor driving, tau_out = eta n tau_m; load driving,
+    tau_out = n tau_m / eta (the motor receives eta of the load's power)."""
+    w_reg = transmission_regularisation_rad_s(N_T * motor_torque, ETA, I_OUT, DT)
+    fast = 50 * w_reg
+    forward = transmitted_torque(motor_torque, math.copysign(fast, motor_torque), N_T, ETA, I_OUT, DT)
+    backdriven = transmitted_torque(motor_torque, -math.copysign(fast, motor_torque), N_T, ETA, I_OUT, DT)
+    assert forward == pytest.approx(ETA * N_T * motor_torque, rel=1e-12)
+    assert backdriven == pytest.approx(N_T * motor_torque / ETA, rel=1e-12)
+
+
+def test_transmission_never_returns_more_power_than_it_takes():
+    """Rotor power tau_m (n w_out) minus output power tau_out w_out >= 0 at any torque and speed, in
+    both directions, and the output torque has the motor torque's sign."""
+    rng = np.random.default_rng(7)
+    for tau_m, w_out in zip(rng.normal(0, 0.5, 4000), rng.normal(0, 5, 4000) * rng.choice([1e-3, 1, 10], 4000)):
+        out = transmitted_torque(tau_m, w_out, N_T, ETA, I_OUT, DT)
+        rotor_power, output_power = tau_m * N_T * w_out, out * w_out
+        assert rotor_power - output_power >= -1e-12 * (1 + abs(rotor_power))
+        assert out * tau_m >= 0
+
+
+def test_transmission_torque_is_continuous_through_zero_speed():
+    w_reg = transmission_regularisation_rad_s(N_T * 0.3, ETA, I_OUT, DT)
+    at_zero = transmitted_torque(0.3, 0.0, N_T, ETA, I_OUT, DT)
+    assert at_zero == pytest.approx(N_T * 0.3)
+    for w in (1e-6 * w_reg, 1e-3 * w_reg):
+        assert transmitted_torque(0.3, w, N_T, ETA, I_OUT, DT) == pytest.approx(at_zero, rel=2e-3)
+        assert transmitted_torque(0.3, -w, N_T, ETA, I_OUT, DT) == pytest.approx(at_zero, rel=2e-3)
+
+
+@pytest.mark.parametrize("motor_torque", [0.05, 0.4])
+def test_transmission_loss_applied_explicitly_never_reverses_the_output_speed(motor_torque):
+    """The loss's speed-dependent part alone, stepped explicitly on the output inertia from a speed
+    inside the regularisation band: the speed decays towards 0 without changing sign (the rule of
+    transmission_regularisation_rad_s)."""
+    w_reg = transmission_regularisation_rad_s(N_T * motor_torque, ETA, I_OUT, DT)
+    held = transmitted_torque(motor_torque, 0.0, N_T, ETA, I_OUT, DT)
+    for w0 in (0.5 * w_reg, -0.5 * w_reg):
+        w = w0
+        for _ in range(200):
+            w += DT * (transmitted_torque(motor_torque, w, N_T, ETA, I_OUT, DT) - held) / I_OUT
+            assert w * math.copysign(1.0, w0) >= -1e-9 * abs(w0)   # rounding near 0 only
+        assert abs(w) < abs(w0)
