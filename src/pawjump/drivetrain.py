@@ -107,8 +107,9 @@ def transmitted_torque(motor_torque_nm: float, output_speed_rad_s: float, ratio:
 
     Motor driving the load (n tau_m w_out >= 0): tau_out = eta n tau_m, the load gets eta of the motor's
     power. Load driving the motor (n tau_m w_out < 0): tau_out = n tau_m / eta, the motor gets eta of the
-    load's power. The efficiency is a per-direction power ratio (Simscape Driveline Simple Gear, constant
-    efficiency meshing losses), with the thesis's one eta for both directions. The loss fraction
+    load's power. The efficiency is a ratio of powers in the direction they flow (the standard lossy gear:
+    MapleSim Driveline Basic Gear, Modelica Rotational LossyGear), with the thesis's one eta (the
+    product of the stages' efficiencies) for both directions. The loss fraction
     (1 - eta) ramps in as tanh(|w_out| / w_reg) (a regularised Coulomb law; Simscape smooths the same
     switch with a tanh of a power threshold; w_reg from
     `transmission_regularisation_rad_s`), so the torque is continuous through w_out = 0 and the
