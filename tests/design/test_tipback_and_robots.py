@@ -12,7 +12,7 @@ from pawjump.optimize.objectives import TipBackPenalty, apply_tipback_penalty
 from pawjump.parameters import ACCELERATION_TIME_S, PRESETS
 from pawjump.record import Evaluation
 from pawjump.robot import FIELD_NAMES, RobotSpecError, default_robot, load_robot
-from pawjump.metrics import TIPBACK_MIN_LIFT_S, tip_back_metrics
+from pawjump.metrics import CLEAR_OF_GROUND_M, TIPBACK_MIN_LIFT_S, tip_back_metrics
 from pawjump.simulation import Scenario, simulate
 
 PAW = default_robot()
@@ -50,8 +50,9 @@ def test_tip_back_on_constructed_contact_traces(lifted, expected):
 
 
 def test_tip_back_of_a_long_legged_short_robot():
-    """Legs 0.30 m, hips 0.20 m apart, fast run-up: the front wheels rise ~7 mm before the thrust
-    (~15 mm with MuJoCo's tyre friction before issue 9; the explicit tyre law grips differently).
+    """Legs 0.30 m, hips 0.20 m apart, fast run-up: the front wheels rise ~4 mm before the thrust
+    (~7 mm before the transmissions' efficiency acted by the direction of power flow, ~15 mm with
+    MuJoCo's tyre friction before issue 9): asserted as rising clear of the metric's 2 mm contact band.
 
     On PAW-light-drive (the issue-2 corner, docs/calibration.md): the physical PAW's heavier carriage and
     higher hips change the run-up, and this test is about the detector, not about PAW's values.
@@ -60,7 +61,7 @@ def test_tip_back_of_a_long_legged_short_robot():
     short = robot_for_design(light, d=0.30, l=0.20)
     tipped = simulate(PRESETS["optimized"].replace(omega1=70.0), robot=short, scenario=RUN_UP).metrics
     assert tipped["tipped_back"] and 0.1 < tipped["tip_back_time_s"] < 0.3
-    assert tipped["front_lift_longest_s"] > 0.1 and tipped["front_clearance_max_m"] > 0.005
+    assert tipped["front_lift_longest_s"] > 0.1 and tipped["front_clearance_max_m"] > CLEAR_OF_GROUND_M
     paw = simulate(PRESETS["optimized"], robot=light, scenario=RUN_UP).metrics
     assert not paw["tipped_back"] and paw["front_lift_longest_s"] < 0.01 and paw["front_clearance_max_m"] < 0.001
 
