@@ -12,7 +12,7 @@ from pawjump.optimize.objectives import TipBackPenalty, apply_tipback_penalty
 from pawjump.parameters import ACCELERATION_TIME_S, PRESETS
 from pawjump.record import Evaluation
 from pawjump.robot import FIELD_NAMES, RobotSpecError, default_robot, load_robot
-from pawjump.metrics import TIPBACK_MIN_LIFT_S, tip_back_metrics
+from pawjump.metrics import CLEAR_OF_GROUND_M, TIPBACK_MIN_LIFT_S, tip_back_metrics
 from pawjump.simulation import Scenario, simulate
 
 PAW = default_robot()
@@ -62,7 +62,7 @@ def test_tip_back_of_a_long_legged_short_robot():
     short = robot_for_design(light, d=0.30, l=0.20).replace(body_com_height_m=0.30)
     tipped = simulate(PRESETS["optimized"].replace(omega1=70.0), robot=short, scenario=RUN_UP).metrics
     assert tipped["tipped_back"] and 0.1 < tipped["tip_back_time_s"] < 0.3
-    assert tipped["front_lift_longest_s"] > 0.1 and tipped["front_clearance_max_m"] > 0.005
+    assert tipped["front_lift_longest_s"] > 0.1 and tipped["front_clearance_max_m"] > CLEAR_OF_GROUND_M
     paw = simulate(PRESETS["optimized"], robot=light, scenario=RUN_UP).metrics
     assert not paw["tipped_back"] and paw["front_lift_longest_s"] < 0.01 and paw["front_clearance_max_m"] < 0.001
 
