@@ -209,14 +209,17 @@ class RunOutcome:
 
 
 def run_profile(plant: Plant, profile: Profile, qpos0: np.ndarray, *, should_stop=None,
-                check_every: int = 40, qpos_every: int = 0) -> RunOutcome:
-    """Step the closed loop along a desired profile from qpos0 at rest. ``should_stop(log, k)`` may end it.
+                check_every: int = 40, qpos_every: int = 0, qvel0: np.ndarray | None = None) -> RunOutcome:
+    """Step the closed loop along a desired profile from qpos0, at rest or moving with ``qvel0`` (a
+    rolling start). ``should_stop(log, k)`` may end it.
 
     ``qpos_every > 0`` also records the full qpos every that many steps (for rendering).
     """
     model = plant.model
     data = mujoco.MjData(model)
     data.qpos[:] = qpos0
+    if qvel0 is not None:
+        data.qvel[:] = qvel0
     mujoco.mj_forward(model, data)
     n = len(profile.time_s)
     prof = profile.packed()

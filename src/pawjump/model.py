@@ -17,6 +17,7 @@ import numpy as np
 
 from pawjump.legs import FRONT, LEGS
 from pawjump.robot import RobotSpec, RobotSpecError
+from pawjump.scene import Scene, add_scene, as_scene
 
 DEFAULT_TIMESTEP_S = 0.0005
 
@@ -133,24 +134,15 @@ def _add_leg(spec: mujoco.MjSpec, body, name: str, hip_pos: np.ndarray, robot: R
                    rgba=[0, 0, 0, 0])
 
 
-def _add_obstacle(spec: mujoco.MjSpec, obstacle: Obstacle, robot: RobotSpec) -> None:
-    half = [obstacle.depth_m / 2, 1.5, obstacle.height_m / 2]
-    spec.worldbody.add_geom(name="obstacle", type=mujoco.mjtGeom.mjGEOM_BOX, size=half,
-                            pos=[obstacle.distance_m + half[0], 0.0, half[2]],
-                            contype=_FLOOR_BITS, conaffinity=_WHEEL_BITS | _BODY_BITS,
-                            friction=[robot.friction, 0.005, 0.0001],
-                            solref=[robot.contact_timeconst_s, robot.contact_dampratio], rgba=[0.45, 0.5, 0.6, 1])
-
-
 def build_spec(robot: RobotSpec, *, timestep_s: float = DEFAULT_TIMESTEP_S,
-               obstacle: Obstacle | None = None) -> mujoco.MjSpec:
+               obstacle: Obstacle | Scene | None = None) -> mujoco.MjSpec:
     """The editable MuJoCo spec: floor, light, optional obstacle, the robot (module docstring) with torque
     actuators ``hip_*``/``wheel_*`` that the controller drives, and touch sensors on wheels and body.
 
     Args:
         robot: The robot description.
         timestep_s: Integration step, s (implicit-fast integrator, pyramidal friction cones).
-        obstacle: A step to place ahead of the robot, or None for open ground.
+        obstacle: A step to place ahead of the robot, a `pawjump.scene.Scene`, or None for open ground.
     """
     spec = mujoco.MjSpec()
     spec.modelname = robot.name
@@ -162,8 +154,7 @@ def build_spec(robot: RobotSpec, *, timestep_s: float = DEFAULT_TIMESTEP_S,
                             friction=[robot.friction, 0.005, 0.0001],
                             solref=[robot.contact_timeconst_s, robot.contact_dampratio], rgba=[0.8, 0.8, 0.75, 1])
     spec.worldbody.add_light(pos=[0, 0, 3], dir=[0, 0, -1])
-    if obstacle is not None:
-        _add_obstacle(spec, obstacle, robot)
+    add_scene(spec, as_scene(obstacle), robot)
 
     body = spec.worldbody.add_body(name="body", pos=[0, 0, robot.leg_length_m])
     body.add_freejoint(name="root")
@@ -237,7 +228,8 @@ def mujoco_warning(data: mujoco.MjData) -> str | None:
     return None
 
 
-def build_plant(robot: RobotSpec, *, timestep_s: float = DEFAULT_TIMESTEP_S, obstacle: Obstacle | None = None) -> Plant:
+def build_plant(robot: RobotSpec, *, timestep_s: float = DEFAULT_TIMESTEP_S,
+                obstacle: Obstacle | Scene | None = None) -> Plant:
     """Compile `build_spec` once and index it by name."""
     try:
         model = build_spec(robot, timestep_s=timestep_s, obstacle=obstacle).compile()
