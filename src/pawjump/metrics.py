@@ -16,6 +16,7 @@ from pawjump.trace import C_W_POS, Trace
 
 if TYPE_CHECKING:   # only a type: the metrics need no MuJoCo
     from pawjump.model import Obstacle
+    from pawjump.scene import Scene
 
 CONTACT_FORCE_N = 0.5        # a wheel or the body touches the ground above this normal force
 CLEAR_OF_GROUND_M = 0.002    # wheel paths count only above this height (contact penetration is ~1 mm)
@@ -182,7 +183,10 @@ def takeoff_velocity_and_angle(v: np.ndarray) -> tuple[float, float]:
 # ---------------------------------------------------------------------------------------------------
 # Metrics of a running jump from its trace
 
-def failure_reason(trace: Trace, flight: FlightPhase, diverged: str | None) -> str | None:
+def failure_reason(trace: Trace, flight: FlightPhase, diverged: str | None,
+                   allowed_body_contact: np.ndarray | None = None) -> str | None:
+    """Why the run failed, or None. ``allowed_body_contact`` (n,) marks the samples where a body contact is
+    allowed (`body_contact_allowed`); None: every body contact before the landing is a strike."""
     if diverged:
         return diverged
     pitch, up = trace["body_pitch_rad"], trace["body_up_z"]
@@ -190,7 +194,10 @@ def failure_reason(trace: Trace, flight: FlightPhase, diverged: str | None) -> s
     if flipped.size:
         return f"flipped: body pitched past 90 deg at t={trace.time_s[flipped[0]]:.3f} s"
     end = flight.landing_index if flight.landing_index is not None else len(trace.time_s)
-    strike = np.flatnonzero(trace["body_normal_force_n"][:end] > CONTACT_FORCE_N)
+    touching = trace["body_normal_force_n"] > CONTACT_FORCE_N
+    if allowed_body_contact is not None:
+        touching &= ~allowed_body_contact
+    strike = np.flatnonzero(touching[:end])
     if strike.size:
         return f"body struck the ground at t={trace.time_s[strike[0]]:.3f} s"
     return None
@@ -248,16 +255,18 @@ def rear_contact_chatter_fraction(time_s: np.ndarray, wheel_touch_n: np.ndarray,
 
 
 def jump_metrics(trace: Trace, robot: RobotSpec, energy_j: float, diverged: str | None,
-                 brake_start_s: float | None = None) -> tuple[float, str | None, dict]:
+                 brake_start_s: float | None = None, *,
+                 allowed_body_contact: np.ndarray | None = None) -> tuple[float, str | None, dict]:
     """All metrics of a running jump from its trace; returns (height, failure reason, metrics).
 
     ``brake_start_s``: when the rear wheels switch to omega3 (t_w, plus any rolling time); it starts the
-    window of ``rear_contact_chatter_fraction`` (None: not measured).
+    window of ``rear_contact_chatter_fraction`` (None: not measured). ``allowed_body_contact``: as
+    `failure_reason`.
     """
     t = trace.time_s
     touch = trace["wheel_normal_force_n"]
     flight = find_rear_takeoff(t, touch, FRONT, after_s=ACCELERATION_TIME_S)
-    reason = failure_reason(trace, flight, diverged)
+    reason = failure_reason(trace, flight, diverged, allowed_body_contact)
     rear = ~FRONT
     r = robot.wheel_radius_m
     wx, wz = trace.data[:, C_W_POS::3][:, :4], trace.data[:, C_W_POS + 2::3][:, :4]
@@ -327,3 +336,165 @@ def finite_metrics(metrics: dict[str, Any]) -> tuple[dict[str, Any], list[str]]:
     """
     bad = [k for k, v in metrics.items() if isinstance(v, float) and not math.isfinite(v)]
     return {k: (None if k in bad else v) for k, v in metrics.items()}, bad
+
+
+# Outcome metrics in a scene (pawjump.scene): pure functions of the trace, the robot's geometry and the scene.
+
+BODY_CONTACT_RULES = ("none", "rear")   # --allow-body-contact: none (any body contact is a strike) or rear
+BODY_CONTACT_BAND_M = 0.005   # the chassis touches where its underside is this close to its lowest point
+ON_FACE_BAND_M = 0.005        # a wheel stands on a face when its lowest point is this close to the face
+UPRIGHT_MAX_TILT_RAD = math.radians(30.0)   # upright: the body's z axis within this of vertical
+FINAL_SPEED_WINDOW_S = 0.1    # final speed: mean forward CG speed over the run's last 0.1 s
+CHASSIS_SAMPLES = 41          # points along the chassis underside tested for contact
+
+
+def chassis_underside_m(trace: Trace, robot: RobotSpec) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(s, x, z): points along the chassis's bottom edge in the side view, ``s`` (m, CHASSIS_SAMPLES,) from
+    the body centre along the body (negative: rear), ``x`` and ``z`` (n, CHASSIS_SAMPLES) in the world;
+    from the logged body centre and pitch and the robot's body length and height."""
+    s = np.linspace(-robot.body_length_m / 2, robot.body_length_m / 2, CHASSIS_SAMPLES)
+    pitch = trace["body_pitch_rad"][:, None]
+    half_h = robot.body_height_m / 2
+    x = trace["body_x_m"][:, None] + s * np.cos(pitch) + half_h * np.sin(pitch)
+    z = trace["body_z_m"][:, None] + s * np.sin(pitch) - half_h * np.cos(pitch)
+    return s, x, z
+
+
+def body_contact_allowed(trace: Trace, robot: RobotSpec, rule: str, scene: "Scene | None" = None) -> np.ndarray:
+    """(n,) True where the body's contact is allowed under ``rule``.
+
+    "none": never (the thesis's rule: any body contact is a strike). "rear": the thesis's Figure 6.9
+    behaviour, resting on the rear of the body while the front kicks: allowed where the part of the
+    underside touching the ground (within BODY_CONTACT_BAND_M of its lowest clearance above the ground
+    under it, the scene's boxes included) lies wholly in the rear half of the chassis.
+    """
+    if rule not in BODY_CONTACT_RULES:
+        raise ValueError(f"allow_body_contact: must be one of {', '.join(BODY_CONTACT_RULES)}, got {rule!r}")
+    n = len(trace.time_s)
+    if rule == "none":
+        return np.zeros(n, dtype=bool)
+    s, x, z = chassis_underside_m(trace, robot)
+    ground = scene.ground_height_m(x) if scene is not None else np.zeros_like(x)
+    clearance = z - ground
+    touching = clearance <= clearance.min(axis=1, keepdims=True) + BODY_CONTACT_BAND_M
+    return ~np.any(touching & (s >= 0.0), axis=1)
+
+
+def _wheel_low_points(trace: Trace, robot: RobotSpec) -> tuple[np.ndarray, np.ndarray]:
+    """(x, z) of each wheel's centre x and lowest point z, (n, 4) in LEGS order, world frame (m)."""
+    wx, wz = trace.data[:, C_W_POS::3][:, :4], trace.data[:, C_W_POS + 2::3][:, :4]
+    return wx, wz - robot.wheel_radius_m
+
+
+def on_face(wheel_x: np.ndarray, wheel_low: np.ndarray, x_min_m: float, x_max_m: float, top_m: float) -> np.ndarray:
+    """Where each wheel stands on a horizontal face from x_min_m to x_max_m at height top_m (m): its centre
+    above the face and its lowest point within ON_FACE_BAND_M of it."""
+    return (wheel_x >= x_min_m) & (wheel_x <= x_max_m) & (np.abs(wheel_low - top_m) <= ON_FACE_BAND_M)
+
+
+def upright(trace: Trace, index: int = -1) -> bool:
+    """The body's z axis within UPRIGHT_MAX_TILT_RAD of vertical at sample ``index``."""
+    return bool(trace["body_up_z"][index] >= math.cos(UPRIGHT_MAX_TILT_RAD))
+
+
+def target_face(scene: "Scene") -> tuple[float, float, float] | None:
+    """(x_min, x_max, top) of the face a run in ``scene`` is meant to end on: the top of the box or of the
+    last stair, or the floor past a drop's platform; None on open ground."""
+    if scene.kind in ("box", "stairs"):
+        top = max(scene.boxes_ahead, key=lambda b: b.top_m)
+        return top.x_min_m, top.x_max_m, top.top_m
+    if scene.kind == "drop":
+        return scene.boxes[0].x_max_m, math.inf, 0.0
+    return None
+
+
+def landed_on_step(trace: Trace, robot: RobotSpec, scene: "Scene") -> bool | None:
+    """All four wheels on the scene's target face (`target_face`) and the body upright, at the end of the
+    run; None on open ground."""
+    face = target_face(scene)
+    if face is None:
+        return None
+    wx, low = _wheel_low_points(trace, robot)
+    return bool(on_face(wx[-1], low[-1], *face).all() and upright(trace))
+
+
+def obstacle_cleared(trace: Trace, robot: RobotSpec, scene: "Scene", failed: bool) -> bool | None:
+    """The run got past the scene's first edge without failing: at the end every wheel is beyond the first
+    step's near face and at or above its top (less 1 cm), or, for a drop, beyond the platform's edge;
+    None on open ground."""
+    edge = scene.first_edge_m
+    if edge is None:
+        return None
+    wx, low = _wheel_low_points(trace, robot)
+    past = wx[-1] > edge
+    if scene.kind != "drop":
+        past &= low[-1] > scene.boxes_ahead[0].top_m - 0.01
+    return bool(past.all() and not failed)
+
+
+def steps_climbed(trace: Trace, robot: RobotSpec, scene: "Scene") -> int:
+    """How many of the scene's steps ahead all four wheels stood on (or above) at once at some sample: the
+    count of steps k for which, at some sample, every wheel is on a face at least as high as step k."""
+    wx, low = _wheel_low_points(trace, robot)
+    ground = scene.ground_height_m(wx)
+    standing = np.abs(low - ground) <= ON_FACE_BAND_M
+    count = 0
+    for step in scene.boxes_ahead:
+        on_or_above = standing & (wx >= step.x_min_m) & (ground >= step.top_m - 1e-9)
+        if not np.any(on_or_above.all(axis=1)):
+            break
+        count += 1
+    return count
+
+
+def final_speed_m_s(trace: Trace) -> float:
+    """Mean forward (x) CG speed over the run's last FINAL_SPEED_WINDOW_S (m/s)."""
+    t, x = trace.time_s, trace["cg_x_m"]
+    k = int(np.searchsorted(t, t[-1] - FINAL_SPEED_WINDOW_S))
+    k = min(k, len(t) - 2)
+    return float((x[-1] - x[k]) / (t[-1] - t[k]))
+
+
+def touchdown_index(wheel_touch_n: np.ndarray, airborne_index: int) -> int | None:
+    """First sample at or after ``airborne_index`` at which a wheel that was in the air there touches
+    down (normal force at least CONTACT_FORCE_N); None if none does."""
+    in_air = wheel_touch_n[airborne_index] < CONTACT_FORCE_N
+    if not in_air.any():
+        return None
+    down = np.flatnonzero(np.any(wheel_touch_n[airborne_index:, in_air] >= CONTACT_FORCE_N, axis=1))
+    return int(airborne_index + down[0]) if down.size else None
+
+
+def max_landing_impact_n(wheel_touch_n: np.ndarray, airborne_index: int | None) -> float | None:
+    """Peak normal wheel force (N, any wheel; vertical on the horizontal faces of a scene) from the
+    touchdown after ``airborne_index`` (e.g. the takeoff) to the end; None without a touchdown."""
+    if airborne_index is None:
+        return None
+    k = touchdown_index(wheel_touch_n, airborne_index)
+    return None if k is None else float(wheel_touch_n[k:].max())
+
+
+def first_flight_index(time_s: np.ndarray, wheel_touch_n: np.ndarray, after_s: float = 0.0) -> int | None:
+    """First sample after ``after_s`` (s) where the front or the rear wheel pair leaves the ground for at
+    least MIN_FLIGHT_S (a takeoff, or rolling off a drop's edge)."""
+    pairs = [first_sustained(np.all(wheel_touch_n[:, side] < CONTACT_FORCE_N, axis=1), time_s, after_s)
+             for side in (FRONT, ~FRONT)]
+    found = [k for k in pairs if k is not None]
+    return min(found) if found else None
+
+
+def outcome_metrics(trace: Trace, robot: RobotSpec, scene: "Scene", failed: bool,
+                    airborne_index: int | None) -> dict[str, Any]:
+    """The outcome of a run in a scene: obstacle_cleared, landed_on_step, steps_climbed (box and stairs),
+    final_speed_m_s and max_landing_impact_n (after the touchdown that follows ``airborne_index``)."""
+    out: dict[str, Any] = {
+        "scene": scene.kind,
+        "obstacle_cleared": obstacle_cleared(trace, robot, scene, failed),
+        "landed_on_step": landed_on_step(trace, robot, scene),
+        "final_speed_m_s": final_speed_m_s(trace),
+        "max_landing_impact_n": max_landing_impact_n(trace["wheel_normal_force_n"], airborne_index),
+        "upright_at_end": upright(trace),
+    }
+    if scene.kind in ("box", "stairs"):
+        out["steps_climbed"] = steps_climbed(trace, robot, scene)
+    return out

@@ -1,0 +1,117 @@
+"""Outcome metrics in a scene (pawjump.metrics) on constructed traces: the rule, not today's model."""
+
+import math
+
+import numpy as np
+import pytest
+
+from pawjump import metrics as M
+from pawjump.robot import load_robot
+from pawjump.scene import box_scene, drop_scene, stairs_scene
+from pawjump.trace import COL, LOG_COLUMNS, Trace
+
+ROBOT = load_robot("paw-light-drive")
+R = ROBOT.wheel_radius_m
+DT = 0.001
+
+
+def _trace(wheel_x, wheel_low, *, up_z=1.0, pitch=0.0, body_x=None, body_z=0.3, touch=None, cg_x=None):
+    """A trace of n samples with every wheel's centre x and lowest point z given as (n, 4) arrays."""
+    wheel_x, wheel_low = np.atleast_2d(wheel_x).astype(float), np.atleast_2d(wheel_low).astype(float)
+    n = len(wheel_x)
+    data = np.zeros((n, len(LOG_COLUMNS)))
+    data[:, 0] = np.arange(n) * DT
+    for j, leg in enumerate(("fl", "fr", "rl", "rr")):
+        data[:, COL[f"wheel_x_m_{leg}"]] = wheel_x[:, j]
+        data[:, COL[f"wheel_z_m_{leg}"]] = wheel_low[:, j] + R
+        data[:, COL[f"wheel_normal_force_n_{leg}"]] = 50.0 if touch is None else touch[:, j]
+    data[:, COL["body_up_z"]] = up_z
+    data[:, COL["body_pitch_rad"]] = pitch
+    data[:, COL["body_x_m"]] = wheel_x.mean(axis=1) if body_x is None else body_x
+    data[:, COL["body_z_m"]] = body_z
+    data[:, COL["cg_x_m"]] = data[:, COL["body_x_m"]] if cg_x is None else cg_x
+    return Trace(data)
+
+
+BOX = box_scene(0.15, 2.0, 1.0)          # top face x in [2, 3] at 0.15 m
+ON_TOP_X = [2.6, 2.6, 2.3, 2.3]
+
+
+def test_landed_on_step_true_when_all_four_wheels_rest_on_the_top_upright():
+    tr = _trace([ON_TOP_X], [[0.15, 0.151, 0.149, 0.15]])
+    assert M.landed_on_step(tr, ROBOT, BOX) is True
+    assert M.obstacle_cleared(tr, ROBOT, BOX, failed=False) is True
+    assert M.steps_climbed(tr, ROBOT, BOX) == 1
+
+
+def test_landed_on_step_false_cases():
+    rear_on_floor = _trace([[2.2, 2.2, 1.9, 1.9]], [[0.15, 0.15, 0.0, 0.0]])
+    assert M.landed_on_step(rear_on_floor, ROBOT, BOX) is False
+    assert M.obstacle_cleared(rear_on_floor, ROBOT, BOX, failed=False) is False
+    on_side = _trace([ON_TOP_X], [[0.15] * 4], up_z=math.cos(math.radians(50)))
+    assert M.landed_on_step(on_side, ROBOT, BOX) is False
+    rolled_off = _trace([[3.4, 3.4, 3.1, 3.1]], [[0.0] * 4])       # past the far end, back on the floor
+    assert M.landed_on_step(rolled_off, ROBOT, BOX) is False
+    in_the_air = _trace([ON_TOP_X], [[0.25] * 4])
+    assert M.landed_on_step(in_the_air, ROBOT, BOX) is False
+
+
+def test_drop_lands_on_the_floor_past_the_platform():
+    drop = drop_scene(0.15, 1.0)
+    below = _trace([[1.6, 1.6, 1.3, 1.3]], [[0.0] * 4])
+    still_up = _trace([[0.9, 0.9, 0.6, 0.6]], [[0.15] * 4])
+    assert M.landed_on_step(below, ROBOT, drop) is True and M.obstacle_cleared(below, ROBOT, drop, False) is True
+    assert M.landed_on_step(still_up, ROBOT, drop) is False and M.obstacle_cleared(still_up, ROBOT, drop, False) is False
+
+
+def test_steps_climbed_counts_steps_all_four_wheels_stood_on():
+    stairs = stairs_scene(3, 0.15, 0.5, 2.0)   # steps at x 2.0, 2.5, 3.0 (tops 0.15, 0.30, 0.45)
+    floor = ([1.5, 1.5, 1.2, 1.2], [0.0] * 4)
+    step1 = ([2.45, 2.45, 2.1, 2.1], [0.15] * 4)
+    straddle = ([2.7, 2.7, 2.4, 2.4], [0.30, 0.30, 0.15, 0.15])   # front on step 2, rear still on step 1
+    tr = _trace([floor[0], step1[0], straddle[0]], [floor[1], step1[1], straddle[1]])
+    assert M.steps_climbed(tr, ROBOT, stairs) == 1
+    assert M.landed_on_step(tr, ROBOT, stairs) is False
+
+
+def test_max_landing_impact_is_the_peak_after_touchdown():
+    touch = np.full((6, 4), 40.0)
+    touch[0] = [300.0] * 4                   # before takeoff: not a landing
+    touch[1:3] = 0.0                         # airborne
+    touch[3] = [120.0, 0.0, 0.0, 0.0]
+    touch[4] = [90.0, 80.0, 250.0, 60.0]
+    assert M.max_landing_impact_n(touch, 1) == pytest.approx(250.0)
+    assert M.max_landing_impact_n(np.zeros((5, 4)), 1) is None
+
+
+def test_final_speed_reads_the_last_tenth_of_a_second():
+    n = 400
+    x = np.concatenate([np.zeros(200), np.arange(200) * DT * 0.8])   # still, then 0.8 m/s
+    tr = _trace(np.zeros((n, 4)), np.zeros((n, 4)), cg_x=x)
+    assert M.final_speed_m_s(tr) == pytest.approx(0.8, rel=1e-6)
+
+
+def test_rear_body_contact_rule_uses_the_chassis_geometry():
+    half_l, half_h = ROBOT.body_length_m / 2, ROBOT.body_height_m / 2
+    pitch = math.radians(20)                 # nose up: the rear bottom corner is the lowest point
+    z_rear_on_ground = half_l * math.sin(pitch) + half_h * math.cos(pitch)
+    tipped = _trace(np.zeros((1, 4)), np.zeros((1, 4)), pitch=pitch, body_x=0.0, body_z=z_rear_on_ground)
+    flat = _trace(np.zeros((1, 4)), np.zeros((1, 4)), pitch=0.0, body_x=0.0, body_z=half_h)
+    nose_down = _trace(np.zeros((1, 4)), np.zeros((1, 4)), pitch=-pitch, body_x=0.0, body_z=z_rear_on_ground)
+    assert M.body_contact_allowed(tipped, ROBOT, "rear").tolist() == [True]
+    assert M.body_contact_allowed(flat, ROBOT, "rear").tolist() == [False]       # the whole belly is down
+    assert M.body_contact_allowed(nose_down, ROBOT, "rear").tolist() == [False]
+    assert M.body_contact_allowed(tipped, ROBOT, "none").tolist() == [False]
+    with pytest.raises(ValueError, match="allow_body_contact: must be one of none, rear"):
+        M.body_contact_allowed(tipped, ROBOT, "front")
+
+
+def test_a_rear_contact_is_a_strike_by_default_and_allowed_under_rear():
+    half_l, half_h = ROBOT.body_length_m / 2, ROBOT.body_height_m / 2
+    pitch = math.radians(25)
+    tr = _trace(np.zeros((3, 4)), np.zeros((3, 4)), pitch=pitch, body_x=0.0,
+                body_z=half_l * math.sin(pitch) + half_h * math.cos(pitch))
+    tr.data[1, COL["body_normal_force_n"]] = 30.0
+    flight = M.FlightPhase(None, None)
+    assert "body struck the ground" in M.failure_reason(tr, flight, None)
+    assert M.failure_reason(tr, flight, None, M.body_contact_allowed(tr, ROBOT, "rear")) is None
