@@ -345,6 +345,7 @@ BODY_CONTACT_BAND_M = 0.005   # the chassis touches where its underside is this 
 ON_FACE_BAND_M = 0.005        # a wheel stands on a face when its lowest point is this close to the face
 UPRIGHT_MAX_TILT_RAD = math.radians(30.0)   # upright: the body's z axis within this of vertical
 FINAL_SPEED_WINDOW_S = 0.1    # final speed: mean forward CG speed over the run's last 0.1 s
+LANDED_WINDOW_S = 0.1         # landed_on_step: the wheels rest on the face through the run's last 0.1 s
 CHASSIS_SAMPLES = 41          # points along the chassis underside tested for contact
 
 
@@ -409,13 +410,24 @@ def target_face(scene: "Scene") -> tuple[float, float, float] | None:
 
 
 def landed_on_step(trace: Trace, robot: RobotSpec, scene: "Scene") -> bool | None:
-    """All four wheels on the scene's target face (`target_face`) and the body upright, at the end of the
-    run; None on open ground."""
+    """All four wheels on the scene's target face (`target_face`) and the body upright at the end of the
+    run; None on open ground.
+
+    On the face: through the run's last LANDED_WINDOW_S every wheel's centre is over the face and its
+    lowest point never below the face (less ON_FACE_BAND_M), and each wheel touches the face (lowest point
+    within ON_FACE_BAND_M of it) at some sample of that window (a tyre bouncing on the top is on it).
+    """
     face = target_face(scene)
     if face is None:
         return None
+    x_min, x_max, top = face
     wx, low = _wheel_low_points(trace, robot)
-    return bool(on_face(wx[-1], low[-1], *face).all() and upright(trace))
+    t = trace.time_s
+    k = min(int(np.searchsorted(t, t[-1] - LANDED_WINDOW_S)), len(t) - 1)
+    wx, low = wx[k:], low[k:]
+    over = np.all((wx >= x_min) & (wx <= x_max) & (low >= top - ON_FACE_BAND_M), axis=0)
+    touched = np.any(on_face(wx, low, x_min, x_max, top), axis=0)
+    return bool(over.all() and touched.all() and upright(trace))
 
 
 def obstacle_cleared(trace: Trace, robot: RobotSpec, scene: "Scene", failed: bool) -> bool | None:

@@ -115,3 +115,15 @@ def test_a_rear_contact_is_a_strike_by_default_and_allowed_under_rear():
     flight = M.FlightPhase(None, None)
     assert "body struck the ground" in M.failure_reason(tr, flight, None)
     assert M.failure_reason(tr, flight, None, M.body_contact_allowed(tr, ROBOT, "rear")) is None
+
+
+def test_a_wheel_bouncing_on_the_top_is_on_it_but_one_that_fell_off_is_not():
+    n = 200   # 0.2 s
+    x = np.tile(ON_TOP_X, (n, 1))
+    low = np.full((n, 4), 0.15)
+    low[-30:, 0] = 0.165                       # the front-left tyre bounces 15 mm up at the very end
+    assert M.landed_on_step(_trace(x, low), ROBOT, BOX) is True
+    low[-30:, 0] = 0.0                         # ... or drops to the floor
+    assert M.landed_on_step(_trace(x, low), ROBOT, BOX) is False
+    low[:, 0] = 0.165                          # never touches the top in the last 0.1 s
+    assert M.landed_on_step(_trace(x, low), ROBOT, BOX) is False

@@ -1,0 +1,141 @@
+"""Any registered behaviour (`pawjump.routines`) in any scene (`pawjump.scene`), measured with the outcome
+metrics: ``run_behaviour`` is the scene-aware sibling of `pawjump.simulation.simulate`.
+
+The robot starts on the ground under x = 0 (a drop's platform lifts it), at rest or rolling at the start
+speed: the body and every part on it moving forward at V, the wheels turning at V / r (rolling without
+slip), and the behaviour's wheel profile starting at that speed. The run lasts the behaviour's default
+duration (long enough to land and roll on) unless one is given, and ends early only if the body flips.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Mapping
+
+import numpy as np
+
+from pawjump import metrics as M
+from pawjump.behaviours import JumpTiming
+from pawjump.kernel import plant_for, run_profile, static_crouch
+from pawjump.parameters import ACCELERATION_TIME_S, PRESETS, JumpParams, ParameterError
+from pawjump.robot import RobotSpec
+from pawjump.routines import Setting, behaviour, check_start_speed, split_values
+from pawjump.scene import Scene
+from pawjump.simulation import JumpResult, Scenario, robot_for_scenario, time_grid
+from pawjump.trace import C_PITCH, C_UP
+
+
+def _flip_stop(log: np.ndarray, k: int) -> bool:
+    """should_stop rule: end the run once the body is upside down or pitched past 90 degrees."""
+    return bool(log[k, C_UP] < 0.0 or abs(log[k, C_PITCH]) > math.pi / 2)
+
+
+def rolling_qvel(plant, start_speed_m_s: float) -> np.ndarray | None:
+    """qvel of the robot rolling forward at ``start_speed_m_s`` (m/s) without slip: the free joint's linear
+    x velocity V (every body rides on it) and each wheel joint at V / r (positive: rolling forward);
+    None at standstill."""
+    if start_speed_m_s == 0.0:
+        return None
+    qvel = np.zeros(plant.model.nv)
+    qvel[0] = start_speed_m_s
+    qvel[plant.index.wheel_dof] = start_speed_m_s / plant.robot.wheel_radius_m
+    return qvel
+
+
+def _setting(name, values, jump, spec, scene, scenario, start_speed_m_s, timing, duration_s):
+    b = behaviour(name)
+    jump_values, own = split_values(b, values)
+    params = (jump or PRESETS["optimized"]).replace(**jump_values) if b.uses_jump else None
+    own = b.registry.validate(own, b.name)
+    v0 = check_start_speed(b, start_speed_m_s)
+    probe = Setting(own, params, np.zeros(1), scenario.timestep_s, spec, scene, v0, timing)
+    duration = b.default_duration_s(probe) if duration_s is None else float(duration_s)
+    if not (0.1 <= duration <= 30.0):
+        raise ParameterError(f"duration_s: must be in [0.1, 30] s, got {duration:g}")
+    rolling = timing.rolling_s if timing is not None else 0.0
+    t = time_grid(duration + rolling, scenario.timestep_s)
+    return b, Setting(own, params, t, scenario.timestep_s, spec, scene, v0, timing)
+
+
+def run_behaviour(name: str = "jump", values: Mapping[str, float] | None = None, *, jump: JumpParams | None = None,
+                  robot: RobotSpec | str | None = None, scene: Scene | None = None,
+                  scenario: Scenario | None = None, start_speed_m_s: float = 0.0,
+                  allow_body_contact: str = "none", timing: JumpTiming | None = None,
+                  duration_s: float | None = None, keep_trace: bool = True) -> JumpResult:
+    """Simulate behaviour ``name`` in ``scene`` and measure it (jump metrics + outcome metrics).
+
+    Args:
+        name: A key of `pawjump.routines.BEHAVIOURS`.
+        values: NAME=VALUE overrides: the behaviour's own parameters and, for behaviours built on the
+            five-phase jump, any of the eight jump parameters.
+        jump: The eight jump parameters the overrides apply to (default: the "optimized" preset).
+        robot, scenario: as `pawjump.simulation.simulate` (the scenario's time step and battery voltage
+            are used; its duration is replaced by ``duration_s``).
+        scene: The ground (default: open floor).
+        start_speed_m_s: Rolling start speed, m/s (behaviours with ``rolling_start``).
+        allow_body_contact: "none" (any body contact before the landing fails the run) or "rear" (the
+            rear half of the chassis may touch: thesis Figure 6.9).
+        timing: Steady rolling at omega1 inserted before the jump (`JumpTiming`; see `plan_rolling_s`).
+        duration_s: Simulated time after any inserted rolling, s; None: the behaviour's default.
+
+    Raises:
+        ParameterError: unknown behaviour or parameter, a value outside its bounds, a bad start speed.
+    """
+    scenario = scenario or Scenario()
+    scene = scene or Scene()
+    spec = robot_for_scenario(robot, scenario)
+    b, setting = _setting(name, values or {}, jump, spec, scene, scenario, start_speed_m_s, timing, duration_s)
+    if allow_body_contact not in M.BODY_CONTACT_RULES:
+        raise ParameterError(f"allow_body_contact: must be one of {', '.join(M.BODY_CONTACT_RULES)}, "
+                             f"got {allow_body_contact!r}")
+    plant = plant_for(spec, scenario.timestep_s, scene if scene.boxes else None)
+    profile = b.profile(setting)
+    qpos0 = np.array(static_crouch(plant, tuple(float(a) for a in b.initial_hips(setting))))
+    qpos0[2] += scene.start_height_m
+    outcome = run_profile(plant, profile, qpos0, qvel0=rolling_qvel(plant, setting.start_speed_m_s),
+                          should_stop=_flip_stop)
+    trace = outcome.trace
+    allowed = M.body_contact_allowed(trace, spec, allow_body_contact, scene)
+    rolling = timing.rolling_s if timing is not None else 0.0
+    brake = setting.jump.t_w + rolling if setting.jump is not None else None
+    height, reason, metrics = M.jump_metrics(trace, spec, outcome.energy_j, outcome.diverged, brake,
+                                             allowed_body_contact=allowed)
+    if not math.isfinite(height):
+        height, reason = 0.0, reason or "non-finite jump height"
+    metrics.update(M.crossing_and_obstacle_metrics(trace, spec, None, reason is not None))
+    t = trace.time_s
+    airborne = (int(np.searchsorted(t, metrics["takeoff_time_s"])) if metrics["takeoff_time_s"] is not None
+                else M.first_flight_index(t, trace["wheel_normal_force_n"], after_s=0.05))
+    metrics.update(M.outcome_metrics(trace, spec, scene, reason is not None, airborne))
+    metrics.update(behaviour=b.name, behaviour_params=dict(setting.values), start_speed_m_s=setting.start_speed_m_s,
+                   allow_body_contact=allow_body_contact, rolling_s=rolling,
+                   body_contact_s=float((trace["body_normal_force_n"] > M.CONTACT_FORCE_N).sum() * scenario.timestep_s))
+    metrics, not_finite = M.finite_metrics(metrics)
+    if not_finite and reason is None:
+        height, reason = 0.0, f"non-finite metric(s): {', '.join(not_finite)}"
+    metrics.update(jump_height_m=height, failed=reason is not None, failure_reason=reason)
+    return JumpResult(setting.jump, height, reason is not None, reason, metrics, trace if keep_trace else None)
+
+
+def plan_rolling_s(name: str, values: Mapping[str, float] | None, edge_x_m: float, *, jump: JumpParams | None = None,
+                   robot: RobotSpec | str | None = None, scenario: Scenario | None = None,
+                   start_speed_m_s: float = 0.0, allow_body_contact: str = "none") -> float:
+    """Steady rolling (s) at omega1 to insert before the jump so that the wheel paths' crossing point (found
+    on open ground) meets an edge ``edge_x_m`` ahead: the jump timed from the distance alone.
+
+    Raises ValueError (naming the distance) when the edge is closer than the jump can reach.
+    """
+    free = run_behaviour(name, values, jump=jump, robot=robot, scenario=scenario, start_speed_m_s=start_speed_m_s,
+                         allow_body_contact=allow_body_contact)
+    x_cross = free.metrics["crossing_x_m"]
+    if free.failed or x_cross is None:
+        raise ValueError(f"cannot time this jump to an obstacle: on open ground it clears nothing "
+                         f"({free.failure_reason or free.metrics.get('note', 'no crossing')})")
+    tr = free.trace
+    k = int(np.searchsorted(tr.time_s, ACCELERATION_TIME_S))   # end of the acceleration phase: the rolling speed
+    speed = float(np.gradient(tr["cg_x_m"], tr.time_s)[k])
+    rolling = (edge_x_m - x_cross) / speed
+    if rolling < 0:
+        raise ValueError(f"obstacle distance_m: {edge_x_m} m is too close for this jump; its edge "
+                         f"must be at least {x_cross:.3f} m ahead of the start")
+    return float(rolling)
