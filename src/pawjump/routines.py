@@ -96,12 +96,13 @@ class Registry:
 
 
 LANDING = Registry((
-    BehaviourParameter("land_delay_s", "s", "time after t_r2 at which the landing routine starts", 0.0, 0.3, 0.03),
+    BehaviourParameter("land_delay_s", "s", "time after t_r2 at which the landing routine starts (after the takeoff)", 0.0, 0.5, 0.22),
     BehaviourParameter("swing_s", "s", "duration of the legs' swing to the landing angles", 0.02, 0.3, 0.08),
-    BehaviourParameter("front_land_rad", "rad", "front hip angle at touchdown", -0.8, 0.6, -0.15),
-    BehaviourParameter("rear_land_rad", "rad", "rear hip angle at touchdown", -0.6, 0.8, 0.15),
+    BehaviourParameter("front_land_rad", "rad", "front hip angle at touchdown", -0.8, 0.6, 0.0),
+    BehaviourParameter("rear_land_rad", "rad", "rear hip angle at touchdown", -0.6, 0.8, 0.087),
     BehaviourParameter("land_speed_ratio", "1", "wheel surface speed at touchdown / run-up speed (omega1 r)",
                        0.0, 1.5, 1.0),
+    BehaviourParameter("spin_s", "s", "time the wheels take to change to the landing speed (a ramp)", 0.0, 0.5, 0.2),
 ))
 ROLLING_START = Registry((
     BehaviourParameter("roll_front_rad", "rad", "front hip angle while rolling before the jump", -1.2, 0.6, -0.5),
@@ -110,12 +111,12 @@ ROLLING_START = Registry((
                        ACCELERATION_TIME_S, 0.3),
 ))
 STEP_DOWN = Registry((
-    BehaviourParameter("roll_speed_rad_s", "rad/s", "wheel speed while rolling to and off the edge", 5.0, 60.0, 28.0),
+    BehaviourParameter("roll_speed_rad_s", "rad/s", "wheel speed while rolling to and off the edge", 5.0, 60.0, 15.0),
     BehaviourParameter("accel_s", "s", "time to reach roll_speed from the start speed", 0.1, 2.0, 0.5),
     BehaviourParameter("roll_front_rad", "rad", "front hip angle while rolling", -0.8, 0.6, -0.3),
     BehaviourParameter("roll_rear_rad", "rad", "rear hip angle while rolling", -0.6, 0.8, 0.3),
-    BehaviourParameter("front_reach_rad", "rad", "front hip angle held through the drop", -1.2, 0.6, 0.0),
-    BehaviourParameter("rear_reach_rad", "rad", "rear hip angle held through the drop", -0.6, 1.2, 0.3),
+    BehaviourParameter("front_reach_rad", "rad", "front hip angle held through the drop", -1.2, 0.6, -0.5),
+    BehaviourParameter("rear_reach_rad", "rad", "rear hip angle held through the drop", -0.6, 1.2, 0.6),
     BehaviourParameter("lead_s", "s", "how long before the front wheels reach the edge the swing starts", -0.3, 0.3, 0.0),
     BehaviourParameter("reach_s", "s", "duration of the swing to the reach angles", 0.02, 0.5, 0.1),
     BehaviourParameter("hold_s", "s", "time from the front wheels' edge crossing to the return swing", 0.05, 1.5, 0.6),
@@ -182,7 +183,9 @@ def _with_wheels(profile: Profile, speed: np.ndarray, dt_s: float, **changes) ->
 
 def _landing(s: Setting, base: Profile) -> Profile:
     """The landing routine on top of a five-phase profile: from t_r2 + rolling + land_delay_s the hips swing
-    to the landing angles in swing_s and every wheel tracks land_speed_ratio x omega1 (amplifiers on)."""
+    to the landing angles in swing_s and every wheel (amplifiers on) ramps from its desired speed there to
+    land_speed_ratio x omega1 in spin_s (a ramp, not a step: a step of the braked rear wheels' speed
+    throws the body back)."""
     v, p, t = s.values, s.jump, s.time_s
     rolling = s.timing.rolling_s if s.timing is not None else 0.0
     start = p.t_r2 + rolling + v["land_delay_s"]
@@ -193,7 +196,9 @@ def _landing(s: Setting, base: Profile) -> Profile:
     angle, rate = _ramp(t, start, start + v["swing_s"], held, target)
     hip = np.where(after[:, None], angle, base.hip_angle_rad)
     hip_rate = np.where(after[:, None], rate, base.hip_rate_rad_s)
-    speed = np.where(after[:, None], v["land_speed_ratio"] * p.omega1, base.wheel_speed_rad_s)
+    w_start = base.wheel_speed_rad_s[min(k, len(t) - 1)]
+    w_ramp, _ = _ramp(t, start, start + v["spin_s"], w_start, np.full(4, v["land_speed_ratio"] * p.omega1))
+    speed = np.where(after[:, None], w_ramp, base.wheel_speed_rad_s)
     enabled = np.where(after[:, None], 1.0, base.wheel_enabled)
     reanchor = np.maximum(base.wheel_reanchor, segment_starts(t, [start])[:, None])
     return _with_wheels(base, speed, s.dt_s, hip_angle_rad=hip, hip_rate_rad_s=hip_rate, wheel_enabled=enabled,
