@@ -139,3 +139,16 @@ def plan_rolling_s(name: str, values: Mapping[str, float] | None, edge_x_m: floa
         raise ValueError(f"obstacle distance_m: {edge_x_m} m is too close for this jump; its edge "
                          f"must be at least {x_cross:.3f} m ahead of the start")
     return float(rolling)
+
+
+def outcome_for(result: JumpResult, robot: RobotSpec, scene: Scene) -> dict:
+    """The outcome metrics (`pawjump.metrics.outcome_metrics`) of a result that kept its trace, in ``scene``;
+    the landing impact counted from its takeoff. The scene's ``obstacle_cleared`` replaces none already
+    measured."""
+    trace = result.trace
+    takeoff = result.metrics.get("takeoff_time_s")
+    airborne = int(np.searchsorted(trace.time_s, takeoff)) if takeoff is not None else None
+    out = M.outcome_metrics(trace, robot, scene, result.failed, airborne)
+    if "obstacle_cleared" in result.metrics:
+        out.pop("obstacle_cleared")
+    return out

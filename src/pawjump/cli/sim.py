@@ -17,7 +17,7 @@ from rich.markup import escape
 from rich.table import Table
 
 from pawjump import preflight
-from pawjump.parameters import PRESETS, ParameterError, preset
+from pawjump.parameters import PARAMETER_NAMES, PRESETS, ParameterError, preset
 from pawjump.robot import RobotSpecError, load_robot
 from pawjump.tables import check_table_path, write_table
 
@@ -88,6 +88,65 @@ def scenario_from_options(params, spec, battery_v, obstacle_height, obstacle_dis
                     stop_after_landing_s=0.3)
 
 
+def uses_scene_run(*, behaviour_name, obstacle_length, steps, step_rise, step_tread, drop, start_speed,
+                   allow_body_contact, duration) -> bool:
+    """Whether the options need `pawjump.scene_run` (a behaviour or scene beyond the thesis jump at one step)."""
+    return (behaviour_name != "jump" or obstacle_length is not None or steps is not None or drop is not None
+            or start_speed != 0.0 or allow_body_contact != "none" or duration is not None)
+
+
+def scene_from_options(obstacle_height, obstacle_distance, obstacle_length, steps, step_rise, step_tread, drop):
+    """The Scene the options describe (one of --obstacle-height, --steps, --drop, or open ground)."""
+    from pawjump.scene import Scene, box_scene, drop_scene, stairs_scene
+
+    chosen = [name for name, v in (("--obstacle-height", obstacle_height), ("--steps", steps), ("--drop", drop))
+              if v is not None]
+    if len(chosen) > 1:
+        raise ValueError(f"{' and '.join(chosen)}: choose one scene (a step, stairs or a drop)")
+    if obstacle_length is not None and obstacle_height is None:
+        raise ValueError("--obstacle-length: needs --obstacle-height")
+    if obstacle_height is not None:
+        return box_scene(obstacle_height, obstacle_distance, 3.0 if obstacle_length is None else obstacle_length)
+    if steps is not None:
+        return stairs_scene(steps, step_rise, step_tread, obstacle_distance)
+    if drop is not None:
+        return drop_scene(drop, obstacle_distance)
+    return Scene()
+
+
+def scene_run_from_options(params, values, spec, battery_v, obstacle_height, obstacle_distance, time_to_obstacle, *,
+                           keep_trace, behaviour_name, obstacle_length, steps, step_rise, step_tread, drop,
+                           start_speed, allow_body_contact, duration):
+    """`pawjump.scene_run.run_behaviour` for the simulate options; a jump towards a step or stairs is timed
+    from the distance to the first face (steady rolling at omega1), and the thesis jump rolls on after."""
+    from pawjump.behaviours import JumpTiming
+    from pawjump.routines import behaviour
+    from pawjump.scene_run import plan_rolling_s, run_behaviour
+    from pawjump.simulation import Scenario
+
+    scene = scene_from_options(obstacle_height, obstacle_distance, obstacle_length, steps, step_rise, step_tread, drop)
+    scenario = Scenario(battery_voltage_v=battery_v)
+    common = dict(jump=params, robot=spec, scenario=scenario, start_speed_m_s=start_speed,
+                  allow_body_contact=allow_body_contact)
+    timing = None
+    if behaviour(behaviour_name).uses_jump and scene.kind in ("box", "stairs"):
+        rolling = (plan_rolling_s(behaviour_name, values, scene.first_edge_m, **common) if time_to_obstacle else 0.0)
+        timing = JumpTiming(rolling_s=rolling, resume_rolling_s=0.3 if behaviour_name == "jump" else None)
+    return run_behaviour(behaviour_name, values, scene=scene, timing=timing, duration_s=duration,
+                         keep_trace=keep_trace, **common)
+
+
+def with_outcome(result, spec, obstacle_height, obstacle_distance):
+    """``result`` (a thesis jump from `simulate`, with its trace) with the outcome metrics of its scene added."""
+    from dataclasses import replace
+
+    from pawjump.scene_run import outcome_for
+    from pawjump.scene import Scene, box_scene
+
+    scene = Scene() if obstacle_height is None else box_scene(obstacle_height, obstacle_distance)
+    return replace(result, metrics={**result.metrics, **outcome_for(result, spec, scene)})
+
+
 def simulate_command(
     preset_name: str = typer.Option("optimized", "--preset", help=f"Parameter preset: {', '.join(PRESETS)}."),
     set_: Optional[list[str]] = typer.Option(None, "--set", help="Override a parameter, NAME=VALUE (SI, radians)."),
@@ -100,24 +159,45 @@ def simulate_command(
     as_json: bool = typer.Option(False, "--json", help="Print one JSON object."),
     plot: Optional[Path] = typer.Option(None, "--plot", help="Write the thesis-style figures to this folder."),
     trace: Optional[Path] = typer.Option(None, "--trace", help="Write the run's time series to this .csv or .parquet file."),
+    behaviour_name: str = typer.Option("jump", "--behaviour",
+                                       help="Behaviour: jump, landing-jump, rolling-jump, step-down (--set sets its parameters)."),
+    obstacle_length: Optional[float] = typer.Option(None, "--obstacle-length", help="Length of the step's top, m [default: 3]."),
+    steps: Optional[int] = typer.Option(None, "--steps", help="Stairs of this many steps (first face at --obstacle-distance)."),
+    step_rise: float = typer.Option(0.15, "--step-rise", help="Rise of each stair, m."),
+    step_tread: float = typer.Option(0.5, "--step-tread", help="Tread (depth) of each stair, m."),
+    drop: Optional[float] = typer.Option(None, "--drop", help="Start on a platform this high (m) ending at --obstacle-distance."),
+    start_speed: float = typer.Option(0.0, "--start-speed", help="Rolling start at this speed, m/s (rolling-jump, step-down)."),
+    allow_body_contact: str = typer.Option("none", "--allow-body-contact",
+                                           help="none (any body contact is a strike) or rear (thesis Figure 6.9)."),
+    duration: Optional[float] = typer.Option(None, "--duration", help="Simulated time, s [default: the behaviour's]."),
 ) -> None:
-    """Simulate the five-phase running jump (thesis section 5.1) and print its metrics.
+    """Simulate the five-phase running jump (thesis section 5.1), or another --behaviour, and print its metrics.
 
-    With --obstacle-height the robot runs at a real step; by default the jump is timed from the distance
-    to it and the wheels roll on after landing (obstacle_cleared in the metrics).
+    With --obstacle-height the robot runs at a real step (--steps: stairs, --drop: a step down); by default
+    the jump is timed from the distance to it and the wheels roll on after landing. The metrics include
+    the outcome: obstacle_cleared, landed_on_step, steps_climbed, final_speed_m_s, max_landing_impact_n.
     """
     from pawjump.simulation import simulate
 
+    scene_options = dict(behaviour_name=behaviour_name, obstacle_length=obstacle_length, steps=steps,
+                         step_rise=step_rise, step_tread=step_tread, drop=drop, start_speed=start_speed,
+                         allow_body_contact=allow_body_contact, duration=duration)
     try:
         preflight.output_dir(plot, "--plot")
-        params = preset(preset_name).replace(**parse_assignments(set_))
+        params = preset(preset_name).replace(**{k: v for k, v in parse_assignments(set_).items() if k in PARAMETER_NAMES})
         spec = load_robot(robot)
-        scenario = scenario_from_options(params, spec, battery_v, obstacle_height, obstacle_distance, time_to_obstacle)
         if trace is not None:
             check_table_path(trace, "--trace")
+        if uses_scene_run(**scene_options):
+            result = scene_run_from_options(params, parse_assignments(set_), spec, battery_v, obstacle_height,
+                                            obstacle_distance, time_to_obstacle, keep_trace=plot is not None or trace is not None,
+                                            **scene_options)
+        else:
+            scenario = scenario_from_options(params, spec, battery_v, obstacle_height, obstacle_distance, time_to_obstacle)
+            result = with_outcome(simulate(params, robot=spec, scenario=scenario, keep_trace=True), spec,
+                                  obstacle_height, obstacle_distance)
     except (ParameterError, RobotSpecError, ValueError) as exc:
         _fail(str(exc))
-    result = simulate(params, robot=spec, scenario=scenario, keep_trace=plot is not None or trace is not None)
     payload = {**result.metrics, "params": params.as_dict(), "preset": preset_name, "robot": spec.name}
     if trace is not None:
         payload["trace"] = str(write_table(result.to_dataframe(), trace, "--trace"))
