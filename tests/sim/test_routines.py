@@ -1,0 +1,117 @@
+"""Behaviours beyond the five phases (pawjump.routines) and runs in scenes (pawjump.scene_run)."""
+
+import json
+
+import numpy as np
+import pytest
+from typer.testing import CliRunner
+
+from pawjump.behaviours import running_jump_profile
+from pawjump.cli import app
+from pawjump.parameters import PRESETS, ParameterError
+from pawjump.robot import load_robot
+from pawjump.routines import BEHAVIOURS, Setting, behaviour, check_start_speed, split_values, time_to_cover_s
+from pawjump.scene import Scene, drop_scene
+from pawjump.scene_run import run_behaviour
+from pawjump.simulation import time_grid
+
+ROBOT = load_robot("paw-light-drive")
+P = PRESETS["optimized"]
+DT = 5e-4
+
+
+@pytest.mark.parametrize("name", [n for n, b in BEHAVIOURS.items() if b.registry.parameters])
+def test_registries_validate_bounds(name):
+    reg = behaviour(name).registry
+    assert reg.validate({}, name) == reg.nominal()
+    for p in reg.parameters:
+        assert reg.validate({p.name: p.upper}, name)[p.name] == p.upper
+        for bad in (p.upper + 0.01 * (p.upper - p.lower) + 1e-6, p.lower - 0.01 * (p.upper - p.lower) - 1e-6):
+            with pytest.raises(ParameterError, match=rf"^{p.name}: .* outside the allowed range \[") as exc:
+                reg.validate({p.name: bad}, name)
+            assert "\n" not in str(exc.value)
+    with pytest.raises(ParameterError, match=f"unknown parameter 'nope' for behaviour '{name}'"):
+        reg.validate({"nope": 1.0}, name)
+    assert reg.bounds_array().shape == (len(reg.parameters), 2)
+
+
+def test_jump_parameters_belong_only_to_behaviours_built_on_the_jump():
+    assert split_values(behaviour("landing-jump"), {"t_w": 0.7, "swing_s": 0.1}) == ({"t_w": 0.7}, {"swing_s": 0.1})
+    with pytest.raises(ParameterError, match="unknown parameter 't_w' for behaviour 'step-down'"):
+        split_values(behaviour("step-down"), {"t_w": 0.7})
+    with pytest.raises(ParameterError, match="behaviour: unknown 'hop'; allowed: jump, "):
+        behaviour("hop")
+
+
+def test_start_speed_rules():
+    assert check_start_speed(behaviour("rolling-jump"), 0.8) == 0.8
+    with pytest.raises(ParameterError, match=r"start_speed_m_s: must be in \[0, 3\] m/s"):
+        check_start_speed(behaviour("rolling-jump"), -0.1)
+    with pytest.raises(ParameterError, match="behaviour 'jump' starts from standstill"):
+        check_start_speed(behaviour("jump"), 0.5)
+
+
+def test_landing_jump_is_the_thesis_jump_until_its_landing_routine_starts():
+    t = time_grid(2.0, DT)
+    b = behaviour("landing-jump")
+    values = b.registry.validate({}, b.name)
+    landing = b.profile(Setting(values, P, t, DT, ROBOT, Scene()))
+    thesis = running_jump_profile(P, t, DT)
+    start = int(np.searchsorted(t, P.t_r2 + values["land_delay_s"]))
+    np.testing.assert_array_equal(landing.hip_angle_rad[:start], thesis.hip_angle_rad[:start])
+    np.testing.assert_array_equal(landing.wheel_speed_rad_s[:start], thesis.wheel_speed_rad_s[:start])
+    end = start + int(values["spin_s"] / DT) + 2
+    np.testing.assert_allclose(landing.wheel_speed_rad_s[end:], values["land_speed_ratio"] * P.omega1)
+    assert landing.wheel_enabled[start:].all()
+
+
+def test_time_to_cover():
+    assert time_to_cover_s(2.0, 1.0, 1.0, 0.5) == pytest.approx(2.0)
+    assert time_to_cover_s(0.25, 0.0, 1.0, 1.0) == pytest.approx(np.sqrt(0.5))   # x = t^2 / 2
+    assert time_to_cover_s(1.5, 0.0, 1.0, 1.0) == pytest.approx(2.0)             # 0.5 m ramping, 1 m steady
+
+
+def _cg_speed(trace, t0, t1):
+    t, x = trace.time_s, trace["cg_x_m"]
+    i, j = np.searchsorted(t, [t0, t1])
+    return (x[j] - x[i]) / (t[j] - t[i])
+
+
+def test_rolling_start_rolls_at_its_speed_from_the_start_and_reaches_omega1_before_the_jump():
+    v0 = 0.8
+    rolling = run_behaviour("rolling-jump", robot=ROBOT, start_speed_m_s=v0, duration_s=0.6)
+    standing = run_behaviour("rolling-jump", robot=ROBOT, start_speed_m_s=0.0, duration_s=0.6)
+    tr = rolling.trace
+    assert _cg_speed(tr, 0.0, 0.05) == pytest.approx(v0, rel=0.15)                  # rolling from t = 0
+    assert _cg_speed(standing.trace, 0.0, 0.05) < 0.3 * v0                          # a standing start is not
+    # rolling on at the start speed (omega1 = v0 / r, legs held in the crouch): it keeps that speed, no skid
+    steady = {"roll_front_rad": -1.05, "roll_rear_rad": P.delta_r1, "omega1": v0 / ROBOT.wheel_radius_m}
+    still_legs = run_behaviour("rolling-jump", steady, robot=ROBOT, start_speed_m_s=v0, duration_s=0.6).trace
+    assert _cg_speed(still_legs, 0.3, 0.5) == pytest.approx(v0, rel=0.05)
+    k = int(0.5 / DT)
+    rolled_m = ROBOT.wheel_radius_m * np.trapezoid(still_legs["wheel_speed_rad_s"][:k], still_legs.time_s[:k], axis=0)
+    moved_m = still_legs["cg_x_m"][k - 1] - still_legs["cg_x_m"][0]
+    np.testing.assert_allclose(rolled_m, moved_m, rtol=0.05)          # the wheels roll the distance moved: no skid
+    run_speed = P.omega1 * ROBOT.wheel_radius_m
+    assert _cg_speed(tr, 0.45, 0.5) == pytest.approx(run_speed, rel=0.15)           # at speed before the thrust (tau)
+
+
+def test_step_down_needs_a_drop_and_lands_below_it():
+    with pytest.raises(ParameterError, match="step-down: needs a drop scene"):
+        run_behaviour("step-down", robot=ROBOT)
+    result = run_behaviour("step-down", robot=ROBOT, scene=drop_scene(0.15, 1.5), keep_trace=False)
+    assert {"landed_on_step", "obstacle_cleared", "final_speed_m_s", "max_landing_impact_n"} <= set(result.metrics)
+    assert result.metrics["scene"] == "drop" and result.metrics["behaviour"] == "step-down"
+
+
+def test_simulate_cli_runs_a_behaviour_in_a_scene_and_prints_the_outcome():
+    runner = CliRunner()
+    out = runner.invoke(app, ["simulate", "--robot", "paw-light-drive", "--behaviour", "step-down", "--drop", "0.15",
+                              "--obstacle-distance", "1.5", "--set", "roll_speed_rad_s=15", "--json"])
+    assert out.exit_code == 0, out.output
+    payload = json.loads(out.stdout)
+    assert payload["behaviour_params"]["roll_speed_rad_s"] == 15.0
+    for key in ("obstacle_cleared", "landed_on_step", "final_speed_m_s", "max_landing_impact_n"):
+        assert key in payload
+    bad = runner.invoke(app, ["simulate", "--steps", "2", "--drop", "0.1"])
+    assert bad.exit_code == 2 and "choose one scene" in bad.output
