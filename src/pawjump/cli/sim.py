@@ -184,12 +184,16 @@ def simulate_command(
                          allow_body_contact=allow_body_contact, duration=duration)
     try:
         preflight.output_dir(plot, "--plot")
-        params = preset(preset_name).replace(**{k: v for k, v in parse_assignments(set_).items() if k in PARAMETER_NAMES})
+        values = parse_assignments(set_)
+        scene_run = uses_scene_run(**scene_options)
+        # with a behaviour, --set mixes the eight jump parameters and the behaviour's own (run_behaviour checks those)
+        params = preset(preset_name).replace(**({k: v for k, v in values.items() if k in PARAMETER_NAMES}
+                                                if scene_run else values))
         spec = load_robot(robot)
         if trace is not None:
             check_table_path(trace, "--trace")
-        if uses_scene_run(**scene_options):
-            result = scene_run_from_options(params, parse_assignments(set_), spec, battery_v, obstacle_height,
+        if scene_run:
+            result = scene_run_from_options(params, values, spec, battery_v, obstacle_height,
                                             obstacle_distance, time_to_obstacle, keep_trace=plot is not None or trace is not None,
                                             **scene_options)
         else:
