@@ -18,6 +18,7 @@ nav:
   - Optimization: optimization.md
   - Analysis: analysis.md
   - Design: design.md
+  - Steps, landing, rolling start: capability.md
   - Benchmarks: benchmarks.md
   - Data contracts: CONTRACTS.md
   - Testing: testing.md

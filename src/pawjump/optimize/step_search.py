@@ -1,0 +1,90 @@
+"""A small search for a behaviour that lands on a step: CMA-ES (`pawjump.optimize.cmaes`) over the eight
+jump parameters (Table 5.4 bounds) and the behaviour's own registry, each candidate timed to the step from
+its distance (`pawjump.scene_run.plan_rolling_s`) and run in the scene.
+
+Score (maximized): min(step clearance, H) / H + 1 if obstacle_cleared + 1 if landed_on_step (0 to 3); a
+failed run or one that cannot be timed scores its clearance share only (0 when it failed).
+
+    python -m pawjump.optimize.step_search --robot paw-light-drive --height 0.15 --distance 2.5 \
+        --behaviour landing-jump --population 8 --generations 6 --seed 1
+
+prints one JSON line per generation and the best set as JSON at the end (the `pawjump simulate` line
+that re-runs it included).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+from typing import Mapping
+
+from pawjump.behaviours import JumpTiming
+from pawjump.optimize.cmaes import CMAES
+from pawjump.optimize.space import SearchSpace
+from pawjump.parameters import JUMP_PARAMETERS, PRESETS, ParameterError
+from pawjump.routines import behaviour
+from pawjump.scene import box_scene
+from pawjump.scene_run import plan_rolling_s, run_behaviour
+
+
+def search_space(name: str) -> SearchSpace:
+    """The eight jump parameters (Table 5.4 bounds) where the behaviour takes them, and its own registry."""
+    b = behaviour(name)
+    triples = [(p.name, p.lower, p.upper) for p in JUMP_PARAMETERS] if b.uses_jump else []
+    triples += [(p.name, p.lower, p.upper) for p in b.registry.parameters]
+    return SearchSpace.from_triples(triples)
+
+
+def step_score(name: str, values: Mapping[str, float], height_m: float, distance_m: float, robot) -> tuple[float, dict]:
+    """(score, metrics) of one candidate on a box ``height_m`` high, ``distance_m`` ahead (module docstring)."""
+    scene = box_scene(height_m, distance_m)
+    try:
+        rolling = plan_rolling_s(name, values, scene.first_edge_m, robot=robot)
+        result = run_behaviour(name, values, robot=robot, scene=scene, timing=JumpTiming(rolling_s=rolling, resume_rolling_s=0.3 if name == "jump" else None),
+                               keep_trace=False)
+    except (ParameterError, ValueError) as exc:
+        return 0.0, {"failure_reason": str(exc)}
+    m = result.metrics
+    share = 0.0 if result.failed else min(m["step_clearance_m"] or 0.0, height_m) / height_m
+    score = share + float(bool(m.get("obstacle_cleared"))) + float(bool(m.get("landed_on_step")))
+    return score, m
+
+
+def main(argv: list[str] | None = None) -> dict:
+    ap = argparse.ArgumentParser(prog="python -m pawjump.optimize.step_search", description=__doc__.splitlines()[0])
+    ap.add_argument("--robot", default="paw-light-drive")
+    ap.add_argument("--behaviour", default="landing-jump")
+    ap.add_argument("--height", type=float, default=0.15, help="box height, m")
+    ap.add_argument("--distance", type=float, default=2.5, help="box near face, m ahead")
+    ap.add_argument("--population", type=int, default=8)
+    ap.add_argument("--generations", type=int, default=6)
+    ap.add_argument("--seed", type=int, default=1)
+    ap.add_argument("--sigma0", type=float, default=0.2)
+    args = ap.parse_args(argv)
+    b = behaviour(args.behaviour)
+    space = search_space(args.behaviour)
+    start = {**(PRESETS["optimized"].as_dict() if b.uses_jump else {}), **b.registry.nominal()}
+    opt = CMAES(space, population=args.population, seed=args.seed, start=start, sigma0=args.sigma0)
+    best = (-math.inf, None, None)
+    for g in range(args.generations):
+        asked = opt.ask()
+        scored = [step_score(args.behaviour, x, args.height, args.distance, args.robot) for x in asked]
+        opt.tell(asked, [s for s, _ in scored])
+        for x, (s, m) in zip(asked, scored):
+            if s > best[0]:
+                best = (s, dict(x), m)
+        print(json.dumps({"generation": g, "best_score": best[0], "scores": [round(s, 3) for s, _ in scored]}), flush=True)
+    score, values, m = best
+    sets = " ".join(f"--set {k}={v:.6g}" for k, v in values.items())
+    line = (f"pawjump simulate --robot {args.robot} --behaviour {args.behaviour} --obstacle-height {args.height} "
+            f"--obstacle-distance {args.distance} {sets} --json")
+    out = {"score": score, "values": values, "command": line,
+           **{k: m.get(k) for k in ("step_clearance_m", "obstacle_cleared", "landed_on_step", "steps_climbed",
+                                    "final_speed_m_s", "max_landing_impact_n", "failure_reason")}}
+    print(json.dumps(out, default=str))
+    return out
+
+
+if __name__ == "__main__":
+    main()
