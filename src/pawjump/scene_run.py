@@ -69,8 +69,8 @@ def run_behaviour(name: str = "jump", values: Mapping[str, float] | None = None,
         values: NAME=VALUE overrides: the behaviour's own parameters and, for behaviours built on the
             five-phase jump, any of the eight jump parameters.
         jump: The eight jump parameters the overrides apply to (default: the "optimized" preset).
-        robot, scenario: as `pawjump.simulation.simulate` (the scenario's time step and battery voltage
-            are used; its duration is replaced by ``duration_s``).
+        robot: As `pawjump.simulation.simulate`.
+        scenario: The time step and battery voltage (its duration is replaced by ``duration_s``).
         scene: The ground (default: open floor).
         start_speed_m_s: Rolling start speed, m/s (behaviours with ``rolling_start``).
         allow_body_contact: "none" (any body contact before the landing fails the run) or "rear" (the
