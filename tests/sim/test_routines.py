@@ -115,3 +115,14 @@ def test_simulate_cli_runs_a_behaviour_in_a_scene_and_prints_the_outcome():
         assert key in payload
     bad = runner.invoke(app, ["simulate", "--steps", "2", "--drop", "0.1"])
     assert bad.exit_code == 2 and "choose one scene" in bad.output
+
+
+def test_step_search_space_is_the_jump_bounds_and_the_behaviour_registry():
+    from pawjump.optimize.step_search import search_space
+    from pawjump.parameters import JUMP_PARAMETERS
+
+    space = search_space("landing-jump")
+    reg = behaviour("landing-jump").registry
+    assert space.names == tuple(p.name for p in JUMP_PARAMETERS) + reg.names
+    np.testing.assert_array_equal(space.upper[8:], reg.bounds_array()[:, 1])
+    assert search_space("step-down").names == behaviour("step-down").registry.names
