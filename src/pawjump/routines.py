@@ -156,10 +156,6 @@ class Behaviour:
     default_duration_s: Callable[[Setting], float]
 
 
-def _per_leg(front: np.ndarray, rear: np.ndarray) -> np.ndarray:
-    return np.stack([front, front, rear, rear], axis=1)
-
-
 def _ramp(time_s: np.ndarray, t0: float, t1: float, v0: np.ndarray, v1: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """(value, rate) per leg (n, 4): ``v0`` before t0, linear to ``v1`` at t1, ``v1`` after (v0, v1: (4,))."""
     end = max(time_s[-1], t1) + 1.0
