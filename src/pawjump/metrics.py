@@ -459,6 +459,17 @@ def steps_climbed(trace: Trace, robot: RobotSpec, scene: "Scene") -> int:
     return count
 
 
+def wheel_off_face_contact_s(trace: Trace, robot: RobotSpec, scene: "Scene") -> float:
+    """Time (s) some wheel touches the ground (normal force at least CONTACT_FORCE_N) with its lowest point
+    off every horizontal face under it (more than ON_FACE_BAND_M from the ground height at its centre's x):
+    a tyre against a box's vertical face or on its edge (e.g. climbing the face by friction), not over it."""
+    wx, low = _wheel_low_points(trace, robot)
+    touching = trace["wheel_normal_force_n"] >= CONTACT_FORCE_N
+    off_face = np.abs(low - scene.ground_height_m(wx)) > ON_FACE_BAND_M
+    dt = float(np.median(np.diff(trace.time_s))) if len(trace.time_s) > 1 else 0.0
+    return float(np.any(touching & off_face, axis=1).sum() * dt)
+
+
 def final_speed_m_s(trace: Trace) -> float:
     """Mean forward (x) CG speed over the run's last FINAL_SPEED_WINDOW_S (m/s)."""
     t, x = trace.time_s, trace["cg_x_m"]
@@ -506,6 +517,7 @@ def outcome_metrics(trace: Trace, robot: RobotSpec, scene: "Scene", failed: bool
         "final_speed_m_s": final_speed_m_s(trace),
         "max_landing_impact_n": max_landing_impact_n(trace["wheel_normal_force_n"], airborne_index),
         "upright_at_end": upright(trace),
+        "wheel_off_face_contact_s": wheel_off_face_contact_s(trace, robot, scene),
     }
     if scene.kind in ("box", "stairs"):
         out["steps_climbed"] = steps_climbed(trace, robot, scene)

@@ -127,3 +127,12 @@ def test_a_wheel_bouncing_on_the_top_is_on_it_but_one_that_fell_off_is_not():
     assert M.landed_on_step(_trace(x, low), ROBOT, BOX) is False
     low[:, 0] = 0.165                          # never touches the top in the last 0.1 s
     assert M.landed_on_step(_trace(x, low), ROBOT, BOX) is False
+
+
+def test_a_wheel_pressed_on_the_near_face_is_off_face_contact():
+    n = 10
+    x = np.tile([2.3, 2.3, 2.0 - R, 2.0 - R], (n, 1))      # rear wheels' tyres against the face at x = 2.0
+    low = np.tile([0.15, 0.15, 0.05, 0.05], (n, 1))        # front on the top, rear 50 mm up the face
+    assert M.wheel_off_face_contact_s(_trace(x, low), ROBOT, BOX) == pytest.approx(n * DT)
+    low[:, 2:] = 0.0                                        # rear on the floor: every wheel on a face
+    assert M.wheel_off_face_contact_s(_trace(x, low), ROBOT, BOX) == 0.0

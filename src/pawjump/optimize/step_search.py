@@ -3,7 +3,9 @@ jump parameters (Table 5.4 bounds) and the behaviour's own registry, each candid
 its distance (`pawjump.scene_run.plan_rolling_s`) and run in the scene.
 
 Score (maximized): min(step clearance, H) / H + 1 if obstacle_cleared + 1 if landed_on_step (0 to 3); a
-failed run or one that cannot be timed scores its clearance share only (0 when it failed).
+failed run or one that cannot be timed scores 0. With ``max_face_contact_s`` (default 0.01 s) the two
+bonuses count only when no wheel touched a face or edge of the box for longer than that
+(``wheel_off_face_contact_s``): a rear wheel climbing the near face by friction is not a jump onto it.
 
     python -m pawjump.optimize.step_search --robot paw-light-drive --height 0.15 --distance 2.5 \
         --behaviour landing-jump --population 8 --generations 6 --seed 1
@@ -36,7 +38,8 @@ def search_space(name: str) -> SearchSpace:
     return SearchSpace.from_triples(triples)
 
 
-def step_score(name: str, values: Mapping[str, float], height_m: float, distance_m: float, robot) -> tuple[float, dict]:
+def step_score(name: str, values: Mapping[str, float], height_m: float, distance_m: float, robot, *,
+               max_face_contact_s: float | None = 0.01) -> tuple[float, dict]:
     """(score, metrics) of one candidate on a box ``height_m`` high, ``distance_m`` ahead (module docstring)."""
     scene = box_scene(height_m, distance_m)
     try:
@@ -47,7 +50,8 @@ def step_score(name: str, values: Mapping[str, float], height_m: float, distance
         return 0.0, {"failure_reason": str(exc)}
     m = result.metrics
     share = 0.0 if result.failed else min(m["step_clearance_m"] or 0.0, height_m) / height_m
-    score = share + float(bool(m.get("obstacle_cleared"))) + float(bool(m.get("landed_on_step")))
+    clean = max_face_contact_s is None or m["wheel_off_face_contact_s"] <= max_face_contact_s
+    score = share + clean * (float(bool(m.get("obstacle_cleared"))) + float(bool(m.get("landed_on_step"))))
     return score, m
 
 
@@ -61,7 +65,10 @@ def main(argv: list[str] | None = None) -> dict:
     ap.add_argument("--generations", type=int, default=6)
     ap.add_argument("--seed", type=int, default=1)
     ap.add_argument("--sigma0", type=float, default=0.2)
+    ap.add_argument("--max-face-contact", type=float, default=0.01,
+                    help="s of wheel contact with the box's faces or edges a landing may have (negative: any)")
     args = ap.parse_args(argv)
+    face = None if args.max_face_contact < 0 else args.max_face_contact
     b = behaviour(args.behaviour)
     space = search_space(args.behaviour)
     start = {**(PRESETS["optimized"].as_dict() if b.uses_jump else {}), **b.registry.nominal()}
@@ -69,7 +76,8 @@ def main(argv: list[str] | None = None) -> dict:
     best = (-math.inf, None, None)
     for g in range(args.generations):
         asked = opt.ask()
-        scored = [step_score(args.behaviour, x, args.height, args.distance, args.robot) for x in asked]
+        scored = [step_score(args.behaviour, x, args.height, args.distance, args.robot, max_face_contact_s=face)
+                  for x in asked]
         opt.tell(asked, [s for s, _ in scored])
         for x, (s, m) in zip(asked, scored):
             if s > best[0]:
@@ -81,7 +89,8 @@ def main(argv: list[str] | None = None) -> dict:
             f"--obstacle-distance {args.distance} {sets} --json")
     out = {"score": score, "values": values, "command": line,
            **{k: m.get(k) for k in ("step_clearance_m", "obstacle_cleared", "landed_on_step", "steps_climbed",
-                                    "final_speed_m_s", "max_landing_impact_n", "failure_reason")}}
+                                    "final_speed_m_s", "max_landing_impact_n", "wheel_off_face_contact_s",
+                                    "failure_reason")}}
     print(json.dumps(out, default=str))
     return out
 
