@@ -29,6 +29,7 @@ from pawjump.robot import RobotSpec
 from pawjump.trace import (C_B_TOUCH, C_BODY, C_CG, C_COMPRESSION, C_HIP_ANGLE, C_HIP_DES, C_HIP_I, C_HIP_T, C_IB,
                            C_PITCH, C_SHAFT, C_UP, C_VB, C_W_DES, C_W_POS, C_W_SPEED, C_W_TOUCH, C_WHEEL_I,
                            C_WHEEL_T, LOG_COLUMNS, Trace)
+from pawjump.stoprule import OUTCOME_NAMES, SS, initial_stop_state, never_stop, stop_update
 from pawjump.tyre import apply_tyre_friction, tyre_constants
 from pawjump.trace import C_HIP_I_END, C_HIP_RATE, C_HIP_V, C_W_DUTY
 
@@ -149,16 +150,21 @@ def _control_step(k, qpos, qvel, sensordata, xpos, xmat, subtree_com, ctrl, prof
     return 0
 
 
-@njit(nogil=True)
+@njit(cache=True, nogil=True)
 def _run_chunk(k0, k1, model_ptr, data_ptr, qpos, qvel, qacc, sens, xpos, xmat, com, ctrl, prof, consts, state,
-               ix, log, frames, every, cvel, xfrc, tyre_consts):
-    """Steps k0..k1-1; returns (next k, status): status 1 = non-finite state, 0 = fine. Before each
-    ``mj_step`` the tyre-floor friction (``pawjump.tyre``) is applied from the current velocities."""
+               ix, log, frames, every, cvel, xfrc, tyre_consts, stop_consts, stop_state):
+    """Steps k0..k1-1; returns (next k, status): status 1 = non-finite state, 2 = the stop rule
+    (``pawjump.stoprule``) ended the run after logging row next k - 1, 0 = fine. Before each ``mj_step``
+    the tyre-floor friction (``pawjump.tyre``) is applied from the current velocities."""
     for k in range(k0, k1):
         if every > 0 and k % every == 0:
             frames[k // every, :] = qpos
         if _control_step(k, qpos, qvel, sens, xpos, xmat, com, ctrl, prof, consts, state, ix, log):
             return k, 1
+        code = stop_update(k, log, qvel, stop_consts, stop_state)
+        if code != 0:
+            stop_state[SS.outcome] = code
+            return k + 1, 2
         mj_com_vel_c(model_ptr, data_ptr)
         apply_tyre_friction(xpos, cvel, com, sens, xfrc, ix[IX.wheel_body:IX.wheel_body + 4],
                             ix[IX.wheel_touch_adr:IX.wheel_touch_adr + 4], ix[IX.root_body], tyre_consts)
@@ -202,6 +208,7 @@ class RunOutcome:
     energy_j: float
     diverged: str | None
     qpos_frames: np.ndarray | None = None
+    stop_reason: str = "cap"   # what ended the run: a stoprule.OUTCOME_NAMES value, "diverged" or "callback"
 
     @property
     def trace(self) -> Trace:
@@ -209,10 +216,13 @@ class RunOutcome:
 
 
 def run_profile(plant: Plant, profile: Profile, qpos0: np.ndarray, *, should_stop=None,
-                check_every: int = 40, qpos_every: int = 0) -> RunOutcome:
-    """Step the closed loop along a desired profile from qpos0 at rest. ``should_stop(log, k)`` may end it.
+                check_every: int = 40, qpos_every: int = 0, stop: np.ndarray | None = None) -> RunOutcome:
+    """Step the closed loop along a desired profile from qpos0 at rest.
 
-    ``qpos_every > 0`` also records the full qpos every that many steps (for rendering).
+    ``stop``: the stop machine's constants (``stoprule.stop_constants``; None: run the whole profile),
+    evaluated every step inside the kernel. ``should_stop(log, k)``, a Python callback, may also end it
+    (checked every ``check_every`` steps, as are MuJoCo's warnings). ``qpos_every > 0`` also records the
+    full qpos every that many steps (for rendering).
     """
     model = plant.model
     data = mujoco.MjData(model)
@@ -228,17 +238,25 @@ def run_profile(plant: Plant, profile: Profile, qpos0: np.ndarray, *, should_sto
     frames = np.zeros(((n + every - 1) // every if every else 1, model.nq))
     tyre = tyre_constants(plant.robot, model.opt.timestep, wheel_axle_inertia_kg_m2(plant.robot))
     args = (model._address, data._address, data.qpos, data.qvel, data.qacc, data.sensordata, data.xpos, data.xmat,
-            data.subtree_com, data.ctrl, prof, consts, state, ix, log, frames, every, data.cvel, data.xfrc_applied, tyre)
+            data.subtree_com, data.ctrl, prof, consts, state, ix, log, frames, every, data.cvel, data.xfrc_applied, tyre,
+            never_stop() if stop is None else np.ascontiguousarray(stop, dtype=np.float64), initial_stop_state())
+    stop_state = args[-1]
     diverged = None
+    reason = "cap"
     k = 0
     while k < n:
         k, status = _run_chunk(k, min(k + check_every, n), *args)
         warned = mujoco_warning(data)   # every MuJoCo warning, not only bad accelerations
-        if status or warned:
+        if status == 1 or warned:
             diverged = f"simulation diverged ({warned or 'non-finite state'}) at t={k * model.opt.timestep:.4f} s"
+            reason = "diverged"
+            break
+        if status == 2:
+            reason = OUTCOME_NAMES[int(stop_state[SS.outcome])]
             break
         if should_stop is not None and should_stop(log, k - 1):
+            reason = "callback"
             break
     k = max(k - 1, 0)
     return RunOutcome(log=log[: k + 1], energy_j=float(state[S.energy]), diverged=diverged,
-                      qpos_frames=frames[: k // every + 1] if every else None)
+                      qpos_frames=frames[: k // every + 1] if every else None, stop_reason=reason)

@@ -27,5 +27,16 @@ def c_function(name: str):
     return fn
 
 
-mj_step_c = c_function("mj_step")
-mj_com_vel_c = c_function("mj_comVel")
+def _numba_external(name: str):
+    """``void name(const mjModel*, mjData*)`` as a numba external function: the compiled kernel calls
+    the symbol by name (resolved in libmujoco, loaded into the process here), so unlike a ctypes
+    pointer it holds no address and numba can cache the kernel on disk."""
+    from llvmlite import binding
+    from numba import types
+
+    binding.load_library_permanently(_libmujoco()._name)
+    return types.ExternalFunction(name, types.void(types.intp, types.intp))
+
+
+mj_step_c = _numba_external("mj_step")
+mj_com_vel_c = _numba_external("mj_comVel")

@@ -20,25 +20,32 @@ from pawjump import metrics as M
 from pawjump.behaviours import JumpTiming, initial_hip_angles, running_jump_profile
 from pawjump.control import Profile
 from pawjump.kernel import plant_for, run_profile, static_crouch
-from pawjump.legs import FRONT
 from pawjump.metrics import crossing_and_obstacle_metrics, jump_metrics
 from pawjump.model import DEFAULT_TIMESTEP_S, Obstacle, Plant
 from pawjump.parameters import ACCELERATION_TIME_S, JumpParams, ParameterError
 from pawjump.robot import RobotSpec, load_robot
-from pawjump.trace import C_PITCH, C_UP, C_W_TOUCH, Trace
+from pawjump.stoprule import NO_LIFT_MARGIN_S, stop_constants
+from pawjump.trace import Trace
 
 
 @dataclass(frozen=True)
 class Scenario:
-    """What the robot jumps in: duration, time step, the battery's state, an optional obstacle, and the
-    transitions around the jump (rolling before it, rolling away after it)."""
+    """What the robot jumps in: duration cap, time step, the battery's state, an optional obstacle, and the
+    transitions around the jump (rolling before it, rolling away after it).
 
-    duration_s: float = 1.2
+    A run ends when its outcome is known (``pawjump.stoprule``): flipped or struck, landed and settled
+    (every wheel down again, at least ``stop_after_landing_s`` after the landing, the body quiet for
+    ``settle_s``), or certain not to take off; at the latest after ``duration_s`` (the hard cap, long
+    enough for the whole manoeuvre).
+    """
+
+    duration_s: float = 2.5
     timestep_s: float = DEFAULT_TIMESTEP_S
     battery_voltage_v: float | None = None   # None: the robot spec's V_bf
-    stop_after_landing_s: float = 0.05       # end the run this long after touchdown (metrics are complete)
+    stop_after_landing_s: float = 0.05       # run at least this long after the landing, s
     obstacle: Obstacle | None = None
     timing: JumpTiming | None = None
+    settle_s: float = 0.1                    # the body quiet this long after the landing: settled, s
 
     def __post_init__(self) -> None:
         if not (0.1 <= self.duration_s <= 30.0):
@@ -47,6 +54,10 @@ class Scenario:
             raise ParameterError(f"timestep_s: must be in [1e-5, 0.005] s, got {self.timestep_s}")
         if self.battery_voltage_v is not None and not (0 < self.battery_voltage_v <= 100):
             raise ParameterError(f"battery_voltage_v: must be in (0, 100] V, got {self.battery_voltage_v}")
+        if not (0.0 <= self.stop_after_landing_s <= 30.0):
+            raise ParameterError(f"stop_after_landing_s: must be in [0, 30] s, got {self.stop_after_landing_s}")
+        if not (0.0 <= self.settle_s <= 30.0):
+            raise ParameterError(f"settle_s: must be in [0, 30] s, got {self.settle_s}")
 
 
 def robot_for_scenario(robot: RobotSpec | str | os.PathLike | None, scenario: Scenario) -> RobotSpec:
@@ -91,26 +102,13 @@ class JumpResult:
         return self.trace.to_dataframe()
 
 
-def _landed_stop(dt: float, linger_s: float):
-    """should_stop rule: end a run once it has flown, landed and lingered, or once it flipped."""
-    linger = int(round(linger_s / dt))
-    start = int(round((ACCELERATION_TIME_S + M.MIN_FLIGHT_S + linger_s) / dt))
-
-    def should_stop(log: np.ndarray, k: int) -> bool:
-        if log[k, C_UP] < 0.0 or abs(log[k, C_PITCH]) > math.pi / 2:
-            return True
-        if k < start:
-            return False
-        t = log[: k + 1, 0]
-        touch = log[: k + 1, C_W_TOUCH:C_W_TOUCH + 4]
-        flight = M.find_rear_takeoff(t, touch, FRONT, after_s=ACCELERATION_TIME_S)
-        if flight.landing_index is None:
-            return False
-        # all four wheels down again and lingering: both wheel paths are complete
-        down = np.any(touch[flight.landing_index:] >= M.CONTACT_FORCE_N, axis=0)
-        return bool(down.all()) and (k - flight.landing_index) > linger
-
-    return should_stop
+def jump_stop_rule(params: JumpParams, scenario: Scenario) -> np.ndarray:
+    """The stop machine's constants (``pawjump.stoprule``) for this jump in this scenario: the metrics'
+    thresholds, no takeoff once ``NO_LIFT_MARGIN_S`` past the end of the rear leg rotation."""
+    rolling = scenario.timing.rolling_s if scenario.timing is not None else 0.0
+    return stop_constants(enabled=True, after_s=ACCELERATION_TIME_S, contact_force_n=M.CONTACT_FORCE_N,
+                          min_flight_s=M.MIN_FLIGHT_S, no_lift_deadline_s=params.t_r2 + rolling + NO_LIFT_MARGIN_S,
+                          linger_s=scenario.stop_after_landing_s, settle_s=scenario.settle_s)
 
 
 def _coerce_params(params: JumpParams | Mapping[str, float]) -> JumpParams:
@@ -179,8 +177,7 @@ def simulate(params: JumpParams | Mapping[str, float], *, robot: RobotSpec | str
     spec = robot_for_scenario(robot, scenario)
     plant, profile, qpos0 = jump_setup(p, spec, scenario)
     try:
-        outcome = run_profile(plant, profile, qpos0,
-                              should_stop=_landed_stop(scenario.timestep_s, scenario.stop_after_landing_s))
+        outcome = run_profile(plant, profile, qpos0, stop=jump_stop_rule(p, scenario))
     except mujoco.FatalError as exc:   # pragma: no cover - MuJoCo aborts only on corrupt models
         return JumpResult(p, 0.0, True, f"simulation diverged: {exc}", {"failed": True, "failure_reason": str(exc)})
     trace = outcome.trace
@@ -189,6 +186,7 @@ def simulate(params: JumpParams | Mapping[str, float], *, robot: RobotSpec | str
     if not math.isfinite(height):
         height, reason = 0.0, reason or "non-finite jump height"
     metrics.update(crossing_and_obstacle_metrics(trace, spec, scenario.obstacle, reason is not None))
+    metrics["stop_reason"] = outcome.stop_reason
     if scenario.timing is not None:
         metrics["rolling_s"] = scenario.timing.rolling_s
     metrics, not_finite = M.finite_metrics(metrics)
