@@ -7,6 +7,13 @@ import os as _os
 if "MUJOCO_GL" not in _os.environ and not _os.environ.get("DISPLAY"):
     _os.environ["MUJOCO_GL"] = "egl"
 
+# numba caches the compiled kernels beside the sources; in a read-only install (site-packages owned by
+# root, a container image) it would fail to write them, so they go to the user's cache directory.
+# A user's own NUMBA_CACHE_DIR always wins.
+if "NUMBA_CACHE_DIR" not in _os.environ and not _os.access(_os.path.dirname(__file__), _os.W_OK):
+    _os.environ["NUMBA_CACHE_DIR"] = _os.path.join(
+        _os.environ.get("XDG_CACHE_HOME") or _os.path.join(_os.path.expanduser("~"), ".cache"), "pawjump", "numba")
+
 from pawjump.parameters import JUMP_PARAMETERS, PARAMETER_NAMES, PRESETS, JumpParams, ParameterError
 
 __version__ = "0.1.0"

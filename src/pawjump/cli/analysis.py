@@ -17,7 +17,13 @@ from typing import Annotated, Any, Callable, Optional
 
 import typer
 
-from pawjump import preflight
+
+
+def _preflight():
+    """pawjump.preflight, imported on use (it loads Optuna, SQLAlchemy and pandas: start-up cost)."""
+    from pawjump import preflight
+
+    return preflight
 
 StorageOpt = Annotated[str, typer.Option("--storage", help="Optuna storage URL (sqlite:///file.db) or SQLite file")]
 StudyOpt = Annotated[str, typer.Option("--study", help="study name")]
@@ -97,7 +103,7 @@ def _table(title: str, df, columns: list[str], fmt: str = "{:.4g}") -> None:
 def rsm(storage: StorageOpt, study: StudyOpt, params: ParamsOpt = None, folds: FoldsOpt = 5, seed: SeedOpt = 0,
         json_out: JsonOpt = False, plot: PlotOpt = None) -> None:
     """Full quadratic response surface with t ratios (thesis section 6.1)."""
-    preflight.output_dir(plot, "--plot")
+    _preflight().output_dir(plot, "--plot")
     from pawjump.analysis import figures
     from pawjump.analysis.study import study_response_surface
 
@@ -118,7 +124,7 @@ def surrogate(storage: StorageOpt, study: StudyOpt, params: ParamsOpt = None, fo
               = "quadratic,gp,additive_spline", gp_max_points: GpPointsOpt = 400,
               json_out: JsonOpt = False, plot: PlotOpt = None) -> None:
     """Surrogates compared by CV R²; Sobol indices of the best beside the t-ratio ranking."""
-    preflight.output_dir(plot, "--plot")
+    _preflight().output_dir(plot, "--plot")
     from pawjump.analysis import figures
     from pawjump.analysis.data import load_study
     from pawjump.analysis.study import surrogate_sensitivity
@@ -139,7 +145,7 @@ def sensitivity(vary: VaryOpt = None,
                 base: Annotated[str, typer.Option(help="base preset: manual, optimized, optimized-deg")] = "optimized",
                 json_out: JsonOpt = False, plot: PlotOpt = None) -> None:
     """One-at-a-time sensitivity on the co-simulation (thesis section 6.2.2, Table 6.2)."""
-    preflight.output_dir(plot, "--plot")
+    _preflight().output_dir(plot, "--plot")
     from pawjump.analysis import figures
     from pawjump.analysis.sensitivity import one_at_a_time
 
@@ -161,7 +167,7 @@ def battery(voltages: Annotated[str, typer.Option(help="comma-separated battery 
             preset: Annotated[str, typer.Option(help="jump preset")] = "optimized",
             json_out: JsonOpt = False, plot: PlotOpt = None) -> None:
     """Height of a preset for each battery voltage (the 36-39 V the physical trials drifted through)."""
-    preflight.output_dir(plot, "--plot")
+    _preflight().output_dir(plot, "--plot")
     from pawjump.analysis import figures
     from pawjump.analysis.errors import AnalysisError
     from pawjump.analysis.sensitivity import battery_sweep
@@ -184,7 +190,7 @@ def report(storage: StorageOpt, study: StudyOpt,
            params: ParamsOpt = None, folds: FoldsOpt = 5, seed: SeedOpt = 0, sobol_n: SobolOpt = 1024,
            gp_max_points: GpPointsOpt = 400, vary: VaryOpt = None) -> None:
     """One HTML page with every table and figure of the study."""
-    preflight.output_dir(out, "--out")
+    _preflight().output_dir(out, "--out")
     from pawjump.analysis.report import build_report
 
     res = build_report(storage, study, out, names=_names(params), folds=folds, seed=seed, sobol_n=sobol_n,
