@@ -24,23 +24,41 @@ CHATTER_GAP_M = 0.001        # a tyre whose lowest point is this close to the gr
 
 
 @njit(cache=True, nogil=True)
+def _airborne_segments(h, clear):
+    """Indices i of the segments (i, i+1) of a path whose two ends are both above ``clear``."""
+    out = np.empty(max(len(h) - 1, 0), dtype=np.int64)
+    n = 0
+    for i in range(len(h) - 1):
+        if h[i] > clear and h[i + 1] > clear:
+            out[n] = i
+            n += 1
+    return out[:n]
+
+
+@njit(cache=True, nogil=True)
 def _crossings(px, ph, qx, qh, clear):
     """Points (k, 2) where the polylines (px, ph) and (qx, qh) cross, using only segments whose two ends
-    are both above ``clear`` (so a path is never bridged across a touchdown). Bounding boxes first."""
+    are both above ``clear`` (so a path is never bridged across a touchdown). Bounding boxes first.
+    Points come in the order of (segment of p, segment of q)."""
     out = []
-    for i in range(len(px) - 1):
-        if not (ph[i] > clear and ph[i + 1] > clear):
-            continue
+    q_air = _airborne_segments(qh, clear)
+    # bounding boxes of the airborne q segments, computed once
+    qx0 = np.empty(len(q_air))
+    qx1 = np.empty(len(q_air))
+    qy0 = np.empty(len(q_air))
+    qy1 = np.empty(len(q_air))
+    for n in range(len(q_air)):
+        j = q_air[n]
+        qx0[n], qx1[n] = min(qx[j], qx[j + 1]), max(qx[j], qx[j + 1])
+        qy0[n], qy1[n] = min(qh[j], qh[j + 1]), max(qh[j], qh[j + 1])
+    for i in _airborne_segments(ph, clear):
         ax0, ax1 = min(px[i], px[i + 1]), max(px[i], px[i + 1])
         ay0, ay1 = min(ph[i], ph[i + 1]), max(ph[i], ph[i + 1])
         rx, ry = px[i + 1] - px[i], ph[i + 1] - ph[i]
-        for j in range(len(qx) - 1):
-            if not (qh[j] > clear and qh[j + 1] > clear):
+        for n in range(len(q_air)):
+            if qx1[n] < ax0 or qx0[n] > ax1 or qy1[n] < ay0 or qy0[n] > ay1:
                 continue
-            if max(qx[j], qx[j + 1]) < ax0 or min(qx[j], qx[j + 1]) > ax1:
-                continue
-            if max(qh[j], qh[j + 1]) < ay0 or min(qh[j], qh[j + 1]) > ay1:
-                continue
+            j = q_air[n]
             sx, sy = qx[j + 1] - qx[j], qh[j + 1] - qh[j]
             cross = rx * sy - ry * sx
             if abs(cross) <= 1e-15:
