@@ -11,7 +11,7 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
-from numba import njit
+from pawjump.jit import njit
 
 from pawjump.robot import RobotSpec
 

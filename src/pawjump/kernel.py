@@ -17,7 +17,7 @@ from functools import lru_cache
 
 import mujoco
 import numpy as np
-from numba import njit
+from pawjump.jit import njit
 
 from pawjump.control import PROFILE_BLOCKS, Profile, pid_torque
 from pawjump.drivetrain import (CONSTANT_NAMES, battery_voltage, drivetrain_constants, hip_amp_motor_step,
@@ -152,8 +152,9 @@ def _control_step(k, qpos, qvel, sensordata, xpos, xmat, subtree_com, ctrl, prof
 
 @njit(cache=True, nogil=True)
 def _run_chunk(k0, k1, model_ptr, data_ptr, qpos, qvel, qacc, sens, xpos, xmat, com, ctrl, prof, consts, state,
-               ix, log, frames, every, cvel, xfrc, tyre_consts, stop_consts, stop_state):
-    """Steps k0..k1-1; returns (next k, status): status 1 = non-finite state, 2 = the stop rule
+               ix, log, frames, every, cvel, xfrc, tyre_consts, stop_consts, stop_state, warnings):
+    """Steps k0..k1-1; returns (next k, status): status 1 = non-finite state or a MuJoCo warning
+    (``warnings``: the view of ``data.warning.number``, checked after every step), 2 = the stop rule
     (``pawjump.stoprule``) ended the run after logging row next k - 1, 0 = fine. Before each ``mj_step``
     the tyre-floor friction (``pawjump.tyre``) is applied from the current velocities."""
     for k in range(k0, k1):
@@ -171,6 +172,9 @@ def _run_chunk(k0, k1, model_ptr, data_ptr, qpos, qvel, qacc, sens, xpos, xmat, 
         mj_step_c(model_ptr, data_ptr)
         for i in range(qacc.shape[0]):
             if not math.isfinite(qacc[i]):
+                return k + 1, 1
+        for i in range(warnings.shape[0]):
+            if warnings[i] > 0:
                 return k + 1, 1
     return k1, 0
 
@@ -220,8 +224,9 @@ def run_profile(plant: Plant, profile: Profile, qpos0: np.ndarray, *, should_sto
     """Step the closed loop along a desired profile from qpos0 at rest.
 
     ``stop``: the stop machine's constants (``stoprule.stop_constants``; None: run the whole profile),
-    evaluated every step inside the kernel. ``should_stop(log, k)``, a Python callback, may also end it
-    (checked every ``check_every`` steps, as are MuJoCo's warnings). ``qpos_every > 0`` also records the
+    evaluated every step inside the kernel, as are non-finite states and MuJoCo's warnings (a
+    divergence). ``should_stop(log, k)``, a Python callback, may also end it (checked every
+    ``check_every`` steps; without it the whole run is one call into the kernel, GIL released). ``qpos_every > 0`` also records the
     full qpos every that many steps (for rendering).
     """
     model = plant.model
@@ -239,13 +244,15 @@ def run_profile(plant: Plant, profile: Profile, qpos0: np.ndarray, *, should_sto
     tyre = tyre_constants(plant.robot, model.opt.timestep, wheel_axle_inertia_kg_m2(plant.robot))
     args = (model._address, data._address, data.qpos, data.qvel, data.qacc, data.sensordata, data.xpos, data.xmat,
             data.subtree_com, data.ctrl, prof, consts, state, ix, log, frames, every, data.cvel, data.xfrc_applied, tyre,
-            never_stop() if stop is None else np.ascontiguousarray(stop, dtype=np.float64), initial_stop_state())
-    stop_state = args[-1]
+            never_stop() if stop is None else np.ascontiguousarray(stop, dtype=np.float64), initial_stop_state(),
+            data.warning.number)
+    stop_state = args[-2]
+    chunk = check_every if should_stop is not None else n
     diverged = None
     reason = "cap"
     k = 0
     while k < n:
-        k, status = _run_chunk(k, min(k + check_every, n), *args)
+        k, status = _run_chunk(k, min(k + chunk, n), *args)
         warned = mujoco_warning(data)   # every MuJoCo warning, not only bad accelerations
         if status == 1 or warned:
             diverged = f"simulation diverged ({warned or 'non-finite state'}) at t={k * model.opt.timestep:.4f} s"

@@ -7,7 +7,7 @@ from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
-from numba import njit
+from pawjump.jit import njit
 
 from pawjump.legs import FRONT
 from pawjump.parameters import ACCELERATION_TIME_S
@@ -20,6 +20,8 @@ if TYPE_CHECKING:   # only a type: the metrics need no MuJoCo
 CONTACT_FORCE_N = 0.5        # a wheel or the body touches the ground above this normal force
 CLEAR_OF_GROUND_M = 0.002    # wheel paths count only above this height (contact penetration is ~1 mm)
 MIN_FLIGHT_S = 0.02          # a flight shorter than this is a bounce, not a takeoff
+TAKEOFF_WINDOW_S = 0.45     # the jump's takeoff starts at most this long after the rear legs stop (t_r2):
+                            # a later lift is the rolling robot bouncing (the 1.2 s run of old ended there)
 CHATTER_GAP_M = 0.001        # a tyre whose lowest point is this close to the ground should be touching it
 
 
@@ -143,12 +145,13 @@ def find_flight(time_s: np.ndarray, wheel_touch_n: np.ndarray, after_s: float = 
 
 
 def find_rear_takeoff(time_s: np.ndarray, wheel_touch_n: np.ndarray, front: np.ndarray,
-                      after_s: float = 0.0) -> FlightPhase:
+                      after_s: float = 0.0, before_s: float | None = None) -> FlightPhase:
     """Takeoff of a running jump: the rear wheels leave the ground (for at least MIN_FLIGHT_S) after the
     front wheels have already left it once since ``after_s``. Landing: the rear wheels' next touch.
 
     The front wheels may be down again by then (a bound): stepping onto an obstacle needs each wheel
-    path to pass over its edge, not all four wheels in the air at once.
+    path to pass over its edge, not all four wheels in the air at once. ``before_s``: the takeoff
+    starts at the latest then (None: any time).
     """
     late = time_s > after_s
     front_air = np.all(wheel_touch_n[:, front] < CONTACT_FORCE_N, axis=1) & late
@@ -158,6 +161,8 @@ def find_rear_takeoff(time_s: np.ndarray, wheel_touch_n: np.ndarray, front: np.n
     rear_air = np.all(wheel_touch_n[:, ~front] < CONTACT_FORCE_N, axis=1) & late
     rear_air[:first_front] = False
     for start, stop in _runs(rear_air):
+        if before_s is not None and time_s[start] > before_s:
+            break
         if time_s[stop - 1] - time_s[start] >= MIN_FLIGHT_S:
             return FlightPhase(int(start), int(stop) if stop < len(time_s) else None)
     return FlightPhase(None, None)
@@ -266,15 +271,16 @@ def rear_contact_chatter_fraction(time_s: np.ndarray, wheel_touch_n: np.ndarray,
 
 
 def jump_metrics(trace: Trace, robot: RobotSpec, energy_j: float, diverged: str | None,
-                 brake_start_s: float | None = None) -> tuple[float, str | None, dict]:
+                 brake_start_s: float | None = None, takeoff_by_s: float | None = None) -> tuple[float, str | None, dict]:
     """All metrics of a running jump from its trace; returns (height, failure reason, metrics).
 
     ``brake_start_s``: when the rear wheels switch to omega3 (t_w, plus any rolling time); it starts the
-    window of ``rear_contact_chatter_fraction`` (None: not measured).
+    window of ``rear_contact_chatter_fraction`` (None: not measured). ``takeoff_by_s``: the latest start
+    of the takeoff (t_r2 plus any rolling time plus TAKEOFF_WINDOW_S; None: any time).
     """
     t = trace.time_s
     touch = trace["wheel_normal_force_n"]
-    flight = find_rear_takeoff(t, touch, FRONT, after_s=ACCELERATION_TIME_S)
+    flight = find_rear_takeoff(t, touch, FRONT, after_s=ACCELERATION_TIME_S, before_s=takeoff_by_s)
     reason = failure_reason(trace, flight, diverged)
     rear = ~FRONT
     r = robot.wheel_radius_m

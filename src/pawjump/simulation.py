@@ -24,7 +24,7 @@ from pawjump.metrics import crossing_and_obstacle_metrics, jump_metrics
 from pawjump.model import DEFAULT_TIMESTEP_S, Obstacle, Plant
 from pawjump.parameters import ACCELERATION_TIME_S, JumpParams, ParameterError
 from pawjump.robot import RobotSpec, load_robot
-from pawjump.stoprule import NO_LIFT_MARGIN_S, stop_constants
+from pawjump.stoprule import stop_constants
 from pawjump.trace import Trace
 
 
@@ -102,12 +102,17 @@ class JumpResult:
         return self.trace.to_dataframe()
 
 
+def takeoff_deadline_s(params: JumpParams, scenario: Scenario) -> float:
+    """The latest start of this jump's takeoff: ``metrics.TAKEOFF_WINDOW_S`` after the rear legs stop."""
+    rolling = scenario.timing.rolling_s if scenario.timing is not None else 0.0
+    return params.t_r2 + rolling + M.TAKEOFF_WINDOW_S
+
+
 def jump_stop_rule(params: JumpParams, scenario: Scenario) -> np.ndarray:
     """The stop machine's constants (``pawjump.stoprule``) for this jump in this scenario: the metrics'
-    thresholds, no takeoff once ``NO_LIFT_MARGIN_S`` past the end of the rear leg rotation."""
-    rolling = scenario.timing.rolling_s if scenario.timing is not None else 0.0
+    thresholds and takeoff window."""
     return stop_constants(enabled=True, after_s=ACCELERATION_TIME_S, contact_force_n=M.CONTACT_FORCE_N,
-                          min_flight_s=M.MIN_FLIGHT_S, no_lift_deadline_s=params.t_r2 + rolling + NO_LIFT_MARGIN_S,
+                          min_flight_s=M.MIN_FLIGHT_S, no_lift_deadline_s=takeoff_deadline_s(params, scenario),
                           linger_s=scenario.stop_after_landing_s, settle_s=scenario.settle_s)
 
 
@@ -182,7 +187,8 @@ def simulate(params: JumpParams | Mapping[str, float], *, robot: RobotSpec | str
         return JumpResult(p, 0.0, True, f"simulation diverged: {exc}", {"failed": True, "failure_reason": str(exc)})
     trace = outcome.trace
     rolling = scenario.timing.rolling_s if scenario.timing is not None else 0.0
-    height, reason, metrics = jump_metrics(trace, spec, outcome.energy_j, outcome.diverged, p.t_w + rolling)
+    height, reason, metrics = jump_metrics(trace, spec, outcome.energy_j, outcome.diverged, p.t_w + rolling,
+                                           takeoff_deadline_s(p, scenario))
     if not math.isfinite(height):
         height, reason = 0.0, reason or "non-finite jump height"
     metrics.update(crossing_and_obstacle_metrics(trace, spec, scenario.obstacle, reason is not None))

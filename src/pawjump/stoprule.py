@@ -2,16 +2,17 @@
 
 A run ends as soon as its outcome is certain (issue 10 item 3, issue 13 item 1):
 
-* **failed**: the body flipped (pitch past 90 deg or upside down), the body struck the ground before the
-  landing, or the state diverged (the kernel's own check);
+* **failed**: the body flipped (pitch past 90 deg or upside down) or struck the ground before the
+  landing (the run ends ``fail_grace_s`` later, so that a divergence, which an exploding model shows
+  first as a strike, is still caught and reported), or the state diverged (the kernel's own check);
 * **landed and settled**: the rear wheels left the ground after the front wheels did (for at least
   ``metrics.MIN_FLIGHT_S``: the takeoff of ``metrics.find_rear_takeoff``), came down again (the
   landing), every wheel has touched since, ``linger_s`` has passed since the landing, and the body has
   been quiet (vertical speed and angular rate small, every wheel down but for tyre chatter) for
   ``settle_s``;
-* **no takeoff**: past ``no_lift_deadline_s`` (the end of the rear leg rotation plus a margin: the
-  profile holds every leg from then on) no takeoff has started and the robot has been quiet on four
-  wheels for ``settle_s`` (a robot rolling steadily on four wheels with its legs held does not jump);
+* **no takeoff**: past ``no_lift_deadline_s`` (the latest start of a takeoff the metrics count: the end
+  of the rear leg rotation plus ``metrics.TAKEOFF_WINDOW_S``) no takeoff has started and the rear
+  wheels are down (a later lift is the rolling robot bouncing, not the jump);
 
 and at the latest at the end of the profile (the scenario's duration cap). The rules read the row the
 kernel has just logged, with the same thresholds and comparisons as the metrics read the trace, so the
@@ -27,7 +28,7 @@ import math
 from collections import namedtuple
 
 import numpy as np
-from numba import njit
+from pawjump.jit import njit
 
 from pawjump.legs import FRONT
 from pawjump.trace import C_B_TOUCH, C_PITCH, C_UP, C_W_TOUCH
@@ -47,18 +48,22 @@ STOP_CONSTANTS: tuple[str, ...] = (
     "after_s",              # wheel lifts count only after this time (metrics: ACCELERATION_TIME_S), s
     "contact_force_n",      # a wheel or the body touches above this normal force, N
     "min_flight_s",         # a rear lift shorter than this is a bounce, s
-    "no_lift_deadline_s",   # no takeoff started by this time and the rear wheels down: no takeoff, s
+    "no_lift_deadline_s",   # the latest start of the takeoff (metrics: takeoff_by_s), s
     "linger_s",             # at least this long after the landing, s
     "settle_s",             # the body quiet for this long, s
     "settle_vz_m_s",        # quiet: |vertical speed of the body| below this, m/s
     "settle_rate_rad_s",    # quiet: |angular velocity of the body| below this, rad/s
     "chatter_s",            # quiet: every wheel touched within this long (tyre chatter), s
+    "fail_grace_s",         # a flip or strike ends the run this long later (a divergence, caught in that
+                            # time, is the failure to report: an exploding model strikes first), s
     "front_0", "front_1", "front_2", "front_3",   # 1 for a front leg (legs.FRONT), LEGS order
 )
 SC, N_STOP_CONSTANTS = _layout("StopConstantIndex", STOP_CONSTANTS)
 
 STOP_STATE: tuple[str, ...] = (
     "outcome",              # the stop code once stopped
+    "failed_at",            # step of the first flip or strike (-1: none)
+    "failure",              # its stop code
     "front_seen",           # 1 once both front wheels were off the ground (after after_s)
     "rear_start",           # first step of the current rear-airborne run, -1 when the rear is down
     "takeoff",              # takeoff step (-1: none yet)
@@ -74,18 +79,18 @@ SS, N_STOP_STATE = _layout("StopStateIndex", STOP_STATE)
 SETTLE_VZ_M_S = 0.5        # the suspension rocks on for seconds at ~0.3 m/s and ~2 rad/s: "settled" is
 SETTLE_RATE_RAD_S = 3.0    # back on four wheels, not at rest (docs/benchmarks.md, stop rules)
 CHATTER_S = 0.01
-NO_LIFT_MARGIN_S = 0.05
+FAIL_GRACE_S = 0.02
 
 
 def stop_constants(*, enabled: bool, after_s: float, contact_force_n: float, min_flight_s: float,
                    no_lift_deadline_s: float, linger_s: float, settle_s: float,
                    settle_vz_m_s: float = SETTLE_VZ_M_S, settle_rate_rad_s: float = SETTLE_RATE_RAD_S,
-                   chatter_s: float = CHATTER_S) -> np.ndarray:
+                   chatter_s: float = CHATTER_S, fail_grace_s: float = FAIL_GRACE_S) -> np.ndarray:
     """The stop constants laid out as STOP_CONSTANTS (float64)."""
     values = dict(enabled=float(enabled), after_s=after_s, contact_force_n=contact_force_n,
                   min_flight_s=min_flight_s, no_lift_deadline_s=no_lift_deadline_s, linger_s=linger_s,
                   settle_s=settle_s, settle_vz_m_s=settle_vz_m_s, settle_rate_rad_s=settle_rate_rad_s,
-                  chatter_s=chatter_s)
+                  chatter_s=chatter_s, fail_grace_s=fail_grace_s)
     values.update({f"front_{j}": float(FRONT[j]) for j in range(4)})
     return np.array([values[name] for name in STOP_CONSTANTS], dtype=np.float64)
 
@@ -98,7 +103,7 @@ def never_stop() -> np.ndarray:
 
 def initial_stop_state() -> np.ndarray:
     state = np.zeros(N_STOP_STATE)
-    for name in ("rear_start", "takeoff", "landing", "all_down"):
+    for name in ("rear_start", "takeoff", "landing", "all_down", "failed_at"):
         state[getattr(SS, name)] = -1.0
     for j in range(4):
         state[SS.last_touch_0 + j] = -1e18
@@ -114,11 +119,18 @@ def stop_update(k, log, qvel, sc, ss):
         return RUNNING
     cf = sc[SC.contact_force_n]
     t_now = log[k, 0]
-    if log[k, C_UP] < 0.0 or abs(log[k, C_PITCH]) > math.pi / 2:
-        return FLIPPED
+    if ss[SS.failed_at] >= 0.0:
+        return int(ss[SS.failure]) if t_now - log[int(ss[SS.failed_at]), 0] >= sc[SC.fail_grace_s] else RUNNING
     landed = ss[SS.landing] >= 0.0
-    if not landed and log[k, C_B_TOUCH] > cf:
-        return STRUCK
+    failure = RUNNING
+    if log[k, C_UP] < 0.0 or abs(log[k, C_PITCH]) > math.pi / 2:
+        failure = FLIPPED
+    elif not landed and log[k, C_B_TOUCH] > cf:
+        failure = STRUCK
+    if failure != RUNNING:
+        ss[SS.failed_at] = k
+        ss[SS.failure] = failure
+        return failure if sc[SC.fail_grace_s] <= 0.0 else RUNNING
     late = t_now > sc[SC.after_s]
     front_air = late
     rear_air = late
@@ -135,7 +147,7 @@ def stop_update(k, log, qvel, sc, ss):
     rear_air = rear_air and ss[SS.front_seen] > 0.5
     if not landed and ss[SS.takeoff] < 0.0:
         if rear_air:
-            if ss[SS.rear_start] < 0.0:
+            if ss[SS.rear_start] < 0.0 and t_now <= sc[SC.no_lift_deadline_s]:
                 ss[SS.rear_start] = k
         elif ss[SS.rear_start] >= 0.0:
             start = int(ss[SS.rear_start])
@@ -152,7 +164,7 @@ def stop_update(k, log, qvel, sc, ss):
     ss[SS.quiet] = ss[SS.quiet] + 1.0 if quiet else 0.0
     settled = k > 0 and ss[SS.quiet] * dt >= sc[SC.settle_s]
     if not landed:
-        if ss[SS.rear_start] < 0.0 and t_now > sc[SC.no_lift_deadline_s] and settled:
+        if ss[SS.rear_start] < 0.0 and t_now > sc[SC.no_lift_deadline_s]:
             return NO_TAKEOFF
         return RUNNING
     landing = int(ss[SS.landing])

@@ -32,7 +32,7 @@ def test_a_bad_position_reset_is_a_divergence_not_a_jump():
     plant, profile, qpos0 = S.jump_setup(PRESETS["optimized"], default_robot(), scenario)
     bad = qpos0.copy()
     bad[plant.index.wheel_qpos[0]] = 1e11   # above mjMAXVAL: mjWARN_BADQPOS at the first step
-    outcome = S.run_profile(plant, profile, bad, should_stop=S._landed_stop(scenario.timestep_s, 0.05))
+    outcome = S.run_profile(plant, profile, bad, stop=S.jump_stop_rule(PRESETS["optimized"], scenario))
     assert outcome.diverged is not None and "bad position" in outcome.diverged and "mjWARN_BADQPOS" in outcome.diverged
     _, reason, metrics = jump_metrics(Trace(outcome.log), plant.robot, outcome.energy_j, outcome.diverged)
     assert reason == outcome.diverged and metrics["failed"]
