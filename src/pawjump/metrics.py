@@ -22,6 +22,8 @@ CLEAR_OF_GROUND_M = 0.002    # wheel paths count only above this height (contact
 MIN_FLIGHT_S = 0.02          # a flight shorter than this is a bounce, not a takeoff
 TAKEOFF_WINDOW_S = 0.45     # the jump's takeoff starts at most this long after the rear legs stop (t_r2):
                             # a later lift is the rolling robot bouncing (the 1.2 s run of old ended there)
+JUMP_END_AFTER_LANDING_S = 0.05   # the jump's part of a run ends this long after the landing (once every
+                                  # wheel is down again): its wheel paths and peaks are measured there
 CHATTER_GAP_M = 0.001        # a tyre whose lowest point is this close to the ground should be touching it
 
 
@@ -168,6 +170,23 @@ def find_rear_takeoff(time_s: np.ndarray, wheel_touch_n: np.ndarray, front: np.n
     return FlightPhase(None, None)
 
 
+def jump_window_end(time_s: np.ndarray, wheel_touch_n: np.ndarray, flight: FlightPhase) -> int:
+    """End (exclusive index) of the jump's part of a run: through the landing, until every wheel has
+    touched the ground since it and JUMP_END_AFTER_LANDING_S has passed (the old run's stop rule); the
+    whole trace without a landing. What comes later (rolling on, rocking, bouncing) is not the jump:
+    its wheel paths could cross again and its peaks are the suspension's, not the jump's."""
+    n = len(time_s)
+    if flight.landing_index is None:
+        return n
+    land = flight.landing_index
+    touched = np.maximum.accumulate(wheel_touch_n[land:] >= CONTACT_FORCE_N, axis=0).all(axis=1)
+    if not touched.any():
+        return n
+    all_down = land + int(np.argmax(touched))
+    linger = land + int(np.searchsorted(time_s[land:] - time_s[land], JUMP_END_AFTER_LANDING_S, side="right"))
+    return min(max(all_down, linger) + 1, n)
+
+
 def first_sustained(mask: np.ndarray, time_s: np.ndarray, after_s: float, hold_s: float = MIN_FLIGHT_S) -> int | None:
     """Index of the first True run of ``mask`` after ``after_s`` (s) lasting at least ``hold_s`` (s); None if none."""
     for start, stop in _runs(mask & (time_s > after_s)):
@@ -284,10 +303,12 @@ def jump_metrics(trace: Trace, robot: RobotSpec, energy_j: float, diverged: str 
     reason = failure_reason(trace, flight, diverged)
     rear = ~FRONT
     r = robot.wheel_radius_m
+    end = jump_window_end(t, touch, flight)
+    whole, trace = trace, Trace(trace.data[:end])   # paths and peaks: the jump's part of the run
     wx, wz = trace.data[:, C_W_POS::3][:, :4], trace.data[:, C_W_POS + 2::3][:, :4]
     low = wz - r
     chatter = (None if brake_start_s is None else
-               rear_contact_chatter_fraction(t, touch, low, brake_start_s, flight.takeoff_index))
+               rear_contact_chatter_fraction(t[:end], touch[:end], low, brake_start_s, flight.takeoff_index))
     low = low - low[0]
     height = 0.0
     clearance = 0.0
@@ -310,14 +331,15 @@ def jump_metrics(trace: Trace, robot: RobotSpec, energy_j: float, diverged: str 
         "energy_drawn_j": energy_j,
         "max_body_pitch_rad": float(trace["body_pitch_rad"].max()),
         "rear_contact_chatter_fraction": chatter,
-        **tip_back_metrics(t, touch, low[:, FRONT]),
-        "simulated_time_s": float(t[-1]),
+        **tip_back_metrics(t[:end], touch[:end], low[:, FRONT]),
+        "jump_end_time_s": float(t[end - 1]),
+        "simulated_time_s": float(whole.time_s[-1]),
         "failed": reason is not None,
         "failure_reason": reason,
     }
     if flight.takeoff_index is not None:
         i = flight.takeoff_index
-        v = cg_velocity(t, np.column_stack([trace["cg_x_m"], trace["cg_y_m"], trace["cg_z_m"]]), i)
+        v = cg_velocity(t[:end], np.column_stack([trace["cg_x_m"], trace["cg_y_m"], trace["cg_z_m"]]), i)
         speed, angle = takeoff_velocity_and_angle(v)
         metrics.update(takeoff_time_s=float(t[i]), takeoff_velocity_m_s=speed, takeoff_angle_rad=angle)
         if flight.landing_index is not None:
@@ -329,13 +351,16 @@ def jump_metrics(trace: Trace, robot: RobotSpec, energy_j: float, diverged: str 
 
 
 def crossing_and_obstacle_metrics(trace: Trace, robot: RobotSpec, obstacle: Obstacle | None,
-                                  failed: bool) -> dict[str, Any]:
-    """Where the wheel paths cross (the edge of the tallest step the jump clears) and, with an obstacle
-    in the scene, whether the robot ended up on top of it (all four wheels past its edge, on its top)."""
+                                  failed: bool, jump_end_s: float | None = None) -> dict[str, Any]:
+    """Where the wheel paths cross (the edge of the tallest step the jump clears; paths up to
+    ``jump_end_s``, the ``jump_end_time_s`` metric, None: the whole trace) and, with an obstacle in the
+    scene, whether the robot ended up on top of it (all four wheels past its edge, on its top, at the
+    end of the run)."""
     wx, wz = trace.data[:, C_W_POS::3][:, :4], trace.data[:, C_W_POS + 2::3][:, :4]
     low = wz - robot.wheel_radius_m
     low = low - low[0]
-    x, _ = path_crossing(wx[:, 0], low[:, 0], wx[:, 2], low[:, 2])
+    end = len(low) if jump_end_s is None else int(np.searchsorted(trace.time_s, jump_end_s, side="right"))
+    x, _ = path_crossing(wx[:end, 0], low[:end, 0], wx[:end, 2], low[:end, 2])
     out: dict[str, Any] = {"crossing_x_m": x}
     if obstacle is not None:
         on_top = (wx[-1] > obstacle.distance_m) & (low[-1] > obstacle.height_m - 0.01)

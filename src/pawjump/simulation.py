@@ -10,7 +10,7 @@ from __future__ import annotations
 import math
 import os
 from concurrent.futures import ThreadPoolExecutor
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import Any, Mapping, Sequence
 
 import mujoco
@@ -58,6 +58,14 @@ class Scenario:
             raise ParameterError(f"stop_after_landing_s: must be in [0, 30] s, got {self.stop_after_landing_s}")
         if not (0.0 <= self.settle_s <= 30.0):
             raise ParameterError(f"settle_s: must be in [0, 30] s, got {self.settle_s}")
+
+
+def jump_only(scenario: Scenario | None) -> Scenario:
+    """``scenario`` (None: the default) ending once the jump's part of the run is over (every wheel down
+    again after the landing, ``stop_after_landing_s`` later), without waiting for the body to settle:
+    every metric but ``energy_drawn_j``, ``simulated_time_s`` and ``stop_reason`` is the whole run's
+    (they are measured on the jump's part), at about 2/3 of the simulated time. The optimizers use it."""
+    return replace(scenario or Scenario(), settle_s=0.0)
 
 
 def robot_for_scenario(robot: RobotSpec | str | os.PathLike | None, scenario: Scenario) -> RobotSpec:
@@ -191,7 +199,8 @@ def simulate(params: JumpParams | Mapping[str, float], *, robot: RobotSpec | str
                                            takeoff_deadline_s(p, scenario))
     if not math.isfinite(height):
         height, reason = 0.0, reason or "non-finite jump height"
-    metrics.update(crossing_and_obstacle_metrics(trace, spec, scenario.obstacle, reason is not None))
+    metrics.update(crossing_and_obstacle_metrics(trace, spec, scenario.obstacle, reason is not None,
+                                                 metrics["jump_end_time_s"]))
     metrics["stop_reason"] = outcome.stop_reason
     if scenario.timing is not None:
         metrics["rolling_s"] = scenario.timing.rolling_s

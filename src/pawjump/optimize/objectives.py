@@ -19,7 +19,7 @@ from pawjump.record import Evaluation, measures
 from pawjump.optimize.space import OptimizeError
 from pawjump.parameters import PARAMETER_NAMES, JumpParams, ParameterError
 from pawjump.robot import RobotSpec, RobotSpecError, default_robot
-from pawjump.simulation import simulate, simulate_many
+from pawjump.simulation import jump_only, simulate, simulate_many
 
 
 @dataclass(frozen=True)
@@ -50,7 +50,7 @@ class SimulationObjective:
             except ParameterError as exc:
                 records[i] = Evaluation.failure(f"invalid parameters: {exc}")
         if valid:
-            results = simulate_many([p for _, p in valid], robot=self.robot, scenario=self.scenario, workers=1)
+            results = simulate_many([p for _, p in valid], robot=self.robot, scenario=jump_only(self.scenario), workers=1)
             for (i, _), result in zip(valid, results, strict=True):
                 records[i] = record_from_result(result)
         return records  # type: ignore[return-value]
@@ -152,7 +152,7 @@ class DesignObjective:
             robot = robot_for_design(self.base_robot, **{n: full[n] for n in DESIGN_NAMES})
         except RobotSpecError as exc:
             return Evaluation.failure(f"unbuildable design: {exc}")
-        record = record_from_result(simulate(params, robot=robot, scenario=self.scenario, keep_trace=False))
+        record = record_from_result(simulate(params, robot=robot, scenario=jump_only(self.scenario), keep_trace=False))
         return apply_tipback_penalty(record, self.penalty)
 
 
