@@ -6,7 +6,11 @@ An *evaluator* runs an objective over a batch, a chunk of individuals per task, 
 as it finishes (so the driver can store it at once):
 
 - :class:`InlineEvaluator` (``workers=0``): in this process;
-- :class:`LocalPoolEvaluator` (``workers=N``): a pool of N spawned processes, one chunk per worker;
+- :class:`LocalThreadEvaluator` (``workers=N``, the default local backend): N threads in this process,
+  one chunk per worker (the co-simulation's time loop and path crossings run in numba with the GIL
+  released, so threads use every core without process start-up; docs/benchmarks.md measures both);
+- :class:`LocalPoolEvaluator` (``workers=N, local="processes"``): a pool of N spawned processes, one
+  chunk per worker (isolates a crashing objective);
 - :class:`DaskEvaluator` (``dask=ADDRESS``): chunks submitted to an existing dask.distributed cluster.
 
 The records depend only on the parameter sets, never on the backend or the chunking. A chunk that fails
@@ -128,6 +132,51 @@ class InlineEvaluator:
 
     def close(self) -> None:
         pass
+
+
+class LocalThreadEvaluator:
+    """``workers`` threads in this process; by default one chunk per worker per batch. A chunk that
+    raises has its individuals retried once, each on its own."""
+
+    def __init__(self, objective: Objective, *, workers: int = 2, batch_size: int | None = None) -> None:
+        if int(workers) != workers or workers < 1:
+            raise OptimizeError(f"workers: must be a positive integer for local threads (0 evaluates in-process), got {workers}")
+        _check_batch_size(batch_size)
+        self.objective = objective
+        self.workers = int(workers)
+        self.batch_size = batch_size
+        self.description = f"local threads ({self.workers} workers)"
+        self._executor: ThreadPoolExecutor | None = None
+
+    def evaluate(self, param_sets, on_chunk=None):
+        if self._executor is None:
+            self._executor = ThreadPoolExecutor(max_workers=self.workers)
+        collector = _Collector(len(param_sets), on_chunk)
+        size = self.batch_size or max(1, math.ceil(len(param_sets) / self.workers))
+        futures = {self._executor.submit(run_chunk, self.objective, [dict(param_sets[i]) for i in idx]): idx
+                   for idx in chunk_indices(len(param_sets), size)}
+        failed: dict[int, str] = {}
+        for future in as_completed(futures):
+            indices = futures[future]
+            try:
+                collector.deliver(indices, future.result())
+            except Exception as exc:
+                failed.update({i: _describe(exc) for i in indices})
+        retries = {self._executor.submit(self._retry, dict(param_sets[i]), first): i for i, first in sorted(failed.items())}
+        for future in as_completed(retries):
+            collector.deliver([retries[future]], [future.result()])
+        return collector.done()
+
+    def _retry(self, params: dict[str, float], first: str) -> Evaluation:
+        try:
+            return run_chunk(self.objective, [params])[0]
+        except Exception as exc:
+            return _retry_failure(first, exc)
+
+    def close(self) -> None:
+        if self._executor is not None:
+            self._executor.shutdown(wait=True, cancel_futures=True)
+            self._executor = None
 
 
 class LocalPoolEvaluator:
@@ -261,13 +310,22 @@ class DaskEvaluator:
         self._client.close()
 
 
+LOCAL_BACKENDS = ("threads", "processes")
+DEFAULT_LOCAL = "threads"   # measured faster for the co-simulation: docs/benchmarks.md (bench/throughput.py)
+
+
 def make_evaluator(objective: Objective, *, workers: int = 2, dask: str | None = None, batch_size: int | None = None,
-                   dask_timeout_s: float = 10.0) -> Evaluator:
-    """``dask`` wins over ``workers``; ``workers=0`` evaluates in this process."""
+                   dask_timeout_s: float = 10.0, local: str = DEFAULT_LOCAL) -> Evaluator:
+    """``dask`` wins over ``workers``; ``workers=0`` evaluates in this process; otherwise ``local``
+    (``threads`` or ``processes``) says how the local workers run."""
     if dask:
         return DaskEvaluator(objective, dask, batch_size=batch_size, timeout_s=dask_timeout_s)
     if int(workers) != workers or workers < 0:
         raise OptimizeError(f"workers: must be 0 (in-process) or a positive integer, got {workers}")
     if workers == 0:
         return InlineEvaluator(objective, batch_size=batch_size)
+    if local not in LOCAL_BACKENDS:
+        raise OptimizeError(f"local workers: must be one of {', '.join(LOCAL_BACKENDS)}, got {local!r}")
+    if local == "threads":
+        return LocalThreadEvaluator(objective, workers=workers, batch_size=batch_size)
     return LocalPoolEvaluator(objective, workers=workers, batch_size=batch_size)
