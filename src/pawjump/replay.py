@@ -16,7 +16,7 @@ from pawjump.parameters import JumpParams
 from pawjump.robot import RobotSpec
 from pawjump.kernel import plant_for, run_profile
 from pawjump.manoeuvres import stand_up
-from pawjump.simulation import Scenario, jump_setup
+from pawjump.simulation import Scenario, jump_setup, jump_stop_rule
 from pawjump.trace import Trace
 
 
@@ -45,11 +45,12 @@ def steps_per_frame(fps: float, timestep_s: float) -> int:
 
 def jump_replay(params: JumpParams, robot: RobotSpec, *, scenario: Scenario | None = None,
                 fps: float = 50.0) -> Replay:
-    """The running jump over the scenario's whole duration, recorded at ``fps``."""
+    """The running jump as ``simulate`` runs it (the whole manoeuvre: until it settled or failed, at
+    most the scenario's duration), recorded at ``fps``."""
     scenario = scenario or Scenario()
     plant, profile, qpos0 = jump_setup(params, robot, scenario)
     every = steps_per_frame(fps, scenario.timestep_s)
-    outcome = run_profile(plant, profile, qpos0, qpos_every=every)
+    outcome = run_profile(plant, profile, qpos0, qpos_every=every, stop=jump_stop_rule(params, scenario))
     return Replay(plant, outcome.qpos_frames, every * scenario.timestep_s, outcome.trace, outcome.energy_j,
                   outcome.diverged)
 

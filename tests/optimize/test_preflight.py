@@ -118,7 +118,8 @@ def _children(pid):
 
 @pytest.mark.skipif(not Path("/proc/self/task").exists(), reason="needs Linux /proc to find the workers")
 def test_worker_processes_exit_with_their_parent(tmp_path):
-    args = ["optimize", "--objective", "synthetic:0.2", "--workers", "2", "--population", "10", "--generations", "30",
+    args = ["optimize", "--objective", "synthetic:0.2", "--workers", "2", "--local-workers", "processes",
+            "--population", "10", "--generations", "30",
             "--storage", str(tmp_path / "w.db"), "--json"]
     parent = subprocess.Popen([sys.executable, "-m", "pawjump.cli", *args], stdout=subprocess.DEVNULL,
                               stderr=subprocess.DEVNULL)

@@ -121,7 +121,9 @@ def optimize(
     storage: Optional[str] = typer.Option(None, "--storage", help="SQLAlchemy URL or SQLite file [default: sqlite:///pawjump.db]."),
     study: Optional[str] = typer.Option(None, "--study", help="Study name [default: paw-OPTIMIZER-seedSEED]."),
     resume: bool = typer.Option(False, "--resume", help="Continue the study (same options as the run that started it)."),
-    workers: int = typer.Option(2, "--workers", help="Local worker processes (0: in this process)."),
+    workers: int = typer.Option(2, "--workers", help="Local workers (0: in this process)."),
+    local_workers: str = typer.Option("threads", "--local-workers",
+                                      help="How local workers run: threads (no start-up) or processes (isolated)."),
     dask: Optional[str] = typer.Option(None, "--dask", help="Evaluate on the dask.distributed scheduler at ADDRESS."),
     dask_timeout: float = typer.Option(10.0, "--dask-timeout", help="Seconds to wait for the Dask scheduler."),
     json_out: bool = typer.Option(False, "--json", help="Print one JSON object instead of the table."),
@@ -186,7 +188,7 @@ def _prepare(opts: dict[str, Any]):
     storage = store.open_storage(plan.storage_url)
     preflight.writable_store(storage)
     evaluator = make_evaluator(plan.objective, workers=opts["workers"], dask=opts["dask"], batch_size=opts["batch_size"],
-                               dask_timeout_s=opts["dask_timeout"])
+                               dask_timeout_s=opts["dask_timeout"], local=opts["local_workers"])
     return plan, evaluator
 
 
