@@ -1,0 +1,54 @@
+"""Start-up (issue 10 item 6): every kernel is cached on disk, keyed on the whole package's sources,
+and a read-only install caches in the user's cache directory."""
+
+import os
+import shutil
+import subprocess
+import sys
+import warnings
+from pathlib import Path
+
+from pawjump import kernel, metrics, stoprule
+from pawjump.jit import package_stamp
+
+SRC = Path(__file__).resolve().parents[2] / "src"
+
+
+def test_the_kernels_use_the_package_wide_cache_stamp():
+    for fn in (kernel._run_chunk, kernel._control_step, stoprule.stop_update, metrics._crossings):
+        locator = fn._cache._impl.locator
+        assert type(locator).__name__.startswith("Pawjump"), fn
+        assert locator.get_source_stamp() == package_stamp()
+
+
+def test_the_time_loop_can_be_cached():
+    """_run_chunk calls MuJoCo as numba external functions, not ctypes pointers (which numba refuses to
+    cache: 'Cannot cache compiled function ... dynamic globals')."""
+    from pawjump.parameters import PRESETS
+    from pawjump.simulation import Scenario, simulate
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")   # a NumbaWarning about caching fails the test
+        simulate(PRESETS["manual"], scenario=Scenario(duration_s=0.2), keep_trace=False)
+    assert kernel._run_chunk._cache._cache_path
+
+
+def test_a_read_only_install_caches_in_the_user_cache(tmp_path):
+    """A copy of the package, read-only (os.access says so also to root, who writes through file
+    modes): the kernels' cache goes to ~/.cache/pawjump/numba and the first run writes it there."""
+    site = tmp_path / "site"
+    shutil.copytree(SRC / "pawjump", site / "pawjump", ignore=shutil.ignore_patterns("__pycache__"))
+    for root, dirs, files in os.walk(site):
+        for name in dirs + files:
+            os.chmod(os.path.join(root, name), 0o555)
+    env = {k: v for k, v in os.environ.items() if k != "NUMBA_CACHE_DIR"}
+    env.update(PYTHONPATH=str(site), HOME=str(tmp_path / "home"), XDG_CACHE_HOME="")
+    code = ("import os; real = os.access; os.access = lambda p, m, **k: False if str(p).startswith("
+            f"{str(site)!r}) else real(p, m, **k);"
+            "import pawjump; from pawjump.simulation import simulate, Scenario;"
+            "simulate(pawjump.PRESETS['manual'], scenario=Scenario(duration_s=0.2)); print(os.environ['NUMBA_CACHE_DIR'])")
+    out = subprocess.run([sys.executable, "-W", "error::UserWarning", "-c", code], env=env, capture_output=True,
+                         text=True, check=True)
+    cache = Path(out.stdout.strip())
+    assert cache == tmp_path / "home" / ".cache" / "pawjump" / "numba"
+    assert any(cache.rglob("*.nbi"))
