@@ -11,7 +11,7 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
-from numba import njit
+from pawjump.jit import njit
 
 from pawjump.model import wheel_axle_inertia_kg_m2
 from pawjump.robot import RobotSpec

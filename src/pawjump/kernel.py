@@ -17,7 +17,7 @@ from functools import lru_cache
 
 import mujoco
 import numpy as np
-from numba import njit
+from pawjump.jit import njit
 
 from pawjump.control import PROFILE_BLOCKS, Profile, pid_torque
 from pawjump.drivetrain import (CONSTANT_NAMES, battery_voltage, drivetrain_constants, hip_amp_motor_step,
@@ -29,6 +29,7 @@ from pawjump.robot import RobotSpec
 from pawjump.trace import (C_B_TOUCH, C_BODY, C_CG, C_COMPRESSION, C_HIP_ANGLE, C_HIP_DES, C_HIP_I, C_HIP_T, C_IB,
                            C_PITCH, C_SHAFT, C_UP, C_VB, C_W_DES, C_W_POS, C_W_SPEED, C_W_TOUCH, C_WHEEL_I,
                            C_WHEEL_T, LOG_COLUMNS, Trace)
+from pawjump.stoprule import OUTCOME_NAMES, SS, initial_stop_state, never_stop, stop_update
 from pawjump.tyre import apply_tyre_friction, tyre_constants
 from pawjump.trace import C_HIP_I_END, C_HIP_RATE, C_HIP_V, C_W_DUTY
 
@@ -150,22 +151,31 @@ def _control_step(k, qpos, qvel, sensordata, xpos, xmat, subtree_com, ctrl, prof
     return 0
 
 
-@njit(nogil=True)
+@njit(cache=True, nogil=True)
 def _run_chunk(k0, k1, model_ptr, data_ptr, qpos, qvel, qacc, sens, xpos, xmat, com, ctrl, prof, consts, state,
-               ix, log, frames, every, cvel, xfrc, tyre_consts):
-    """Steps k0..k1-1; returns (next k, status): status 1 = non-finite state, 0 = fine. Before each
-    ``mj_step`` the tyre-floor friction (``pawjump.tyre``) is applied from the current velocities."""
+               ix, log, frames, every, cvel, xfrc, tyre_consts, stop_consts, stop_state, warnings):
+    """Steps k0..k1-1; returns (next k, status): status 1 = non-finite state or a MuJoCo warning
+    (``warnings``: the view of ``data.warning.number``, checked after every step), 2 = the stop rule
+    (``pawjump.stoprule``) ended the run after logging row next k - 1, 0 = fine. Before each ``mj_step``
+    the tyre-floor friction (``pawjump.tyre``) is applied from the current velocities."""
     for k in range(k0, k1):
         if every > 0 and k % every == 0:
             frames[k // every, :] = qpos
         if _control_step(k, qpos, qvel, sens, xpos, xmat, com, ctrl, prof, consts, state, ix, log):
             return k, 1
+        code = stop_update(k, log, qvel, stop_consts, stop_state)
+        if code != 0:
+            stop_state[SS.outcome] = code
+            return k + 1, 2
         mj_com_vel_c(model_ptr, data_ptr)
         apply_tyre_friction(xpos, cvel, com, sens, xfrc, ix[IX.wheel_body:IX.wheel_body + 4],
                             ix[IX.wheel_touch_adr:IX.wheel_touch_adr + 4], ix[IX.root_body], tyre_consts)
         mj_step_c(model_ptr, data_ptr)
         for i in range(qacc.shape[0]):
             if not math.isfinite(qacc[i]):
+                return k + 1, 1
+        for i in range(warnings.shape[0]):
+            if warnings[i] > 0:
                 return k + 1, 1
     return k1, 0
 
@@ -207,14 +217,17 @@ class ClosedLoop:
     log: np.ndarray         # (n steps, LOG_COLUMNS)
     frames: np.ndarray      # qpos every ``every`` steps
     every: int
+    stop_state: np.ndarray  # the stop machine's state (pawjump.stoprule)
 
     def step(self, k0: int, k1: int) -> tuple[int, int]:
         """Steps k0..k1-1 (control, tyre law, mj_step); returns _run_chunk's (next k, status)."""
         return _run_chunk(k0, k1, *self.args)
 
 
-def closed_loop(plant: Plant, profile: Profile, data: mujoco.MjData, *, qpos_every: int = 0) -> ClosedLoop:
-    """The closed loop of ``plant`` (whose model ``data`` belongs to) along ``profile``, at step 0."""
+def closed_loop(plant: Plant, profile: Profile, data: mujoco.MjData, *, qpos_every: int = 0,
+                stop: np.ndarray | None = None) -> ClosedLoop:
+    """The closed loop of ``plant`` (whose model ``data`` belongs to) along ``profile``, at step 0;
+    ``stop``: the stop machine's constants (None: never stop)."""
     model = plant.model
     n = len(profile.time_s)
     prof = profile.packed()
@@ -226,8 +239,10 @@ def closed_loop(plant: Plant, profile: Profile, data: mujoco.MjData, *, qpos_eve
     frames = np.zeros(((n + every - 1) // every if every else 1, model.nq))
     tyre = tyre_constants(plant.robot, model.opt.timestep, wheel_axle_inertia_kg_m2(plant.robot))
     args = (model._address, data._address, data.qpos, data.qvel, data.qacc, data.sensordata, data.xpos, data.xmat,
-            data.subtree_com, data.ctrl, prof, consts, state, ix, log, frames, every, data.cvel, data.xfrc_applied, tyre)
-    return ClosedLoop(args=args, state=state, log=log, frames=frames, every=every)
+            data.subtree_com, data.ctrl, prof, consts, state, ix, log, frames, every, data.cvel, data.xfrc_applied, tyre,
+            never_stop() if stop is None else np.ascontiguousarray(stop, dtype=np.float64), initial_stop_state(),
+            data.warning.number)
+    return ClosedLoop(args=args, state=state, log=log, frames=frames, every=every, stop_state=args[-2])
 
 
 @dataclass(frozen=True)
@@ -236,6 +251,7 @@ class RunOutcome:
     energy_j: float
     diverged: str | None
     qpos_frames: np.ndarray | None = None
+    stop_reason: str = "cap"   # what ended the run: a stoprule.OUTCOME_NAMES value, "diverged" or "callback"
 
     @property
     def trace(self) -> Trace:
@@ -243,11 +259,16 @@ class RunOutcome:
 
 
 def run_profile(plant: Plant, profile: Profile, qpos0: np.ndarray, *, should_stop=None,
-                check_every: int = 40, qpos_every: int = 0, qvel0: np.ndarray | None = None) -> RunOutcome:
+                check_every: int = 40, qpos_every: int = 0, qvel0: np.ndarray | None = None,
+                stop: np.ndarray | None = None) -> RunOutcome:
     """Step the closed loop along a desired profile from qpos0, at rest or moving with ``qvel0`` (a
-    rolling start). ``should_stop(log, k)`` may end it.
+    rolling start).
 
-    ``qpos_every > 0`` also records the full qpos every that many steps (for rendering).
+    ``stop``: the stop machine's constants (``stoprule.stop_constants``; None: run the whole profile),
+    evaluated every step inside the kernel, as are non-finite states and MuJoCo's warnings (a
+    divergence). ``should_stop(log, k)``, a Python callback, may also end it (checked every
+    ``check_every`` steps; without it the whole run is one call into the kernel, GIL released). ``qpos_every > 0`` also records the
+    full qpos every that many steps (for rendering).
     """
     model = plant.model
     data = mujoco.MjData(model)
@@ -256,18 +277,25 @@ def run_profile(plant: Plant, profile: Profile, qpos0: np.ndarray, *, should_sto
         data.qvel[:] = qvel0
     mujoco.mj_forward(model, data)
     n = len(profile.time_s)
-    loop = closed_loop(plant, profile, data, qpos_every=qpos_every)
-    state, log, frames, every = loop.state, loop.log, loop.frames, loop.every
+    loop = closed_loop(plant, profile, data, qpos_every=qpos_every, stop=stop)
+    state, log, frames, every, stop_state = loop.state, loop.log, loop.frames, loop.every, loop.stop_state
+    chunk = check_every if should_stop is not None else n
     diverged = None
+    reason = "cap"
     k = 0
     while k < n:
-        k, status = loop.step(k, min(k + check_every, n))
+        k, status = loop.step(k, min(k + chunk, n))
         warned = mujoco_warning(data)   # every MuJoCo warning, not only bad accelerations
-        if status or warned:
+        if status == 1 or warned:
             diverged = f"simulation diverged ({warned or 'non-finite state'}) at t={k * model.opt.timestep:.4f} s"
+            reason = "diverged"
+            break
+        if status == 2:
+            reason = OUTCOME_NAMES[int(stop_state[SS.outcome])]
             break
         if should_stop is not None and should_stop(log, k - 1):
+            reason = "callback"
             break
     k = max(k - 1, 0)
     return RunOutcome(log=log[: k + 1], energy_j=float(state[S.energy]), diverged=diverged,
-                      qpos_frames=frames[: k // every + 1] if every else None)
+                      qpos_frames=frames[: k // every + 1] if every else None, stop_reason=reason)

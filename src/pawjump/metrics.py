@@ -7,7 +7,7 @@ from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
-from numba import njit
+from pawjump.jit import njit
 
 from pawjump.legs import FRONT
 from pawjump.parameters import ACCELERATION_TIME_S
@@ -21,27 +21,49 @@ if TYPE_CHECKING:   # only a type: the metrics need no MuJoCo
 CONTACT_FORCE_N = 0.5        # a wheel or the body touches the ground above this normal force
 CLEAR_OF_GROUND_M = 0.002    # wheel paths count only above this height (contact penetration is ~1 mm)
 MIN_FLIGHT_S = 0.02          # a flight shorter than this is a bounce, not a takeoff
+TAKEOFF_WINDOW_S = 0.45     # the jump's takeoff starts at most this long after the rear legs stop (t_r2):
+                            # a later lift is the rolling robot bouncing (the 1.2 s run of old ended there)
+JUMP_END_AFTER_LANDING_S = 0.05   # the jump's part of a run ends this long after the landing (once every
+                                  # wheel is down again): its wheel paths and peaks are measured there
 CHATTER_GAP_M = 0.001        # a tyre whose lowest point is this close to the ground should be touching it
+
+
+@njit(cache=True, nogil=True)
+def _airborne_segments(h, clear):
+    """Indices i of the segments (i, i+1) of a path whose two ends are both above ``clear``."""
+    out = np.empty(max(len(h) - 1, 0), dtype=np.int64)
+    n = 0
+    for i in range(len(h) - 1):
+        if h[i] > clear and h[i + 1] > clear:
+            out[n] = i
+            n += 1
+    return out[:n]
 
 
 @njit(cache=True, nogil=True)
 def _crossings(px, ph, qx, qh, clear):
     """Points (k, 2) where the polylines (px, ph) and (qx, qh) cross, using only segments whose two ends
-    are both above ``clear`` (so a path is never bridged across a touchdown). Bounding boxes first."""
+    are both above ``clear`` (so a path is never bridged across a touchdown). Bounding boxes first.
+    Points come in the order of (segment of p, segment of q)."""
     out = []
-    for i in range(len(px) - 1):
-        if not (ph[i] > clear and ph[i + 1] > clear):
-            continue
+    q_air = _airborne_segments(qh, clear)
+    # bounding boxes of the airborne q segments, computed once
+    qx0 = np.empty(len(q_air))
+    qx1 = np.empty(len(q_air))
+    qy0 = np.empty(len(q_air))
+    qy1 = np.empty(len(q_air))
+    for n in range(len(q_air)):
+        j = q_air[n]
+        qx0[n], qx1[n] = min(qx[j], qx[j + 1]), max(qx[j], qx[j + 1])
+        qy0[n], qy1[n] = min(qh[j], qh[j + 1]), max(qh[j], qh[j + 1])
+    for i in _airborne_segments(ph, clear):
         ax0, ax1 = min(px[i], px[i + 1]), max(px[i], px[i + 1])
         ay0, ay1 = min(ph[i], ph[i + 1]), max(ph[i], ph[i + 1])
         rx, ry = px[i + 1] - px[i], ph[i + 1] - ph[i]
-        for j in range(len(qx) - 1):
-            if not (qh[j] > clear and qh[j + 1] > clear):
+        for n in range(len(q_air)):
+            if qx1[n] < ax0 or qx0[n] > ax1 or qy1[n] < ay0 or qy0[n] > ay1:
                 continue
-            if max(qx[j], qx[j + 1]) < ax0 or min(qx[j], qx[j + 1]) > ax1:
-                continue
-            if max(qh[j], qh[j + 1]) < ay0 or min(qh[j], qh[j + 1]) > ay1:
-                continue
+            j = q_air[n]
             sx, sy = qx[j + 1] - qx[j], qh[j + 1] - qh[j]
             cross = rx * sy - ry * sx
             if abs(cross) <= 1e-15:
@@ -126,12 +148,13 @@ def find_flight(time_s: np.ndarray, wheel_touch_n: np.ndarray, after_s: float = 
 
 
 def find_rear_takeoff(time_s: np.ndarray, wheel_touch_n: np.ndarray, front: np.ndarray,
-                      after_s: float = 0.0) -> FlightPhase:
+                      after_s: float = 0.0, before_s: float | None = None) -> FlightPhase:
     """Takeoff of a running jump: the rear wheels leave the ground (for at least MIN_FLIGHT_S) after the
     front wheels have already left it once since ``after_s``. Landing: the rear wheels' next touch.
 
     The front wheels may be down again by then (a bound): stepping onto an obstacle needs each wheel
-    path to pass over its edge, not all four wheels in the air at once.
+    path to pass over its edge, not all four wheels in the air at once. ``before_s``: the takeoff
+    starts at the latest then (None: any time).
     """
     late = time_s > after_s
     front_air = np.all(wheel_touch_n[:, front] < CONTACT_FORCE_N, axis=1) & late
@@ -141,9 +164,28 @@ def find_rear_takeoff(time_s: np.ndarray, wheel_touch_n: np.ndarray, front: np.n
     rear_air = np.all(wheel_touch_n[:, ~front] < CONTACT_FORCE_N, axis=1) & late
     rear_air[:first_front] = False
     for start, stop in _runs(rear_air):
+        if before_s is not None and time_s[start] > before_s:
+            break
         if time_s[stop - 1] - time_s[start] >= MIN_FLIGHT_S:
             return FlightPhase(int(start), int(stop) if stop < len(time_s) else None)
     return FlightPhase(None, None)
+
+
+def jump_window_end(time_s: np.ndarray, wheel_touch_n: np.ndarray, flight: FlightPhase) -> int:
+    """End (exclusive index) of the jump's part of a run: through the landing, until every wheel has
+    touched the ground since it and JUMP_END_AFTER_LANDING_S has passed (the old run's stop rule); the
+    whole trace without a landing. What comes later (rolling on, rocking, bouncing) is not the jump:
+    its wheel paths could cross again and its peaks are the suspension's, not the jump's."""
+    n = len(time_s)
+    if flight.landing_index is None:
+        return n
+    land = flight.landing_index
+    touched = np.maximum.accumulate(wheel_touch_n[land:] >= CONTACT_FORCE_N, axis=0).all(axis=1)
+    if not touched.any():
+        return n
+    all_down = land + int(np.argmax(touched))
+    linger = land + int(np.searchsorted(time_s[land:] - time_s[land], JUMP_END_AFTER_LANDING_S, side="right"))
+    return min(max(all_down, linger) + 1, n)
 
 
 def first_sustained(mask: np.ndarray, time_s: np.ndarray, after_s: float, hold_s: float = MIN_FLIGHT_S) -> int | None:
@@ -255,24 +297,27 @@ def rear_contact_chatter_fraction(time_s: np.ndarray, wheel_touch_n: np.ndarray,
 
 
 def jump_metrics(trace: Trace, robot: RobotSpec, energy_j: float, diverged: str | None,
-                 brake_start_s: float | None = None, *,
+                 brake_start_s: float | None = None, takeoff_by_s: float | None = None, *,
                  allowed_body_contact: np.ndarray | None = None) -> tuple[float, str | None, dict]:
     """All metrics of a running jump from its trace; returns (height, failure reason, metrics).
 
     ``brake_start_s``: when the rear wheels switch to omega3 (t_w, plus any rolling time); it starts the
-    window of ``rear_contact_chatter_fraction`` (None: not measured). ``allowed_body_contact``: as
-    `failure_reason`.
+    window of ``rear_contact_chatter_fraction`` (None: not measured). ``takeoff_by_s``: the latest start
+    of the takeoff (t_r2 plus any rolling time plus TAKEOFF_WINDOW_S; None: any time).
+    ``allowed_body_contact``: as `failure_reason`.
     """
     t = trace.time_s
     touch = trace["wheel_normal_force_n"]
-    flight = find_rear_takeoff(t, touch, FRONT, after_s=ACCELERATION_TIME_S)
+    flight = find_rear_takeoff(t, touch, FRONT, after_s=ACCELERATION_TIME_S, before_s=takeoff_by_s)
     reason = failure_reason(trace, flight, diverged, allowed_body_contact)
     rear = ~FRONT
     r = robot.wheel_radius_m
+    end = jump_window_end(t, touch, flight)
+    whole, trace = trace, Trace(trace.data[:end])   # paths and peaks: the jump's part of the run
     wx, wz = trace.data[:, C_W_POS::3][:, :4], trace.data[:, C_W_POS + 2::3][:, :4]
     low = wz - r
     chatter = (None if brake_start_s is None else
-               rear_contact_chatter_fraction(t, touch, low, brake_start_s, flight.takeoff_index))
+               rear_contact_chatter_fraction(t[:end], touch[:end], low, brake_start_s, flight.takeoff_index))
     low = low - low[0]
     height = 0.0
     clearance = 0.0
@@ -295,14 +340,15 @@ def jump_metrics(trace: Trace, robot: RobotSpec, energy_j: float, diverged: str 
         "energy_drawn_j": energy_j,
         "max_body_pitch_rad": float(trace["body_pitch_rad"].max()),
         "rear_contact_chatter_fraction": chatter,
-        **tip_back_metrics(t, touch, low[:, FRONT]),
-        "simulated_time_s": float(t[-1]),
+        **tip_back_metrics(t[:end], touch[:end], low[:, FRONT]),
+        "jump_end_time_s": float(t[end - 1]),
+        "simulated_time_s": float(whole.time_s[-1]),
         "failed": reason is not None,
         "failure_reason": reason,
     }
     if flight.takeoff_index is not None:
         i = flight.takeoff_index
-        v = cg_velocity(t, np.column_stack([trace["cg_x_m"], trace["cg_y_m"], trace["cg_z_m"]]), i)
+        v = cg_velocity(t[:end], np.column_stack([trace["cg_x_m"], trace["cg_y_m"], trace["cg_z_m"]]), i)
         speed, angle = takeoff_velocity_and_angle(v)
         metrics.update(takeoff_time_s=float(t[i]), takeoff_velocity_m_s=speed, takeoff_angle_rad=angle)
         if flight.landing_index is not None:
@@ -314,13 +360,16 @@ def jump_metrics(trace: Trace, robot: RobotSpec, energy_j: float, diverged: str 
 
 
 def crossing_and_obstacle_metrics(trace: Trace, robot: RobotSpec, obstacle: Obstacle | None,
-                                  failed: bool) -> dict[str, Any]:
-    """Where the wheel paths cross (the edge of the tallest step the jump clears) and, with an obstacle
-    in the scene, whether the robot ended up on top of it (all four wheels past its edge, on its top)."""
+                                  failed: bool, jump_end_s: float | None = None) -> dict[str, Any]:
+    """Where the wheel paths cross (the edge of the tallest step the jump clears; paths up to
+    ``jump_end_s``, the ``jump_end_time_s`` metric, None: the whole trace) and, with an obstacle in the
+    scene, whether the robot ended up on top of it (all four wheels past its edge, on its top, at the
+    end of the run)."""
     wx, wz = trace.data[:, C_W_POS::3][:, :4], trace.data[:, C_W_POS + 2::3][:, :4]
     low = wz - robot.wheel_radius_m
     low = low - low[0]
-    x, _ = path_crossing(wx[:, 0], low[:, 0], wx[:, 2], low[:, 2])
+    end = len(low) if jump_end_s is None else int(np.searchsorted(trace.time_s, jump_end_s, side="right"))
+    x, _ = path_crossing(wx[:end, 0], low[:end, 0], wx[:end, 2], low[:end, 2])
     out: dict[str, Any] = {"crossing_x_m": x}
     if obstacle is not None:
         on_top = (wx[-1] > obstacle.distance_m) & (low[-1] > obstacle.height_m - 0.01)
