@@ -24,7 +24,9 @@ class Evaluation:
     ``metrics``: the evaluation's other JSON-able scalar measures (not height, failed or reason);
     ``wall_time_s``: the worker's time for it. Its place in a run, set by the driver before it is stored:
     ``params`` (the values asked), ``generation``, ``individual`` (position in the batch), ``optimizer``;
-    ``number``: the trial number, once read back from the store.
+    ``number``: the trial number, once read back from the store. ``value``: the value the optimizer is
+    told and the store's trial value when it is not the height (the step clearance, a robust statistic;
+    see ``pawjump.optimize.scoring``); None: the height.
     """
 
     height_m: float
@@ -37,6 +39,7 @@ class Evaluation:
     individual: int | None = None
     optimizer: str | None = None
     number: int | None = None
+    value: float | None = None
 
     @classmethod
     def failure(cls, reason: str) -> "Evaluation":
@@ -45,7 +48,13 @@ class Evaluation:
     @property
     def score(self) -> float:
         """The height an optimizer is told: 0.0 for a failed or non-finite evaluation."""
-        return self.height_m if not self.failed and math.isfinite(self.height_m) else 0.0
+        value = self.objective_value
+        return value if not self.failed and math.isfinite(value) else 0.0
+
+    @property
+    def objective_value(self) -> float:
+        """The optimized value: ``value`` when set, else the height (m)."""
+        return float(self.height_m if self.value is None else self.value)
 
     def placed(self, *, params: Mapping[str, float], generation: int, individual: int, optimizer: str) -> "Evaluation":
         """This evaluation at its place in a run (what the store needs to write it)."""

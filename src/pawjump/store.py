@@ -2,7 +2,9 @@
 
 One record type in and out: :class:`pawjump.record.Evaluation` (the store imports nothing else of pawjump).
 Schema (docs/CONTRACTS.md): ``trial.params`` holds the parameter names (plus design variables in design
-runs); COMPLETE trials have ``value = jump_height_m``; ``user_attrs`` hold every metric of the evaluation,
+runs); COMPLETE trials have ``value`` = the optimized value (``jump_height_m`` by default; the study's
+metric name says which: ``step_clearance_m``, or a robust statistic such as ``q10(step_clearance_m)``);
+``user_attrs`` always hold ``jump_height_m`` and every metric of the evaluation (``step_clearance_m`` among them),
 ``generation``, ``individual`` (position in the generation's batch), ``optimizer`` and ``wall_time_s``.
 Failed simulations are FAIL trials with user_attr ``failure_reason``. The study's user_attr
 ``pawjump_config`` records the settings a resume must match.
@@ -144,6 +146,7 @@ def open_study(
     *,
     config: Mapping[str, Any],
     resume: bool,
+    objective_name: str | None = None,
 ) -> optuna.Study:
     """Create the study (``resume=False``) or reopen it (``resume=True``) and check its settings.
 
@@ -159,7 +162,7 @@ def open_study(
         study = optuna.load_study(study_name=study_name, storage=storage)
         _check_config(study_name, study.user_attrs.get(CONFIG_ATTR), config)
         if study.metric_names is None:   # a study written before the objective was named
-            name_objective(study)
+            name_objective(study, objective_name)
         return study
     if exists:
         n = len(optuna.load_study(study_name=study_name, storage=storage).get_trials(deepcopy=False))
@@ -170,18 +173,19 @@ def open_study(
     with _quiet():
         study = optuna.create_study(storage=storage, study_name=study_name, direction="maximize")
     study.set_user_attr(CONFIG_ATTR, config)
-    name_objective(study)
+    name_objective(study, objective_name)
     return study
 
 
 OBJECTIVE_NAME = "jump_height_m"
 
 
-def name_objective(study: optuna.Study) -> None:
-    """Name the study's one objective ``jump_height_m`` (optuna-dashboard shows it instead of "Objective 0")."""
+def name_objective(study: optuna.Study, name: str | None = None) -> None:
+    """Name the study's one objective (default ``jump_height_m``; optuna-dashboard shows it instead of
+    "Objective 0"): the value its COMPLETE trials hold."""
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", optuna.exceptions.ExperimentalWarning)
-        study.set_metric_names([OBJECTIVE_NAME])
+        study.set_metric_names([name or OBJECTIVE_NAME])
 
 
 @contextlib.contextmanager
@@ -230,6 +234,7 @@ def trial_user_attrs(record: Evaluation) -> dict[str, Any]:
         optimizer=record.optimizer,
         wall_time_s=float(record.wall_time_s),
     )
+    attrs["jump_height_m"] = float(record.height_m) if math.isfinite(float(record.height_m)) else 0.0
     if record.failed:
         attrs["failure_reason"] = record.failure_reason or "unknown"
     return attrs
@@ -246,7 +251,7 @@ def trial_distributions(record: Evaluation, bounds: Bounds) -> dict[str, FloatDi
 
 
 def _is_complete(record: Evaluation) -> bool:
-    return not record.failed and math.isfinite(float(record.height_m))
+    return not record.failed and math.isfinite(record.objective_value)
 
 
 def trial_times(records: Sequence[Evaluation], end: _dt.datetime) -> list[tuple[_dt.datetime, _dt.datetime]]:
@@ -274,7 +279,7 @@ def frozen_trial(record: Evaluation, bounds: Bounds,
     start, end = times or trial_times([record], _now_utc())[0]
     trial = optuna.trial.create_trial(
         state=TrialState.COMPLETE if complete else TrialState.FAIL,
-        value=float(record.height_m) if complete else None,
+        value=record.objective_value if complete else None,
         params={k: float(v) for k, v in record.params.items()},
         distributions=trial_distributions(record, bounds),
         user_attrs=trial_user_attrs(_failed_if_not_finite(record)),
@@ -284,9 +289,9 @@ def frozen_trial(record: Evaluation, bounds: Bounds,
 
 
 def _failed_if_not_finite(record: Evaluation) -> Evaluation:
-    if record.failed or math.isfinite(float(record.height_m)):
+    if record.failed or math.isfinite(record.objective_value):
         return record
-    return replace(record, failed=True, failure_reason=f"non-finite height {record.height_m}")
+    return replace(record, failed=True, failure_reason=f"non-finite objective value {record.objective_value}")
 
 
 def add_trials(study: optuna.Study, records: Sequence[Evaluation], bounds: Bounds) -> None:
@@ -339,7 +344,7 @@ def _bulk_insert(storage: optuna.storages.RDBStorage, study_id: int, records: Se
         for offset, record in enumerate(records):
             trial_id = ids[number + offset]
             if _is_complete(record):
-                values.append(dict(trial_id=trial_id, objective=0, value=float(record.height_m),
+                values.append(dict(trial_id=trial_id, objective=0, value=record.objective_value,
                                    value_type=models.TrialValueModel.TrialValueType.FINITE))
             for name, dist in trial_distributions(record, bounds).items():
                 params.append(dict(trial_id=trial_id, param_name=name, param_value=float(record.params[name]),
@@ -379,10 +384,12 @@ def load_evaluations(study: optuna.Study) -> list[Evaluation]:
         if "generation" not in attrs or "individual" not in attrs:
             continue
         failed = trial.state == TrialState.FAIL
+        named = "jump_height_m" in attrs   # written since the objective could be other than the height
         metrics = measures({k: v for k, v in attrs.items() if k not in RESERVED_ATTRS})  # older studies: copies
         out.append(
             Evaluation(
-                height_m=0.0 if failed else float(trial.value),
+                height_m=0.0 if failed else float(attrs["jump_height_m"] if named else trial.value),
+                value=None if failed or not named else float(trial.value),
                 failed=failed,
                 failure_reason=attrs.get("failure_reason") if failed else None,
                 metrics=metrics,
@@ -397,11 +404,12 @@ def load_evaluations(study: optuna.Study) -> list[Evaluation]:
     return out
 
 
-_FIRST_COLUMNS = ("number", "state", "jump_height_m", "failure_reason", "generation", "individual", "optimizer", "wall_time_s")
+_FIRST_COLUMNS = ("number", "state", "jump_height_m", "objective_value", "failure_reason", "generation", "individual", "optimizer", "wall_time_s")
 
 
 def trials_dataframe(storage: str | optuna.storages.BaseStorage | None, study_name: str) -> pd.DataFrame:
-    """One row per trial: number, state, jump_height_m (0.0 for failed), failure_reason, generation,
+    """One row per trial: number, state, jump_height_m (0.0 for failed), objective_value (the trial's value:
+    the optimized value, None for failed), failure_reason, generation,
     individual, optimizer, wall_time_s, the parameter columns (study order), then every other metric."""
     storage = _as_storage(storage)
     try:
@@ -433,7 +441,8 @@ def _trial_row(trial: optuna.trial.FrozenTrial) -> dict[str, Any]:
     row.update(
         number=trial.number,
         state=trial.state.name,
-        jump_height_m=float(trial.value) if complete and trial.value is not None else 0.0,
+        jump_height_m=_height(trial, complete),
+        objective_value=float(trial.value) if complete and trial.value is not None else None,
         failure_reason=attrs.get("failure_reason") if not complete else None,
         generation=attrs.get("generation"),
         individual=attrs.get("individual"),
@@ -441,6 +450,15 @@ def _trial_row(trial: optuna.trial.FrozenTrial) -> dict[str, Any]:
         wall_time_s=attrs.get("wall_time_s"),
     )
     return row
+
+
+def _height(trial: optuna.trial.FrozenTrial, complete: bool) -> float:
+    """The jump height of a trial: its user_attr (any objective) or, in older studies, its value."""
+    if not complete:
+        return 0.0
+    if "jump_height_m" in trial.user_attrs:
+        return float(trial.user_attrs["jump_height_m"])
+    return float(trial.value) if trial.value is not None else 0.0
 
 
 def group_by_generation(evaluations: Iterable[Evaluation]) -> dict[int, dict[int, Evaluation]]:

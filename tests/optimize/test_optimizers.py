@@ -9,7 +9,8 @@ from pawjump.optimize.space import OptimizeError
 # per optimizer: (population, generations) giving it a fair small budget on the 8-D bowl. optuna-gp fits a
 # GP per asked point (~1 s each on this machine), so it gets the smallest budget that still reaches the
 # 90 % mark (6 x 6; 6 x 4 reaches 0.167 of 0.2 m), and the property tests below run it for 2 generations.
-BUDGET = {"ga": (20, 25), "cmaes": (12, 25), "tpe": (10, 20), "gp": (10, 12), "optuna-gp": (6, 6)}
+BUDGET = {"ga": (20, 25), "cmaes": (12, 25), "tpe": (10, 20), "gp": (10, 12), "optuna-gp": (6, 6),
+          "cmaes-ipop": (12, 25), "auto": (16, 25)}   # auto: its own batch sizes (16 in the global phase)
 
 
 def _loop(optimizer, objective):

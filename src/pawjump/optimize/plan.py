@@ -18,7 +18,9 @@ from pawjump.optimize.evaluators import Evaluator, Objective
 from pawjump.optimize.objectives import DesignObjective, TipBackPenalty
 from pawjump.optimize.registry import OptimizerSettings, make_optimizer
 from pawjump.optimize.space import OptimizeError, SearchSpace
-from pawjump.robot import RobotSpec
+from pawjump.optimize.scoring import (ROBUST_REL, RobustObjective, Scored, check_objective, check_robust,
+                                     metric_name)
+from pawjump.robot import RobotSpec, default_robot
 
 
 @dataclass(frozen=True)
@@ -100,13 +102,59 @@ class RunPlan:
     study_name: str
     budget: int | None = None          # stop once this many evaluations are stored (None: the stop rules)
     design: DesignPlan | None = None   # a design run (--design, held variables, --penalize-tipback, --robot)
+    scoring: "Scoring | None" = None   # what is optimized (None: the crossing height, nominal conditions)
 
     def resume_config(self) -> dict[str, Any]:
         """The JSON-able settings stored with the study; a resumed run must give the same (design included)."""
         config = self.settings.resume_config(self.space)
         if self.design is not None:
             config["design"] = self.design.config()
+        if self.scoring is not None and not self.scoring.is_default:
+            config["scoring"] = self.scoring.config()
         return config
+
+    @property
+    def objective_name(self) -> str:
+        return (self.scoring or Scoring()).metric_name
+
+
+@dataclass(frozen=True)
+class Scoring:
+    """What a run optimizes: ``objective`` (crossing, clearance) and, with ``robust_n``, ``robust_stat`` of
+    it over that many perturbed conditions drawn with ``robust_seed`` (``pawjump.optimize.scoring``)."""
+
+    objective: str = "crossing"
+    robust_n: int | None = None
+    robust_stat: str = "mean"
+    robust_seed: int = 0
+
+    def __post_init__(self) -> None:
+        check_objective(self.objective)
+        check_robust(self.robust_n, self.robust_stat)
+
+    @property
+    def is_default(self) -> bool:
+        return self.objective == "crossing" and self.robust_n is None
+
+    @property
+    def metric_name(self) -> str:
+        return metric_name(self.objective, self.robust_n, self.robust_stat)
+
+    def config(self) -> dict[str, Any]:
+        out: dict[str, Any] = {"objective": self.objective}
+        if self.robust_n is not None:
+            out.update(robust_n=int(self.robust_n), robust_stat=self.robust_stat, robust_seed=int(self.robust_seed),
+                       robust_rel=ROBUST_REL)
+        return out
+
+    def wrap(self, objective: Any, *, robot: Any = None, scenario: Any = None) -> Any:
+        """``objective`` scored by this: a robust objective of ``robot`` under ``robust_n``, else
+        ``objective`` with the chosen value told (``Scored``)."""
+        if self.robust_n is not None:
+            return RobustObjective.for_robot(robot if robot is not None else default_robot(), self.robust_n,
+                                             seed=self.robust_seed, objective=self.objective,
+                                             stat=self.robust_stat, scenario=scenario)
+        return objective if self.objective == "crossing" else Scored(objective, self.objective)
 
 
 def run_study(plan: RunPlan, evaluator: Evaluator, *, resume: bool,
@@ -117,6 +165,7 @@ def run_study(plan: RunPlan, evaluator: Evaluator, *, resume: bool,
 
     Raises ``store.StoreError`` before any evaluation when the study cannot be opened as asked.
     """
-    study = store.open_study(plan.storage_url, plan.study_name, config=plan.resume_config(), resume=resume)
+    study = store.open_study(plan.storage_url, plan.study_name, config=plan.resume_config(), resume=resume,
+                             objective_name=plan.objective_name)
     return driver.run(make_optimizer(plan.settings, plan.space), evaluator, study, budget=plan.budget,
                       on_generation=on_generation, on_evaluations=on_evaluations)

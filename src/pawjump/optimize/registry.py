@@ -9,7 +9,7 @@ from pawjump.optimize.base import Optimizer, StopRules, check_population
 from pawjump.optimize.space import OptimizeError, SearchSpace
 from pawjump.parameters import PRESETS
 
-OPTIMIZER_NAMES: tuple[str, ...] = ("ga", "cmaes", "tpe", "gp", "optuna-gp")
+OPTIMIZER_NAMES: tuple[str, ...] = ("ga", "cmaes", "tpe", "gp", "optuna-gp", "cmaes-ipop", "auto")
 
 
 def check_optimizer_name(name: str) -> str:
@@ -69,6 +69,10 @@ class OptimizerSettings:
         }
         if self.start_overrides:
             config["start_overrides"] = {n: float(v) for n, v in sorted(self.start_overrides.items())}
+        if self.optimizer == "auto":
+            from pawjump.optimize.auto import auto_plan
+
+            config["auto_plan"] = auto_plan(self.seed, len(space)).as_dict()
         if self.optimizer == "ga":
             config.update(
                 ga_k=dict(self.ga_k) if isinstance(self.ga_k, Mapping) else float(self.ga_k),
@@ -87,10 +91,17 @@ def make_optimizer(settings: OptimizerSettings, space: SearchSpace) -> Optimizer
         config = GAConfig(population=settings.population, k=settings.ga_k, clip=settings.ga_clip,
                           reevaluate_survivors=settings.reevaluate_survivors)
         return ThesisGA(space, config=config, **common)
-    if settings.optimizer == "cmaes":
+    if settings.optimizer in ("cmaes", "cmaes-ipop"):
         from pawjump.optimize.cmaes import CMAES
 
-        return CMAES(space, population=settings.population, **common)
+        restarts = 9 if settings.optimizer == "cmaes-ipop" else 0
+        optimizer = CMAES(space, population=settings.population, restarts=restarts, **common)
+        optimizer.name = settings.optimizer
+        return optimizer
+    if settings.optimizer == "auto":
+        from pawjump.optimize.auto import AutoOptimizer
+
+        return AutoOptimizer(space, **common)
     if settings.optimizer == "tpe":
         from pawjump.optimize.optuna_samplers import OptunaSamplerOptimizer
 

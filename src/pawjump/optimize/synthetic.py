@@ -57,8 +57,48 @@ class Bowl:
             if r2 >= 1.0:
                 out.append(Evaluation.failure("synthetic: outside the bowl (r >= 1)"))
                 continue
-            metrics = {"bowl_r2": r2, "takeoff_velocity_m_s": float(np.sqrt(2 * 9.81 * height))}
+            metrics = {"bowl_r2": r2, "takeoff_velocity_m_s": float(np.sqrt(2 * 9.81 * height)),
+                       "step_clearance_m": height}
             out.append(Evaluation(height, False, None, metrics))
+        return out
+
+
+@dataclass(frozen=True)
+class Terraced:
+    """Both objectives of a jump, with one known maximum (``peak_m`` at ``centre``): the clearance is the
+    continuous bowl ``peak_m * (1 - r^2)``; the crossing height is the same bowl cut into terraces of
+    ``step_m`` (floor), with a crack ring ``|r - crack_r| < crack_width`` where it falls to 0.6x (as a
+    near-tangent crossing does), so it is discontinuous like ``jump_height_m``. Outside r < 1: failed.
+    """
+
+    bowl: Bowl
+    step_m: float = 0.01
+    crack_r: float = 0.5
+    crack_width: float = 0.05
+
+    @classmethod
+    def in_space(cls, space: SearchSpace, **kwargs) -> "Terraced":
+        return cls(Bowl.in_space(space, **kwargs))
+
+    @property
+    def maximum(self) -> dict[str, float]:
+        return self.bowl.maximum
+
+    @property
+    def peak_m(self) -> float:
+        return self.bowl.peak_m
+
+    def __call__(self, param_sets: list[dict[str, float]]) -> list[Evaluation]:
+        out = []
+        for params in param_sets:
+            clearance, r2 = self.bowl.height(params)
+            if r2 >= 1.0:
+                out.append(Evaluation.failure("synthetic: outside the bowl (r >= 1)"))
+                continue
+            crossing = self.step_m * np.floor(clearance / self.step_m)
+            if abs(np.sqrt(r2) - self.crack_r) < self.crack_width:
+                crossing *= 0.6
+            out.append(Evaluation(float(crossing), False, None, {"step_clearance_m": clearance, "bowl_r2": r2}))
         return out
 
 
