@@ -155,3 +155,28 @@ def preset(name: str) -> JumpParams:
 def bounds_array() -> np.ndarray:
     """Table 5.4 bounds as an (8, 2) array [lower, upper] in registry order."""
     return np.array([[p.lower, p.upper] for p in JUMP_PARAMETERS], dtype=float)
+
+
+# ``--bounds wide``: each parameter's physical limits (beside Table 5.4's bounds above), so a search can
+# find an optimum inside the box instead of at a Table 5.4 edge (issue 11: t_w ends at 0.73 s). SI units.
+# Wheel speeds: the wheel motor's no-load speed at the battery's full 38.5 V through the 12.9:1 wheel
+# drive, 38.5 V / (0.0169 V s/rad * 12.9) = 177 rad/s (Table 2.3, robots/paw.toml), rounded down to 170.
+# Times: after the acceleration phase tau = 0.5 s (JumpParams refuses t_f, t_w <= tau) and at most 0.95 s
+# (the jump is launched by then: takeoff is at ~0.75 s, and a segment that ends after the flight acts on
+# nothing). delta_r1: the rear leg angle the stand-up can set before the run (legs between vertical-ish
+# 0.35 rad and 0.95 rad, where the rear hip axis reaches the floor line of Table 2.2's geometry).
+WIDE_BOUNDS: dict[str, tuple[float, float, str]] = {
+    "delta_r1": (0.35, 0.95, "rear leg angles the stand-up can set (hip axis above the floor, Table 2.2)"),
+    "omega1": (0.0, 170.0, "forward run up to the wheel no-load speed at 38.5 V (Table 2.3)"),
+    "t_f": (0.50, 0.95, "after the acceleration phase (tau = 0.5 s), before the jump is over"),
+    "omega2": (0.0, 170.0, "forward, up to the wheel no-load speed at 38.5 V (Table 2.3)"),
+    "t_r1": (0.50, 0.95, "after the acceleration phase (tau = 0.5 s), before the jump is over"),
+    "omega3": (-170.0, 170.0, "either direction, up to the wheel no-load speed at 38.5 V (Table 2.3)"),
+    "t_w": (0.50, 0.95, "after the acceleration phase (tau = 0.5 s), before the jump is over"),
+    "t_r2": (0.55, 0.95, "after t_r1 can start, before the jump is over"),
+}
+
+
+def wide_bounds() -> dict[str, tuple[float, float]]:
+    """``WIDE_BOUNDS`` without the reasons: name -> (lower, upper)."""
+    return {n: (lo, hi) for n, (lo, hi, _) in WIDE_BOUNDS.items()}

@@ -18,6 +18,38 @@ import typer
 from pawjump import preflight
 
 OBJECTIVE_HELP = "simulation (default) or synthetic[:DELAY_S] (a bowl with a known maximum, for tests)"
+FUNCTIONS = ("simulation", "synthetic")
+
+
+def _split_objective(opts: dict[str, Any]) -> tuple[str, str]:
+    """(what is optimized: crossing|clearance, the function evaluated: simulation|synthetic[:DELAY]).
+    ``--objective simulation|synthetic[:DELAY]`` (the older, hidden use) names the function."""
+    from pawjump.optimize.scoring import check_objective
+
+    objective, function = opts["objective"], opts["function"]
+    if objective.partition(":")[0] in FUNCTIONS:
+        function, objective = objective, "crossing"
+    return check_objective(objective), function
+
+
+def _scoring(opts: dict[str, Any], objective: str, design):
+    from pawjump.optimize.plan import Scoring
+    from pawjump.optimize.space import OptimizeError
+
+    if opts["robust"] is not None and design is not None and design.objective.design_names:
+        raise OptimizeError("robust: not available with --design (the conditions perturb one robot)")
+    return Scoring(objective, opts["robust"], opts["robust_stat"], robust_seed=opts["seed"])
+
+
+def _bounds(texts: List[str]) -> tuple[dict[str, tuple[float, float]], bool]:
+    """``--bounds`` entries: NAME=LOWER:UPPER overrides; ``wide`` starts from parameters.WIDE_BOUNDS."""
+    from pawjump.optimize.space import parse_bound
+    from pawjump.parameters import wide_bounds
+
+    wide = any(t.strip() == "wide" for t in texts)
+    overrides = wide_bounds() if wide else {}
+    overrides.update(dict(parse_bound(b) for b in texts if b.strip() != "wide"))
+    return overrides, wide
 
 
 def _parse_k(values: List[str]) -> float | dict[str, float]:
@@ -68,8 +100,8 @@ def _plan(opts: dict[str, Any]):
     generations = opts["generations"]
     if generations is None and opts["evaluations"] is None:
         generations = 50
-    overrides = dict(parse_bound(b) for b in opts["bound"])
-    design = _design_plan(opts, overrides)
+    overrides, wide = _bounds(opts["bound"])
+    design = _design_plan(opts, overrides, wide)
     space = design.space if design is not None else default_space().with_bounds(overrides)
     settings = OptimizerSettings(
         optimizer=opts["optimizer"], population=opts["population"], seed=opts["seed"], start=opts["start"],
@@ -80,19 +112,27 @@ def _plan(opts: dict[str, Any]):
     from pawjump.optimize.registry import make_optimizer
 
     make_optimizer(settings, space)  # checks k names, start preset, ... before any work
-    objective = _objective(opts["objective"])
+    target, function = _split_objective(opts)
+    scoring = _scoring(opts, target, design)
+    objective = _objective(function)
     if design is not None and not isinstance(objective, tuple):
         objective = design.objective
     if isinstance(objective, tuple):
         objective = Bowl.in_space(space, delay_s=objective[1])
+        if scoring.robust_n is not None:
+            raise OptimizeError("robust: needs the simulation (the conditions perturb the robot)")
+        objective = scoring.wrap(objective)
     else:
+        robot = design.objective.base_robot if design is not None else None
+        objective = scoring.wrap(objective, robot=robot)
         objective.check_names(space.names)
     prefix = "paw" if design is None else "design"
     study_name = opts["study"] or f"{prefix}-{settings.optimizer}-seed{settings.seed}"
-    return RunPlan(settings, space, objective, storage_url(opts["storage"]), study_name, opts["evaluations"], design)
+    return RunPlan(settings, space, objective, storage_url(opts["storage"]), study_name, opts["evaluations"], design,
+                   scoring)
 
 
-def _design_plan(opts: dict[str, Any], overrides: dict[str, tuple[float, float]]):
+def _design_plan(opts: dict[str, Any], overrides: dict[str, tuple[float, float]], wide: bool = False):
     """The design run's plan, or None for a plain jump run (no --design, --robot, held variable or penalty)."""
     from pawjump.design import DESIGN_NAMES, DesignError
     from pawjump.optimize import default_space
@@ -105,6 +145,8 @@ def _design_plan(opts: dict[str, Any], overrides: dict[str, tuple[float, float]]
         raise DesignError("tipback factor: only used with --penalize-tipback")
     _, held = split_bounds(overrides)
     wanted = names or held or opts["penalize_tipback"] or opts["robot"] or any(n in DESIGN_NAMES for n in overrides)
+    if wide and not wanted:
+        return None
     if not wanted:
         return None
     penalty = TipBackPenalty(opts["tipback_factor"]) if opts["penalize_tipback"] else None
@@ -128,7 +170,7 @@ def optimize(
     plot: Optional[Path] = typer.Option(None, "--plot", help="Write convergence.png and .csv to this folder."),
     goal_height: Optional[float] = typer.Option(None, "--goal-height", help="Stop once a jump reaches this height (m)."),
     patience: Optional[int] = typer.Option(None, "--patience", help="Stop after this many generations without improvement."),
-    bound: List[str] = typer.Option([], "--bound", "--bounds", help="NAME=LOWER:UPPER, replaces a Table 5.4 or design bound (repeatable); LOWER = UPPER holds NAME fixed."),
+    bound: List[str] = typer.Option([], "--bound", "--bounds", help="NAME=LOWER:UPPER, replaces a Table 5.4 or design bound (repeatable); LOWER = UPPER holds NAME fixed; 'wide': every jump parameter's physical limits (parameters.WIDE_BOUNDS)."),
     design: Optional[str] = typer.Option(None, "--design", help="Also optimize these design variables (section 6.3): any of d,l,k,m, comma separated."),
     robot: Optional[str] = typer.Option(None, "--robot", help="Base robot: paw, wlq-light or a TOML file (its drivetrain is held fixed); default paw."),
     penalize_tipback: bool = typer.Option(False, "--penalize-tipback", help="Multiply the height of a jump that tips back by --tipback-factor."),
@@ -138,7 +180,10 @@ def optimize(
     clip: bool = typer.Option(False, "--clip", help="GA: clip children to the bounds (the thesis did not)."),
     reevaluate_survivors: bool = typer.Option(False, "--reevaluate-survivors", help="GA: evaluate the whole population each generation."),
     batch_size: Optional[int] = typer.Option(None, "--batch-size", help="Individuals per worker task [default: batch / workers]."),
-    objective: str = typer.Option("simulation", "--objective", hidden=True, help=OBJECTIVE_HELP),
+    objective: str = typer.Option("crossing", "--objective", help="crossing (jump_height_m, the thesis metric) or clearance (step_clearance_m, continuous); both are stored for every trial."),
+    robust: Optional[int] = typer.Option(None, "--robust", help="Evaluate each candidate under N perturbed conditions (battery 36.5-38.5 V, uncertain robot values +-1 %) and optimize --robust-stat of them."),
+    robust_stat: str = typer.Option("mean", "--robust-stat", help="Statistic over the --robust conditions: mean or q10 (10 % quantile)."),
+    function: str = typer.Option("simulation", "--function", hidden=True, help=OBJECTIVE_HELP),
 ) -> None:
     """Optimize the running jump (thesis section 5.3): the thesis GA by default, on the default PAW."""
     opts = dict(locals())
@@ -255,7 +300,8 @@ def _report(plan, result, *, json_out: bool, plot: Path | None) -> str | None:
     except OSError as exc:
         plot_error = f"--plot: cannot write the convergence plot to {str(plot)!r}: {exc.strerror or exc}"
     if json_out:
-        summary = report.summary_json(result, optimizer=plan.settings.optimizer, study=plan.study_name, storage=plan.storage_url)
+        summary = report.summary_json(result, optimizer=plan.settings.optimizer, study=plan.study_name,
+                                      storage=plan.storage_url, bounds=plan.space.bounds, objective=plan.objective_name)
         if plan.design is not None:
             summary.update(_design_json(plan.design, result.best_params))
         if files:
@@ -264,15 +310,20 @@ def _report(plan, result, *, json_out: bool, plot: Path | None) -> str | None:
         return plot_error
     out = Console()
     table = Table(title=f"best of {result.evaluations} evaluations beside the thesis (Tables 5.3, 5.5)")
-    for column in ("parameter", "unit", "best", "Table 5.5", "Table 5.3", "bounds"):
+    for column in ("parameter", "unit", "best", "Table 5.5", "Table 5.3", "bounds", "active"):
         table.add_column(column, justify="left" if column in ("parameter", "unit") else "right")
     behaviour_bounds = {n: b for n, b in plan.space.bounds.items() if n in report.PARAMETERS_BY_NAME}
     for row in report.comparison_rows(result.best_params, behaviour_bounds):
         table.add_row(row["name"], row["unit"], _fmt(row["best"]), _fmt(row["table_5_5"]), _fmt(row["table_5_3"]),
-                      f"{row['lower']:g} .. {row['upper']:g}")
-    table.add_row("jump height", "mm", f"{1e3 * result.best_height_m:.1f}", f"{1e3 * report.THESIS_BEST_HEIGHT_M:.0f}",
-                  f"{1e3 * report.THESIS_MANUAL_HEIGHT_M:.0f}", "")
+                      f"{row['lower']:g} .. {row['upper']:g}", row["active"])
+    if plan.objective_name != "jump_height_m":
+        table.add_row(plan.objective_name, "mm", f"{1e3 * result.best_height_m:.1f}", "", "", "", "")
+    table.add_row("jump height", "mm", f"{1e3 * result.best_jump_height_m:.1f}", f"{1e3 * report.THESIS_BEST_HEIGHT_M:.0f}",
+                  f"{1e3 * report.THESIS_MANUAL_HEIGHT_M:.0f}", "", "")
     out.print(table)
+    active = report.active_bounds(result.best_params, plan.space.bounds)
+    out.print("active bounds (best within 1 % of the range of a bound): "
+              + (", ".join(f"{n} at its {side}" for n, side in active.items()) or "none"), highlight=False)
     if plan.design is not None:
         out.print(_design_table(plan.design, result.best_params))
     out.print(

@@ -39,6 +39,7 @@ class GenerationSummary:
     mean_height_m: float      # mean of the population (GA: survivors and children) or of the batch; failed = 0
     failed: int               # of this batch
     wall_time_s: float        # since the run (this process) started
+    best_jump_height_m: float = 0.0   # best crossing height (jump_height_m) so far, whatever is optimized
 
 
 @dataclass(frozen=True)
@@ -69,6 +70,8 @@ class RunResult:
     history: tuple[GenerationSummary, ...]
     timings: Timings
     simulated_s: float = 0.0  # sum of the workers' wall time per evaluation (new evaluations)
+    best_jump_height_m: float = 0.0              # best crossing height evaluated (any objective)
+    best_jump_params: dict[str, float] | None = None
     extra: dict[str, Any] = field(default_factory=dict)
 
 
@@ -123,6 +126,7 @@ def _run(optimizer, evaluator, study, held, *, budget, on_generation, on_evaluat
     bounds = optimizer.space.bounds
     history: list[GenerationSummary] = []
     best_height, best_params = 0.0, None
+    best_jump, best_jump_params = 0.0, None
     evaluations = new = replayed_total = 0
     simulated = 0.0
     reasons: dict[str, Any] = {}
@@ -159,13 +163,17 @@ def _run(optimizer, evaluator, study, held, *, budget, on_generation, on_evaluat
         evaluations += len(batch)
         new += len(missing)
         replayed_total += replayed
-        for params, h in zip(batch, heights):
+        for params, h, r in zip(batch, heights, records):
             if best_params is None or h > best_height:
                 best_height, best_params = h, dict(params)
+            crossing = 0.0 if r.failed or not math.isfinite(r.height_m) else float(r.height_m)
+            if best_jump_params is None or crossing > best_jump:
+                best_jump, best_jump_params = crossing, dict(params)
         summary = GenerationSummary(
             generation=generation, evaluations=evaluations, batch_size=len(batch), replayed=replayed,
             best_height_m=best_height, mean_height_m=_population_mean(optimizer, heights),
             failed=sum(1 for r in records if r.failed), wall_time_s=time.perf_counter() - started,
+            best_jump_height_m=best_jump,
         )
         history.append(summary)
         if on_generation is not None:
@@ -175,7 +183,7 @@ def _run(optimizer, evaluator, study, held, *, budget, on_generation, on_evaluat
     return RunResult(
         best_height_m=best_height, best_params=best_params, evaluations=evaluations, new_evaluations=new,
         replayed_evaluations=replayed_total, generations=len(history), stop_reasons=reasons,
-        history=tuple(history), simulated_s=simulated,
+        history=tuple(history), simulated_s=simulated, best_jump_height_m=best_jump, best_jump_params=best_jump_params,
         timings=Timings(ask_s=t["ask"], evaluate_s=t["evaluate"], store_s=t["store"], tell_s=t["tell"], total_s=total),
     )
 

@@ -15,10 +15,39 @@ THESIS_BEST_HEIGHT_M = 0.166   # section 5.4, simulated
 THESIS_MANUAL_HEIGHT_M = 0.093  # section 5.1, simulated
 
 
-def summary_json(result: RunResult, *, optimizer: str, study: str, storage: str) -> dict[str, Any]:
+ACTIVE_FRACTION = 0.01   # a bound is active when the best value is within 1 % of the range of it
+
+
+def active_bounds(params: Mapping[str, float] | None, bounds: Mapping[str, tuple[float, float]],
+                  fraction: float = ACTIVE_FRACTION) -> dict[str, str]:
+    """{name: "lower" | "upper"} of every variable whose value is within ``fraction`` of its range of a
+    bound (or beyond it: the unclipped GA may leave the box)."""
+    if params is None:
+        return {}
+    out = {}
+    for name, (lower, upper) in bounds.items():
+        if name not in params:
+            continue
+        margin = fraction * (upper - lower)
+        if params[name] <= lower + margin:
+            out[name] = "lower"
+        elif params[name] >= upper - margin:
+            out[name] = "upper"
+    return out
+
+
+def summary_json(result: RunResult, *, optimizer: str, study: str, storage: str,
+                 bounds: Mapping[str, tuple[float, float]] | None = None, objective: str = "jump_height_m") -> dict[str, Any]:
+    """``best_height_m``: the best optimized value (``objective`` names it; the crossing height by
+    default); ``best_jump_height_m``: the best crossing height evaluated, whatever was optimized;
+    ``active_bounds``: {name: lower|upper} of the best parameters (within 1 % of the range of a bound)."""
     return {
+        "objective": objective,
         "best_height_m": result.best_height_m,
         "best_params": result.best_params,
+        "best_jump_height_m": result.best_jump_height_m,
+        "best_jump_params": result.best_jump_params,
+        "active_bounds": active_bounds(result.best_params, bounds or {}),
         "evaluations": result.evaluations,
         "new_evaluations": result.new_evaluations,
         "resumed_evaluations": result.replayed_evaluations,
@@ -32,8 +61,10 @@ def summary_json(result: RunResult, *, optimizer: str, study: str, storage: str)
 
 
 def comparison_rows(best_params: dict[str, float] | None, bounds: dict[str, tuple[float, float]]) -> list[dict[str, Any]]:
-    """One row per searched variable: name, unit, best, Table 5.5 (optimized), Table 5.3 (manual), bounds."""
+    """One row per searched variable: name, unit, best, Table 5.5 (optimized), Table 5.3 (manual), bounds,
+    active (lower/upper: the best value within 1 % of the range of that bound; "" otherwise)."""
     rows = []
+    active = active_bounds(best_params, bounds)
     for name, (lower, upper) in bounds.items():
         p = PARAMETERS_BY_NAME.get(name)
         rows.append({
@@ -44,6 +75,7 @@ def comparison_rows(best_params: dict[str, float] | None, bounds: dict[str, tupl
             "table_5_3": p.manual if p else None,
             "lower": lower,
             "upper": upper,
+            "active": active.get(name, ""),
         })
     return rows
 

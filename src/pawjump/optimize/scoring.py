@@ -121,10 +121,9 @@ class RobustObjective:
                   scenario: Any = None, rel: float = ROBUST_REL) -> "RobustObjective":
         """N conditions of ``robot`` drawn as ``pawjump robustness`` draws them (its uncertain fields)."""
         from pawjump.perturb import perturbed_conditions, uncertain_fields
-        from pawjump.robot_sources import robot_sources
 
         check_robust(n, stat)
-        conditions = perturbed_conditions(robot, int(n), rel, seed, fields=uncertain_fields(robot_sources(robot)))
+        conditions = perturbed_conditions(robot, int(n), rel, seed, fields=uncertain_fields(robot_value_sources(robot)))
         return cls(tuple(conditions), objective, stat, scenario)
 
     def check_names(self, names: Sequence[str]) -> None:
@@ -147,6 +146,20 @@ class RobustObjective:
         results = simulate_conditions(params, self.conditions, scenario=self.scenario, workers=1)
         records = [record_from_result(r) for r in results]
         return robust_record(records, [v for _, v in self.conditions], self.objective, self.stat)
+
+
+def robot_value_sources(robot: Any) -> dict[str, str]:
+    """The sources of a robot's values (which are uncertain): its bundled file's, by the robot's name;
+    for any other robot the bundled PAW's (the same fields are measured or calibrated there)."""
+    from importlib import resources
+
+    from pawjump.robot import BUNDLED_ROBOTS
+    from pawjump.robot_sources import robot_sources, sources_from_text
+
+    file = BUNDLED_ROBOTS.get(getattr(robot, "name", ""))
+    if file is None:
+        return robot_sources(None)
+    return sources_from_text(resources.files("pawjump.robots").joinpath(file).read_text())
 
 
 def robust_record(records: Sequence[Evaluation], voltages_v: Sequence[float], objective: str, stat: str) -> Evaluation:
