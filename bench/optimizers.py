@@ -2,8 +2,13 @@
 
 Usage:
     python bench/optimizers.py [--budget 1500] [--seeds 5] [--population 30] [--workers 2]
-                               [--optimizers ga,cmaes,tpe,gp] [--objective simulation|synthetic]
-                               [--out bench/out/optimizers]
+                               [--optimizers ga,cmaes,tpe,gp,auto:clearance] [--function simulation|synthetic]
+                               [--robot paw-light-drive] [--target-seed 1] [--out bench/out/optimizers]
+
+An optimizer entry is NAME or NAME:OBJECTIVE (crossing, the default, or clearance); every curve is the best
+crossing height (jump_height_m) evaluated so far, whatever is optimized. ``--target-seed S`` also runs the
+default thesis GA (population 30, 50 generations, crossing) with seed S and reports the evaluations each
+optimizer needs to reach its final best height (issue 11's target: the median over seeds within 250).
 
 Runs every optimizer from the manual seed (Table 5.3) for ``--budget`` evaluations with seeds 0..N-1 on
 the co-simulation (default) and prints: the machine; per optimizer the median and spread (min-max over
@@ -31,9 +36,9 @@ from pawjump.optimize import OptimizerSettings, StopRules, default_space
 from pawjump.optimize import driver
 from pawjump.optimize.evaluators import make_evaluator
 from pawjump.optimize.objectives import SimulationObjective
-from pawjump.optimize.plan import RunPlan, run_study
+from pawjump.optimize.plan import RunPlan, Scoring, run_study
 from pawjump.optimize.optuna_samplers import quiet_optuna
-from pawjump.optimize.synthetic import Bowl
+from pawjump.optimize.synthetic import Terraced
 
 sys.path.insert(0, str(__import__('pathlib').Path(__file__).resolve().parent))
 from _machine import machine  # noqa: E402
@@ -42,8 +47,8 @@ CHECKPOINTS = (100, 250, 500, 1000, 1500)
 
 
 def best_curve(result: driver.RunResult) -> list[tuple[int, float]]:
-    """(evaluations, best height so far) after each generation."""
-    return [(s.evaluations, s.best_height_m) for s in result.history]
+    """(evaluations, best crossing height so far, whatever is optimized) after each generation."""
+    return [(s.evaluations, s.best_jump_height_m) for s in result.history]
 
 
 def best_at(curve: list[tuple[int, float]], evaluations: int) -> float:
@@ -55,11 +60,20 @@ def evaluations_to_reach(curve: list[tuple[int, float]], height: float) -> int |
     return next((n for n, h in curve if h >= height), None)
 
 
-def run_one(name: str, seed: int, *, budget: int, population: int, evaluator, url: str) -> driver.RunResult:
+def run_one(entry: str, seed: int, *, budget: int | None, population: int, evaluator, url: str, tag: str = "",
+            generations: int | None = None) -> driver.RunResult:
+    name, _, objective = entry.partition(":")
+    scoring = Scoring(objective or "crossing")
     space = default_space()
-    settings = OptimizerSettings(optimizer=name, population=population, seed=seed, stop_rules=StopRules(generations=None))
-    plan = RunPlan(settings, space, evaluator.objective, url, f"bench-{name}-seed{seed}-pop{population}", budget)
-    return run_study(plan, evaluator, resume=store.study_exists(url, plan.study_name))
+    settings = OptimizerSettings(optimizer=name, population=population, seed=seed, stop_rules=StopRules(generations=generations))
+    study = f"bench{tag}-{name}-{scoring.objective}-seed{seed}-pop{population}" + (f"-gen{generations}" if generations else "")
+    plan = RunPlan(settings, space, scoring.wrap(evaluator.objective), url, study, budget, scoring=scoring)
+    inner = evaluator.objective
+    evaluator.objective = plan.objective
+    try:
+        return run_study(plan, evaluator, resume=store.study_exists(url, plan.study_name))
+    finally:
+        evaluator.objective = inner
 
 
 def spread(values: list[float]) -> str:
@@ -73,26 +87,42 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--population", type=int, default=30)
     parser.add_argument("--workers", type=int, default=2)
     parser.add_argument("--optimizers", default="ga,cmaes,tpe,gp")
-    parser.add_argument("--objective", choices=("simulation", "synthetic"), default="simulation")
+    parser.add_argument("--function", "--objective", choices=("simulation", "synthetic"), default="simulation")
+    parser.add_argument("--robot", default=None, help="robot name or TOML file (default: the PAW)")
+    parser.add_argument("--target-seed", type=int, default=None)
     parser.add_argument("--out", type=Path, default=Path("bench/out/optimizers"))
     args = parser.parse_args(argv)
 
     names = [n.strip() for n in args.optimizers.split(",") if n.strip()]
     args.out.mkdir(parents=True, exist_ok=True)
     url = f"sqlite:///{(args.out / 'optimizers.db').resolve()}"
-    objective = SimulationObjective() if args.objective == "simulation" else Bowl.in_space(default_space())
+    from pawjump.robot import load_robot
+
+    robot = load_robot(args.robot)
+    objective = SimulationObjective(robot=robot) if args.function == "simulation" else Terraced.in_space(default_space())
     print(f"machine: {machine()}")
-    print(f"objective: {args.objective}; budget {args.budget} evaluations, seeds 0-{args.seeds - 1}, "
+    print(f"function: {args.function} on {robot.name}; budget {args.budget} evaluations, seeds 0-{args.seeds - 1}, "
           f"population (batch) {args.population}, {args.workers} workers; store {url}")
     curves: dict[str, list[list[tuple[int, float]]]] = {}
     times: dict[str, list[float]] = {}
     evaluator = make_evaluator(objective, workers=args.workers)
+    target = None
     try:
         with quiet_optuna():
+            if args.target_seed is not None:
+                start = time.perf_counter()
+                ga = run_one("ga", args.target_seed, budget=None, population=30, evaluator=evaluator, url=url,
+                             generations=50)
+                target = ga.best_jump_height_m
+                print(f"target: default thesis GA (seed {args.target_seed}, 50 generations): best {1e3 * target:.1f} mm "
+                      f"after {ga.evaluations} evaluations, first reached at "
+                      f"{evaluations_to_reach(best_curve(ga), target)} ({time.perf_counter() - start:.0f} s)", flush=True)
             for name in names:
                 for seed in range(args.seeds):
                     start = time.perf_counter()
                     result = run_one(name, seed, budget=args.budget, population=args.population, evaluator=evaluator, url=url)
+                    if target is not None:
+                        print(f"    reaches the target at {evaluations_to_reach(best_curve(result), target)}", flush=True)
                     elapsed = time.perf_counter() - start
                     curves.setdefault(name, []).append(best_curve(result))
                     times.setdefault(name, []).append(elapsed)
@@ -102,7 +132,7 @@ def main(argv: list[str] | None = None) -> int:
     finally:
         evaluator.close()
     write_curves(args.out / "curves.csv", curves)
-    print_table(curves, times, args.budget)
+    print_table(curves, times, args.budget, target)
     return 0
 
 
@@ -115,13 +145,14 @@ def write_curves(path: Path, curves: dict[str, list[list[tuple[int, float]]]]) -
                 writer.writerows([name, seed, n, h] for n, h in curve)
 
 
-def print_table(curves: dict[str, list[list[tuple[int, float]]]], times: dict[str, list[float]], budget: int) -> None:
+def print_table(curves: dict[str, list[list[tuple[int, float]]]], times: dict[str, list[float]], budget: int,
+                target: float | None = None) -> None:
     checkpoints = [c for c in CHECKPOINTS if c <= budget] or [budget]
-    target = None
-    if "ga" in curves:
-        target = statistics.median(best_at(c, budget) for c in curves["ga"])
+    label = "default GA's final best"
+    if target is None and "ga" in curves:
+        target, label = statistics.median(best_at(c, budget) for c in curves["ga"]), "GA's final median"
     header = ["optimizer", *[f"best @ {c} (mm)" for c in checkpoints],
-              f"evals to GA's final median ({'-' if target is None else f'{1e3 * target:.1f} mm'})", "wall per run (s)"]
+              f"evals to {label} ({'-' if target is None else f'{1e3 * target:.1f} mm'})", "wall per run (s)"]
     print()
     print("median (min-max) over seeds of the best height after N evaluations")
     print("| " + " | ".join(header) + " |")

@@ -20,6 +20,14 @@ from pawjump.store import StoreError, storage_url
 from pawjump.store import trials_dataframe as store_trials_dataframe
 
 HEIGHT_COLUMN = "jump_height_m"
+# ``--objective``: which stored value an analysis fits (both are stored for every trial, pawjump.store)
+RESPONSE_COLUMNS = {"crossing": "jump_height_m", "clearance": "step_clearance_m"}
+
+
+def response_column(objective: str) -> str:
+    if objective not in RESPONSE_COLUMNS:
+        raise AnalysisError(f"objective: unknown {objective!r}; allowed: {', '.join(RESPONSE_COLUMNS)}")
+    return RESPONSE_COLUMNS[objective]
 DESIGN_VARIABLES = ("d", "l", "k", "m")  # design runs of the generalized model (thesis Table 6.3)
 
 
@@ -32,10 +40,11 @@ class StudyData:
     names: tuple[str, ...]
     n_total: int
     n_failed: int
+    response: str = HEIGHT_COLUMN   # the column ``y`` holds
 
     def to_df(self) -> pd.DataFrame:
         df = pd.DataFrame(self.X, columns=list(self.names))
-        df[HEIGHT_COLUMN] = self.y
+        df[self.response] = self.y
         return df
 
 
@@ -94,17 +103,19 @@ def check_names(df: pd.DataFrame, names: Sequence[str]) -> tuple[str, ...]:
     return names
 
 
-def successful(df: pd.DataFrame, names: Sequence[str] | None = None) -> StudyData:
-    """COMPLETE trials with a finite height and finite parameters (zero heights are kept: they are outcomes)."""
+def successful(df: pd.DataFrame, names: Sequence[str] | None = None, response: str = HEIGHT_COLUMN) -> StudyData:
+    """COMPLETE trials with a finite ``response`` (default the height) and finite parameters (zero values
+    are kept: they are outcomes)."""
     names = default_names(df) if names is None else check_names(df, names)
-    if HEIGHT_COLUMN not in df.columns:
-        raise AnalysisError(f"{HEIGHT_COLUMN}: column missing from the trials table")
+    if response not in df.columns:
+        raise AnalysisError(f"{response}: column missing from the trials table (a study stored before both "
+                            "objective values were kept has only jump_height_m)")
     state = df["state"].astype(str) if "state" in df.columns else pd.Series("COMPLETE", index=df.index)
     X = df[list(names)].to_numpy(dtype=float)
-    y = df[HEIGHT_COLUMN].to_numpy(dtype=float)
+    y = pd.to_numeric(df[response], errors="coerce").to_numpy(dtype=float)
     ok = (state.to_numpy() == "COMPLETE") & np.isfinite(y) & np.all(np.isfinite(X), axis=1)
     _check_varies(X[ok], names)
-    return StudyData(X=X[ok], y=y[ok], names=names, n_total=len(df), n_failed=int((~ok).sum()))
+    return StudyData(X=X[ok], y=y[ok], names=names, n_total=len(df), n_failed=int((~ok).sum()), response=response)
 
 
 def _check_varies(X: np.ndarray, names: Sequence[str]) -> None:
@@ -118,5 +129,6 @@ def _check_varies(X: np.ndarray, names: Sequence[str]) -> None:
             )
 
 
-def load_study(storage: str, study_name: str, names: Sequence[str] | None = None) -> StudyData:
-    return successful(trials_dataframe(storage, study_name), names)
+def load_study(storage: str, study_name: str, names: Sequence[str] | None = None,
+               response: str = HEIGHT_COLUMN) -> StudyData:
+    return successful(trials_dataframe(storage, study_name), names, response)

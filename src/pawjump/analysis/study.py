@@ -59,8 +59,9 @@ def surrogate_sensitivity(
 
 
 def study_response_surface(storage: str, study: str, names: Sequence[str] | None = None, *, folds: int = 5,
+                           response: str = "jump_height_m",
                            seed: int = 0) -> tuple[StudyData, ResponseSurfaceResult]:
-    data = load_study(storage, study, names)
+    data = load_study(storage, study, names, response)
     return data, fit_response_surface(data.X, data.y, data.names, folds=folds, seed=seed)
 
 

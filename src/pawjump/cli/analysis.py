@@ -28,6 +28,7 @@ FoldsOpt = Annotated[int, typer.Option("--folds", help="k of the k-fold cross-va
 SeedOpt = Annotated[int, typer.Option("--seed", help="seed of folds, GP restarts and Sobol sample")]
 SobolOpt = Annotated[int, typer.Option("--sobol-n", help="Sobol base sample N (power of two)")]
 GpPointsOpt = Annotated[int, typer.Option("--gp-max-points", help="GP training rows at most (cost ~ n^3)")]
+ObjectiveOpt = Annotated[str, typer.Option("--objective", help="fit crossing (jump_height_m) or clearance (step_clearance_m)")]
 VaryOpt = Annotated[Optional[list[str]], typer.Option("--vary", help="NAME=v1,v2,... (repeatable)")]
 
 
@@ -95,19 +96,22 @@ def _table(title: str, df, columns: list[str], fmt: str = "{:.4g}") -> None:
 
 
 def rsm(storage: StorageOpt, study: StudyOpt, params: ParamsOpt = None, folds: FoldsOpt = 5, seed: SeedOpt = 0,
-        json_out: JsonOpt = False, plot: PlotOpt = None) -> None:
+        json_out: JsonOpt = False, plot: PlotOpt = None, objective: ObjectiveOpt = "crossing") -> None:
     """Full quadratic response surface with t ratios (thesis section 6.1)."""
     preflight.output_dir(plot, "--plot")
     from pawjump.analysis import figures
     from pawjump.analysis.study import study_response_surface
 
-    data, res = study_response_surface(storage, study, _names(params), folds=folds, seed=seed)
+    from pawjump.analysis.data import response_column
+
+    data, res = study_response_surface(storage, study, _names(params), folds=folds, seed=seed,
+                                       response=response_column(objective))
     if plot:
         figures.save(figures.actual_vs_predicted(res), plot / "rsm_actual_vs_predicted.png")
     if json_out:
-        _print_json(res.to_json_dict())
+        _print_json({"response": data.response, **res.to_json_dict()})
         return
-    typer.echo(f"n = {res.n}  R² = {res.r2:.3f}  adjusted R² = {res.r2_adj:.3f}  "
+    typer.echo(f"{data.response}: n = {res.n}  R² = {res.r2:.3f}  adjusted R² = {res.r2_adj:.3f}  "
                f"CV R² ({res.cv_method}) = {res.r2_cv:.3f}")
     _table("terms with |t| > 2 (Table 6.1)", res.significant(), ["label", "coef", "std_err", "t", "p"])
 
@@ -116,20 +120,20 @@ def surrogate(storage: StorageOpt, study: StudyOpt, params: ParamsOpt = None, fo
               seed: SeedOpt = 0, sobol_n: SobolOpt = 1024,
               models: Annotated[str, typer.Option(help="comma-separated: quadratic,gp,additive_spline")]
               = "quadratic,gp,additive_spline", gp_max_points: GpPointsOpt = 400,
-              json_out: JsonOpt = False, plot: PlotOpt = None) -> None:
+              json_out: JsonOpt = False, plot: PlotOpt = None, objective: ObjectiveOpt = "crossing") -> None:
     """Surrogates compared by CV R²; Sobol indices of the best beside the t-ratio ranking."""
     preflight.output_dir(plot, "--plot")
     from pawjump.analysis import figures
-    from pawjump.analysis.data import load_study
+    from pawjump.analysis.data import load_study, response_column
     from pawjump.analysis.study import surrogate_sensitivity
 
-    data = load_study(storage, study, _names(params))
+    data = load_study(storage, study, _names(params), response_column(objective))
     res = surrogate_sensitivity(data.X, data.y, data.names, models=_names(models) or (), folds=folds,
                                 seed=seed, sobol_n=sobol_n, gp_max_points=gp_max_points)
     if plot:
         figures.save(figures.sensitivity_bars(res.table), plot / "sensitivity.png")
     if json_out:
-        _print_json(res.to_json_dict())
+        _print_json({"response": data.response, **res.to_json_dict()})
         return
     _table(f"{folds}-fold CV R² (n = {data.y.size})", res.comparison.to_df(), ["model", "r2_cv", "best"])
     _table("Sobol (best surrogate) beside t ratios", res.table, ["parameter", "S1", "ST", "max_abs_t", "t_rank", "ST_rank"])
