@@ -61,10 +61,10 @@ def evaluations_to_reach(curve: list[tuple[int, float]], height: float) -> int |
 
 
 def run_one(entry: str, seed: int, *, budget: int | None, population: int, evaluator, url: str, tag: str = "",
-            generations: int | None = None) -> driver.RunResult:
+            generations: int | None = None, space=None) -> driver.RunResult:
     name, _, objective = entry.partition(":")
     scoring = Scoring(objective or "crossing")
-    space = default_space()
+    space = space or default_space()
     settings = OptimizerSettings(optimizer=name, population=population, seed=seed, stop_rules=StopRules(generations=generations))
     study = f"bench{tag}-{name}-{scoring.objective}-seed{seed}-pop{population}" + (f"-gen{generations}" if generations else "")
     plan = RunPlan(settings, space, scoring.wrap(evaluator.objective), url, study, budget, scoring=scoring)
@@ -90,6 +90,8 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--function", "--objective", choices=("simulation", "synthetic"), default="simulation")
     parser.add_argument("--robot", default=None, help="robot name or TOML file (default: the PAW)")
     parser.add_argument("--target-seed", type=int, default=None)
+    parser.add_argument("--bounds", choices=("table", "wide"), default="table",
+                        help="the optimizers' box: Table 5.4 or parameters.WIDE_BOUNDS (the target GA keeps Table 5.4)")
     parser.add_argument("--out", type=Path, default=Path("bench/out/optimizers"))
     args = parser.parse_args(argv)
 
@@ -98,10 +100,13 @@ def main(argv: list[str] | None = None) -> int:
     url = f"sqlite:///{(args.out / 'optimizers.db').resolve()}"
     from pawjump.robot import load_robot
 
+    from pawjump.parameters import wide_bounds
+
     robot = load_robot(args.robot)
+    space = default_space() if args.bounds == "table" else default_space().with_bounds(wide_bounds())
     objective = SimulationObjective(robot=robot) if args.function == "simulation" else Terraced.in_space(default_space())
     print(f"machine: {machine()}")
-    print(f"function: {args.function} on {robot.name}; budget {args.budget} evaluations, seeds 0-{args.seeds - 1}, "
+    print(f"function: {args.function} on {robot.name}, {args.bounds} bounds; budget {args.budget} evaluations, seeds 0-{args.seeds - 1}, "
           f"population (batch) {args.population}, {args.workers} workers; store {url}")
     curves: dict[str, list[list[tuple[int, float]]]] = {}
     times: dict[str, list[float]] = {}
@@ -120,13 +125,15 @@ def main(argv: list[str] | None = None) -> int:
             for name in names:
                 for seed in range(args.seeds):
                     start = time.perf_counter()
-                    result = run_one(name, seed, budget=args.budget, population=args.population, evaluator=evaluator, url=url)
+                    result = run_one(name, seed, budget=args.budget, population=args.population, evaluator=evaluator, url=url,
+                                     space=space, tag="" if args.bounds == "table" else "-wide")
                     if target is not None:
                         print(f"    reaches the target at {evaluations_to_reach(best_curve(result), target)}", flush=True)
                     elapsed = time.perf_counter() - start
                     curves.setdefault(name, []).append(best_curve(result))
                     times.setdefault(name, []).append(elapsed)
-                    print(f"  {name} seed {seed}: best {1e3 * result.best_height_m:.1f} mm after {result.evaluations} "
+                    print(f"  {name} seed {seed}: best crossing {1e3 * result.best_jump_height_m:.1f} mm (best told value "
+                          f"{1e3 * result.best_height_m:.1f} mm) after {result.evaluations} "
                           f"evaluations ({result.new_evaluations} new) in {elapsed:.0f} s "
                           f"[ask+tell {result.timings.ask_s + result.timings.tell_s:.1f} s]", flush=True)
     finally:
