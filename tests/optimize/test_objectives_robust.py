@@ -206,3 +206,11 @@ def test_robust_evaluates_n_conditions_per_candidate_and_stores_each(tmp_path):
             assert row["jump_height_m"] == pytest.approx(statistic([c["jump_height_m"] for c in conditions], "q10"))
     assert optuna.load_study(study_name="robust", storage=url).metric_names == ["q10(step_clearance_m) over 3 conditions"]
     assert store.study_config(optuna.load_study(study_name="robust", storage=url))["scoring"]["robust_n"] == n
+
+
+def test_auto_defaults_to_the_clearance_and_the_ga_to_the_crossing(tmp_path):
+    url = f"sqlite:///{tmp_path / 'o.db'}"
+    for optimizer, metric in (("auto", "step_clearance_m"), ("ga", "jump_height_m")):
+        out = _cli("optimize", "--function", "synthetic", "--optimizer", optimizer, "--workers", "0",
+                   "--population", "4", "--generations", "1", "--storage", url, "--json")
+        assert json.loads(out.stdout)["objective"] == metric

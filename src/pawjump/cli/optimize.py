@@ -27,8 +27,10 @@ def _split_objective(opts: dict[str, Any]) -> tuple[str, str]:
     from pawjump.optimize.scoring import check_objective
 
     objective, function = opts["objective"], opts["function"]
-    if objective.partition(":")[0] in FUNCTIONS:
-        function, objective = objective, "crossing"
+    if objective is not None and objective.partition(":")[0] in FUNCTIONS:
+        function, objective = objective, None
+    if objective is None:   # the thesis GA (and every other) keeps the crossing; auto uses the clearance
+        objective = "clearance" if opts["optimizer"] == "auto" else "crossing"
     return check_objective(objective), function
 
 
@@ -155,7 +157,7 @@ def _design_plan(opts: dict[str, Any], overrides: dict[str, tuple[float, float]]
 
 
 def optimize(
-    optimizer: str = typer.Option("ga", "--optimizer", help="ga (thesis GA), cmaes (pycma), tpe (Optuna), gp (scikit-learn GP, Thompson sampling) or optuna-gp (Optuna GPSampler, needs the gp extra)."),
+    optimizer: str = typer.Option("ga", "--optimizer", help="ga (thesis GA), cmaes (pycma), tpe (Optuna), gp (scikit-learn GP, Thompson sampling), optuna-gp (Optuna GPSampler, needs the gp extra), cmaes-ipop (pycma CMA-ES with IPOP restarts) or auto (Sobol global phase, then IPOP-CMA-ES; see docs/optimization.md)."),
     population: int = typer.Option(30, "--population", help="Individuals per generation (batch size for every optimizer)."),
     generations: Optional[int] = typer.Option(None, "--generations", help="Generations (default 50 unless --evaluations is given)."),
     evaluations: Optional[int] = typer.Option(None, "--evaluations", help="Stop once this many evaluations are stored."),
@@ -180,7 +182,7 @@ def optimize(
     clip: bool = typer.Option(False, "--clip", help="GA: clip children to the bounds (the thesis did not)."),
     reevaluate_survivors: bool = typer.Option(False, "--reevaluate-survivors", help="GA: evaluate the whole population each generation."),
     batch_size: Optional[int] = typer.Option(None, "--batch-size", help="Individuals per worker task [default: batch / workers]."),
-    objective: str = typer.Option("crossing", "--objective", help="crossing (jump_height_m, the thesis metric) or clearance (step_clearance_m, continuous); both are stored for every trial."),
+    objective: Optional[str] = typer.Option(None, "--objective", help="crossing (jump_height_m, the thesis metric; the default) or clearance (step_clearance_m, continuous; the default of auto); both are stored for every trial."),
     robust: Optional[int] = typer.Option(None, "--robust", help="Evaluate each candidate under N perturbed conditions (battery 36.5-38.5 V, uncertain robot values +-1 %) and optimize --robust-stat of them."),
     robust_stat: str = typer.Option("mean", "--robust-stat", help="Statistic over the --robust conditions: mean or q10 (10 % quantile)."),
     function: str = typer.Option("simulation", "--function", hidden=True, help=OBJECTIVE_HELP),
