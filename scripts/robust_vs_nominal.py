@@ -3,7 +3,7 @@
 Usage:
     PYTHONPATH=src python scripts/robust_vs_nominal.py [--robot paw-light-drive] [--optimizer auto]
         [--objective clearance] [--budget 250] [--robust 8] [--robust-stat q10] [--seed 0]
-        [--voltages 36.5:38.5:9] [--workers 2] [--out docs/figures/optimization]
+        [--voltages 36.5:38.5:9] [--bounds table|wide] [--workers 2] [--out docs/figures/optimization]
 
 Runs two studies with the same optimizer, objective, budget and seed (stored in OUT/robust_vs_nominal.db,
 resumed when rerun): the nominal one (each candidate jumps once, at the scenario's battery voltage) and
@@ -30,7 +30,7 @@ from pawjump.optimize.evaluators import make_evaluator
 from pawjump.optimize.objectives import SimulationObjective
 from pawjump.optimize.optuna_samplers import quiet_optuna
 from pawjump.optimize.plan import RunPlan, Scoring, run_study
-from pawjump.parameters import JumpParams
+from pawjump.parameters import JumpParams, wide_bounds
 from pawjump.robot import load_robot
 from pawjump.simulation import Scenario, simulate
 
@@ -54,7 +54,9 @@ def optimum(args, robot, scoring: Scoring, url: str) -> dict[str, float]:
     objective = scoring.wrap(SimulationObjective(robot=robot), robot=robot)
     tag = "nominal" if scoring.robust_n is None else f"robust{scoring.robust_n}-{scoring.robust_stat}"
     name = f"{robot.name}-{args.optimizer}-{scoring.objective}-{tag}-seed{args.seed}-{args.budget}"
-    plan = RunPlan(settings, default_space(), objective, url, name, args.budget, scoring=scoring)
+    space = default_space() if args.bounds == "table" else default_space().with_bounds(wide_bounds())
+    name += "" if args.bounds == "table" else "-wide"
+    plan = RunPlan(settings, space, objective, url, name, args.budget, scoring=scoring)
     evaluator = make_evaluator(objective, workers=args.workers)
     try:
         with quiet_optuna():
@@ -114,6 +116,7 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--voltages", default="36.5:38.5:9")
     parser.add_argument("--workers", type=int, default=2)
+    parser.add_argument("--bounds", choices=("table", "wide"), default="wide")
     parser.add_argument("--out", type=Path, default=Path("docs/figures/optimization"))
     args = parser.parse_args(argv)
     voltages = parse_voltages(args.voltages)
@@ -126,10 +129,10 @@ def main(argv: list[str] | None = None) -> int:
     curves = {"nominal optimum": sweep(nominal, robot, voltages),
               f"robust optimum ({args.robust_stat} of {args.robust} conditions)": sweep(robust, robot, voltages)}
     summaries = {label: summary(c, nominal_v, voltages) for label, c in curves.items()}
-    title = (f"{robot.name}: {args.optimizer} on {args.objective}, {args.budget} evaluations, seed {args.seed}; "
+    title = (f"{robot.name}: {args.optimizer} on {args.objective}, {args.bounds} bounds, {args.budget} evaluations, seed {args.seed}; "
              f"nominal battery {nominal_v:g} V")
     plot(curves, voltages, args.out / "robust_vs_nominal.png", title)
-    payload = {"robot": robot.name, "optimizer": args.optimizer, "objective": args.objective, "budget": args.budget,
+    payload = {"robot": robot.name, "optimizer": args.optimizer, "objective": args.objective, "budget": args.budget, "bounds": args.bounds,
                "seed": args.seed, "robust": args.robust, "robust_stat": args.robust_stat, "voltages_v": voltages,
                "nominal_battery_v": nominal_v, "params": {"nominal": nominal, "robust": robust},
                "curves": curves, "summary": summaries}
