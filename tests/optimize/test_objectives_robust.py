@@ -214,3 +214,24 @@ def test_auto_defaults_to_the_clearance_and_the_ga_to_the_crossing(tmp_path):
         out = _cli("optimize", "--function", "synthetic", "--optimizer", optimizer, "--workers", "0",
                    "--population", "4", "--generations", "1", "--storage", url, "--json")
         assert json.loads(out.stdout)["objective"] == metric
+
+
+def test_analyze_fits_either_stored_value(tmp_path):
+    """On the terraced bowl the clearance is exactly quadratic and the crossing is not: the response
+    surface of ``--objective clearance`` fits it exactly, that of the (default) crossing less well."""
+    space = default_space()
+    function = Terraced.in_space(space, width=2.0)
+    settings = OptimizerSettings(optimizer="tpe", population=20, seed=0, stop_rules=StopRules(generations=5))
+    url = f"sqlite:///{tmp_path / 'a.db'}"
+    objective = Scored(function, "clearance")
+    run_study(RunPlan(settings, space, objective, url, "a", scoring=Scoring("clearance")),
+              InlineEvaluator(objective), resume=False)
+    fits = {}
+    for name in ("crossing", "clearance"):
+        out = _cli("analyze", "rsm", "--storage", url, "--study", "a", "--objective", name, "--json")
+        fits[name] = json.loads(out.stdout)
+    assert fits["clearance"]["response"] == "step_clearance_m" and fits["crossing"]["response"] == "jump_height_m"
+    assert fits["clearance"]["r2"] > 0.999
+    assert fits["crossing"]["r2"] < fits["clearance"]["r2"]
+    bad = runner.invoke(app, ["analyze", "rsm", "--storage", url, "--study", "a", "--objective", "speed"])
+    assert bad.exit_code != 0 and "objective: unknown 'speed'; allowed: crossing, clearance" in bad.output
