@@ -66,6 +66,10 @@ def run_one(entry: str, seed: int, *, budget: int | None, population: int, evalu
     scoring = Scoring(objective or "crossing")
     space = space or default_space()
     settings = OptimizerSettings(optimizer=name, population=population, seed=seed, stop_rules=StopRules(generations=generations))
+    if name == "auto":
+        from pawjump.optimize import auto
+
+        tag += "" if auto.RECIPE == "sobol-cma" else f"-{auto.RECIPE}"
     study = f"bench{tag}-{name}-{scoring.objective}-seed{seed}-pop{population}" + (f"-gen{generations}" if generations else "")
     plan = RunPlan(settings, space, scoring.wrap(evaluator.objective), url, study, budget, scoring=scoring)
     inner = evaluator.objective
@@ -90,12 +94,19 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--function", "--objective", choices=("simulation", "synthetic"), default="simulation")
     parser.add_argument("--robot", default=None, help="robot name or TOML file (default: the PAW)")
     parser.add_argument("--target-seed", type=int, default=None)
+    parser.add_argument("--auto-recipe", default=None, help="auto's recipe (pawjump.optimize.auto.RECIPES), default its RECIPE")
     parser.add_argument("--bounds", choices=("table", "wide"), default="table",
                         help="the optimizers' box: Table 5.4 or parameters.WIDE_BOUNDS (the target GA keeps Table 5.4)")
     parser.add_argument("--out", type=Path, default=Path("bench/out/optimizers"))
     args = parser.parse_args(argv)
 
     names = [n.strip() for n in args.optimizers.split(",") if n.strip()]
+    if args.auto_recipe is not None:
+        from pawjump.optimize import auto
+
+        if args.auto_recipe not in auto.RECIPES:
+            parser.error(f"--auto-recipe: unknown {args.auto_recipe!r}; allowed: {', '.join(auto.RECIPES)}")
+        auto.RECIPE = args.auto_recipe
     args.out.mkdir(parents=True, exist_ok=True)
     url = f"sqlite:///{(args.out / 'optimizers.db').resolve()}"
     from pawjump.robot import load_robot

@@ -404,7 +404,8 @@ def load_evaluations(study: optuna.Study) -> list[Evaluation]:
     return out
 
 
-_FIRST_COLUMNS = ("number", "state", "jump_height_m", "objective_value", "failure_reason", "generation", "individual", "optimizer", "wall_time_s")
+_FIRST_COLUMNS = ("number", "state", "jump_height_m", "failure_reason", "generation", "individual", "optimizer", "wall_time_s",
+                  "objective_value")
 
 
 def trials_dataframe(storage: str | optuna.storages.BaseStorage | None, study_name: str) -> pd.DataFrame:

@@ -1,7 +1,8 @@
 """``--optimizer auto``: a cheap global phase, then local IPOP-CMA-ES from its best point.
 
 Phase 1 asks ``global_n`` points of a scrambled Sobol sequence (scipy.stats.qmc) over the box, the seed
-individual (the manual preset by default) first; phase 2 runs pycma's CMA-ES (``cmaes.CMAES``) from the
+individual (the manual preset by default) first (recipe ``sobol-cma``), or of Optuna's TPE (``tpe-cma``);
+phase 2 runs pycma's CMA-ES (``cmaes.CMAES``) from the
 best point so far, with step size ``sigma0`` (unit-cube coordinates), pycma's default population for
 the dimension and IPOP restarts. Every component is picked deterministically from the run's seed
 (:func:`auto_plan`): the Sobol scramble seed and the CMA-ES seed are drawn from
@@ -21,10 +22,13 @@ from pawjump.optimize.base import BestTracker, StopRules, TrackedOptimizer, clea
 from pawjump.optimize.cmaes import CMAES
 from pawjump.optimize.space import OptimizeError, SearchSpace
 
-GLOBAL_N = 32          # Sobol points of phase 1 (the seed individual among them; a power of 2)
-GLOBAL_BATCH = 16      # asked per batch in phase 1
-SIGMA0 = 0.15          # phase-2 CMA-ES step size, unit cube
-RESTARTS = 4           # IPOP restarts of phase 2
+# The recipes the benchmark compared (docs/optimization.md); RECIPE is the one ``auto`` uses.
+# global sampler, evaluations in phase 1, its batch, phase-2 CMA-ES step size (unit cube), IPOP restarts
+RECIPES: dict[str, dict[str, Any]] = {
+    "sobol-cma": dict(global_sampler="sobol", global_n=32, global_batch=16, sigma0=0.15, restarts=4),
+    "tpe-cma": dict(global_sampler="tpe", global_n=120, global_batch=10, sigma0=0.10, restarts=4),
+}
+RECIPE = "sobol-cma"
 
 
 @dataclass(frozen=True)
@@ -58,9 +62,8 @@ def auto_plan(seed: int, dimension: int) -> AutoPlan:
         raise OptimizeError(f"space: needs at least one variable, got {dimension}")
     rng = np.random.default_rng(int(seed))
     global_seed, local_seed = (int(v) for v in rng.integers(0, 2**31 - 2, size=2))
-    return AutoPlan(global_sampler="sobol", global_n=GLOBAL_N, global_batch=GLOBAL_BATCH, global_seed=global_seed,
-                    local="cmaes-ipop", local_seed=local_seed, local_population=default_cma_population(dimension),
-                    sigma0=SIGMA0, restarts=RESTARTS)
+    return AutoPlan(**RECIPES[RECIPE], global_seed=global_seed, local="cmaes-ipop", local_seed=local_seed,
+                    local_population=default_cma_population(dimension))
 
 
 class AutoOptimizer(TrackedOptimizer):
@@ -68,23 +71,35 @@ class AutoOptimizer(TrackedOptimizer):
 
     def __init__(self, space: SearchSpace, *, seed: int = 0, start: Mapping[str, float] | None = None,
                  stop_rules: StopRules = StopRules(), plan: AutoPlan | None = None) -> None:
-        from scipy.stats import qmc
-
         self.space = space
         self.plan = plan or auto_plan(seed, len(space))
         self._rules = stop_rules
         self._tracker = BestTracker()
-        unit = qmc.Sobol(d=len(space), scramble=True, seed=self.plan.global_seed).random(self.plan.global_n)
-        x0 = start_vector(space, start, clip=True)
-        if x0 is not None:
-            unit[0] = space.to_unit(x0)
-        self._global = [space.mapping(space.from_unit(u)) for u in unit]
+        self._global_n = self.plan.global_n
+        self._sobol: list[dict[str, float]] = []
+        self._sampler = None
+        if self.plan.global_sampler == "sobol":
+            from scipy.stats import qmc
+
+            unit = qmc.Sobol(d=len(space), scramble=True, seed=self.plan.global_seed).random(self.plan.global_n)
+            x0 = start_vector(space, start, clip=True)
+            if x0 is not None:
+                unit[0] = space.to_unit(x0)
+            self._sobol = [space.mapping(space.from_unit(u)) for u in unit]
+        elif self.plan.global_sampler == "tpe":
+            from pawjump.optimize.optuna_samplers import OptunaSamplerOptimizer
+
+            self._sampler = OptunaSamplerOptimizer(space, sampler="tpe", population=self.plan.global_batch,
+                                                   seed=self.plan.global_seed, start=start,
+                                                   stop_rules=StopRules(generations=None))
+        else:
+            raise OptimizeError(f"auto: unknown global sampler {self.plan.global_sampler!r}; allowed: sobol, tpe")
         self._local: CMAES | None = None
         self._asked: list[dict[str, float]] | None = None
 
     @property
     def phase(self) -> str:
-        return "global" if self._local is None and self._tracker.evaluations < len(self._global) else "local"
+        return "global" if self._local is None and self._tracker.evaluations < self._global_n else "local"
 
     @property
     def population(self) -> int:
@@ -100,9 +115,11 @@ class AutoOptimizer(TrackedOptimizer):
 
     def ask(self) -> list[dict[str, float]]:
         self._check_can_ask()
-        if self.phase == "global":
+        if self.phase == "global" and self._sampler is not None:
+            self._asked = self._sampler.ask()
+        elif self.phase == "global":
             done = self._tracker.evaluations
-            self._asked = [dict(p) for p in self._global[done:done + self.plan.global_batch]]
+            self._asked = [dict(p) for p in self._sobol[done:done + self.plan.global_batch]]
         else:
             self._asked = self._local_optimizer().ask()
         return [dict(p) for p in self._asked]
@@ -112,5 +129,7 @@ class AutoOptimizer(TrackedOptimizer):
         values = clean_heights(heights, len(self._asked))
         if self._local is not None:
             self._local.tell(param_sets, values)
+        elif self._sampler is not None:
+            self._sampler.tell(param_sets, values)
         self._tracker.update(list(param_sets), values)
         self._asked = None
