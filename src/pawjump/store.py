@@ -291,7 +291,8 @@ def frozen_trial(record: Evaluation, bounds: Bounds,
 def _failed_if_not_finite(record: Evaluation) -> Evaluation:
     if record.failed or math.isfinite(record.objective_value):
         return record
-    return replace(record, failed=True, failure_reason=f"non-finite objective value {record.objective_value}")
+    what = "height" if record.value is None else "objective value"
+    return replace(record, failed=True, failure_reason=f"non-finite {what} {record.objective_value}")
 
 
 def add_trials(study: optuna.Study, records: Sequence[Evaluation], bounds: Bounds) -> None:
@@ -389,7 +390,7 @@ def load_evaluations(study: optuna.Study) -> list[Evaluation]:
         out.append(
             Evaluation(
                 height_m=0.0 if failed else float(attrs["jump_height_m"] if named else trial.value),
-                value=None if failed or not named else float(trial.value),
+                value=_stored_value(trial, failed, named),
                 failed=failed,
                 failure_reason=attrs.get("failure_reason") if failed else None,
                 metrics=metrics,
@@ -404,14 +405,13 @@ def load_evaluations(study: optuna.Study) -> list[Evaluation]:
     return out
 
 
-_FIRST_COLUMNS = ("number", "state", "jump_height_m", "failure_reason", "generation", "individual", "optimizer", "wall_time_s",
-                  "objective_value")
+_FIRST_COLUMNS = ("number", "state", "jump_height_m", "failure_reason", "generation", "individual", "optimizer", "wall_time_s")
 
 
 def trials_dataframe(storage: str | optuna.storages.BaseStorage | None, study_name: str) -> pd.DataFrame:
-    """One row per trial: number, state, jump_height_m (0.0 for failed), objective_value (the trial's value:
-    the optimized value, None for failed), failure_reason, generation,
-    individual, optimizer, wall_time_s, the parameter columns (study order), then every other metric."""
+    """One row per trial: number, state, jump_height_m (0.0 for failed), failure_reason, generation,
+    individual, optimizer, wall_time_s, the parameter columns (study order), then every other metric, among
+    them objective_value (the trial's value: the optimized value; None for failed) and step_clearance_m."""
     storage = _as_storage(storage)
     try:
         study = optuna.load_study(study_name=study_name, storage=storage)
@@ -451,6 +451,13 @@ def _trial_row(trial: optuna.trial.FrozenTrial) -> dict[str, Any]:
         wall_time_s=attrs.get("wall_time_s"),
     )
     return row
+
+
+def _stored_value(trial: optuna.trial.FrozenTrial, failed: bool, named: bool) -> float | None:
+    """The optimized value when it is not the height (``Evaluation.value``), else None."""
+    if failed or not named or float(trial.value) == float(trial.user_attrs["jump_height_m"]):
+        return None
+    return float(trial.value)
 
 
 def _height(trial: optuna.trial.FrozenTrial, complete: bool) -> float:
