@@ -2,7 +2,7 @@
 
 Usage:
     python scripts/omega2_saturation.py [--storage sqlite:///out/ga.db] [--study paw-ga]
-                                        [--out docs/figures/optimization]
+                                        [--out docs/figures/optimization] [--robot paw]
 
 Reads every trial of a GA study (``pawjump.store.trials_dataframe``) and plots omega2 against the jump
 height and against the measured peak rear wheel speed (``max_rear_wheel_speed_rad_s``); then sweeps omega2
@@ -35,6 +35,7 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--storage", default="sqlite:///out/ga.db")
     parser.add_argument("--study", default="paw-ga")
     parser.add_argument("--out", type=Path, default=Path("docs/figures/optimization"))
+    parser.add_argument("--robot", default="paw", help="robot of the omega2 sweeps (the study's own robot)")
     args = parser.parse_args(argv)
 
     df = trials_dataframe(args.storage, args.study)
@@ -45,7 +46,7 @@ def main(argv: list[str] | None = None) -> int:
              "optimized preset": preset("optimized")}
     rows = []
     for label, base in bases.items():
-        results = simulate_many([base.replace(omega2=w) for w in SWEEP], workers=1)
+        results = simulate_many([base.replace(omega2=w) for w in SWEEP], robot=args.robot, workers=1)
         rows += [{"base": label, "omega2": w, "jump_height_m": r.jump_height_m,
                   "max_rear_wheel_speed_rad_s": r.metrics["max_rear_wheel_speed_rad_s"], "failed": r.failed}
                  for w, r in zip(SWEEP, results)]
