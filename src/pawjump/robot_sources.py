@@ -17,7 +17,7 @@ from dataclasses import fields
 from importlib import resources
 from pathlib import Path
 
-from pawjump.robot import FIELD_NAMES, RobotSpec, RobotSpecError
+from pawjump.robot import BUNDLED_ROBOTS, FIELD_NAMES, RobotSpec, RobotSpecError
 
 UNSPECIFIED = "unspecified"
 _KEY = re.compile(r"[A-Za-z0-9_.-]+")
@@ -108,9 +108,11 @@ def sources_from_text(text: str) -> dict[str, str]:
 
 
 def robot_sources(path: str | Path | None = None) -> dict[str, str]:
-    """Sources of a robot file's values; ``None`` reads the bundled PAW (as ``load_robot(None)`` does)."""
-    if path is None:
-        return sources_from_text(resources.files("pawjump.robots").joinpath("paw.toml").read_text())
+    """Sources of a robot file's values; ``None`` or a bundled robot's short name reads that bundled file
+    (as ``load_robot`` does)."""
+    name = "paw" if path is None else str(path)
+    if name in BUNDLED_ROBOTS:
+        return sources_from_text(resources.files("pawjump.robots").joinpath(BUNDLED_ROBOTS[name]).read_text())
     p = Path(path)
     if not p.is_file():
         raise RobotSpecError(f"robot file {str(p)!r} does not exist")

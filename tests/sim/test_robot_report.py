@@ -14,7 +14,7 @@ from typer.testing import CliRunner
 from pawjump.cli import app
 from pawjump.drivetrain import motor_limits
 from pawjump.model import build_plant
-from pawjump.robot import FIELD_NAMES, default_robot
+from pawjump.robot import BUNDLED_ROBOTS, FIELD_NAMES, default_robot
 from pawjump.robot_derived import derived_values, unsprung_mass_per_leg_kg
 from pawjump.robot_sources import UNSPECIFIED, is_thesis_value, robot_sources, source_tag, sources_from_text
 
@@ -157,3 +157,11 @@ def _descends(model: mujoco.MjModel, body: int, root: int) -> bool:
             return True
         body = model.body_parentid[body]
     return False
+
+
+def test_robot_report_accepts_every_bundled_robot_name():
+    """`pawjump robot --robot NAME` takes the same bundled names as every other --robot option."""
+    for name in BUNDLED_ROBOTS:
+        result = CliRunner().invoke(app, ["robot", "--robot", name, "--json"])
+        assert result.exit_code == 0, (name, result.output)
+        assert json.loads(result.output)["values"]
