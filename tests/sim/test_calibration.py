@@ -42,8 +42,7 @@ def test_rear_wheels_saturate_whatever_omega2_asks(rear_wheel_peaks):
     assert abs(rear_wheel_peaks[0] - rear_wheel_peaks[1]) < 2.0
 
 
-@pytest.mark.xfail(strict=True, reason="physical PAW: the rear wheels peak at 72.0 / 71.6 rad/s (omega2 97.2 / "
-                                       "120), 0.4 rad/s under the 72-92 target (thesis 82, robot 77): with no "
-                                       "takeoff the wheels brake from where the pitch-up left them")
 def test_rear_wheels_saturate_near_82_rad_s(rear_wheel_peaks):
+    """Target 72-92 rad/s (thesis 82, robot 77). Was a strict xfail at 72.0 / 71.6 rad/s; since the
+    transmission efficiency acts by the direction of power flow the physical PAW reads 78.4 / 77.4."""
     assert all(72.0 <= p <= 92.0 for p in rear_wheel_peaks)
