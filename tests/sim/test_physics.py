@@ -132,8 +132,18 @@ def test_gearbox_friction_holds_the_legs_and_raises_the_peak_torque():
         t = result.trace.time_s
         return np.abs(result.trace["hip_torque_nm"][(t > 0.05) & (t < 0.2)]).max()
 
-    assert holding_torque(with_loss) < 0.5 * holding_torque(ideal)
-    assert with_loss.max_hip_torque_nm > 1.05 * ideal.max_hip_torque_nm
+    # Holding: the gearbox's Coulomb loss (1.5 N m, more than the ~0.16 N m the ideal gearbox's PD holds)
+    # carries part of the static load, so the motor's holding torque falls; an ideal dry friction would
+    # carry all of it, but MuJoCo's frictionloss is a soft constraint that lets the shaft creep and the PD
+    # answers the creep (measured 0.099 against 0.156 N m since the efficiency acts by the direction of
+    # power flow: the ideal case's transmission now also resists backdriving, the ratio was < 0.5 before).
+    assert holding_torque(with_loss) < holding_torque(ideal)
+    # Standing up the leg moves against the loss: the peak rises by the loss, about T_c + c |w|, no more
+    # (measured +1.56 N m with T_c + c |w|max = 1.58 N m); 5 % for the slightly different trajectories.
+    rate = np.abs(np.gradient(with_loss.trace["hip_angle_rad"], with_loss.trace.time_s, axis=0)).max()
+    most = ROBOT.hip_gearbox_friction_nm + ROBOT.hip_gearbox_damping_nm_s_rad * rate
+    rise = with_loss.max_hip_torque_nm - ideal.max_hip_torque_nm
+    assert 0.5 * ROBOT.hip_gearbox_friction_nm < rise < 1.05 * most
     # the leg angles stay essentially identical (the thesis: the angle match is what validates the model)
     angle = lambda r: r.trace["hip_angle_rad"]   # noqa: E731
     assert np.abs(angle(with_loss) - angle(ideal)).max() < 0.05
