@@ -6,7 +6,14 @@ import numpy as np
 import pytest
 from scipy import stats
 
-from pawjump.analysis import AnalysisError, TooFewTrialsError, fit_response_surface, quadratic_terms, required_trials
+from pawjump.analysis import (
+    AnalysisError,
+    DegenerateResponseError,
+    TooFewTrialsError,
+    fit_response_surface,
+    quadratic_terms,
+    required_trials,
+)
 from pawjump.analysis.response_surface import design_matrix
 
 from .conftest import NAMES, synthetic_quadratic
@@ -112,6 +119,17 @@ def test_too_few_trials_says_how_many_it_has_and_needs():
     with pytest.raises(TooFewTrialsError, match=r"have 45, need at least 46") as info:
         fit_response_surface(X, y, NAMES)
     assert (info.value.have, info.value.need) == (45, 46)
+
+
+def test_equal_heights_are_a_one_line_degenerate_fit_error():
+    """No jump took off (every height 0): zero variance in y, nothing to fit; a clear error, not a traceback
+    from inside statsmodels or the R^2."""
+    X, _, _ = synthetic_quadratic(60, seed=2)
+    with pytest.raises(DegenerateResponseError, match=r"jump_height_m: all 60 successful trials have the same "
+                                                      r"height \(0 m\)") as info:
+        fit_response_surface(X, np.zeros(60), NAMES)
+    assert "\n" not in str(info.value)
+    assert isinstance(info.value, AnalysisError)
 
 
 def test_bad_shapes_and_rank_deficiency():

@@ -5,7 +5,13 @@ Every function works on plain arrays / DataFrames; :mod:`pawjump.analysis.data` 
 """
 
 from pawjump.analysis.data import StudyData, load_study, successful, trials_dataframe
-from pawjump.analysis.errors import AnalysisError, TooFewTrialsError, UnknownParameterError, UnknownStudyError
+from pawjump.analysis.errors import (
+    AnalysisError,
+    DegenerateResponseError,
+    TooFewTrialsError,
+    UnknownParameterError,
+    UnknownStudyError,
+)
 from pawjump.analysis.failure_modes import (
     MODES,
     Diagnosis,
@@ -40,7 +46,7 @@ from pawjump.analysis.surrogates import (
 from pawjump.analysis.validation import cross_val_r2, r2_score
 
 __all__ = [
-    "AdditiveSplineModel", "AnalysisError", "BatterySweepResult", "Diagnosis", "FailureCriteria",
+    "AdditiveSplineModel", "AnalysisError", "BatterySweepResult", "DegenerateResponseError", "Diagnosis", "FailureCriteria",
     "GaussianProcessModel", "MODES", "OneAtATimeResult", "QuadraticModel", "ResponseSurfaceResult",
     "SobolResult", "StudyData", "SurrogateComparison", "SurrogateSensitivityResult", "SweepPoint",
     "TooFewTrialsError", "TraceEvents", "UnknownParameterError", "UnknownStudyError", "battery_sweep",

@@ -16,6 +16,10 @@ class TooFewTrialsError(AnalysisError):
         self.need = need
 
 
+class DegenerateResponseError(AnalysisError):
+    """The response has zero variance (e.g. every trial's height equal): there is nothing to fit."""
+
+
 class UnknownStudyError(AnalysisError):
     """The storage holds no study of that name (or the storage itself does not exist)."""
 

@@ -14,7 +14,7 @@ from typing import Sequence
 import numpy as np
 import pandas as pd
 
-from pawjump.analysis.errors import AnalysisError, TooFewTrialsError
+from pawjump.analysis.errors import AnalysisError, DegenerateResponseError, TooFewTrialsError
 from pawjump.analysis.validation import fold_indices, out_of_fold_predictions, r2_score
 from pawjump.parameters import PARAMETERS_BY_NAME
 
@@ -166,7 +166,8 @@ def fit_response_surface(
 ) -> ResponseSurfaceResult:
     """Least-squares full quadratic (statsmodels OLS) with t ratios, R^2, adjusted R^2 and CV R^2.
 
-    ``X`` (n, p) in ``names`` order, ``y`` (n,) heights. Needs n >= n_terms + 1 (46 for 8 parameters).
+    ``X`` (n, p) in ``names`` order, ``y`` (n,) heights. Needs n >= n_terms + 1 (46 for 8 parameters)
+    and heights that vary (DegenerateResponseError otherwise).
     Cross-validation is ``folds``-fold; when a training fold would have fewer rows than terms + 1 it is
     leave-one-out instead (exact, from the hat matrix), and ``cv_method`` says which.
     """
@@ -179,6 +180,10 @@ def fit_response_surface(
         raise TooFewTrialsError(
             f"successful trials: have {len(y)}, need at least {need} for the full quadratic in {len(names)} "
             f"parameters ({n_terms} terms plus one residual degree of freedom)", have=len(y), need=need)
+    if np.ptp(y) == 0.0:
+        raise DegenerateResponseError(
+            f"jump_height_m: all {len(y)} successful trials have the same height ({y[0]:.4g} m); a response "
+            "surface needs heights that vary (did any jump take off?)")
     centers = X.mean(axis=0)
     D = design_matrix(X, names, centers)
     rank = np.linalg.matrix_rank(D)
