@@ -9,13 +9,16 @@ import argparse
 from pathlib import Path
 
 from pawjump import store
-from pawjump.analysis import TooFewTrialsError, fit_response_surface, load_study
+from pawjump.analysis import DegenerateResponseError, TooFewTrialsError, fit_response_surface, load_study
 from pawjump.optimize import OptimizerSettings, default_space, make_optimizer
 from pawjump.optimize.driver import run
 from pawjump.optimize.evaluators import make_evaluator
 from pawjump.optimize.objectives import SimulationObjective
 
 ANALYSED = ["omega2", "t_w"]   # a quadratic in two parameters needs only 7 successful trials
+# The bundled physical PAW does not take off (docs/calibration.md): every height would be 0 and there would
+# be no surface to fit; PAW-light-drive, the comparison robot that jumps like the thesis's simulation, does.
+ROBOT = "paw-light-drive"
 
 
 def main() -> None:
@@ -34,7 +37,7 @@ def main() -> None:
     if store.study_exists(url, study_name):
         raise SystemExit(f"study {study_name!r} already exists in {url}; delete the file or change --evaluations")
     study = store.open_study(url, study_name, config=settings.resume_config(space), resume=False)
-    evaluator = make_evaluator(SimulationObjective(), workers=args.workers)
+    evaluator = make_evaluator(SimulationObjective(robot=ROBOT), workers=args.workers)
     try:
         result = run(make_optimizer(settings, space), evaluator, study, budget=args.evaluations)
     finally:
@@ -46,7 +49,7 @@ def main() -> None:
     data = load_study(url, study_name, ANALYSED)
     try:
         rsm = fit_response_surface(data.X, data.y, data.names)
-    except TooFewTrialsError as exc:
+    except (TooFewTrialsError, DegenerateResponseError) as exc:
         print(f"response surface skipped: {exc}")
         return
     print(f"response surface on {', '.join(ANALYSED)} over {rsm.n} successful trials: R^2 = {rsm.r2:.3f}")

@@ -9,6 +9,10 @@ import pawjump
 from pawjump.model import Obstacle
 from pawjump.simulation import Scenario, plan_for_obstacle
 
+# The bundled physical PAW does not take off (docs/calibration.md), so it clears no step; PAW-light-drive,
+# the comparison robot that jumps like the thesis's simulation, does.
+ROBOT = "paw-light-drive"
+
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
@@ -19,10 +23,10 @@ def main() -> None:
 
     params = pawjump.PRESETS[args.preset]
     step = Obstacle(height_m=args.height, distance_m=args.distance)
-    timing = plan_for_obstacle(params, step)   # roll at omega1 until the crossing point meets the edge
+    timing = plan_for_obstacle(params, step, robot=ROBOT)   # roll at omega1 until the crossing point meets the edge
     print(f"roll {timing.rolling_s:.3f} s before the jump")
     scenario = Scenario(obstacle=step, timing=timing, duration_s=1.6, stop_after_landing_s=0.3)
-    result = pawjump.simulate(params, scenario=scenario)
+    result = pawjump.simulate(params, robot=ROBOT, scenario=scenario)
     m = result.metrics
     at = lambda key: "none" if m[key] is None else f"{m[key]:.3f} s"   # noqa: E731 - None: did not happen
     print(f"{args.height * 1000:.0f} mm step at {args.distance} m: cleared = {m['obstacle_cleared']}; "
