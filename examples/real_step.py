@@ -15,6 +15,7 @@ from pawjump.model import Obstacle
 from pawjump.simulation import Scenario, plan_for_obstacle
 
 
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--height", type=float, default=0.08, help="step height, m")
