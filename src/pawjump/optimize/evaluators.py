@@ -125,13 +125,20 @@ class InlineEvaluator:
         return collector.done()
 
     def _retry(self, params: dict[str, float], first: str) -> Evaluation:
-        try:
-            return run_chunk(self.objective, [params])[0]
-        except Exception as exc:
-            return _retry_failure(first, exc)
+        return retry_alone(self.objective, params, first)
 
     def close(self) -> None:
         pass
+
+
+def retry_alone(objective: Objective, params: dict[str, float], first: str) -> Evaluation:
+    """One individual of a chunk that raised, evaluated on its own; a second failure is recorded as a
+    failed evaluation carrying both reasons."""
+    try:
+        return run_chunk(objective, [params])[0]
+    except Exception as exc:
+        return _retry_failure(first, exc)
+
 
 
 class LocalThreadEvaluator:
@@ -168,10 +175,7 @@ class LocalThreadEvaluator:
         return collector.done()
 
     def _retry(self, params: dict[str, float], first: str) -> Evaluation:
-        try:
-            return run_chunk(self.objective, [params])[0]
-        except Exception as exc:
-            return _retry_failure(first, exc)
+        return retry_alone(self.objective, params, first)
 
     def close(self) -> None:
         if self._executor is not None:
