@@ -98,13 +98,15 @@ def test_robot_json_every_value_inside_its_documented_range(tmp_path, override):
             assert _inside(x, low, high, v["low_inclusive"]), (name, x, v["range"])
     required = {"reflected_hip_inertia_kg_m2", "unsprung_mass_per_leg_kg", "friction", "hip_no_load_speed_rad_s",
                 "hip_stall_torque_nm", "hip_current_limited_torque_nm", "belt_zeta"}
-    assert required <= set(data["derived"])
-    for name, d in data["derived"].items():
-        low, high = d["range"]
-        assert _inside(d["value"], low, high, False), (name, d)
+    assert required <= set(data["derived"]) and set(data["derived"]) == set(data["derived_info"])
+    for name, value in data["derived"].items():
+        info = data["derived_info"][name]
+        low, high = info["range"]
+        assert info["unit"] is not None and info["description"]
+        assert _inside(value, low, high, False), (name, value, info)
     if override:
         assert data["values"]["friction"]["source"] == UNSPECIFIED   # a file without comments
-        assert data["derived"]["friction"]["value"] == pytest.approx(0.9)
+        assert data["derived"]["friction"] == pytest.approx(0.9)
 
 
 def test_robot_table_output():

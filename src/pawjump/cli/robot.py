@@ -60,9 +60,11 @@ def robot_command(
     except RobotSpecError as exc:
         _fail(str(exc))
     derived = {k: v.as_dict() for k, v in derived_values(spec).items()}
-    if as_json:
+    if as_json:   # "derived": plain numbers (name -> value); their units, ranges and meanings beside them
         print(json.dumps(_jsonable({"robot": spec.name, "file": str(robot) if robot else "bundled paw.toml",
-                                    "values": values, "derived": derived})))
+                                    "values": values, "derived": {k: d["value"] for k, d in derived.items()},
+                                    "derived_info": {k: {f: x for f, x in d.items() if f != "value"}
+                                                     for k, d in derived.items()}})))
         return
     table = Table(title=f"{spec.name} robot values")
     for col in ("field", "value", "unit", "source"):
