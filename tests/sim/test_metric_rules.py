@@ -267,9 +267,9 @@ def test_summary_metrics_read_the_right_legs_and_extremes():
     _, _, m = metrics_of(trace)
     assert m["max_front_leg_compression_m"] == pytest.approx(0.02, abs=1e-5)
     assert m["max_rear_leg_compression_m"] == pytest.approx(0.04, abs=1e-5)
-    assert m["max_rear_wheel_speed_rad_s"] == 40.0
+    assert m["max_rear_wheel_speed_rad_s"] == 40.0 and m["min_rear_wheel_speed_rad_s"] == -90.0   # signed extremes
     assert m["peak_hip_torque_nm"] == 41.0 and m["peak_hip_current_a"] == 17.0 and m["peak_wheel_current_a"] == 9.0
-    assert m["min_battery_voltage_v"] == 31.5 and m["max_body_pitch_rad"] == 0.9
+    assert m["min_battery_voltage_v"] == 31.5 and m["max_body_pitch_rad"] == 0.9 and m["min_body_pitch_rad"] == -1.2
     assert m["simulated_time_s"] == T[-1]
 
 
