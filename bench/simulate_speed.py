@@ -20,16 +20,8 @@ from pawjump.simulation import Scenario, jump_setup, simulate, simulate_many
 from pawjump.robot import default_robot
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from _machine import machine  # noqa: E402
+from _machine import best_of, machine  # noqa: E402
 
-
-def best_of(fn, repeats: int = 5) -> float:
-    times = []
-    for _ in range(repeats):
-        t0 = time.perf_counter()
-        fn()
-        times.append(time.perf_counter() - t0)
-    return min(times)
 
 
 def main() -> None:

@@ -34,7 +34,7 @@ import mujoco
 import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from _machine import machine  # noqa: E402
+from _machine import best_of, machine  # noqa: E402
 
 from pawjump import simulation as S  # noqa: E402
 from pawjump.kernel import run_profile  # noqa: E402
@@ -60,14 +60,6 @@ def random_sets(n: int, seed: int = 0) -> list[JumpParams]:
             pass
     return sets
 
-
-def best_of(fn, repeats: int = 3) -> float:
-    times = []
-    for _ in range(repeats):
-        t0 = time.perf_counter()
-        fn()
-        times.append(time.perf_counter() - t0)
-    return min(times)
 
 
 def bare_step(robot, params) -> tuple[float, float, float]:
