@@ -8,7 +8,6 @@ mj_step; one 1.2 s jump under 40 ms of one core; a batch of 30 jumps using both 
 from __future__ import annotations
 
 import sys
-import time
 from pathlib import Path
 
 import mujoco
