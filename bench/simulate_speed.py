@@ -11,9 +11,8 @@ import sys
 from pathlib import Path
 
 import mujoco
-import numpy as np
 
-from pawjump.parameters import PRESETS, bounds_array, JumpParams
+from pawjump.parameters import PRESETS, random_params
 from pawjump.kernel import run_profile
 from pawjump.simulation import Scenario, jump_setup, simulate, simulate_many
 from pawjump.robot import default_robot
@@ -50,14 +49,7 @@ def main() -> None:
     t_default = best_of(lambda: simulate(params, keep_trace=False))
     print(f"one jump with early stop after landing (default): {t_default * 1e3:.1f} ms")
 
-    rng = np.random.default_rng(0)
-    b = bounds_array()
-    sets = []
-    while len(sets) < 30:
-        try:
-            sets.append(JumpParams.from_vector(rng.uniform(b[:, 0], b[:, 1])))
-        except ValueError:
-            pass
+    sets = random_params(30, seed=0)
     t1 = best_of(lambda: simulate_many(sets, workers=1), repeats=2)
     t2 = best_of(lambda: simulate_many(sets, workers=2), repeats=2)
     print(f"batch of 30 jumps: 1 worker {t1:.2f} s, 2 workers {t2:.2f} s (speed-up {t1 / t2:.2f}x, "

@@ -39,7 +39,7 @@ from _machine import best_of, machine  # noqa: E402
 from pawjump import simulation as S  # noqa: E402
 from pawjump.kernel import run_profile  # noqa: E402
 from pawjump.metrics import jump_metrics  # noqa: E402
-from pawjump.parameters import PRESETS, JumpParams, bounds_array  # noqa: E402
+from pawjump.parameters import PRESETS, random_params  # noqa: E402
 from pawjump.robot import default_robot, load_robot  # noqa: E402
 from pawjump.trace import Trace  # noqa: E402
 
@@ -49,16 +49,6 @@ CORES = 2
 def load() -> str:
     one, five, _ = os.getloadavg()
     return f"load average {one:.2f} (1 min), {five:.2f} (5 min) on {os.cpu_count()} cores"
-
-
-def random_sets(n: int, seed: int = 0) -> list[JumpParams]:
-    rng, b, sets = np.random.default_rng(seed), bounds_array(), []
-    while len(sets) < n:
-        try:
-            sets.append(JumpParams.from_vector(rng.uniform(b[:, 0], b[:, 1])))
-        except ValueError:
-            pass
-    return sets
 
 
 
@@ -155,7 +145,7 @@ def evaluators(n: int = 90) -> dict[str, float]:
     from pawjump.optimize.evaluators import make_evaluator
     from pawjump.optimize.objectives import SimulationObjective
 
-    sets = [p.as_dict() for p in random_sets(n, seed=2)]
+    sets = [p.as_dict() for p in random_params(n, seed=2)]
     objective = SimulationObjective()
     out = {}
     for local, workers in (("threads", 1), ("threads", 2), ("processes", 2)):
@@ -177,7 +167,7 @@ def dask_overhead(n: int = 60) -> tuple[float, float]:
     from pawjump.optimize.evaluators import make_evaluator
     from pawjump.optimize.objectives import SimulationObjective
 
-    sets = [p.as_dict() for p in random_sets(n, seed=3)]
+    sets = [p.as_dict() for p in random_params(n, seed=3)]
     objective = SimulationObjective()
     with LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None) as cluster:
         ev = make_evaluator(objective, dask=cluster.scheduler_address)
@@ -242,7 +232,7 @@ def main(argv: list[str] | None = None) -> int:
     one = best_of(lambda: S.simulate(p, keep_trace=False))
     sim_s = S.simulate(p, keep_trace=False).metrics["simulated_time_s"]
     print(f"one jump (whole manoeuvre, {sim_s:.2f} s simulated): {one * 1e3:.1f} ms -> {1 / one:.1f} jumps/s on one core")
-    sets = random_sets(30)
+    sets = random_params(30)
     t1 = best_of(lambda: S.simulate_many(sets, workers=1), repeats=2)
     t2 = best_of(lambda: S.simulate_many(sets, workers=2), repeats=2)
     print(f"batch of 30 jumps: 1 thread {t1:.2f} s, 2 threads {t2:.2f} s: speed-up {t1 / t2:.2f}x (target >= 1.8x); "

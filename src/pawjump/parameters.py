@@ -157,6 +157,18 @@ def bounds_array() -> np.ndarray:
     return np.array([[p.lower, p.upper] for p in JUMP_PARAMETERS], dtype=float)
 
 
+def random_params(n: int, seed: int = 0) -> list[JumpParams]:
+    """``n`` parameter sets drawn uniformly inside Table 5.4's bounds, keeping only those that form a
+    valid profile (a draw whose times are out of order is skipped); the same list for the same seed."""
+    rng, bounds, sets = np.random.default_rng(seed), bounds_array(), []
+    while len(sets) < n:
+        try:
+            sets.append(JumpParams.from_vector(rng.uniform(bounds[:, 0], bounds[:, 1])))
+        except ValueError:   # ParameterError (times out of order) or any other refused draw
+            pass
+    return sets
+
+
 # ``--bounds wide``: each parameter's physical limits (beside Table 5.4's bounds above), so a search can
 # find an optimum inside the box instead of at a Table 5.4 edge (issue 11: t_w ends at 0.73 s). SI units.
 # Wheel speeds: the wheel motor's no-load speed at the battery's full 38.5 V through the 12.9:1 wheel

@@ -9,7 +9,7 @@ from pawjump import simulation as S
 from pawjump.kernel import run_profile
 from pawjump.metrics import TAKEOFF_WINDOW_S, CONTACT_FORCE_N, find_rear_takeoff, jump_metrics
 from pawjump.legs import FRONT
-from pawjump.parameters import ACCELERATION_TIME_S, PRESETS
+from pawjump.parameters import ACCELERATION_TIME_S, PRESETS, random_params
 from pawjump.robot import load_robot
 from pawjump.trace import Trace
 
@@ -63,19 +63,7 @@ def test_the_kernel_finds_the_takeoff_and_landing_the_metrics_find():
         assert flight.takeoff_index is not None and flight.landing_index is not None
 
 
-def _random_sets(n, seed=0):
-    from pawjump.parameters import JumpParams, bounds_array
-
-    rng, b, sets = np.random.default_rng(seed), bounds_array(), []
-    while len(sets) < n:
-        try:
-            sets.append(JumpParams.from_vector(rng.uniform(b[:, 0], b[:, 1])))
-        except ValueError:
-            pass
-    return sets
-
-
-SAMPLE = _random_sets(16)
+SAMPLE = random_params(16)
 
 
 def _run_whole(p):
