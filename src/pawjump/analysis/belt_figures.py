@@ -17,6 +17,16 @@ STRETCH_FILE = "belt_stretch_fig2_7.png"
 RING_DOWN_FILE = "belt_ring_down_fig2_8.png"
 
 
+def _finish(fig, ax, path: Path, *, legend_size: int) -> Path:
+    """Grid, legend, layout; write the figure to ``path`` and close it."""
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=legend_size)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path
+
+
 def stretch_figure(ident: BeltIdentification, path: Path) -> Path:
     fig, ax = plt.subplots(figsize=(6.5, 4.5))
     for j, (hip, fit) in enumerate(zip(ident.hips, ident.fits)):
@@ -30,12 +40,7 @@ def stretch_figure(ident: BeltIdentification, path: Path) -> Path:
                 label=f"fit: K = {fit.k_belt_nm_rad:.1f} N m/rad")
     ax.set(xlabel="gearbox shaft angle (rad, at the leg)", ylabel="motor torque at the leg (N m)",
            title="Hip belt stretch (thesis Figure 2.7, eq. 2.31)")
-    ax.grid(alpha=0.3)
-    ax.legend(fontsize=7)
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-    return path
+    return _finish(fig, ax, path, legend_size=7)
 
 
 def ring_down_figure(ident: BeltIdentification, path: Path, hip: int = 0) -> Path:
@@ -56,12 +61,7 @@ def ring_down_figure(ident: BeltIdentification, path: Path, hip: int = 0) -> Pat
             va="top", fontsize=8)
     ax.set(xlabel="time (s)", ylabel="shaft angle from rest (rad, stretch side positive)",
            title=f"Belt ring-down (thesis Figure 2.8): zeta = {fit.zeta:.3f}, C = {fit.c_belt_nm_s_rad:.3g} N m s/rad")
-    ax.grid(alpha=0.3)
-    ax.legend(fontsize=8)
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-    return path
+    return _finish(fig, ax, path, legend_size=8)
 
 
 def belt_figures(ident: BeltIdentification, out_dir: Path) -> list[Path]:
