@@ -17,14 +17,10 @@ import contextlib
 import os
 import sqlite3
 from pathlib import Path
-from typing import Iterator
+from typing import TYPE_CHECKING, Iterator
 
-import optuna
-import sqlalchemy as sa
-from sqlalchemy.exc import SQLAlchemyError
-
-from pawjump import lease
-from pawjump.store import StoreError
+if TYPE_CHECKING:   # the store stack (Optuna, SQLAlchemy) loads only when a check needs it: start-up cost
+    import optuna
 
 
 class PreflightError(ValueError):
@@ -90,6 +86,12 @@ def storage_url(url: str) -> None:
 
 def writable_store(storage: optuna.storages.RDBStorage) -> None:
     """Write into the store and roll back: a read-only, locked or full store fails here, before work."""
+    import sqlalchemy as sa
+    from sqlalchemy.exc import SQLAlchemyError
+
+    from pawjump import lease
+    from pawjump.store import StoreError
+
     engine = storage.engine
     try:
         lease._create_table(engine)
@@ -116,6 +118,10 @@ def _shown_url(storage: optuna.storages.RDBStorage) -> str:
 @contextlib.contextmanager
 def store_errors(url: str) -> Iterator[None]:
     """Database errors inside the block become one StoreError line naming the store."""
+    from sqlalchemy.exc import SQLAlchemyError
+
+    from pawjump.store import StoreError
+
     try:
         yield
     except (SQLAlchemyError, sqlite3.Error) as exc:

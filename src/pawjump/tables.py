@@ -4,8 +4,10 @@ from __future__ import annotations
 
 import json
 from pathlib import Path
+from typing import TYPE_CHECKING
 
-import pandas as pd
+if TYPE_CHECKING:   # pandas loads only when a table is written or read (start-up cost of the CLI)
+    import pandas as pd
 
 TABLE_SUFFIXES = (".csv", ".parquet")
 
@@ -40,5 +42,7 @@ def _flat(frame: pd.DataFrame) -> pd.DataFrame:
 
 def read_table(path: str | Path) -> pd.DataFrame:
     """Read a table `write_table` wrote."""
+    import pandas as pd
+
     p = check_table_path(path, "path")
     return pd.read_csv(p) if p.suffix.lower() == ".csv" else pd.read_parquet(p, engine="pyarrow")
