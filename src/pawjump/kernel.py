@@ -234,7 +234,7 @@ def closed_loop(plant: Plant, profile: Profile, data: mujoco.MjData, *, qpos_eve
     consts = drivetrain_constants(plant.robot, model.opt.timestep)
     state = initial_state()
     ix = plant_addresses(plant)
-    log = np.zeros((n, len(LOG_COLUMNS)))
+    log = np.empty((n, len(LOG_COLUMNS)))   # every column of every step run is written by the kernel
     every = int(qpos_every)
     frames = np.zeros(((n + every - 1) // every if every else 1, model.nq))
     tyre = tyre_constants(plant.robot, model.opt.timestep, wheel_axle_inertia_kg_m2(plant.robot))
