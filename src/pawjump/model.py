@@ -120,6 +120,8 @@ def _add_leg(spec: mujoco.MjSpec, body, name: str, hip_pos: np.ndarray, robot: R
                              damping=robot.leg_damping_n_s_m, limited=True,
                              range=[0.0, robot.leg_travel_m])
     spring.stiffness = [robot.leg_stiffness_n_m, 0.0, 0.0]
+    if robot.leg_spring_preload_n > 0.0:   # spring reference beyond the stop: F = F0 + k q pushes the carriage out
+        spring.springref = -robot.leg_spring_preload_n / robot.leg_stiffness_n_m
     lower.add_geom(name=f"lowerleg_{name}", type=mujoco.mjtGeom.mjGEOM_CAPSULE, size=[0.009, 0, 0],
                    fromto=[0, 0, 0, 0, 0, depth * 0.5], mass=lower_mass, contype=0, conaffinity=0,
                    rgba=[0.6, 0.6, 0.65, 1])
@@ -286,7 +288,8 @@ def static_crouch_pose(plant: Plant, hip_angles_rad: np.ndarray) -> np.ndarray:
         w, _, y, _ = qpos[3:7]
         pitch = 2.0 * np.arctan2(y, w)
         axis_tilt = hip_angles_rad + pitch
-        compression = np.clip(load * np.cos(axis_tilt) / robot.leg_stiffness_n_m, 0.0, robot.leg_travel_m)
+        axial = load * np.cos(axis_tilt) - robot.leg_spring_preload_n
+        compression = np.clip(axial / robot.leg_stiffness_n_m, 0.0, robot.leg_travel_m)
         qpos = crouch_pose(plant, hip_angles_rad, compression)
     return qpos
 

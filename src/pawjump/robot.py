@@ -106,6 +106,10 @@ class RobotSpec:
     # the chassis's centre of mass relative to the chassis box centre (battery, electronics): 0 = the centroid
     body_com_forward_m: float = _f("m", (-1.0, 1.0, True), default=0.0)
     body_com_height_m: float = _f("m", (-1.0, 1.0, True), default=0.0)
+    # issue 9 round 3 (docs/calibration.md "Round 3 hypotheses"): optional mechanisms, off by default
+    leg_spring_preload_n: float = _f("N", (0.0, 1e4, True), default=0.0)   # spring force at full extension (against the stop)
+    tyre_sliding_friction_ratio: float = _f("-", (0.1, 1.0, True), default=1.0)   # mu_sliding / mu_peak (friction = peak)
+    tyre_sliding_speed_m_s: float = _f("m/s", (0.01, 20.0, True), default=1.0)   # slip speed over which mu falls from peak to sliding
 
     def __post_init__(self) -> None:
         for f in fields(self):

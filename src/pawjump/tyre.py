@@ -30,13 +30,15 @@ from pawjump.robot import RobotSpec
 
 FLOOR_BAND_M = 0.004   # the explicit law acts while the tyre's lowest point is within this of the floor
 STABILITY_FACTOR = 1.2  # v_reg >= this x dt mu N r^2 / I: one step removes at most 1/1.2 of the slip
-TYRE_CONSTANT_NAMES: tuple[str, ...] = ("dt", "friction", "radius", "wheel_inertia", "v_reg_min")
+TYRE_CONSTANT_NAMES: tuple[str, ...] = ("dt", "friction", "radius", "wheel_inertia", "v_reg_min", "sliding_ratio",
+                                        "sliding_speed")
 
 
 def tyre_constants(robot: RobotSpec, dt_s: float, wheel_axle_inertia_kg_m2: float) -> np.ndarray:
     """Constants for ``apply_tyre_friction`` in TYRE_CONSTANT_NAMES order."""
     values = {"dt": dt_s, "friction": robot.friction, "radius": robot.wheel_radius_m,
-              "wheel_inertia": wheel_axle_inertia_kg_m2, "v_reg_min": robot.tyre_slip_velocity_m_s}
+              "wheel_inertia": wheel_axle_inertia_kg_m2, "v_reg_min": robot.tyre_slip_velocity_m_s,
+              "sliding_ratio": robot.tyre_sliding_friction_ratio, "sliding_speed": robot.tyre_sliding_speed_m_s}
     return np.array([values[n] for n in TYRE_CONSTANT_NAMES], dtype=np.float64)
 
 
@@ -46,6 +48,15 @@ def regularised_coulomb(slip_x: float, slip_y: float, normal_n: float, mu: float
     speed = math.sqrt(slip_x * slip_x + slip_y * slip_y)
     scale = -mu * normal_n / max(speed, v_reg)
     return scale * slip_x, scale * slip_y
+
+
+@njit(cache=True, nogil=True)
+def slip_friction(speed_m_s: float, mu_peak: float, v_reg: float, sliding_ratio: float, sliding_speed_m_s: float) -> float:
+    """Friction coefficient of a tyre slipping at ``speed_m_s``: the peak ``mu_peak`` up to the grip speed
+    v_reg, falling exponentially over ``sliding_speed_m_s`` towards ``sliding_ratio`` x mu_peak beyond it
+    (a rubber tyre's slip curve: peak grip near 10-20 % slip, lower when sliding). Ratio 1 returns mu_peak."""
+    excess = max(speed_m_s - v_reg, 0.0)
+    return mu_peak * (sliding_ratio + (1.0 - sliding_ratio) * math.exp(-excess / sliding_speed_m_s))
 
 
 @njit(cache=True, nogil=True)
@@ -62,7 +73,7 @@ def apply_tyre_friction(xpos, cvel, subtree_com, sensordata, xfrc, wheel_body, t
 
     cvel rows are [angular (3), linear (3)] in the world frame, the linear part at subtree_com[root].
     """
-    dt, mu, r, inertia, v_min = tc[0], tc[1], tc[2], tc[3], tc[4]
+    dt, mu, r, inertia, v_min, ratio, v_slide = tc[0], tc[1], tc[2], tc[3], tc[4], tc[5], tc[6]
     cx, cy, cz = subtree_com[root_body, 0], subtree_com[root_body, 1], subtree_com[root_body, 2]
     for j in range(4):
         b = wheel_body[j]
@@ -77,7 +88,8 @@ def apply_tyre_friction(xpos, cvel, subtree_com, sensordata, xfrc, wheel_body, t
         vx = cvel[b, 3] + wy * pz - wz * py
         vy = cvel[b, 4] + wz * px - wx * pz
         v_reg = stable_regularisation_m_s(normal, mu, dt, r, inertia, v_min)
-        fx, fy = regularised_coulomb(vx, vy, normal, mu, v_reg)
+        mu_slip = mu if ratio == 1.0 else slip_friction(math.sqrt(vx * vx + vy * vy), mu, v_reg, ratio, v_slide)
+        fx, fy = regularised_coulomb(vx, vy, normal, mu_slip, v_reg)
         xfrc[b, 0] = fx
         xfrc[b, 1] = fy
         # torque about the wheel centre of a force at (0, 0, -r) from it: (-r z) x (fx, fy, 0)
