@@ -120,6 +120,7 @@ def _add_leg(spec: mujoco.MjSpec, body, name: str, hip_pos: np.ndarray, robot: R
                              damping=robot.leg_damping_n_s_m, limited=True,
                              range=[0.0, robot.leg_travel_m])
     spring.stiffness = [robot.leg_stiffness_n_m, 0.0, 0.0]
+    spring.solref_limit = [robot.leg_stop_timeconst_s, 1.0]   # the travel stops (0.02 s: MuJoCo's default)
     if robot.leg_spring_preload_n > 0.0:   # spring reference beyond the stop: F = F0 + k q pushes the carriage out
         spring.springref = -robot.leg_spring_preload_n / robot.leg_stiffness_n_m
     lower.add_geom(name=f"lowerleg_{name}", type=mujoco.mjtGeom.mjGEOM_CAPSULE, size=[0.009, 0, 0],

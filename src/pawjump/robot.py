@@ -110,6 +110,7 @@ class RobotSpec:
     leg_spring_preload_n: float = _f("N", (0.0, 1e4, True), default=0.0)   # spring force at full extension (against the stop)
     tyre_sliding_friction_ratio: float = _f("-", (0.1, 1.0, True), default=1.0)   # mu_sliding / mu_peak (friction = peak)
     tyre_sliding_speed_m_s: float = _f("m/s", (0.01, 20.0, True), default=1.0)   # slip speed over which mu falls from peak to sliding
+    leg_stop_timeconst_s: float = _f("s", (1e-3, 0.2, True), default=0.02)   # the travel stops' solref time constant (MuJoCo's default 0.02)
 
     def __post_init__(self) -> None:
         for f in fields(self):
