@@ -14,7 +14,9 @@ the contact point (the tyre's lowest point) and v_reg the regularisation speed. 
 grips like a stiff viscous contact (creep v_s = F v_reg / (mu N), as a real tyre's slip stiffness); at
 and above it the force is mu N against the slip. The law is explicit, so v_reg has a floor that keeps it
 stable: v_reg >= 1.2 dt mu N / m_t, with m_t = I_wheel / r^2 the tyre's tangential inertia (a step never
-reverses the slip). The slip velocity is taken from the current velocities (mj_comVel after the
+reverses the slip). Optionally (``tyre_sliding_friction_ratio`` < 1) mu follows a slip curve: the peak
+``friction`` up to v_reg, falling exponentially over ``tyre_sliding_speed_m_s`` towards ratio x peak when
+the tyre slides fast (`slip_friction`); ratio 1, the default, is the constant law. The slip velocity is taken from the current velocities (mj_comVel after the
 step), so the law has no delay; N is the previous step's. Contacts off the floor (an obstacle's top or face) keep MuJoCo's friction.
 """
 
