@@ -279,13 +279,12 @@ def rear_contact_chatter_fraction(time_s: np.ndarray, wheel_touch_n: np.ndarray,
     which a rear tyre whose lowest point is within CHATTER_GAP_M of the ground reads zero normal force
     (below CONTACT_FORCE_N): a tyre that should be pressed on the floor but is not (numerical chatter).
 
-    ``wheel_low_m`` (n, 4): each wheel's lowest point above the floor (centre z minus radius). None when
-    there is no takeoff or no step in the window.
+    ``wheel_low_m`` (n, 4): each wheel's lowest point above the floor (centre z minus radius). Without a
+    takeoff (``takeoff_index`` None) the braked tyres roll or skid on to the end of the arrays given (the
+    jump's window), and the window runs there. None when no step is in the window.
     """
-    if takeoff_index is None:
-        return None
     window = np.zeros(len(time_s), dtype=bool)
-    window[:takeoff_index] = True
+    window[:len(time_s) if takeoff_index is None else takeoff_index] = True
     window &= time_s >= start_s
     if not window.any():
         return None

@@ -81,7 +81,9 @@ def test_chatter_fraction_counts_unloaded_steps_of_a_tyre_at_the_floor():
     k = int(np.searchsorted(t, 0.95))
     frac = rear_contact_chatter_fraction(t, touch, low, 0.70, k)
     assert frac == pytest.approx(0.049 / 0.25, abs=0.01)
-    assert rear_contact_chatter_fraction(t, touch, low, 0.70, None) is None
+    # no takeoff: the window runs to the end of the arrays (0.70-1.0 s, 300 steps, the same 49 unloaded)
+    assert rear_contact_chatter_fraction(t, touch, low, 0.70, None) == pytest.approx(0.049 / 0.30, abs=0.01)
+    assert rear_contact_chatter_fraction(t, touch, low, 1.5, None) is None      # braking after the run: no window
 
 
 @pytest.fixture(scope="module")
@@ -110,10 +112,10 @@ def test_rear_tyres_do_not_chatter_while_braking(light_drive_two_steps, name):
     assert abs(coarse - fine) < 0.02                    # not a step-size artefact
 
 
-@pytest.mark.xfail(strict=True, reason="physical PAW: neither preset takes off, so the chatter window (t_w to "
-                   "the rear takeoff) does not exist and the metric is None (docs/calibration.md)")
 @pytest.mark.parametrize("name", ["manual", "optimized"])
 def test_rear_tyres_do_not_chatter_while_braking_physical_paw(presets_two_steps, name):
+    """Neither preset takes off on the physical PAW: the window runs from t_w to the end of the jump
+    window, while the braked rear tyres skid on the floor (where the chatter was)."""
     coarse = presets_two_steps[name, 5e-4].metrics["rear_contact_chatter_fraction"]
     fine = presets_two_steps[name, 2.5e-4].metrics["rear_contact_chatter_fraction"]
     assert coarse is not None and fine is not None
