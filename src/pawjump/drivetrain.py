@@ -159,6 +159,25 @@ def motor_limits(robot: RobotSpec, *, supply_v: float | None = None) -> MotorLim
     )
 
 
+def mujoco_motor_constant(torque_constant_nm_a: float, speed_constant_v_s_rad: float) -> float:
+    """The one motor constant K a MuJoCo dcmotor uses for both torque and back-emf: sqrt(K_T K_e)."""
+    return math.sqrt(torque_constant_nm_a * speed_constant_v_s_rad)
+
+
+@njit(cache=True, nogil=True)
+def held_voltage_for_current(current_a: float, end_current_a: float, motor_speed_rad_s: float,
+                             resistance_ohm: float, inductance_h: float, motor_constant: float, dt_s: float) -> float:
+    """Terminal voltage, held over dt, that takes an RL motor (speed held) from current_a to end_current_a.
+
+    MuJoCo integrates a dcmotor's current exactly over the step with its voltage and speed held:
+    i(dt) = i_inf + (i0 - i_inf) exp(-dt R / L), i_inf = (V - K w) / R; this inverts it, so MuJoCo's
+    current reproduces the kernel's amplifier + RL solution (`hip_amp_motor_step`) at each step's end.
+    """
+    decay = math.exp(-dt_s * resistance_ohm / inductance_h)
+    i_inf = (end_current_a - current_a * decay) / (1.0 - decay)
+    return resistance_ohm * i_inf + motor_constant * motor_speed_rad_s
+
+
 def drivetrain_constants(robot: RobotSpec, dt_s: float) -> np.ndarray:
     """Pack the constants the controller kernel reads, in the order of CONSTANT_NAMES."""
     values = {
@@ -182,6 +201,9 @@ def drivetrain_constants(robot: RobotSpec, dt_s: float) -> np.ndarray:
         "hip_inertia": robot.hip_rotor_inertia_kg_m2 * robot.hip_reduction ** 2,
         "wheel_kt": robot.wheel_torque_constant_nm_a, "wheel_eta": robot.wheel_alpha / robot.wheel_reduction,
         "wheel_inertia": wheel_axle_inertia_kg_m2(robot),
+        "mujoco_motor": 1.0 if robot.motor_model == "mujoco" else 0.0,
+        "hip_k_mujoco": mujoco_motor_constant(robot.hip_torque_constant_nm_a, robot.hip_speed_constant_v_s_rad),
+        "wheel_k_mujoco": mujoco_motor_constant(robot.wheel_torque_constant_nm_a, robot.wheel_speed_constant_v_s_rad),
     }
     return np.array([values[n] for n in CONSTANT_NAMES], dtype=np.float64)
 
@@ -191,4 +213,5 @@ CONSTANT_NAMES: tuple[str, ...] = (
     "wheel_ilim", "hip_alpha_kt", "hip_reduction", "hip_amp_gain", "hip_amp_kp", "hip_amp_ki", "hip_r", "hip_l",
     "hip_kw", "hip_ilimit", "wheel_alpha_kt", "wheel_reduction", "wheel_r_amp", "wheel_r", "wheel_kw",
     "hip_kt", "hip_eta", "hip_inertia", "wheel_kt", "wheel_eta", "wheel_inertia",
+    "mujoco_motor", "hip_k_mujoco", "wheel_k_mujoco",
 )

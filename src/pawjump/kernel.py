@@ -20,8 +20,8 @@ import numpy as np
 from pawjump.jit import njit
 
 from pawjump.control import PROFILE_BLOCKS, Profile, pid_torque
-from pawjump.drivetrain import (CONSTANT_NAMES, battery_voltage, drivetrain_constants, hip_amp_motor_step,
-                                transmitted_torque, wheel_duty_factor, wheel_motor_current)
+from pawjump.drivetrain import (CONSTANT_NAMES, battery_voltage, drivetrain_constants, held_voltage_for_current,
+                                hip_amp_motor_step, transmitted_torque, wheel_duty_factor, wheel_motor_current)
 from pawjump.mjc import mj_com_vel_c, mj_step_c
 from pawjump.model import (Obstacle, Plant, build_plant, mujoco_warning, static_crouch_pose,
                            wheel_axle_inertia_kg_m2)
@@ -52,7 +52,7 @@ P, N_PROFILE = offsets("ProfileIndex", tuple((name, 4) for name in PROFILE_BLOCK
 INDEX_BLOCKS: tuple[tuple[str, int], ...] = (
     ("shaft_qpos", 4), ("shaft_dof", 4), ("belt_qpos", 4), ("spring_qpos", 4), ("wheel_qpos", 4), ("wheel_dof", 4),
     ("hip_actuator", 4), ("wheel_actuator", 4), ("wheel_body", 4), ("wheel_touch_adr", 4), ("body_touch_adr", 1),
-    ("root_body", 1),
+    ("root_body", 1), ("hip_current_act", 4),
 )
 IX, N_INDEX = offsets("PlantAddress", INDEX_BLOCKS)
 # controller state carried from step to step: state[S.name + leg]
@@ -70,13 +70,16 @@ S, N_STATE = offsets("StateIndex", STATE_BLOCKS)
 
 
 @njit(cache=True, nogil=True)
-def _control_step(k, qpos, qvel, sensordata, xpos, xmat, subtree_com, ctrl, prof, c, state, ix, log):
+def _control_step(k, qpos, qvel, sensordata, xpos, xmat, subtree_com, ctrl, prof, c, state, ix, log, act, qfrc):
     """Controller + drivetrain for one step (four hips, four wheels, the shared battery); logs row k.
 
     The battery voltage uses the previous step's total current (the thesis's memory block). Returns 1
-    if not finite.
+    if not finite. With ``c[K.mujoco_motor]`` set the motors are MuJoCo dcmotors: ``ctrl`` gets each
+    motor's terminal voltage (`_drive_dcmotor`), the hip current comes from MuJoCo's activation ``act``,
+    and the transmission loss MuJoCo's actuator lacks goes into ``qfrc`` (qfrc_applied).
     """
     dt = c[K.dt]
+    mujoco_motor = c[K.mujoco_motor] > 0.5
     vb = max(battery_voltage(c[K.v_bf], c[K.r_b], state[S.battery_current]), 0.5)
     ib = 0.0
     log[k, 0] = k * dt
@@ -88,12 +91,21 @@ def _control_step(k, qpos, qvel, sensordata, xpos, xmat, subtree_com, ctrl, prof
             c[K.hip_kp], c[K.hip_kd], c[K.hip_ki], c[K.hip_ilim], dt)
         # eqs. 2.7, 2.9, 2.14: torque -> v_a -> i_d
         i_desired = c[K.hip_amp_gain] * (t_hip / c[K.hip_alpha_kt] / c[K.hip_amp_gain])
+        i_start = act[ix[IX.hip_current_act + j]] if mujoco_motor else state[S.hip_current + j]
         i_end, i_mean, state[S.amp_integral + j], v_m = hip_amp_motor_step(
-            i_desired, state[S.hip_current + j], state[S.amp_integral + j], rate * c[K.hip_reduction], vb,
+            i_desired, i_start, state[S.amp_integral + j], rate * c[K.hip_reduction], vb,
             c[K.hip_amp_kp], c[K.hip_amp_ki], c[K.hip_r], c[K.hip_l], c[K.hip_kw], c[K.hip_ilimit], dt)
         state[S.hip_current + j] = i_end
-        torque = transmitted_torque(c[K.hip_kt] * i_mean, rate, c[K.hip_reduction], c[K.hip_eta], c[K.hip_inertia], dt)
-        ctrl[ix[IX.hip_actuator + j]] = torque
+        if mujoco_motor:   # MuJoCo's current ends the step at i_end and its torque is K n i_end
+            torque = transmitted_torque(c[K.hip_kt] * i_end, rate, c[K.hip_reduction], c[K.hip_eta],
+                                        c[K.hip_inertia], dt)
+            ctrl[ix[IX.hip_actuator + j]] = held_voltage_for_current(
+                i_start, i_end, rate * c[K.hip_reduction], c[K.hip_r], c[K.hip_l], c[K.hip_k_mujoco], dt)
+            qfrc[ix[IX.shaft_dof + j]] = torque - c[K.hip_reduction] * c[K.hip_k_mujoco] * i_end
+        else:
+            torque = transmitted_torque(c[K.hip_kt] * i_mean, rate, c[K.hip_reduction], c[K.hip_eta],
+                                        c[K.hip_inertia], dt)
+            ctrl[ix[IX.hip_actuator + j]] = torque
         ib += v_m * i_mean / vb
         log[k, C_HIP_ANGLE + j] = theta + qpos[ix[IX.belt_qpos + j]]
         log[k, C_SHAFT + j] = theta
@@ -126,7 +138,12 @@ def _control_step(k, qpos, qvel, sensordata, xpos, xmat, subtree_com, ctrl, prof
                                         c[K.wheel_inertia], dt)
             ib += duty * i_m
         state[S.wheel_enabled + j] = 1.0 if enabled else 0.0
-        ctrl[ix[IX.wheel_actuator + j]] = torque
+        if mujoco_motor:   # stateless dcmotor: current (V - K w) / R at this step's speed is i_m
+            motor_speed = w_rate * c[K.wheel_reduction]
+            ctrl[ix[IX.wheel_actuator + j]] = c[K.wheel_r] * i_m + c[K.wheel_k_mujoco] * motor_speed
+            qfrc[ix[IX.wheel_dof + j]] = torque - c[K.wheel_reduction] * c[K.wheel_k_mujoco] * i_m
+        else:
+            ctrl[ix[IX.wheel_actuator + j]] = torque
         log[k, C_W_SPEED + j] = w_rate
         log[k, C_W_DES + j] = prof[k, P.wheel_speed_rad_s + j]
         log[k, C_WHEEL_I + j] = i_m
@@ -153,7 +170,7 @@ def _control_step(k, qpos, qvel, sensordata, xpos, xmat, subtree_com, ctrl, prof
 
 @njit(cache=True, nogil=True)
 def _run_chunk(k0, k1, model_ptr, data_ptr, qpos, qvel, qacc, sens, xpos, xmat, com, ctrl, prof, consts, state,
-               ix, log, frames, every, cvel, xfrc, tyre_consts, stop_consts, stop_state, warnings):
+               ix, log, frames, every, cvel, xfrc, tyre_consts, stop_consts, stop_state, warnings, act, qfrc):
     """Steps k0..k1-1; returns (next k, status): status 1 = non-finite state or a MuJoCo warning
     (``warnings``: the view of ``data.warning.number``, checked after every step), 2 = the stop rule
     (``pawjump.stoprule``) ended the run after logging row next k - 1, 0 = fine. Before each ``mj_step``
@@ -161,7 +178,7 @@ def _run_chunk(k0, k1, model_ptr, data_ptr, qpos, qvel, qacc, sens, xpos, xmat, 
     for k in range(k0, k1):
         if every > 0 and k % every == 0:
             frames[k // every, :] = qpos
-        if _control_step(k, qpos, qvel, sens, xpos, xmat, com, ctrl, prof, consts, state, ix, log):
+        if _control_step(k, qpos, qvel, sens, xpos, xmat, com, ctrl, prof, consts, state, ix, log, act, qfrc):
             return k, 1
         code = stop_update(k, log, qvel, stop_consts, stop_state)
         if code != 0:
@@ -224,6 +241,11 @@ class ClosedLoop:
         return _run_chunk(k0, k1, *self.args)
 
 
+def _act_view(data: mujoco.MjData) -> np.ndarray:
+    """``data.act``, or a one-element placeholder when the model has no activation (torque motors)."""
+    return data.act if data.act.shape[0] else np.zeros(1)
+
+
 def closed_loop(plant: Plant, profile: Profile, data: mujoco.MjData, *, qpos_every: int = 0,
                 stop: np.ndarray | None = None) -> ClosedLoop:
     """The closed loop of ``plant`` (whose model ``data`` belongs to) along ``profile``, at step 0;
@@ -241,8 +263,8 @@ def closed_loop(plant: Plant, profile: Profile, data: mujoco.MjData, *, qpos_eve
     args = (model._address, data._address, data.qpos, data.qvel, data.qacc, data.sensordata, data.xpos, data.xmat,
             data.subtree_com, data.ctrl, prof, consts, state, ix, log, frames, every, data.cvel, data.xfrc_applied, tyre,
             never_stop() if stop is None else np.ascontiguousarray(stop, dtype=np.float64), initial_stop_state(),
-            data.warning.number)
-    return ClosedLoop(args=args, state=state, log=log, frames=frames, every=every, stop_state=args[-2])
+            data.warning.number, _act_view(data), data.qfrc_applied)
+    return ClosedLoop(args=args, state=state, log=log, frames=frames, every=every, stop_state=args[-4])
 
 
 @dataclass(frozen=True)

@@ -58,6 +58,7 @@ class PlantIndex:
     wheel_dof: np.ndarray
     hip_actuator: np.ndarray
     wheel_actuator: np.ndarray
+    hip_current_act: np.ndarray   # MjData.act address of each hip dcmotor's winding current (-1: torque motors)
     wheel_body: np.ndarray
     wheel_touch_adr: np.ndarray
     body_touch_adr: int
@@ -136,6 +137,30 @@ def _add_leg(spec: mujoco.MjSpec, body, name: str, hip_pos: np.ndarray, robot: R
                    rgba=[0, 0, 0, 0])
 
 
+def set_hip_drive(act, robot: RobotSpec) -> None:
+    """The hip actuator: a torque motor (ctrl = joint torque, N m) for ``motor_model = "kernel"``; for
+    "mujoco" MuJoCo's dcmotor (Table 2.3's K_T, K_w, R and L, the winding current as its activation
+    state; ctrl = terminal voltage, V; gear = nG nT), so the back-emf is damping the integrator sees."""
+    if robot.motor_model == "kernel":
+        act.set_to_motor()
+        return
+    act.set_to_dcmotor(motorconst=[robot.hip_torque_constant_nm_a, robot.hip_speed_constant_v_s_rad],
+                       resistance=robot.hip_resistance_ohm, inductance=[robot.hip_inductance_h, 0.0])
+    act.gear = [robot.hip_reduction, 0, 0, 0, 0, 0]
+
+
+def set_wheel_drive(act, robot: RobotSpec) -> None:
+    """The wheel actuator: a torque motor for "kernel"; for "mujoco" a dcmotor without electrical state
+    (the thesis neglects the wheel winding's inductance, eq. 2.27) with the motor's own K_T, K_w and R
+    (the amplifier's duty-dependent resistance stays in the kernel), gear = the wheel reduction."""
+    if robot.motor_model == "kernel":
+        act.set_to_motor()
+        return
+    act.set_to_dcmotor(motorconst=[robot.wheel_torque_constant_nm_a, robot.wheel_speed_constant_v_s_rad],
+                       resistance=robot.wheel_resistance_ohm)
+    act.gear = [robot.wheel_reduction, 0, 0, 0, 0, 0]
+
+
 def build_spec(robot: RobotSpec, *, timestep_s: float = DEFAULT_TIMESTEP_S,
                obstacle: Obstacle | Scene | None = None) -> mujoco.MjSpec:
     """The editable MuJoCo spec: floor, light, optional obstacle, the robot (module docstring) with torque
@@ -176,14 +201,20 @@ def build_spec(robot: RobotSpec, *, timestep_s: float = DEFAULT_TIMESTEP_S,
 
     for name in LEGS:
         act = spec.add_actuator(name=f"hip_{name}", target=f"hip_{name}", trntype=mujoco.mjtTrn.mjTRN_JOINT)
-        act.set_to_motor()
+        set_hip_drive(act, robot)
     for name in LEGS:
         act = spec.add_actuator(name=f"wheel_{name}", target=f"wheel_{name}", trntype=mujoco.mjtTrn.mjTRN_JOINT)
-        act.set_to_motor()
+        set_wheel_drive(act, robot)
     for name in [*LEGS, "body"]:
         spec.add_sensor(name=f"touch_{name}", type=mujoco.mjtSensor.mjSENS_TOUCH,
                         objtype=mujoco.mjtObj.mjOBJ_SITE, objname=f"touch_{name}")
     return spec
+
+
+def _current_act(model: mujoco.MjModel, actuators: np.ndarray) -> np.ndarray:
+    """The act address of each actuator's last activation (a dcmotor's current), -1 where it has none."""
+    return np.array([model.actuator_actadr[a] + model.actuator_actnum[a] - 1 if model.actuator_actnum[a] else -1
+                     for a in actuators], dtype=np.int64)
 
 
 def _index(model: mujoco.MjModel) -> PlantIndex:
@@ -203,6 +234,7 @@ def _index(model: mujoco.MjModel) -> PlantIndex:
         wheel_qpos=jnt("wheel", "jnt_qposadr"), wheel_dof=jnt("wheel", "jnt_dofadr"),
         hip_actuator=obj(mujoco.mjtObj.mjOBJ_ACTUATOR, [f"hip_{n}" for n in LEGS]),
         wheel_actuator=obj(mujoco.mjtObj.mjOBJ_ACTUATOR, [f"wheel_{n}" for n in LEGS]),
+        hip_current_act=_current_act(model, obj(mujoco.mjtObj.mjOBJ_ACTUATOR, [f"hip_{n}" for n in LEGS])),
         wheel_body=obj(mujoco.mjtObj.mjOBJ_BODY, [f"wheel_{n}" for n in LEGS]),
         wheel_touch_adr=np.array([model.sensor_adr[s] for s in sensors], dtype=np.int64),
         body_touch_adr=int(model.sensor_adr[body_sensor]),

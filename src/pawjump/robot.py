@@ -22,6 +22,7 @@ RATIO = (0.01, 1e4, True)             # a gear, belt or bevel stage, motor turns
 EFFICIENCY = (0.05, 1.0, True)        # a transmission stage's efficiency
 MOTOR_CONSTANT = (1e-4, 10.0, True)   # torque constant N m/A, speed constant V s/rad
 CONTROL_GAIN = (0.0, 1e6, True)       # PID gains and integral limits
+MOTOR_MODELS = ("kernel", "mujoco")   # RobotSpec.motor_model's allowed values
 
 
 class RobotSpecError(ValueError):
@@ -106,6 +107,9 @@ class RobotSpec:
     # the chassis's centre of mass relative to the chassis box centre (battery, electronics): 0 = the centroid
     body_com_forward_m: float = _f("m", (-1.0, 1.0, True), default=0.0)
     body_com_height_m: float = _f("m", (-1.0, 1.0, True), default=0.0)
+    # who turns motor voltage into torque (docs/robot.md, "MuJoCo's own motor model"): "kernel" = pawjump's
+    # numba drivetrain applies joint torques; "mujoco" = MuJoCo dcmotor actuators (back-emf implicit)
+    motor_model: str = field(default="kernel", metadata={"unit": "", "range": None, "choices": MOTOR_MODELS})
 
     def __post_init__(self) -> None:
         for f in fields(self):
@@ -179,6 +183,9 @@ def _check_field(f, value: Any) -> Any:
     if allowed is None:
         if not isinstance(value, str):
             raise RobotSpecError(f"{f.name}: expected a string, got {type(value).__name__}")
+        choices = f.metadata.get("choices")
+        if choices is not None and value not in choices:
+            raise RobotSpecError(f"{f.name}: {value!r} is not one of {', '.join(map(repr, choices))}")
         return value
     if f.name == "body_inertia_kg_m2":
         if not isinstance(value, (list, tuple)) or len(value) != 3:

@@ -23,7 +23,7 @@ from pawjump.kernel import plant_for, run_profile, static_crouch
 from pawjump.metrics import crossing_and_obstacle_metrics, jump_metrics
 from pawjump.model import DEFAULT_TIMESTEP_S, Obstacle, Plant
 from pawjump.parameters import ACCELERATION_TIME_S, JumpParams, ParameterError
-from pawjump.robot import RobotSpec, load_robot
+from pawjump.robot import MOTOR_MODELS, RobotSpec, load_robot
 from pawjump.stoprule import stop_constants
 from pawjump.trace import Trace
 
@@ -46,6 +46,7 @@ class Scenario:
     obstacle: Obstacle | None = None
     timing: JumpTiming | None = None
     settle_s: float = 0.1                    # the body quiet this long after the landing: settled, s
+    motor_model: str | None = None           # None: the robot spec's; "kernel" or "mujoco" (RobotSpec.motor_model)
 
     def __post_init__(self) -> None:
         if not (0.1 <= self.duration_s <= 30.0):
@@ -58,6 +59,8 @@ class Scenario:
             raise ParameterError(f"stop_after_landing_s: must be in [0, 30] s, got {self.stop_after_landing_s}")
         if not (0.0 <= self.settle_s <= 30.0):
             raise ParameterError(f"settle_s: must be in [0, 30] s, got {self.settle_s}")
+        if self.motor_model is not None and self.motor_model not in MOTOR_MODELS:
+            raise ParameterError(f"motor_model: must be one of {', '.join(MOTOR_MODELS)}, got {self.motor_model!r}")
 
 
 def jump_only(scenario: Scenario | None) -> Scenario:
@@ -69,11 +72,14 @@ def jump_only(scenario: Scenario | None) -> Scenario:
 
 
 def robot_for_scenario(robot: RobotSpec | str | os.PathLike | None, scenario: Scenario) -> RobotSpec:
-    """The robot ``load_robot`` gives for ``robot``, with the scenario's battery voltage when it sets one."""
+    """The robot ``load_robot`` gives for ``robot``, with the scenario's battery voltage and motor model
+    when it sets them."""
     spec = load_robot(robot)
-    if scenario.battery_voltage_v is None:
-        return spec
-    return spec.replace(battery_voltage_v=scenario.battery_voltage_v)
+    if scenario.battery_voltage_v is not None:
+        spec = spec.replace(battery_voltage_v=scenario.battery_voltage_v)
+    if scenario.motor_model is not None:
+        spec = spec.replace(motor_model=scenario.motor_model)
+    return spec
 
 
 @dataclass(frozen=True)
