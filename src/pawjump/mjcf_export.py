@@ -82,6 +82,42 @@ def _mujoco_actuators(spec: mujoco.MjSpec, robot: RobotSpec, limits: MotorLimits
         act.forcerange = [-limit, limit]
 
 
+SERVO_INPUTS = int(mujoco.mjtCtrlInput.mjINPUT_POS | mujoco.mjtCtrlInput.mjINPUT_VEL)
+
+
+def _dcmotor_actuators(spec: mujoco.MjSpec, robot: RobotSpec) -> None:
+    """For ``motor_model = "mujoco"``: MuJoCo's dcmotors (Table 2.3's K_T, K_w, R, the hip's L as a current
+    state, gear = the reduction) commanded by their on-board PID in place of pawjump's amplifiers.
+
+    The controller works on the actuator's length, the motor shaft angle (n x the joint angle), in motor
+    torque: Table 2.1's joint-space gains divided by n^2 give the same joint torque per joint error, the
+    hip's integral limit (rad s at the leg) times n bounds the integral; it drives V = R/K tau + K w
+    clamped to the battery's V_bf, the hip current is limited to Table 2.3's 20 A."""
+    for act in spec.actuators:
+        if act.name.startswith("hip_"):
+            n = robot.hip_reduction
+            act.set_to_dcmotor(
+                motorconst=[robot.hip_torque_constant_nm_a, robot.hip_speed_constant_v_s_rad],
+                resistance=robot.hip_resistance_ohm, inductance=[robot.hip_inductance_h, 0.0],
+                saturation=[0.0, robot.hip_current_limit_a, 0.0],
+                controller=[robot.hip_kp_nm_rad / n ** 2, robot.hip_ki_nm_rad_s / n ** 2, robot.hip_kd_nm_s_rad / n ** 2,
+                            0.0, robot.hip_integral_limit_rad_s * n, robot.battery_voltage_v],
+                ctrlspec=SERVO_INPUTS)
+        else:
+            n = robot.wheel_reduction
+            act.set_to_dcmotor(
+                motorconst=[robot.wheel_torque_constant_nm_a, robot.wheel_speed_constant_v_s_rad],
+                resistance=robot.wheel_resistance_ohm,
+                controller=[0.0, 0.0, robot.wheel_kd_nm_s_rad / n ** 2, 0.0, 0.0, robot.battery_voltage_v],
+                ctrlspec=int(mujoco.mjtCtrlInput.mjINPUT_VEL))
+        act.gear = [n, 0, 0, 0, 0, 0]
+
+
+def export_controls(robot: RobotSpec) -> int:
+    """Length of the exported model's ctrl: one per torque servo; pos + vel per hip dcmotor, vel per wheel."""
+    return (3 if robot.motor_model == "mujoco" else 2) * len(LEGS)
+
+
 def _delete_world_geoms(spec: mujoco.MjSpec) -> None:
     for geom in list(spec.worldbody.geoms):
         if geom.name in _WORLD_GEOMS:
@@ -91,15 +127,19 @@ def _delete_world_geoms(spec: mujoco.MjSpec) -> None:
 
 
 def robot_spec_for_export(robot: RobotSpec) -> mujoco.MjSpec:
-    """The robot alone (no floor, light or obstacle) with explicit inertials, MuJoCo actuators and a
-    ``home`` keyframe; compiles on its own and round-trips through ``to_xml``."""
+    """The robot alone (no floor, light or obstacle) with explicit inertials, MuJoCo actuators (torque
+    servos, or dcmotors with their on-board PID for ``motor_model = "mujoco"``) and a ``home`` keyframe;
+    compiles on its own and round-trips through ``to_xml``."""
     plant = build_plant(robot)
     spec = build_spec(robot)
     _explicit_inertials(spec, plant.model)
-    _mujoco_actuators(spec, robot, motor_limits(robot))
+    if robot.motor_model == "mujoco":
+        _dcmotor_actuators(spec, robot)
+    else:
+        _mujoco_actuators(spec, robot, motor_limits(robot))
     _delete_world_geoms(spec)
     home = static_crouch_pose(plant, np.zeros(len(LEGS)))
-    spec.add_key(name=HOME_KEY, qpos=home.tolist(), ctrl=[0.0] * (2 * len(LEGS)))
+    spec.add_key(name=HOME_KEY, qpos=home.tolist(), ctrl=[0.0] * export_controls(robot))
     return spec
 
 
@@ -160,6 +200,48 @@ def toml_value_sources(toml_text: str) -> dict[str, str]:
     return out
 
 
+def _actuator_section(robot: RobotSpec, limits: MotorLimits) -> str:
+    """The README's actuator section for the robot's motor model."""
+    if robot.motor_model == "mujoco":
+        return _dcmotor_section(robot)
+    return f"""## Actuators (MuJoCo's own servos, not pawjump's drivetrain)
+pawjump computes each motor's torque outside MuJoCo, through a PID, the amplifier and an RL motor model
+with the shared battery (thesis section 2.4). The export gives MuJoCo servos with the same gains and
+torque limits instead:
+
+| actuator | type | gains | force limit |
+|---|---|---|---|
+| `hip_*` | position, on `hip_*` | kp = {robot.hip_kp_nm_rad:g} N m/rad, kv = {robot.hip_kd_nm_s_rad:g} N m s/rad (Table 2.1 hip Kp, Kd) | +-{limits.hip_current_limited_torque_nm:.4g} N m: current-limited hip torque alpha_Hip K_t i_max = {robot.hip_alpha:.4g} x {robot.hip_torque_constant_nm_a:g} x {robot.hip_current_limit_a:g} A |
+| `wheel_*` | velocity, on `wheel_*` | kv = {robot.wheel_kd_nm_s_rad:g} N m s/rad (Table 2.1 wheel Kd) | +-{limits.wheel_stall_torque_nm:.4g} N m: wheel stall torque at duty 1 and {robot.battery_voltage_v:g} V through the amplifier |
+
+What the servos leave out: the hip PID's integral term (Ki = {robot.hip_ki_nm_rad_s:g}), the wheel PID's
+angle term (Kp = {robot.wheel_kp_nm_rad:g}; pawjump tracks the integrated wheel angle), back-emf and the
+battery sag, so the servos are stronger at speed than the real drives. Use pawjump for jumps; use this
+export to look at, drive and reuse the robot.
+"""
+
+
+def _dcmotor_section(robot: RobotSpec) -> str:
+    n_hip, n_wheel = robot.hip_reduction, robot.wheel_reduction
+    return f"""## Actuators (MuJoCo's native `dcmotor`, `motor_model = "mujoco"`)
+The hip and wheel motors are MuJoCo dcmotors with Table 2.3's constants (MuJoCo uses one motor constant
+K = sqrt(K_T K_w) for torque and back-emf), the gear ratio as the actuator's gear, and the back-emf as
+damping the implicit integrator sees. pawjump drives them through its amplifier models (the hip's PI
+current loop with v_set, the wheel's duty factor and 0.45 ohm, the shared battery, the transmission
+efficiency); the export drives them with each dcmotor's on-board PID instead:
+
+| actuator | ctrl | motor | controller (motor shaft, motor torque) |
+|---|---|---|---|
+| `hip_*` | position and velocity setpoints of the motor shaft: leg angle (rad) x {n_hip:.5g}, leg rate x {n_hip:.5g} | R = {robot.hip_resistance_ohm:g} ohm, K_T = {robot.hip_torque_constant_nm_a:g} N m/A, K_w = {robot.hip_speed_constant_v_s_rad:g} V s/rad, L = {robot.hip_inductance_h:g} H (current as activation), current limit {robot.hip_current_limit_a:g} A, gear {n_hip:.5g} | Table 2.1's Kp {robot.hip_kp_nm_rad:g}, Ki {robot.hip_ki_nm_rad_s:g}, Kd {robot.hip_kd_nm_s_rad:g} / gear^2, integral limit {robot.hip_integral_limit_rad_s:g} rad s x gear, Vmax = V_bf {robot.battery_voltage_v:g} V |
+| `wheel_*` | velocity setpoint of the motor shaft: wheel speed (rad/s) x {n_wheel:.5g} | R = {robot.wheel_resistance_ohm:g} ohm, K_T = {robot.wheel_torque_constant_nm_a:g} N m/A, K_w = {robot.wheel_speed_constant_v_s_rad:g} V s/rad, gear {n_wheel:.5g} | Table 2.1's Kd {robot.wheel_kd_nm_s_rad:g} / gear^2, Vmax = V_bf {robot.battery_voltage_v:g} V |
+
+What the export leaves out: the amplifiers' own dynamics (the on-board PID commands V = R/K tau + K w, an
+ideal current drive), the battery sag, the wheel PID's angle term, the wheel amplifier's resistance and the
+gearbox efficiencies (a dcmotor has none). Use pawjump for jumps; use this export to look at, drive and
+reuse the robot.
+"""
+
+
 def readme_text(robot: RobotSpec, toml_text: str, limits: MotorLimits, obstacle: Obstacle | None) -> str:
     """README.md: how the files were made and the provenance of every value."""
     from pawjump import __version__   # lazy: pawjump/__init__ is the package root
@@ -170,7 +252,8 @@ def readme_text(robot: RobotSpec, toml_text: str, limits: MotorLimits, obstacle:
         if f.name in ("name", "provenance"):
             continue
         value = getattr(robot, f.name)
-        text = ", ".join(f"{v:g}" for v in value) if isinstance(value, tuple) else f"{value:g}"
+        text = (", ".join(f"{v:g}" for v in value) if isinstance(value, tuple)
+                else value if isinstance(value, str) else f"{value:g}")
         rows.append(f"| `{f.name}` | {text} | {f.metadata['unit']} | {sources.get(f.name, '') or NO_SOURCE} |")
     obstacle_line = ("none" if obstacle is None else
                      f"a {obstacle.height_m * 1000:.0f} mm step, near edge {obstacle.distance_m:g} m ahead of the "
@@ -199,21 +282,7 @@ sensors pawjump reads for contact.
 Every body carries an explicit `<inertial>` copied from pawjump's compiled model (mass, centre of mass,
 principal moments and axes), so the export has exactly the masses and inertias pawjump simulates.
 
-## Actuators (MuJoCo's own servos, not pawjump's drivetrain)
-pawjump computes each motor's torque outside MuJoCo, through a PID, the amplifier and an RL motor model
-with the shared battery (thesis section 2.4). The export gives MuJoCo servos with the same gains and
-torque limits instead:
-
-| actuator | type | gains | force limit |
-|---|---|---|---|
-| `hip_*` | position, on `hip_*` | kp = {robot.hip_kp_nm_rad:g} N m/rad, kv = {robot.hip_kd_nm_s_rad:g} N m s/rad (Table 2.1 hip Kp, Kd) | +-{limits.hip_current_limited_torque_nm:.4g} N m: current-limited hip torque alpha_Hip K_t i_max = {robot.hip_alpha:.4g} x {robot.hip_torque_constant_nm_a:g} x {robot.hip_current_limit_a:g} A |
-| `wheel_*` | velocity, on `wheel_*` | kv = {robot.wheel_kd_nm_s_rad:g} N m s/rad (Table 2.1 wheel Kd) | +-{limits.wheel_stall_torque_nm:.4g} N m: wheel stall torque at duty 1 and {robot.battery_voltage_v:g} V through the amplifier |
-
-What the servos leave out: the hip PID's integral term (Ki = {robot.hip_ki_nm_rad_s:g}), the wheel PID's
-angle term (Kp = {robot.wheel_kp_nm_rad:g}; pawjump tracks the integrated wheel angle), back-emf and the
-battery sag, so the servos are stronger at speed than the real drives. Use pawjump for jumps; use this
-export to look at, drive and reuse the robot.
-
+{_actuator_section(robot, limits)}
 ## Every value and its source
 Sources as written in the robot file (T2.x = thesis tables; phys = physical argument; cal = calibration,
 see pawjump's docs/robot.md and docs/calibration.md).

@@ -108,3 +108,42 @@ def test_export_mjcf_command(tmp_path):
     mujoco.MjModel.from_xml_path(str(tmp_path / "paw" / "scene.xml"))
     bad = CliRunner().invoke(app, ["export-mjcf", "--out", str(tmp_path / "x"), "--obstacle-height", "3"])
     assert bad.exit_code == 2 and "obstacle height_m" in bad.stderr and bad.stdout == ""
+
+
+@pytest.fixture(scope="module")
+def exported_dcmotor(tmp_path_factory):
+    out = tmp_path_factory.mktemp("paw_mjcf_dcmotor")
+    return export_mjcf(out, default_robot().replace(motor_model="mujoco"), robot_toml_text=robot_source_text(None))
+
+
+def test_dcmotor_export_carries_table_2_3s_motors(exported_dcmotor):
+    robot = default_robot()
+    model = mujoco.MjModel.from_xml_path(str(exported_dcmotor.robot_xml))
+    for leg in LEGS:
+        hip, wheel = model.actuator(f"hip_{leg}"), model.actuator(f"wheel_{leg}")
+        for act, r, n in ((hip, robot.hip_resistance_ohm, robot.hip_reduction),
+                          (wheel, robot.wheel_resistance_ohm, robot.wheel_reduction)):
+            assert act.gaintype[0] == mujoco.mjtGain.mjGAIN_DCMOTOR and act.biastype[0] == mujoco.mjtBias.mjBIAS_DCMOTOR
+            assert act.gainprm[0] == pytest.approx(r) and act.gear[0] == pytest.approx(n)
+            assert act.gainprm[7] == pytest.approx(robot.battery_voltage_v)   # the controller's Vmax
+        assert hip.dynprm[0] == pytest.approx(robot.hip_inductance_h / robot.hip_resistance_ohm)   # L/R: current state
+        assert hip.gainprm[4] * robot.hip_reduction ** 2 == pytest.approx(robot.hip_kp_nm_rad, rel=1e-5)   # joint-space Kp
+        k = hip.gainprm[1]
+        assert hip.forcerange[1] == pytest.approx(k * robot.hip_current_limit_a, rel=1e-5)
+    assert "MuJoCo's native `dcmotor`" in exported_dcmotor.readme.read_text()
+
+
+def test_dcmotor_export_dropped_on_the_floor_stands(exported_dcmotor):
+    home_z, z, data = _drop(exported_dcmotor.scene_xml, actuated=True)
+    last_half_second = z[-int(0.5 / 0.0005):]
+    assert np.all(np.abs(last_half_second - home_z) < 0.03), (home_z, last_half_second.min(), last_half_second.max())
+    assert all(w.number == 0 for w in data.warning), [w.number for w in data.warning]
+
+
+def test_export_mjcf_command_motor_model(tmp_path):
+    result = CliRunner().invoke(app, ["export-mjcf", "--out", str(tmp_path / "p"), "--motor-model", "mujoco"])
+    assert result.exit_code == 0, result.output
+    model = mujoco.MjModel.from_xml_path(str(tmp_path / "p" / "scene.xml"))
+    assert model.actuator("hip_fl").gaintype[0] == mujoco.mjtGain.mjGAIN_DCMOTOR
+    bad = CliRunner().invoke(app, ["export-mjcf", "--out", str(tmp_path / "x"), "--motor-model", "dc"])
+    assert bad.exit_code == 2 and "motor_model" in bad.stderr and bad.stdout == ""

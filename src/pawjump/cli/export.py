@@ -23,6 +23,9 @@ def export_mjcf_command(
     robot: Optional[Path] = typer.Option(None, "--robot", help="Robot description TOML (default: bundled PAW)."),
     obstacle_height: Optional[float] = typer.Option(None, "--obstacle-height", help="Put a step of this height (m) in the scene."),
     obstacle_distance: float = typer.Option(2.5, "--obstacle-distance", help="Its near edge, m ahead of the start."),
+    motor_model: Optional[str] = typer.Option(None, "--motor-model",
+                                              help="kernel (torque servos) or mujoco (MuJoCo dcmotors with their "
+                                                   "on-board PID) [default: the robot file's motor_model]."),
 ) -> None:
     """Write the robot as a MuJoCo Menagerie-style folder (open it with python -m mujoco.viewer --mjcf DIR/scene.xml)."""
     from pawjump.mjcf_export import export_mjcf, robot_source_text
@@ -31,6 +34,8 @@ def export_mjcf_command(
 
     try:
         spec = load_robot(robot)
+        if motor_model is not None:
+            spec = spec.replace(motor_model=motor_model)
         obstacle = None if obstacle_height is None else Obstacle(height_m=obstacle_height, distance_m=obstacle_distance)
         folder = export_mjcf(out, spec, robot_toml_text=robot_source_text(robot), obstacle=obstacle)
     except (RobotSpecError, ValueError, OSError) as exc:
