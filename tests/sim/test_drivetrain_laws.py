@@ -119,7 +119,10 @@ def test_constants_are_packed_in_the_order_the_kernel_reads():
     assert c["wheel_eta"] == pytest.approx(R.wheel_gear_efficiency * R.wheel_bevel_efficiency)
     assert c["hip_inertia"] == pytest.approx(R.hip_rotor_inertia_kg_m2 * c["hip_reduction"] ** 2)
     assert c["wheel_inertia"] > R.wheel_rotor_inertia_kg_m2 * c["wheel_reduction"] ** 2   # + the tyre
-    assert len(set(CONSTANT_NAMES)) == len(CONSTANT_NAMES) == 31
+    assert c["mujoco_motor"] == (R.motor_model == "mujoco")
+    assert c["hip_k_mujoco"] == pytest.approx(math.sqrt(R.hip_torque_constant_nm_a * R.hip_speed_constant_v_s_rad))
+    assert c["wheel_k_mujoco"] == pytest.approx(math.sqrt(R.wheel_torque_constant_nm_a * R.wheel_speed_constant_v_s_rad))
+    assert len(set(CONSTANT_NAMES)) == len(CONSTANT_NAMES) == 34
     assert math.isfinite(sum(c.values()))
 
 
