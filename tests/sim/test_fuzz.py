@@ -54,8 +54,10 @@ def test_jump_parameters_give_a_result_or_one_line(values, scenario):
 
 
 def _field_value(name):
-    allowed = dict((f.name, f.metadata["range"]) for f in RobotSpec.__dataclass_fields__.values())[name]
-    low, high, _ = allowed
+    meta = RobotSpec.__dataclass_fields__[name].metadata
+    if meta["range"] is None:   # a choice (motor_model): its values, other text, other types
+        return st.one_of(st.sampled_from(meta["choices"]), st.text(max_size=6), st.integers(), st.none())
+    low, high, _ = meta["range"]
     number = st.one_of(st.floats(low, high), st.floats(allow_nan=True, allow_infinity=True),
                        st.sampled_from([low, high]), st.integers(-10**6, 10**6))
     if name == "body_inertia_kg_m2":
