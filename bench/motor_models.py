@@ -14,6 +14,7 @@ from __future__ import annotations
 import os
 import sys
 import time
+from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 
 import mujoco
@@ -132,7 +133,6 @@ def rollout_against_loop(n_jumps: int, n_steps: int) -> None:
         mujoco.mj_forward(model, data)
         closed_loop(plant, profile, data).step(0, n_steps)
 
-    from concurrent.futures import ThreadPoolExecutor
     for workers in (1, 2):
         loop_once(0)
         t0 = time.perf_counter()

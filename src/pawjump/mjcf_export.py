@@ -9,7 +9,8 @@ The robot file is written by MuJoCo itself (``MjSpec.to_xml``) from the same spe
 - the hip and wheel drives, which pawjump computes outside MuJoCo (PID -> amplifier -> motor), become
   MuJoCo actuators: position servos on the hips with Table 2.1's hip gains, velocity servos on the
   wheels with Table 2.1's wheel derivative gain, each force-limited by the motor model's torque limit
-  (current-limited hip torque, wheel stall torque, `pawjump.drivetrain.motor_limits`);
+  (current-limited hip torque, wheel stall torque, `pawjump.drivetrain.motor_limits`); with
+  ``motor_model = "mujoco"`` they are MuJoCo's dcmotors instead, driven by their on-board PID;
 - a ``home`` keyframe: legs vertical, springs pre-compressed by their static load.
 
 ``scene.xml`` holds the floor (same friction and contact softness as the simulation's floor), a light,
