@@ -22,6 +22,7 @@ RATIO = (0.01, 1e4, True)             # a gear, belt or bevel stage, motor turns
 EFFICIENCY = (0.05, 1.0, True)        # a transmission stage's efficiency
 MOTOR_CONSTANT = (1e-4, 10.0, True)   # torque constant N m/A, speed constant V s/rad
 CONTROL_GAIN = (0.0, 1e6, True)       # PID gains and integral limits
+MOTOR_MODELS = ("kernel", "mujoco")   # RobotSpec.motor_model's allowed values
 
 
 class RobotSpecError(ValueError):
@@ -111,6 +112,9 @@ class RobotSpec:
     tyre_sliding_friction_ratio: float = _f("-", (0.1, 1.0, True), default=1.0)   # mu_sliding / mu_peak (friction = peak)
     tyre_sliding_speed_m_s: float = _f("m/s", (0.01, 20.0, True), default=1.0)   # slip speed over which mu falls from peak to sliding
     leg_stop_timeconst_s: float = _f("s", (1e-3, 0.2, True), default=0.02)   # the travel stops' solref time constant (MuJoCo's default 0.02)
+    # who turns motor voltage into torque (docs/robot.md, "MuJoCo's own motor model"): "kernel" = pawjump's
+    # numba drivetrain applies joint torques; "mujoco" = MuJoCo dcmotor actuators (back-emf implicit)
+    motor_model: str = field(default="kernel", metadata={"unit": "", "range": None, "choices": MOTOR_MODELS})
 
     def __post_init__(self) -> None:
         for f in fields(self):
@@ -184,6 +188,9 @@ def _check_field(f, value: Any) -> Any:
     if allowed is None:
         if not isinstance(value, str):
             raise RobotSpecError(f"{f.name}: expected a string, got {type(value).__name__}")
+        choices = f.metadata.get("choices")
+        if choices is not None and value not in choices:
+            raise RobotSpecError(f"{f.name}: {value!r} is not one of {', '.join(map(repr, choices))}")
         return value
     if f.name == "body_inertia_kg_m2":
         if not isinstance(value, (list, tuple)) or len(value) != 3:
