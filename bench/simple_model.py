@@ -81,6 +81,8 @@ def bench_grid(workers: int, out: Path | None) -> None:
         (out / "trends.md").write_text(trends_markdown(table))
         written = write_figures(runs, out)
         print(f"wrote runs.csv, trends.md and {len(written)} figures to {out}")
+        for w in written:
+            print(w.line())
 
 
 def main() -> None:

@@ -120,11 +120,12 @@ def test_trends_recover_known_slopes():
 
 def test_figures_are_written_for_the_slices_present(tmp_path):
     written = write_figures(synthetic_runs(), tmp_path)
-    names = {p.name for p in written}
+    names = {w.path.name for w in written}
     assert names == {"fig_4_3_extended_leg.png", "fig_4_4_initial_leg.png", "fig_4_5_spring.png",
                      "fig_4_6_inertia.png"}
     assert write_figures(synthetic_runs().query("l == 0.322 and m == 15.7 and k == 8400")[:1], tmp_path / "few") == []
-    for path in written:
-        assert path.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    for w in written:
+        assert w.path.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+        assert w.caption.startswith("Figure 4.") and "\n" not in w.caption
     assert {f.number for f in FIGURES} == {"4.3", "4.4", "4.5", "4.6"}
     assert TABLE_4_2.l == TABLE_4_7["l"].base

@@ -17,6 +17,7 @@ from typing import Annotated, Any, Callable, Optional
 
 import typer
 
+from pawjump.cli.output import print_written
 
 
 def _preflight():
@@ -106,20 +107,22 @@ def rsm(storage: StorageOpt, study: StudyOpt, params: ParamsOpt = None, folds: F
     """Full quadratic response surface with t ratios (thesis section 6.1)."""
     _preflight().output_dir(plot, "--plot")
     from pawjump.analysis import figures
+    from pawjump.captions import save_figure
     from pawjump.analysis.study import study_response_surface
 
     from pawjump.analysis.data import response_column
 
     data, res = study_response_surface(storage, study, _names(params), folds=folds, seed=seed,
                                        response=response_column(objective))
-    if plot:
-        figures.save(figures.actual_vs_predicted(res), plot / "rsm_actual_vs_predicted.png")
+    written = [save_figure(figures.actual_vs_predicted(res), plot / "rsm_actual_vs_predicted.png")] if plot else []
     if json_out:
         _print_json({"response": data.response, **res.to_json_dict()})
+        print_written(written, as_json=True)
         return
     typer.echo(f"{data.response}: n = {res.n}  R² = {res.r2:.3f}  adjusted R² = {res.r2_adj:.3f}  "
                f"CV R² ({res.cv_method}) = {res.r2_cv:.3f}")
     _table("terms with |t| > 2 (Table 6.1)", res.significant(), ["label", "coef", "std_err", "t", "p"])
+    print_written(written, as_json=False)
 
 
 def surrogate(storage: StorageOpt, study: StudyOpt, params: ParamsOpt = None, folds: FoldsOpt = 5,
@@ -130,19 +133,21 @@ def surrogate(storage: StorageOpt, study: StudyOpt, params: ParamsOpt = None, fo
     """Surrogates compared by CV R²; Sobol indices of the best beside the t-ratio ranking."""
     _preflight().output_dir(plot, "--plot")
     from pawjump.analysis import figures
+    from pawjump.captions import save_figure
     from pawjump.analysis.data import load_study, response_column
     from pawjump.analysis.study import surrogate_sensitivity
 
     data = load_study(storage, study, _names(params), response_column(objective))
     res = surrogate_sensitivity(data.X, data.y, data.names, models=_names(models) or (), folds=folds,
                                 seed=seed, sobol_n=sobol_n, gp_max_points=gp_max_points)
-    if plot:
-        figures.save(figures.sensitivity_bars(res.table), plot / "sensitivity.png")
+    written = [save_figure(figures.sensitivity_bars(res.table), plot / "sensitivity.png")] if plot else []
     if json_out:
         _print_json({"response": data.response, **res.to_json_dict()})
+        print_written(written, as_json=True)
         return
     _table(f"{folds}-fold CV R² (n = {data.y.size})", res.comparison.to_df(), ["model", "r2_cv", "best"])
     _table("Sobol (best surrogate) beside t ratios", res.table, ["parameter", "S1", "ST", "max_abs_t", "t_rank", "ST_rank"])
+    print_written(written, as_json=False)
 
 
 def sensitivity(vary: VaryOpt = None,
@@ -151,19 +156,21 @@ def sensitivity(vary: VaryOpt = None,
     """One-at-a-time sensitivity on the co-simulation (thesis section 6.2.2, Table 6.2)."""
     _preflight().output_dir(plot, "--plot")
     from pawjump.analysis import figures
+    from pawjump.captions import save_figure
     from pawjump.analysis.sensitivity import one_at_a_time
 
     res = one_at_a_time(parse_vary(vary or []), base=base)
-    if plot:
-        figures.save(figures.one_at_a_time(res), plot / "one_at_a_time.png")
+    written = [save_figure(figures.one_at_a_time(res), plot / "one_at_a_time.png")] if plot else []
     if json_out:
         _print_json(res.to_json_dict())
+        print_written(written, as_json=True)
         return
     typer.echo(f"base {base}: {res.base_height_m * 1000:.1f} mm")
     df = res.to_df()
     df["height_mm"] = df["jump_height_m"] * 1000
     df["failure_mode"] = df["failure_mode"].fillna("").astype(str)
     _table("one at a time", df, ["parameter", "value", "height_mm", "failed", "failure_mode"])
+    print_written(written, as_json=False)
 
 
 def battery(voltages: Annotated[str, typer.Option(help="comma-separated battery voltages, V")]
@@ -173,6 +180,7 @@ def battery(voltages: Annotated[str, typer.Option(help="comma-separated battery 
     """Height of a preset for each battery voltage (the 36-39 V the physical trials drifted through)."""
     _preflight().output_dir(plot, "--plot")
     from pawjump.analysis import figures
+    from pawjump.captions import save_figure
     from pawjump.analysis.errors import AnalysisError
     from pawjump.analysis.sensitivity import battery_sweep
 
@@ -181,12 +189,13 @@ def battery(voltages: Annotated[str, typer.Option(help="comma-separated battery 
     except ValueError:
         raise AnalysisError(f"--voltages: expected comma-separated numbers, got {voltages!r}") from None
     res = battery_sweep(volts, params=preset)
-    if plot:
-        figures.save(figures.battery(res), plot / "battery_voltage.png")
+    written = [save_figure(figures.battery(res), plot / "battery_voltage.png")] if plot else []
     if json_out:
         _print_json(res.to_json_dict())
+        print_written(written, as_json=True)
         return
     _table("height vs battery voltage", res.to_df(), ["battery_voltage_v", "jump_height_m", "failed"])
+    print_written(written, as_json=False)
 
 
 def report(storage: StorageOpt, study: StudyOpt,

@@ -16,6 +16,7 @@ from typing import Any, List, Optional
 import typer
 
 from pawjump import preflight
+from pawjump.cli.output import print_written
 
 OBJECTIVE_HELP = "simulation (default) or synthetic[:DELAY_S] (a bowl with a known maximum, for tests)"
 FUNCTIONS = ("simulation", "synthetic")
@@ -309,8 +310,9 @@ def _report(plan, result, *, json_out: bool, plot: Path | None) -> str | None:
         if plan.design is not None:
             summary.update(_design_json(plan.design, result.best_params))
         if files:
-            summary["plot"] = [str(f) for f in files]
+            summary["plot"] = [str(f.path) for f in files]
         typer.echo(json.dumps(summary, indent=2, default=str))
+        print_written(files, as_json=True)
         return plot_error
     out = Console()
     table = Table(title=f"best of {result.evaluations} evaluations beside the thesis (Tables 5.3, 5.5)")
@@ -338,8 +340,7 @@ def _report(plan, result, *, json_out: bool, plot: Path | None) -> str | None:
         highlight=False,
     )
     out.print("Table 5.5 prints delta_r1 as 53.6 deg; the registry reads it as 0.536 rad.", style="dim", highlight=False)
-    for f in files:
-        out.print(f"wrote {f}", highlight=False)
+    print_written(files, as_json=False)
     return plot_error
 
 

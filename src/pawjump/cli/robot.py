@@ -15,6 +15,7 @@ from rich.console import Console
 from rich.markup import escape
 from rich.table import Table
 
+from pawjump.cli.output import print_written
 from pawjump.parameters import PRESETS, ParameterError, preset
 from pawjump.robot import RobotSpecError
 
@@ -123,12 +124,15 @@ def identify_belt_command(
     except (RobotSpecError, BeltFitError, BeltTestError) as exc:
         _fail(str(exc))
     payload = ident.as_dict()
+    written = []
     if plot is not None:
         from pawjump.analysis.belt_figures import belt_figures
 
-        payload["figures"] = [str(p) for p in belt_figures(ident, plot)]
+        written = belt_figures(ident, plot)
+        payload["figures"] = [str(w.path) for w in written]
     if as_json:
         print(json.dumps(_jsonable(payload)))
+        print_written(written, as_json=True)
         return
     table = Table(title=f"{spec.name} hip belt identification ({ident.source})")
     for col in ("hip", "K_belt (N m/rad)", "zeta", "C_belt (N m s/rad)", "A1 (rad)", "A2 (rad)", "T (s)"):
@@ -144,8 +148,7 @@ def identify_belt_command(
         rb = ident.robot_belt
         console.print(f"robot declares K = {rb['k_belt_nm_rad']:.4g} N m/rad, C = {rb['c_belt_nm_s_rad']:.4g} "
                       f"N m s/rad (zeta = {rb['zeta']:.3g})")
-    for path in payload.get("figures", []):
-        console.print(f"wrote {path}")
+    print_written(written, as_json=False)
 
 
 def robustness_command(

@@ -17,6 +17,7 @@ from rich.markup import escape
 from rich.table import Table
 
 from pawjump import preflight
+from pawjump.cli.output import print_written
 from pawjump.parameters import PARAMETER_NAMES, PRESETS, ParameterError, preset
 from pawjump.robot import RobotSpecError, load_robot
 from pawjump.tables import check_table_path, write_table
@@ -205,16 +206,20 @@ def simulate_command(
     payload = {**result.metrics, "params": params.as_dict(), "preset": preset_name, "robot": spec.name}
     if trace is not None:
         payload["trace"] = str(write_table(result.to_dataframe(), trace, "--trace"))
+    written = []
     if plot is not None:
         from pawjump.plots import jump_figures
 
-        payload["figures"] = [str(p) for p in jump_figures(result, plot, spec)]
+        written = jump_figures(result, plot, spec)
+        payload["figures"] = [str(w.path) for w in written]
     if as_json:
         print(json.dumps(_jsonable(payload)))
+        print_written(written, as_json=True)
         return
     _print_metrics(f"{spec.name} running jump, preset {preset_name}", result.metrics)
     if trace is not None:
         console.print(f"wrote {payload['trace']}", highlight=False)
+    print_written(written, as_json=False)
 
 
 def standup_command(
@@ -232,35 +237,18 @@ def standup_command(
     spec = _robot_or_fail(robot)
     result = stand_up(robot=spec)
     payload = result.metrics()
+    written = []
     if plot is not None:
-        payload["figures"] = [str(p) for p in _standup_figures(result, plot)]
+        from pawjump.plots import standup_figures
+
+        written = standup_figures(result, plot)
+        payload["figures"] = [str(w.path) for w in written]
     if as_json:
         print(json.dumps(_jsonable(payload)))
+        print_written(written, as_json=True)
         return
     _print_metrics(f"{spec.name} stand-up", payload)
-
-
-def _standup_figures(result, out_dir: Path) -> list[Path]:
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    out_dir.mkdir(parents=True, exist_ok=True)
-    tr = result.trace
-    paths = []
-    for column, label, name in (("hip_angle_rad", "hip angle (rad)", "standup_hip_angles.png"),
-                                ("hip_torque_nm", "hip torque (N m)", "standup_hip_torques.png")):
-        fig, ax = plt.subplots(figsize=(7, 4))
-        ax.plot(tr.time_s, tr[column][:, 0], label="front actual")
-        if column == "hip_angle_rad":
-            ax.plot(tr.time_s, tr["hip_desired_rad"][:, 0], "--", label="front desired")
-        ax.plot(tr.time_s, tr[column][:, 2], label="rear actual")
-        ax.set(xlabel="time (s)", ylabel=label, title="Stand-up (Figures 2.12/2.13)")
-        ax.legend(fontsize=8); ax.grid(alpha=0.3)
-        fig.tight_layout(); fig.savefig(out_dir / name, dpi=110); plt.close(fig)
-        paths.append(out_dir / name)
-    return paths
+    print_written(written, as_json=False)
 
 
 def standing_jump_command(

@@ -147,11 +147,13 @@ def pi_sweep(
         "events": {str(k): int(v) for k, v in runs["takeoff_event"].value_counts().items()},
         "wall_time_s": wall_s,
         "runs_file": str(runs_path),
-        "figures": [str(p) for p in written],
+        "figures": [str(w.path) for w in written],
     }
     (out / "summary.json").write_text(json.dumps(summary, indent=2))
     typer.echo(f"{len(runs)} runs in {wall_s:.1f} s ({summary['took_off']} took off, {summary['upward']} upward); "
                f"wrote {runs_path}, trends.md, {len(written)} figures to {out}")
+    for w in written:
+        typer.echo(w.line())
 
 
 def register(app: typer.Typer) -> None:

@@ -6,6 +6,7 @@ import csv
 from pathlib import Path
 from typing import Any, Mapping, Sequence
 
+from pawjump.captions import WrittenFile, new_figure, save_figure, set_caption
 from pawjump.design import DESIGN_VARIABLES, DESIGN_NAMES, design_of
 from pawjump.optimize.driver import GenerationSummary, RunResult
 from pawjump.optimize.objectives import DesignObjective
@@ -80,13 +81,23 @@ def comparison_rows(best_params: dict[str, float] | None, bounds: dict[str, tupl
     return rows
 
 
-def write_convergence(history: Sequence[GenerationSummary], directory: Path) -> list[Path]:
+def convergence_figure(history: Sequence[GenerationSummary]):
+    """Best and mean height per generation beside the thesis GA's best (a captioned Figure)."""
+    fig, ax = new_figure(size=(6.4, 4.0))
+    gens = [s.generation for s in history]
+    ax.plot(gens, [1e3 * s.best_height_m for s in history], label="best so far")
+    ax.plot(gens, [1e3 * s.mean_height_m for s in history], "--", label="mean of generation")
+    ax.axhline(1e3 * THESIS_BEST_HEIGHT_M, color="grey", ls=":", lw=0.8,
+               label=f"thesis GA ({1e3 * THESIS_BEST_HEIGHT_M:.0f} mm)")
+    ax.set_xlabel("generation (–)")
+    ax.set_ylabel("jump height (mm)")
+    ax.legend(loc="lower right")
+    return set_caption(fig, "Convergence of the run: the best jump height so far and the mean of each generation "
+                            "(failed jumps count as 0 mm), beside the thesis GA's simulated best.")
+
+
+def write_convergence(history: Sequence[GenerationSummary], directory: Path) -> list[WrittenFile]:
     """``convergence.png`` (best and mean height per generation) and ``convergence.csv`` in ``directory``."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
     directory.mkdir(parents=True, exist_ok=True)
     csv_path = directory / "convergence.csv"
     with csv_path.open("w", newline="") as handle:
@@ -94,18 +105,8 @@ def write_convergence(history: Sequence[GenerationSummary], directory: Path) -> 
         writer.writerow(["generation", "evaluations", "best_height_m", "mean_height_m", "failed"])
         for s in history:
             writer.writerow([s.generation, s.evaluations, s.best_height_m, s.mean_height_m, s.failed])
-    fig, ax = plt.subplots(figsize=(6.4, 4.0), constrained_layout=True)
-    gens = [s.generation for s in history]
-    ax.plot(gens, [1e3 * s.best_height_m for s in history], label="best so far")
-    ax.plot(gens, [1e3 * s.mean_height_m for s in history], label="mean of generation")
-    ax.axhline(1e3 * THESIS_BEST_HEIGHT_M, color="grey", ls="--", lw=0.8, label="thesis GA (166 mm)")
-    ax.set_xlabel("generation")
-    ax.set_ylabel("jump height (mm)")
-    ax.legend(loc="lower right")
-    png_path = directory / "convergence.png"
-    fig.savefig(png_path, dpi=120)
-    plt.close(fig)
-    return [png_path, csv_path]
+    figure = save_figure(convergence_figure(history), directory / "convergence.png", dpi=120)
+    return [figure, WrittenFile(csv_path, "the convergence figure's numbers, one row per generation")]
 
 
 def best_design(best_params: Mapping[str, float] | None, objective: DesignObjective) -> dict[str, float] | None:

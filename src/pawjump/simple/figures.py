@@ -1,8 +1,10 @@
 """Figures 4.3-4.6: velocity pi group against each independent pi group (matplotlib, Agg backend).
 
 Each figure, like the thesis's, is one test: the runs where only the figure's variables differ from the
-base configuration, with dashed lines joining runs of constant l, d0, k or m. All other runs of the
-sweep are drawn as a faint grey background. Filled markers: upward takeoffs; open: descending.
+base configuration, with lines joining the runs along which one variable changes (dashed for the first
+family of the figure, dotted for the second, as the legend says). All other runs of the sweep are drawn as a
+faint grey background. Filled circles: upward takeoffs; open triangles: descending. The pi groups are
+dimensionless: their axes read ``(–)``; labels are matplotlib mathtext.
 """
 
 from __future__ import annotations
@@ -13,6 +15,7 @@ from pathlib import Path
 
 import pandas as pd
 
+from pawjump.captions import WrittenFile, new_figure, save_figure, set_caption
 from pawjump.simple.pi_groups import PI_GROUP_LABELS
 from pawjump.simple.sweep import TABLE_4_7
 from pawjump.simple.trends import SWEEP_COLUMNS, category_mask
@@ -42,6 +45,17 @@ FIGURES = (
                log_x=True),  # I in multiples of 10: three separate clusters on a log axis
 )
 LINE_STYLES = ("--", ":")
+LINE_STYLE_NAMES = {"--": "dashed", ":": "dotted"}
+# the pi groups (Table 4.6) and the sweep variables as matplotlib mathtext
+PI_GROUP_MATH = {
+    "pi_v": r"$\pi_v = v\,t/l$",
+    "pi_d0": r"$\pi_{d0} = d_0/l$",
+    "pi_de": r"$\pi_{de} = d_e/l$",
+    "pi_k": r"$\pi_k = k\,t^2/m$",
+    "pi_I": r"$\pi_I = I/(m\,l^2)$",
+    "pi_g": r"$\pi_g = g\,t^2/l$",
+}
+VARIABLE_MATH = {"d_e": "$d_e$", "d0": "$d_0$", "l": "$l$", "m": "$m$", "k": "$k$", "I": "$I$"}
 
 
 def figure_slice(runs: pd.DataFrame, spec: FigureSpec) -> pd.DataFrame:
@@ -53,47 +67,56 @@ def figure_slice(runs: pd.DataFrame, spec: FigureSpec) -> pd.DataFrame:
     return runs[keep & runs["took_off"].astype(bool)]
 
 
-def plot_figure(runs: pd.DataFrame, spec: FigureSpec, path: Path) -> bool:
-    """Draw one figure to ``path``; False (nothing written) when its slice has fewer than 2 takeoffs."""
-    import matplotlib
+def _line_label(spec: FigureSpec, along: str, style: str) -> str:
+    """Legend text of a line family: its style, what changes along it, what it holds."""
+    held = [VARIABLE_MATH[v] for v in spec.varies if v != along]
+    return f"{LINE_STYLE_NAMES[style]}: {VARIABLE_MATH[along]} varies, {', '.join(held)} held per line"
 
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
 
+def figure_of(runs: pd.DataFrame, spec: FigureSpec):
+    """The captioned figure of ``spec``, or None when its slice has fewer than 2 takeoffs."""
     part = figure_slice(runs, spec)
     if len(part) < 2:
-        return False
-    fig, ax = plt.subplots(figsize=(6.4, 4.8), dpi=120)
+        return None
+    fig, ax = new_figure(size=(6.4, 4.8))
     background = runs[runs["took_off"].astype(bool)]
     ax.scatter(background[spec.group], background["pi_v"], s=4, color="0.85", zorder=1, label="all runs of the sweep")
-    for (along, label), style in zip(spec.lines, LINE_STYLES):
+    for (along, _), style in zip(spec.lines, LINE_STYLES):
         fixed = [SWEEP_COLUMNS[v] for v in spec.varies if v != along]
         groups = part.groupby(fixed) if fixed else [(None, part)]
-        for i, (_, line) in enumerate(groups):
+        drawn = False
+        for _, line in groups:
             line = line.sort_values(SWEEP_COLUMNS[along])
             if len(line) >= 2:
                 ax.plot(line[spec.group], line["pi_v"], style, color="0.3", lw=0.9, zorder=2,
-                        label=f"{label} ({along} varies)" if i == 0 else None)
+                        label=None if drawn else _line_label(spec, along, style))
+                drawn = True
     for category, marker in (("upward", "o"), ("descending", "^")):
         pts = part[category_mask(part, category)]
         face = "C0" if category == "upward" else "none"
         ax.scatter(pts[spec.group], pts["pi_v"], marker=marker, s=22, facecolors=face, edgecolors="C0",
-                   zorder=3, label=f"{category} takeoff ({len(pts)})")
+                   zorder=3, label=f"{category} takeoff ({len(pts)} runs)")
     if spec.log_x:
         ax.set_xscale("log")
-    ax.set_xlabel(f"{PI_GROUP_LABELS[spec.group]}")
-    ax.set_ylabel(f"{PI_GROUP_LABELS['pi_v']}")
-    ax.set_title(f"Figure {spec.number}: varying {', '.join(spec.varies)}")
+    ax.set_xlabel(f"{PI_GROUP_MATH[spec.group]} (–)")
+    ax.set_ylabel(f"{PI_GROUP_MATH['pi_v']} (–)")
+    ax.set_title(f"Figure {spec.number}: varying {', '.join(VARIABLE_MATH[v] for v in spec.varies)}")
     ax.grid(alpha=0.3)
     ax.legend(fontsize=7, loc="best")
-    fig.tight_layout()
-    fig.savefig(path)
-    plt.close(fig)
-    return True
+    varied = " and ".join(spec.varies)
+    return set_caption(fig, f"Figure {spec.number}: takeoff velocity group v t / l against {PI_GROUP_LABELS[spec.group]} for "
+                            f"the runs where only {varied} leave the base (filled circles upward, open triangles "
+                            "descending takeoffs; lines join runs along one variable; grey: the rest of the sweep).")
 
 
-def write_figures(runs: pd.DataFrame, out_dir: Path) -> list[Path]:
-    """Write every figure whose slice is in ``runs``; returns the paths written."""
+def plot_figure(runs: pd.DataFrame, spec: FigureSpec, path: Path) -> WrittenFile | None:
+    """Write the figure of ``spec`` to ``path``; None (nothing written) when its slice has fewer than 2 takeoffs."""
+    fig = figure_of(runs, spec)
+    return None if fig is None else save_figure(fig, path, dpi=120)
+
+
+def write_figures(runs: pd.DataFrame, out_dir: Path) -> list[WrittenFile]:
+    """Write every figure whose slice is in ``runs``; returns the files written with their captions."""
     out_dir = Path(out_dir)
-    out_dir.mkdir(parents=True, exist_ok=True)
-    return [out_dir / spec.filename for spec in FIGURES if plot_figure(runs, spec, out_dir / spec.filename)]
+    written = [plot_figure(runs, spec, out_dir / spec.filename) for spec in FIGURES]
+    return [w for w in written if w is not None]
