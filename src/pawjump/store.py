@@ -41,6 +41,7 @@ from pawjump.record import Evaluation, measures
 
 DEFAULT_STORAGE = "sqlite:///pawjump.db"
 CONFIG_ATTR = "pawjump_config"
+PROVENANCE_ATTR = "pawjump_provenance"   # version, date, robot and step of the run that created the study
 # user_attrs written by the store itself (metrics of the same name are overridden by these)
 RESERVED_ATTRS = ("generation", "individual", "optimizer", "wall_time_s", "failure_reason")
 # Optuna RDB schema the Core bulk writer was checked against (optuna 4.x-5.x: "v3.2.0.a").
@@ -147,11 +148,14 @@ def open_study(
     config: Mapping[str, Any],
     resume: bool,
     objective_name: str | None = None,
+    provenance: Mapping[str, Any] | None = None,
 ) -> optuna.Study:
     """Create the study (``resume=False``) or reopen it (``resume=True``) and check its settings.
 
     ``config`` is the JSON-able description of the run (optimizer, seed, population, space, ...). A new
     study must not exist yet; a resumed one must exist and have been started with the same ``config``.
+    ``provenance`` (``pawjump.provenance.run_provenance``: version, date, robot, step) is stored with a new
+    study and not checked on resume.
     """
     storage = _as_storage(storage)
     exists = study_exists(storage, study_name)
@@ -173,6 +177,8 @@ def open_study(
     with _quiet():
         study = optuna.create_study(storage=storage, study_name=study_name, direction="maximize")
     study.set_user_attr(CONFIG_ATTR, config)
+    if provenance is not None:
+        study.set_user_attr(PROVENANCE_ATTR, _jsonable(dict(provenance)))
     name_objective(study, objective_name)
     return study
 
@@ -202,6 +208,17 @@ def _quiet() -> Iterator[None]:
 
 def study_config(study: optuna.Study) -> dict[str, Any]:
     return dict(study.user_attrs.get(CONFIG_ATTR) or {})
+
+
+def study_provenance(study: optuna.Study) -> dict[str, Any]:
+    """What the study recorded about the run that created it ({} for a study written before it did)."""
+    return dict(study.user_attrs.get(PROVENANCE_ATTR) or {})
+
+
+def study_metadata(storage: str | optuna.storages.BaseStorage | None, study_name: str) -> dict[str, Any]:
+    """``{"config": ..., "provenance": ...}`` of a stored study (read only)."""
+    study = optuna.load_study(study_name=study_name, storage=_as_storage(storage))
+    return {"config": study_config(study), "provenance": study_provenance(study)}
 
 
 def _check_config(study_name: str, stored: Mapping[str, Any] | None, wanted: Mapping[str, Any]) -> None:

@@ -175,3 +175,16 @@ def _skip_reason(name: str, n: int, p: int, folds: int) -> str | None:
     if train < need:
         return f"quadratic: a {folds}-fold training set has {train} trials, fewer than its {need} terms"
     return None
+
+
+def predictions_at(comparison: SurrogateComparison, X: np.ndarray, y: np.ndarray, point: np.ndarray, *,
+                   seed: int = 0, gp_max_points: int = GP_MAX_POINTS) -> dict[str, float]:
+    """Each compared model's prediction at ``point`` (m), every model fitted on all of ``X``, ``y`` (the best
+    one is the comparison's own refit); the models ``comparison`` skipped are left out."""
+    point = np.asarray(point, float).reshape(1, -1)
+    out = {}
+    for name in comparison.r2_cv:
+        model = (comparison.best_model if name == comparison.best_name else
+                 model_factory(name, comparison.names, seed=seed, gp_max_points=gp_max_points)().fit(X, y))
+        out[name] = float(model.predict(point)[0])
+    return out

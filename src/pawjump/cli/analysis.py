@@ -199,18 +199,31 @@ def battery(voltages: Annotated[str, typer.Option(help="comma-separated battery 
 
 
 def report(storage: StorageOpt, study: StudyOpt,
-           out: Annotated[Path, typer.Option("--out", help="output folder (index.html, CSV tables)")],
+           out: Annotated[Path, typer.Option("--out", help="output folder (index.html, CSV tables, best_jump.gif)")],
            params: ParamsOpt = None, folds: FoldsOpt = 5, seed: SeedOpt = 0, sobol_n: SobolOpt = 1024,
-           gp_max_points: GpPointsOpt = 400, vary: VaryOpt = None) -> None:
-    """One HTML page with every table and figure of the study."""
+           gp_max_points: GpPointsOpt = 400, vary: VaryOpt = None,
+           robot: Annotated[Optional[str], typer.Option(
+               "--robot", help="robot to re-simulate the best jump on when the study did not record one")] = None,
+           best_jump: Annotated[bool, typer.Option(
+               "--best-jump/--no-best-jump", help="re-simulate the best trial: its figures and animation")] = True,
+           animation: Annotated[bool, typer.Option(
+               "--animation/--no-animation", help="embed a small GIF of the best jump")] = True,
+           renderer: Annotated[str, typer.Option(
+               "--renderer", help="animation renderer: auto, mujoco or matplotlib")] = "auto") -> None:
+    """One HTML page with every table and figure of the study, its provenance and the best jump."""
     _preflight().output_dir(out, "--out")
     from pawjump.analysis.report import build_report
+    from pawjump.robot import load_robot
 
+    if renderer not in ("auto", "mujoco", "matplotlib"):
+        raise ValueError(f"--renderer: must be auto, mujoco or matplotlib, got {renderer!r}")
     res = build_report(storage, study, out, names=_names(params), folds=folds, seed=seed, sobol_n=sobol_n,
-                       gp_max_points=gp_max_points, vary=parse_vary(vary) if vary else None)
+                       gp_max_points=gp_max_points, vary=parse_vary(vary) if vary else None,
+                       robot=load_robot(robot) if robot else None, best_jump=best_jump, animation=animation,
+                       renderer=renderer)
     for note in res.notes:
         typer.echo(f"note: {note}", err=True)
-    typer.echo(str(res.path))
+    print_written(res.files, as_json=False)
 
 
 def register(app: typer.Typer) -> None:

@@ -95,6 +95,8 @@ def _plan(opts: dict[str, Any]):
     from pawjump.optimize.registry import check_optimizer_name
     from pawjump.optimize.space import OptimizeError, parse_bound
     from pawjump.optimize.synthetic import Bowl
+    from pawjump.robot import default_robot
+    from pawjump.simulation import DEFAULT_TIMESTEP_S
     from pawjump.store import storage_url
 
     check_optimizer_name(opts["optimizer"])
@@ -131,8 +133,10 @@ def _plan(opts: dict[str, Any]):
         objective.check_names(space.names)
     prefix = "paw" if design is None else "design"
     study_name = opts["study"] or f"{prefix}-{settings.optimizer}-seed{settings.seed}"
+    simulated = function == "simulation"
+    robot = (design.objective.base_robot if design is not None else default_robot()) if simulated else None
     return RunPlan(settings, space, objective, storage_url(opts["storage"]), study_name, opts["evaluations"], design,
-                   scoring)
+                   scoring, robot=robot, timestep_s=DEFAULT_TIMESTEP_S if simulated else None)
 
 
 def _design_plan(opts: dict[str, Any], overrides: dict[str, tuple[float, float]], wide: bool = False):

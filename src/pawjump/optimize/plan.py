@@ -18,6 +18,7 @@ from pawjump.optimize.evaluators import Evaluator, Objective
 from pawjump.optimize.objectives import DesignObjective, TipBackPenalty
 from pawjump.optimize.registry import OptimizerSettings, make_optimizer
 from pawjump.optimize.space import OptimizeError, SearchSpace
+from pawjump.provenance import run_provenance
 from pawjump.optimize.scoring import (ROBUST_REL, RobustObjective, Scored, check_objective, check_robust,
                                      metric_name)
 from pawjump.robot import RobotSpec, default_robot
@@ -103,6 +104,8 @@ class RunPlan:
     budget: int | None = None          # stop once this many evaluations are stored (None: the stop rules)
     design: DesignPlan | None = None   # a design run (--design, held variables, --penalize-tipback, --robot)
     scoring: "Scoring | None" = None   # what is optimized (None: the crossing height, nominal conditions)
+    robot: RobotSpec | None = None     # the robot simulated (recorded with the study; None: no robot, e.g. synthetic)
+    timestep_s: float | None = None    # the simulation step (recorded with the study)
 
     def resume_config(self) -> dict[str, Any]:
         """The JSON-able settings stored with the study; a resumed run must give the same (design included)."""
@@ -116,6 +119,10 @@ class RunPlan:
     @property
     def objective_name(self) -> str:
         return (self.scoring or Scoring()).metric_name
+
+    def provenance(self) -> dict[str, Any]:
+        """What the study records about this run (``pawjump.provenance.run_provenance``)."""
+        return run_provenance(self.robot, timestep_s=self.timestep_s)
 
 
 @dataclass(frozen=True)
@@ -166,6 +173,6 @@ def run_study(plan: RunPlan, evaluator: Evaluator, *, resume: bool,
     Raises ``store.StoreError`` before any evaluation when the study cannot be opened as asked.
     """
     study = store.open_study(plan.storage_url, plan.study_name, config=plan.resume_config(), resume=resume,
-                             objective_name=plan.objective_name)
+                             objective_name=plan.objective_name, provenance=plan.provenance())
     return driver.run(make_optimizer(plan.settings, plan.space), evaluator, study, budget=plan.budget,
                       on_generation=on_generation, on_evaluations=on_evaluations)
