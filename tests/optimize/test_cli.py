@@ -30,6 +30,7 @@ def test_json_summary_and_plot(storage_url, tmp_path):
     assert summary["storage"] == storage_url and 0 < summary["best_height_m"] <= 0.2
     assert (tmp_path / "fig" / "convergence.png").stat().st_size > 1000
     assert len((tmp_path / "fig" / "convergence.csv").read_text().splitlines()) == 5
+    assert f"wrote {tmp_path / 'fig' / 'convergence.png'}: Convergence of the run" in result.stderr   # beside --json
     assert len(store.trials_dataframe(storage_url, "paw-ga-seed0")) == 25
 
 

@@ -157,6 +157,8 @@ def test_cli_json_keys_figures_and_trace_round_trip(tmp_path):
     assert len(data["hips"]) == 4 and data["a1_rad"] > data["a2_rad"] > 0
     assert all((tmp_path / "fig" / name).stat().st_size > 1000 for name in
                ("belt_stretch_fig2_7.png", "belt_ring_down_fig2_8.png"))
+    assert [ln.split(":")[0] for ln in r.stderr.splitlines() if ln.startswith("wrote ")] == [
+        f"wrote {tmp_path / 'fig' / name}" for name in ("belt_stretch_fig2_7.png", "belt_ring_down_fig2_8.png")]
     r = runner.invoke(app, ["identify-belt", "--robot", str(robot), "--trace", str(csv), "--json"])
     assert r.exit_code == 0, r.output
     measured = json.loads(r.stdout)

@@ -69,6 +69,7 @@ def test_pi_sweep_writes_runs_trends_and_figures(tmp_path):
     assert {"pi_v", "pi_k", "takeoff_event", "upward"} <= set(runs.columns)
     assert (out / "trends.md").read_text().startswith("| group |")
     assert (out / "fig_4_4_initial_leg.png").exists() and (out / "fig_4_5_spring.png").exists()
+    assert f"wrote {out / 'fig_4_4_initial_leg.png'}: Figure 4.4:" in result.stdout
     summary = json.loads((out / "summary.json").read_text())
     assert summary["runs"] == 9 and sum(summary["events"].values()) == 9
 

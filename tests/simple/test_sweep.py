@@ -5,7 +5,7 @@ import pandas as pd
 import pytest
 
 from pawjump.simple import SimpleModelError, TABLE_4_2
-from pawjump.simple.figures import FIGURES, write_figures
+from pawjump.simple.figures import FIGURES, LINE_STYLE_NAMES, figure_of, write_figures
 from pawjump.simple.sweep import (
     BASE_COMPRESSION_M,
     TABLE_4_7,
@@ -129,3 +129,15 @@ def test_figures_are_written_for_the_slices_present(tmp_path):
         assert w.caption.startswith("Figure 4.") and "\n" not in w.caption
     assert {f.number for f in FIGURES} == {"4.3", "4.4", "4.5", "4.6"}
     assert TABLE_4_2.l == TABLE_4_7["l"].base
+
+
+def test_figures_explain_their_line_styles_in_the_legend(check_figure_rules):
+    for spec in FIGURES:
+        fig = figure_of(synthetic_runs(), spec)
+        check_figure_rules(fig)
+        (ax,) = fig.axes
+        entries = [t.get_text() for t in ax.get_legend().get_texts()]
+        families = {e.split(":")[0] for e in entries if e.split(":")[0] in LINE_STYLE_NAMES.values()}
+        drawn = {LINE_STYLE_NAMES[ln.get_linestyle()] for ln in ax.get_lines() if ln.get_linestyle() in LINE_STYLE_NAMES}
+        assert families == drawn   # each line style drawn is named in the legend
+        assert ax.get_xlabel().startswith("$\\pi_") and ax.get_ylabel().startswith("$\\pi_v")   # mathtext

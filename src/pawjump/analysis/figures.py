@@ -127,12 +127,13 @@ def sensitivity_bars(table: pd.DataFrame) -> "Figure":
     ax1.bar(x - 0.2, table["S1"], 0.4, yerr=table["S1_conf"], label="first order S1")
     ax1.bar(x + 0.2, table["ST"], 0.4, yerr=table["ST_conf"], label="total ST")
     ax1.set_xticks(x, [math_symbol(p) for p in table["parameter"]], rotation=45)
-    ax1.set(ylabel=f"Sobol index ({DIMENSIONLESS})", title="Sobol indices (best surrogate)")
+    ax1.set(xlabel="jump parameter", ylabel=f"Sobol index ({DIMENSIONLESS})", title="Sobol indices (best surrogate)")
     ax1.legend(fontsize=8)
     ax2.bar(x, table["max_abs_t"].fillna(0.0), label="max |t| over the parameter's terms")
     ax2.axhline(2.0, color="k", lw=0.8, ls="--", label="|t| = 2")
     ax2.set_xticks(x, [math_symbol(p) for p in table["parameter"]], rotation=45)
-    ax2.set(ylabel=f"max |t| over its terms ({DIMENSIONLESS})", title="Response-surface t ratios")
+    ax2.set(xlabel="jump parameter", ylabel=f"max |t| over its terms ({DIMENSIONLESS})",
+            title="Response-surface t ratios")
     ax2.legend(fontsize=8)
     return set_caption(fig, "Global sensitivity: Sobol indices of the best surrogate with 95 % intervals (left) beside "
                             "the largest |t| ratio of each parameter's response-surface terms (right).")
