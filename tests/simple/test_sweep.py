@@ -5,7 +5,7 @@ import pandas as pd
 import pytest
 
 from pawjump.simple import SimpleModelError, TABLE_4_2
-from pawjump.simple.figures import FIGURES, write_figures
+from pawjump.simple.figures import FIGURES, LINE_STYLE_NAMES, figure_of, write_figures
 from pawjump.simple.sweep import (
     BASE_COMPRESSION_M,
     TABLE_4_7,
@@ -120,11 +120,24 @@ def test_trends_recover_known_slopes():
 
 def test_figures_are_written_for_the_slices_present(tmp_path):
     written = write_figures(synthetic_runs(), tmp_path)
-    names = {p.name for p in written}
+    names = {w.path.name for w in written}
     assert names == {"fig_4_3_extended_leg.png", "fig_4_4_initial_leg.png", "fig_4_5_spring.png",
                      "fig_4_6_inertia.png"}
     assert write_figures(synthetic_runs().query("l == 0.322 and m == 15.7 and k == 8400")[:1], tmp_path / "few") == []
-    for path in written:
-        assert path.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    for w in written:
+        assert w.path.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+        assert w.caption.startswith("Figure 4.") and "\n" not in w.caption
     assert {f.number for f in FIGURES} == {"4.3", "4.4", "4.5", "4.6"}
     assert TABLE_4_2.l == TABLE_4_7["l"].base
+
+
+def test_figures_explain_their_line_styles_in_the_legend(check_figure_rules):
+    for spec in FIGURES:
+        fig = figure_of(synthetic_runs(), spec)
+        check_figure_rules(fig)
+        (ax,) = fig.axes
+        entries = [t.get_text() for t in ax.get_legend().get_texts()]
+        families = {e.split(":")[0] for e in entries if e.split(":")[0] in LINE_STYLE_NAMES.values()}
+        drawn = {LINE_STYLE_NAMES[ln.get_linestyle()] for ln in ax.get_lines() if ln.get_linestyle() in LINE_STYLE_NAMES}
+        assert families == drawn   # each line style drawn is named in the legend
+        assert ax.get_xlabel().startswith("$\\pi_") and ax.get_ylabel().startswith("$\\pi_v")   # mathtext
