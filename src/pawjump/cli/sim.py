@@ -291,7 +291,8 @@ def animate_command(
         used = animate_jump(params, spec, out, fps=fps, renderer=renderer, scenario=scenario)
     except (ParameterError, RobotSpecError, ValueError) as exc:
         _fail(str(exc))
-    console.print(f"wrote {out} ({used} renderer)")
+    console.print(f"wrote {out}: side-view animation of the {preset_name} jump, {fps} frames per simulated "
+                  f"second, time stamp and distance marks ({used} renderer)", highlight=False)
 
 
 def register(app: typer.Typer) -> None:
