@@ -11,6 +11,7 @@ layout is generated once from its tuple of names; the kernel reads e.g. ``c[K.hi
 from __future__ import annotations
 
 import math
+import threading
 from collections import namedtuple
 from dataclasses import dataclass
 from functools import lru_cache
@@ -280,6 +281,24 @@ class RunOutcome:
         return Trace(self.log)
 
 
+_THREAD_DATA = threading.local()
+
+
+def _fresh_data(model: mujoco.MjModel) -> mujoco.MjData:
+    """An MjData of ``model`` in its reset state, reused per thread and model: mj_resetData is what a new
+    MjData starts from, and costs a fraction of allocating one (start-up work held under the GIL)."""
+    cache = getattr(_THREAD_DATA, "by_model", None)
+    if cache is None:
+        cache = _THREAD_DATA.by_model = {}
+    entry = cache.get(id(model))
+    if entry is None or entry[0] is not model:
+        if len(cache) > 16:
+            cache.clear()
+        entry = cache[id(model)] = (model, mujoco.MjData(model))
+    mujoco.mj_resetData(model, entry[1])
+    return entry[1]
+
+
 def run_profile(plant: Plant, profile: Profile, qpos0: np.ndarray, *, should_stop=None,
                 check_every: int = 40, qpos_every: int = 0, qvel0: np.ndarray | None = None,
                 stop: np.ndarray | None = None) -> RunOutcome:
@@ -293,7 +312,7 @@ def run_profile(plant: Plant, profile: Profile, qpos0: np.ndarray, *, should_sto
     full qpos every that many steps (for rendering).
     """
     model = plant.model
-    data = mujoco.MjData(model)
+    data = _fresh_data(model)
     data.qpos[:] = qpos0
     if qvel0 is not None:
         data.qvel[:] = qvel0
