@@ -16,8 +16,9 @@ import numpy as np
 
 from pawjump import metrics as M
 from pawjump.behaviours import JumpTiming
+from pawjump.edge_timing import solve_rolling_s
 from pawjump.kernel import plant_for, run_profile, static_crouch
-from pawjump.parameters import ACCELERATION_TIME_S, PRESETS, JumpParams, ParameterError
+from pawjump.parameters import PRESETS, JumpParams, ParameterError
 from pawjump.robot import RobotSpec
 from pawjump.routines import Setting, behaviour, check_start_speed, split_values
 from pawjump.scene import Scene
@@ -119,26 +120,27 @@ def run_behaviour(name: str = "jump", values: Mapping[str, float] | None = None,
 
 def plan_rolling_s(name: str, values: Mapping[str, float] | None, edge_x_m: float, *, jump: JumpParams | None = None,
                    robot: RobotSpec | str | None = None, scenario: Scenario | None = None,
-                   start_speed_m_s: float = 0.0, allow_body_contact: str = "none") -> float:
-    """Steady rolling (s) at omega1 to insert before the jump so that the wheel paths' crossing point (found
-    on open ground) meets an edge ``edge_x_m`` ahead: the jump timed from the distance alone.
+                   start_speed_m_s: float = 0.0, allow_body_contact: str = "none",
+                   resume_rolling_s: float | None = None) -> float:
+    """Steady rolling (s) at omega1 to insert before the jump so that the wheel paths' crossing point meets
+    an edge ``edge_x_m`` ahead: the jump timed from the distance alone. The crossing point is measured on
+    open ground with each candidate rolling time (`pawjump.edge_timing.solve_rolling_s`).
 
     Raises ValueError (naming the distance) when the edge is closer than the jump can reach.
     """
-    free = run_behaviour(name, values, jump=jump, robot=robot, scenario=scenario, start_speed_m_s=start_speed_m_s,
-                         allow_body_contact=allow_body_contact)
-    x_cross = free.metrics["crossing_x_m"]
-    if free.failed or x_cross is None:
-        raise ValueError(f"cannot time this jump to an obstacle: on open ground it clears nothing "
-                         f"({free.failure_reason or free.metrics.get('note', 'no crossing')})")
-    tr = free.trace
-    k = int(np.searchsorted(tr.time_s, ACCELERATION_TIME_S))   # end of the acceleration phase: the rolling speed
-    speed = float(np.gradient(tr["cg_x_m"], tr.time_s)[k])
-    rolling = (edge_x_m - x_cross) / speed
-    if rolling < 0:
-        raise ValueError(f"obstacle distance_m: {edge_x_m} m is too close for this jump; its edge "
-                         f"must be at least {x_cross:.3f} m ahead of the start")
-    return float(rolling)
+    b = behaviour(name)
+    params = jump or PRESETS["optimized"]
+    if b.uses_jump:
+        params = params.replace(**split_values(b, values or {})[0])
+
+    def crossing_x_at(rolling_s: float) -> float | None:
+        timing = JumpTiming(rolling_s=rolling_s, resume_rolling_s=resume_rolling_s)
+        free = run_behaviour(name, values, jump=jump, robot=robot, scenario=scenario, start_speed_m_s=start_speed_m_s,
+                             allow_body_contact=allow_body_contact, timing=timing, keep_trace=False)
+        return free.metrics["crossing_x_m"] if free.metrics["takeoff_time_s"] is not None else None
+
+    spec = robot_for_scenario(robot, scenario or Scenario())
+    return solve_rolling_s(crossing_x_at, edge_x_m, speed_guess_m_s=params.omega1 * spec.wheel_radius_m)
 
 
 def outcome_for(result: JumpResult, robot: RobotSpec, scene: Scene) -> dict:

@@ -19,6 +19,7 @@ import numpy as np
 from pawjump import metrics as M
 from pawjump.behaviours import JumpTiming, initial_hip_angles, running_jump_profile
 from pawjump.control import Profile
+from pawjump.edge_timing import solve_rolling_s
 from pawjump.kernel import plant_for, run_profile, static_crouch
 from pawjump.metrics import crossing_and_obstacle_metrics, jump_metrics
 from pawjump.model import DEFAULT_TIMESTEP_S, Obstacle, Plant
@@ -215,26 +216,25 @@ def plan_for_obstacle(params: JumpParams | Mapping[str, float], obstacle: Obstac
                       robot: RobotSpec | str | None = None, scenario: Scenario | None = None,
                       resume_rolling_s: float | None = 0.3) -> JumpTiming:
     """Time the jump from the distance to an obstacle: roll steadily at omega1 for as long as it takes
-    to bring the wheel paths' crossing point (found on open ground) onto the obstacle's near edge.
+    to bring the wheel paths' crossing point onto the obstacle's near edge, the crossing point measured
+    on open ground with that rolling (`pawjump.edge_timing.solve_rolling_s`: the run-up's speed is not
+    steady at tau, and the jump's reach depends on it).
 
     Raises ValueError (naming the distance) when the obstacle is closer than this jump can reach.
     """
     p = _coerce_params(params)
     base = scenario or Scenario()
-    open_ground = Scenario(duration_s=base.duration_s, timestep_s=base.timestep_s,
-                           battery_voltage_v=base.battery_voltage_v)
-    free = simulate(p, robot=robot, scenario=open_ground)
-    x_cross = free.metrics["crossing_x_m"]
-    if free.failed or x_cross is None:
-        raise ValueError(f"cannot time this jump to an obstacle: on open ground it clears nothing "
-                         f"({free.failure_reason or free.metrics.get('note', 'no crossing')})")
-    k = int(np.searchsorted(free.trace.time_s, ACCELERATION_TIME_S))
-    speed = float(np.gradient(free.trace["cg_x_m"], free.trace.time_s)[k])
-    rolling = (obstacle.distance_m - x_cross) / speed
-    if rolling < 0:
-        raise ValueError(f"obstacle distance_m: {obstacle.distance_m} m is too close for this jump; its edge "
-                         f"must be at least {x_cross:.3f} m ahead of the start")
-    return JumpTiming(rolling_s=float(rolling), resume_rolling_s=resume_rolling_s)
+    spec = robot_for_scenario(robot, base)
+
+    def crossing_x_at(rolling_s: float) -> float | None:
+        timing = JumpTiming(rolling_s=rolling_s, resume_rolling_s=resume_rolling_s)
+        open_ground = Scenario(duration_s=base.duration_s, timestep_s=base.timestep_s,
+                               battery_voltage_v=base.battery_voltage_v, timing=timing)
+        free = simulate(p, robot=spec, scenario=open_ground, keep_trace=False)
+        return free.metrics["crossing_x_m"] if free.metrics["takeoff_time_s"] is not None else None
+
+    rolling = solve_rolling_s(crossing_x_at, obstacle.distance_m, speed_guess_m_s=p.omega1 * spec.wheel_radius_m)
+    return JumpTiming(rolling_s=rolling, resume_rolling_s=resume_rolling_s)
 
 
 def _simulate_one(args) -> JumpResult:

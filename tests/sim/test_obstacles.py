@@ -4,6 +4,7 @@ import numpy as np
 import pytest
 
 from pawjump.behaviours import JumpTiming, running_jump_profile
+from pawjump.edge_timing import X_TOLERANCE_M
 from pawjump.model import Obstacle
 from pawjump.parameters import PRESETS
 from pawjump.robot import load_robot
@@ -26,19 +27,23 @@ def timing():
     return plan_for_obstacle(P, Obstacle(height_m=0.1, distance_m=2.5), robot=ROBOT)
 
 
-@pytest.mark.xfail(strict=True, reason=(
-    "planner weakness since the efficiency by power-flow direction: PAW-light-drive's optimized jump clears "
-    "137.9 mm on open ground (front tyre's lowest point 127.6 mm where its leading edge reaches the crossing "
-    "point), so a 100 mm step (73 %) is one it can clear; but plan_for_obstacle times the roll with the speed "
-    "at tau = 0.5 s (1.60 m/s) while the wheels, held at omega1, keep accelerating (1.93 m/s at 0.6 s, 2.09 at "
-    "0.8 s): the front tyre meets the 100 mm face 41 mm up (t 1.475 s) and the robot pitches forward over it "
-    "(flipped at 1.846 s); 90 mm lands (the tyre climbs the corner)"))
 def test_timed_jump_lands_on_a_step_it_can_clear(timing):
-    """A step well inside the free jump's step clearance (100 mm of 137.9 mm), met at the planned edge."""
+    """A step well inside the free jump's step clearance (100 mm of 137.9 mm), met at the planned edge: the
+    roll is timed from the simulated run-up (it keeps accelerating past tau and overshoots omega1 r), not
+    from the speed at tau (a strict xfail until the timing changed: the tyre met the face 41 mm up)."""
     assert timing.rolling_s > 0
     result = _run(0.10, timing)
     assert not result.failed
     assert result.metrics["obstacle_cleared"] is True
+
+
+@pytest.mark.parametrize("distance_m", [1.5, 4.0])
+def test_timed_crossing_point_meets_the_edge_from_any_distance(distance_m):
+    """Timed from the distance alone: on open ground, with the planned rolling, the wheel paths cross at
+    the edge (within the planner's tolerance), at the shortest and longest distances of issue 12."""
+    timing = plan_for_obstacle(P, Obstacle(height_m=0.1, distance_m=distance_m), robot=ROBOT)
+    free = simulate(P, robot=ROBOT, scenario=Scenario(timing=timing), keep_trace=False)
+    assert free.metrics["crossing_x_m"] == pytest.approx(distance_m, abs=X_TOLERANCE_M)
 
 
 def test_step_taller_than_the_jump_is_not_cleared(timing):

@@ -130,8 +130,10 @@ def scene_run_from_options(params, values, spec, battery_v, obstacle_height, obs
                   allow_body_contact=allow_body_contact)
     timing = None
     if behaviour(behaviour_name).uses_jump and scene.kind in ("box", "stairs"):
-        rolling = (plan_rolling_s(behaviour_name, values, scene.first_edge_m, **common) if time_to_obstacle else 0.0)
-        timing = JumpTiming(rolling_s=rolling, resume_rolling_s=0.3 if behaviour_name == "jump" else None)
+        resume = 0.3 if behaviour_name == "jump" else None
+        rolling = (plan_rolling_s(behaviour_name, values, scene.first_edge_m, resume_rolling_s=resume, **common)
+                   if time_to_obstacle else 0.0)
+        timing = JumpTiming(rolling_s=rolling, resume_rolling_s=resume)
     return run_behaviour(behaviour_name, values, scene=scene, timing=timing, duration_s=duration,
                          keep_trace=keep_trace, **common)
 
