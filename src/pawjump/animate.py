@@ -27,8 +27,11 @@ from pawjump.metrics import jump_metrics
 from pawjump.legs import LEGS
 from pawjump.model import Obstacle, build_spec
 from pawjump.parameters import JumpParams
-from pawjump.replay import Replay, jump_replay
+from pawjump.replay import Replay, behaviour_replay, jump_replay
 from pawjump.robot import RobotSpec
+from pawjump.scene import Scene, as_scene, box_names
+from pawjump.scene_run import BehaviourRun
+from pawjump.simulation import JumpResult
 
 FORMATS = (".mp4", ".gif")
 MARK_SPACING_M = 0.5
@@ -59,14 +62,16 @@ class Framing:
         return 0.5 * (self.x_min + self.x_max), 0.5 * (self.z_min + self.z_max)
 
 
-def frame_the_run(replay: Replay, robot: RobotSpec, obstacle: Obstacle | None, width_px: int, height_px: int) -> Framing:
-    """A view holding every frame of the body and its wheels (and the obstacle's near edge), 10% margin."""
+def frame_the_run(replay: Replay, robot: RobotSpec, obstacle: Obstacle | Scene | None, width_px: int,
+                  height_px: int) -> Framing:
+    """A view holding every frame of the body and its wheels (and the scene's first edge), 10% margin."""
+    scene = as_scene(obstacle)
     x = replay.qpos_frames[:, 0]
     z = replay.qpos_frames[:, 2]
     reach = 0.5 * robot.body_length_m + robot.wheel_radius_m + 0.1
     x_lo, x_hi = float(x.min()) - reach, float(x.max()) + reach
-    if obstacle is not None:
-        x_hi = max(x_hi, obstacle.distance_m + 0.3)
+    if scene.first_edge_m is not None:
+        x_hi = max(x_hi, scene.first_edge_m + 0.3)
     z_lo = -_FLOOR_HALF_WIDTH_M * math.sin(_CAMERA_PITCH_RAD) - 0.06   # the floor strip's near edge and its labels
     z_hi = float(z.max()) + 0.5 * robot.body_height_m + 0.15
     pad_x, pad_z = 0.05 * (x_hi - x_lo), 0.05 * (z_hi - z_lo)
@@ -86,7 +91,7 @@ def _visual(geom) -> None:
     geom.group = _VISUAL_GROUP
 
 
-def _checker_floor(spec: mujoco.MjSpec) -> None:
+def _checker_floor(spec: mujoco.MjSpec, scene: Scene) -> None:
     tex = spec.add_texture(name="checker", type=mujoco.mjtTexture.mjTEXTURE_2D, builtin=mujoco.mjtBuiltin.mjBUILTIN_CHECKER,
                            rgb1=[0.82, 0.82, 0.78], rgb2=[0.62, 0.64, 0.66], width=256, height=256,
                            mark=mujoco.mjtMark.mjMARK_EDGE, markrgb=[0.45, 0.45, 0.45])
@@ -96,8 +101,9 @@ def _checker_floor(spec: mujoco.MjSpec) -> None:
     floor.material = "checker"
     floor.rgba = [1, 1, 1, 1]
     floor.size = [floor.size[0], _FLOOR_HALF_WIDTH_M, floor.size[2]]   # drawn size only: a plane collides everywhere
+    boxes = set(box_names(scene))
     for geom in spec.worldbody.geoms:
-        if geom.name == "obstacle":   # this model is never stepped: narrowing the step only changes the drawing
+        if geom.name in boxes:   # this model is never stepped: narrowing a box only changes the drawing
             geom.size = [geom.size[0], _FLOOR_HALF_WIDTH_M, geom.size[2]]
             geom.rgba = [0.55, 0.58, 0.65, 1]
     spec.add_texture(name="sky", type=mujoco.mjtTexture.mjTEXTURE_SKYBOX, builtin=mujoco.mjtBuiltin.mjBUILTIN_GRADIENT,
@@ -141,10 +147,12 @@ def _side_camera(spec: mujoco.MjSpec, framing: Framing) -> None:
                               fovy=framing.metres_per_px * framing.height_px)
 
 
-def rendering_model(robot: RobotSpec, obstacle: Obstacle | None, framing: Framing, timestep_s: float) -> mujoco.MjModel:
+def rendering_model(robot: RobotSpec, obstacle: Obstacle | Scene | None, framing: Framing,
+                    timestep_s: float) -> mujoco.MjModel:
     """The simulated model plus drawn-only geoms and the side camera (same bodies, joints, masses, qpos)."""
-    spec = build_spec(robot, timestep_s=timestep_s, obstacle=obstacle)
-    _checker_floor(spec)
+    scene = as_scene(obstacle)
+    spec = build_spec(robot, timestep_s=timestep_s, obstacle=scene if scene.boxes else None)
+    _checker_floor(spec, scene)
     _distance_marks(spec, framing.x_min - 1.0, framing.x_max + 1.0)
     _spoked_wheels(spec, robot)
     _side_camera(spec, framing)
@@ -184,7 +192,7 @@ def _overlay(image: np.ndarray, time_s: float, marks: list[tuple[float, float, s
     return np.asarray(picture)
 
 
-def mujoco_frames(replay: Replay, robot: RobotSpec, obstacle: Obstacle | None, framing: Framing,
+def mujoco_frames(replay: Replay, robot: RobotSpec, obstacle: Obstacle | Scene | None, framing: Framing,
                   title: str) -> Iterator[np.ndarray]:
     """Rendered frames (height, width, 3) uint8 with the time stamp and distance labels drawn on."""
     model = rendering_model(robot, obstacle, framing, replay.plant.model.opt.timestep)
@@ -213,9 +221,10 @@ def _wheel_angles_rad(replay: Replay) -> np.ndarray:
     return np.stack([np.interp(replay.times_s, t, angle[:, j]) for j in range(4)], axis=1)
 
 
-def matplotlib_frames(replay: Replay, robot: RobotSpec, obstacle: Obstacle | None, framing: Framing,
+def matplotlib_frames(replay: Replay, robot: RobotSpec, obstacle: Obstacle | Scene | None, framing: Framing,
                       title: str) -> Iterator[np.ndarray]:
-    """Side view to scale: body, legs, tyres as circles of the wheel radius with a turning spoke."""
+    """Side view to scale: the scene's boxes (a step, stairs, a drop's platform), body, legs, tyres as
+    circles of the wheel radius with a turning spoke."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -233,8 +242,8 @@ def matplotlib_frames(replay: Replay, robot: RobotSpec, obstacle: Obstacle | Non
     ax.axhline(0.0, color="k", lw=1)
     ax.set_xticks(np.arange(math.ceil(framing.x_min / MARK_SPACING_M) * MARK_SPACING_M, framing.x_max, MARK_SPACING_M))
     ax.grid(alpha=0.3)
-    if obstacle is not None:
-        ax.add_patch(Rectangle((obstacle.distance_m, 0.0), obstacle.depth_m, obstacle.height_m, color="0.55"))
+    for box in as_scene(obstacle).boxes:
+        ax.add_patch(Rectangle((box.x_min_m, 0.0), box.length_m, box.top_m, color="0.55"))
     ax.set_title(title, fontsize=9)
     stamp = ax.text(0.01, 0.97, "", transform=ax.transAxes, ha="left", va="top")
     body = Polygon(np.zeros((4, 2)), closed=True, color="C3", alpha=0.85)
@@ -310,7 +319,7 @@ def _even(n: int) -> int:
     return n + (n % 2)
 
 
-def animate_replay(replay: Replay, robot: RobotSpec, out: str | Path, *, obstacle: Obstacle | None = None,
+def animate_replay(replay: Replay, robot: RobotSpec, out: str | Path, *, obstacle: Obstacle | Scene | None = None,
                    renderer: str = "auto", width_px: int = 768, height_px: int = 432, title: str = "",
                    console: Console | None = None, progress: bool = True) -> tuple[str, int]:
     """Write the replay as a video; returns (renderer used, frames written).
@@ -350,3 +359,18 @@ def animate_jump(params: JumpParams, robot: RobotSpec, out: str | Path, *, fps: 
     used, _ = animate_replay(replay, robot, out, obstacle=obstacle, renderer=renderer, width_px=width_px,
                              height_px=height_px, title=title, progress=progress)
     return used
+
+
+def animate_behaviour(run: BehaviourRun, out: str | Path, *, fps: int = 50, renderer: str = "auto",
+                      width_px: int = 768, height_px: int = 432, progress: bool = True) -> tuple[str, JumpResult]:
+    """Simulate a behaviour in its scene (`pawjump.scene_run.behaviour_run`) and write its side-view
+    animation, the scene's boxes drawn; returns (renderer used, the measured result)."""
+    check_output(Path(out))
+    replay, result = behaviour_replay(run, fps=fps)
+    m = result.metrics
+    outcome = "landed on the target" if m.get("landed_on_step") else (
+        "failed" if result.failed else ("cleared" if m.get("obstacle_cleared") else "not on the target"))
+    title = f"{run.robot.name} {run.behaviour.name}, {run.scene.kind}: {outcome}"
+    used, _ = animate_replay(replay, run.robot, out, obstacle=run.scene, renderer=renderer, width_px=width_px,
+                             height_px=height_px, title=title, progress=progress)
+    return used, result

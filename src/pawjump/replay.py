@@ -16,7 +16,8 @@ from pawjump.parameters import JumpParams
 from pawjump.robot import RobotSpec
 from pawjump.kernel import plant_for, run_profile
 from pawjump.manoeuvres import stand_up
-from pawjump.simulation import Scenario, jump_setup, jump_stop_rule
+from pawjump.scene_run import BehaviourRun, flip_stop, measure_behaviour
+from pawjump.simulation import JumpResult, Scenario, jump_setup, jump_stop_rule
 from pawjump.trace import Trace
 
 
@@ -63,3 +64,14 @@ def standup_replay(robot: RobotSpec, *, fps: float = 50.0) -> Replay:
     result = stand_up(robot=robot, params=sp, scenario=scenario, qpos_every=every)
     return Replay(plant_for(robot, scenario.timestep_s), result.qpos_frames, every * scenario.timestep_s,
                   result.trace, 0.0, result.failure_reason)
+
+
+def behaviour_replay(run: BehaviourRun, *, fps: float = 50.0) -> tuple[Replay, JumpResult]:
+    """A behaviour in its scene (`pawjump.scene_run.behaviour_run`) as `run_behaviour` runs it, recorded at
+    ``fps``, and its measured result."""
+    every = steps_per_frame(fps, run.scenario.timestep_s)
+    outcome = run_profile(run.plant, run.profile, run.qpos0, qvel0=run.qvel0, should_stop=flip_stop,
+                          qpos_every=every)
+    replay = Replay(run.plant, outcome.qpos_frames, every * run.scenario.timestep_s, outcome.trace,
+                    outcome.energy_j, outcome.diverged)
+    return replay, measure_behaviour(run, outcome)

@@ -10,6 +10,7 @@ duration (long enough to land and roll on) unless one is given, and ends early o
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass
 from typing import Mapping
 
 import numpy as np
@@ -17,16 +18,18 @@ import numpy as np
 from pawjump import metrics as M
 from pawjump.behaviours import JumpTiming
 from pawjump.edge_timing import solve_rolling_s
-from pawjump.kernel import plant_for, run_profile, static_crouch
+from pawjump.control import Profile
+from pawjump.kernel import RunOutcome, plant_for, run_profile, static_crouch
+from pawjump.model import Plant
 from pawjump.parameters import PRESETS, JumpParams, ParameterError
 from pawjump.robot import RobotSpec
-from pawjump.routines import Setting, behaviour, check_start_speed, split_values
+from pawjump.routines import Behaviour, Setting, behaviour, check_start_speed, split_values
 from pawjump.scene import Scene
 from pawjump.simulation import JumpResult, Scenario, robot_for_scenario, time_grid
 from pawjump.trace import C_PITCH, C_UP
 
 
-def _flip_stop(log: np.ndarray, k: int) -> bool:
+def flip_stop(log: np.ndarray, k: int) -> bool:
     """should_stop rule: end the run once the body is upside down or pitched past 90 degrees."""
     return bool(log[k, C_UP] < 0.0 or abs(log[k, C_PITCH]) > math.pi / 2)
 
@@ -83,6 +86,38 @@ def run_behaviour(name: str = "jump", values: Mapping[str, float] | None = None,
         ParameterError: unknown behaviour or parameter, a value outside its bounds, a bad start speed.
     """
     scenario = scenario or Scenario()
+    run = behaviour_run(name, values, jump=jump, robot=robot, scene=scene, scenario=scenario,
+                        start_speed_m_s=start_speed_m_s, allow_body_contact=allow_body_contact, timing=timing,
+                        duration_s=duration_s)
+    outcome = run_profile(run.plant, run.profile, run.qpos0, qvel0=run.qvel0, should_stop=flip_stop)
+    return measure_behaviour(run, outcome, keep_trace=keep_trace)
+
+
+@dataclass(frozen=True, eq=False)
+class BehaviourRun:
+    """Everything one run of a behaviour in a scene is simulated and measured from: the behaviour, its
+    setting, the robot, scene and scenario, the body-contact rule, the plant, the desired profile and the
+    start (qpos0, qvel0: None at rest)."""
+
+    behaviour: Behaviour
+    setting: Setting
+    robot: RobotSpec
+    scene: Scene
+    scenario: Scenario
+    allow_body_contact: str
+    plant: Plant
+    profile: Profile
+    qpos0: np.ndarray
+    qvel0: np.ndarray | None
+
+
+def behaviour_run(name: str = "jump", values: Mapping[str, float] | None = None, *, jump: JumpParams | None = None,
+                  robot: RobotSpec | str | None = None, scene: Scene | None = None,
+                  scenario: Scenario | None = None, start_speed_m_s: float = 0.0,
+                  allow_body_contact: str = "none", timing: JumpTiming | None = None,
+                  duration_s: float | None = None) -> BehaviourRun:
+    """The `BehaviourRun` of `run_behaviour`'s arguments, checked (ParameterError as there), not yet run."""
+    scenario = scenario or Scenario()
     scene = scene or Scene()
     spec = robot_for_scenario(robot, scenario)
     b, setting = _setting(name, values or {}, jump, spec, scene, scenario, start_speed_m_s, timing, duration_s)
@@ -90,14 +125,18 @@ def run_behaviour(name: str = "jump", values: Mapping[str, float] | None = None,
         raise ParameterError(f"allow_body_contact: must be one of {', '.join(M.BODY_CONTACT_RULES)}, "
                              f"got {allow_body_contact!r}")
     plant = plant_for(spec, scenario.timestep_s, scene if scene.boxes else None)
-    profile = b.profile(setting)
     qpos0 = np.array(static_crouch(plant, tuple(float(a) for a in b.initial_hips(setting))))
     qpos0[2] += scene.start_height_m
-    outcome = run_profile(plant, profile, qpos0, qvel0=rolling_qvel(plant, setting.start_speed_m_s),
-                          should_stop=_flip_stop)
+    return BehaviourRun(b, setting, spec, scene, scenario, allow_body_contact, plant, b.profile(setting), qpos0,
+                        rolling_qvel(plant, setting.start_speed_m_s))
+
+
+def measure_behaviour(run: BehaviourRun, outcome: RunOutcome, *, keep_trace: bool = True) -> JumpResult:
+    """The JumpResult of a `BehaviourRun` simulated to ``outcome``: jump metrics + outcome metrics."""
+    b, setting, spec, scene = run.behaviour, run.setting, run.robot, run.scene
     trace = outcome.trace
-    allowed = M.body_contact_allowed(trace, spec, allow_body_contact, scene)
-    rolling = timing.rolling_s if timing is not None else 0.0
+    allowed = M.body_contact_allowed(trace, spec, run.allow_body_contact, scene)
+    rolling = setting.timing.rolling_s if setting.timing is not None else 0.0
     brake = setting.jump.t_w + rolling if setting.jump is not None else None
     height, reason, metrics = M.jump_metrics(trace, spec, outcome.energy_j, outcome.diverged, brake,
                                              allowed_body_contact=allowed)
@@ -109,8 +148,9 @@ def run_behaviour(name: str = "jump", values: Mapping[str, float] | None = None,
                 else M.first_flight_index(t, trace["wheel_normal_force_n"], after_s=0.05))
     metrics.update(M.outcome_metrics(trace, spec, scene, reason is not None, airborne))
     metrics.update(behaviour=b.name, behaviour_params=dict(setting.values), start_speed_m_s=setting.start_speed_m_s,
-                   allow_body_contact=allow_body_contact, rolling_s=rolling,
-                   body_contact_s=float((trace["body_normal_force_n"] > M.CONTACT_FORCE_N).sum() * scenario.timestep_s))
+                   allow_body_contact=run.allow_body_contact, rolling_s=rolling,
+                   body_contact_s=float((trace["body_normal_force_n"] > M.CONTACT_FORCE_N).sum()
+                                        * run.scenario.timestep_s))
     metrics, not_finite = M.finite_metrics(metrics)
     if not_finite and reason is None:
         height, reason = 0.0, f"non-finite metric(s): {', '.join(not_finite)}"

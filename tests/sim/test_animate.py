@@ -82,3 +82,36 @@ def test_framing_holds_the_whole_run_at_the_frame_aspect(replay):
 def test_bad_output_suffix_is_a_clear_error(tmp_path, replay):
     with pytest.raises(ValueError, match="must end in .mp4 or .gif"):
         animate_replay(replay, default_robot(), tmp_path / "jump.avi", progress=False)
+
+
+def _scene_frame(replay, scene, renderer):
+    from pawjump.animate import matplotlib_frames, mujoco_frames
+
+    framing = frame_the_run(replay, default_robot(), scene, 320, 180)
+    frames = matplotlib_frames if renderer == "matplotlib" else mujoco_frames
+    return np.asarray(next(iter(frames(replay, default_robot(), scene, framing, ""))), dtype=int)
+
+
+@pytest.mark.parametrize("renderer", RENDERERS)
+@pytest.mark.parametrize("kind", ["box", "stairs", "drop"])
+def test_the_scene_is_drawn(replay, renderer, kind):
+    """Each scene's boxes appear in the side view: a frame with the scene differs from one without it,
+    and more where the stairs' second step stands (both within the framing: first edge 0.6 m ahead)."""
+    from pawjump.scene import Scene, box_scene, drop_scene, stairs_scene
+
+    scene = {"box": box_scene(0.15, 0.6, 0.5), "stairs": stairs_scene(2, 0.1, 0.2, 0.5),
+             "drop": drop_scene(0.15, 0.6)}[kind]
+    plain, drawn = _scene_frame(replay, Scene(), renderer), _scene_frame(replay, scene, renderer)
+    changed = np.abs(plain - drawn).sum(axis=2) > 30
+    assert changed.mean() > 0.01
+
+
+def test_rendering_model_narrows_every_box_of_a_scene():
+    from pawjump.animate import _FLOOR_HALF_WIDTH_M
+    from pawjump.scene import stairs_scene
+
+    framing = Framing(-0.5, 2.0, -0.2, 0.6, 320, 180)
+    model = rendering_model(default_robot(), stairs_scene(2, 0.15, 0.5, 1.0), framing, 5e-4)
+    for name in ("box_0", "box_1"):
+        size = model.geom_size[mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_GEOM, name)]
+        assert size[1] == pytest.approx(_FLOOR_HALF_WIDTH_M)
