@@ -374,3 +374,38 @@ def animate_behaviour(run: BehaviourRun, out: str | Path, *, fps: int = 50, rend
     used, _ = animate_replay(replay, run.robot, out, obstacle=run.scene, renderer=renderer, width_px=width_px,
                              height_px=height_px, title=title, progress=progress)
     return used, result
+
+
+def snapshot_strip(run: BehaviourRun, out: str | Path, times_s: Sequence[float], *, renderer: str = "auto",
+                   width_px: int = 640, height_px: int = 360) -> tuple[str, JumpResult]:
+    """A still for the docs: the side-view frames at ``times_s`` (s of simulated time, each clipped to the
+    run) stacked top to bottom into one PNG, the scene drawn; returns (renderer used, the measured result)."""
+    if Path(out).suffix.lower() != ".png":
+        raise ValueError(f"out: the still must be a .png file, got {Path(out).name!r}")
+    replay, result = behaviour_replay(run, fps=50)
+    framing = frame_the_run(replay, run.robot, run.scene, _even(width_px), _even(height_px))
+    wanted = [min(int(round(t / replay.frame_dt_s)), len(replay.qpos_frames) - 1) for t in times_s]
+    title = f"{run.robot.name} {run.behaviour.name}"
+    used = "mujoco" if renderer in ("auto", "mujoco") else "matplotlib"
+    try:
+        frames = _frames_at(mujoco_frames(replay, run.robot, run.scene, framing, title), wanted) if used == "mujoco" else None
+    except (mujoco.FatalError, RuntimeError, OSError, ImportError):
+        if renderer == "mujoco":
+            raise
+        frames, used = None, "matplotlib"
+    if frames is None:
+        frames = _frames_at(matplotlib_frames(replay, run.robot, run.scene, framing, title), wanted)
+    Path(out).parent.mkdir(parents=True, exist_ok=True)
+    Image.fromarray(np.concatenate(frames, axis=0)).save(out)
+    return used, result
+
+
+def _frames_at(frames: Iterator[np.ndarray], wanted: Sequence[int]) -> list[np.ndarray]:
+    """The frames of ``frames`` whose index is in ``wanted``, in ``wanted``'s order."""
+    picked = {}
+    for i, frame in enumerate(frames):
+        if i in wanted:
+            picked[i] = frame
+        if len(picked) == len(set(wanted)):
+            break
+    return [picked[i] for i in wanted]

@@ -16,6 +16,7 @@ from typing import Mapping
 import numpy as np
 
 from pawjump import metrics as M
+from pawjump.behaviour_presets import BehaviourPreset
 from pawjump.behaviours import JumpTiming
 from pawjump.edge_timing import solve_rolling_s
 from pawjump.control import Profile
@@ -24,9 +25,12 @@ from pawjump.model import Plant
 from pawjump.parameters import PRESETS, JumpParams, ParameterError
 from pawjump.robot import RobotSpec
 from pawjump.routines import Behaviour, Setting, behaviour, check_start_speed, split_values
-from pawjump.scene import Scene
+from pawjump.scene import Scene, box_scene, drop_scene, stairs_scene
 from pawjump.simulation import JumpResult, Scenario, robot_for_scenario, time_grid
 from pawjump.trace import C_PITCH, C_UP
+
+
+SCENES = {"open": Scene, "box": box_scene, "stairs": stairs_scene, "drop": drop_scene}   # scene kind -> constructor
 
 
 def flip_stop(log: np.ndarray, k: int) -> bool:
@@ -89,6 +93,11 @@ def run_behaviour(name: str = "jump", values: Mapping[str, float] | None = None,
     run = behaviour_run(name, values, jump=jump, robot=robot, scene=scene, scenario=scenario,
                         start_speed_m_s=start_speed_m_s, allow_body_contact=allow_body_contact, timing=timing,
                         duration_s=duration_s)
+    return simulate_run(run, keep_trace=keep_trace)
+
+
+def simulate_run(run: "BehaviourRun", *, keep_trace: bool = True) -> JumpResult:
+    """Simulate a `BehaviourRun` (ended early only if the body flips) and measure it."""
     outcome = run_profile(run.plant, run.profile, run.qpos0, qvel0=run.qvel0, should_stop=flip_stop)
     return measure_behaviour(run, outcome, keep_trace=keep_trace)
 
@@ -181,6 +190,35 @@ def plan_rolling_s(name: str, values: Mapping[str, float] | None, edge_x_m: floa
 
     spec = robot_for_scenario(robot, scenario or Scenario())
     return solve_rolling_s(crossing_x_at, edge_x_m, speed_guess_m_s=params.omega1 * spec.wheel_radius_m)
+
+
+def timed_run(name: str, values: Mapping[str, float] | None, scene: Scene, *, jump: JumpParams | None = None,
+              robot: RobotSpec | str | None = None, scenario: Scenario | None = None, start_speed_m_s: float = 0.0,
+              allow_body_contact: str = "none", duration_s: float | None = None,
+              time_to_obstacle: bool = True) -> BehaviourRun:
+    """`behaviour_run` in ``scene``, a jump towards a step or stairs timed from the distance to the first
+    face (`plan_rolling_s`; ``time_to_obstacle=False``: no rolling inserted); the thesis jump rolls on
+    0.3 s after t_r2 (the other jumps have their landing routine)."""
+    common = dict(jump=jump, robot=robot, scenario=scenario, start_speed_m_s=start_speed_m_s,
+                  allow_body_contact=allow_body_contact)
+    timing = None
+    if behaviour(name).uses_jump and scene.kind in ("box", "stairs"):
+        resume = 0.3 if name == "jump" else None
+        rolling = (plan_rolling_s(name, values, scene.first_edge_m, resume_rolling_s=resume, **common)
+                   if time_to_obstacle else 0.0)
+        timing = JumpTiming(rolling_s=rolling, resume_rolling_s=resume)
+    return behaviour_run(name, values, scene=scene, timing=timing, duration_s=duration_s, **common)
+
+
+def preset_run(preset: BehaviourPreset, *, values: Mapping[str, float] | None = None,
+               robot: RobotSpec | str | None = None, scenario: Scenario | None = None,
+               duration_s: float | None = None) -> BehaviourRun:
+    """The `BehaviourRun` of a behaviour preset (`pawjump.behaviour_presets`), timed to its scene;
+    ``values`` override the preset's, ``robot`` (default: the preset's) replaces its robot."""
+    scene = SCENES[preset.scene_kind](**preset.scene_args)
+    return timed_run(preset.behaviour, {**preset.values, **(values or {})}, scene, jump=PRESETS[preset.jump],
+                     robot=robot or preset.robot, scenario=scenario, start_speed_m_s=preset.start_speed_m_s,
+                     duration_s=duration_s)
 
 
 def outcome_for(result: JumpResult, robot: RobotSpec, scene: Scene) -> dict:

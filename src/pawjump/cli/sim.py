@@ -17,12 +17,15 @@ from rich.markup import escape
 from rich.table import Table
 
 from pawjump import preflight
+from pawjump.behaviour_presets import BEHAVIOUR_PRESETS
 from pawjump.parameters import PARAMETER_NAMES, PRESETS, ParameterError, preset
 from pawjump.robot import RobotSpecError, load_robot
 from pawjump.tables import check_table_path, write_table
 
 console = Console()
 err_console = Console(stderr=True)
+PRESET_HELP = (f"Jump parameter preset: {', '.join(PRESETS)}; or a behaviour preset with its robot and scene: "
+               f"{', '.join(BEHAVIOUR_PRESETS)} (docs/capability.md).")
 ROBOT_HELP = "Robot: paw, paw-light-drive, wlq-light or a TOML file [default: paw]."
 
 
@@ -119,23 +122,36 @@ def scene_run_from_options(params, values, spec, battery_v, obstacle_height, obs
                            start_speed, allow_body_contact, duration):
     """`pawjump.scene_run.run_behaviour` for the simulate options; a jump towards a step or stairs is timed
     from the distance to the first face (steady rolling at omega1), and the thesis jump rolls on after."""
-    from pawjump.behaviours import JumpTiming
-    from pawjump.routines import behaviour
-    from pawjump.scene_run import plan_rolling_s, run_behaviour
+    from pawjump.scene_run import simulate_run, timed_run
     from pawjump.simulation import Scenario
 
     scene = scene_from_options(obstacle_height, obstacle_distance, obstacle_length, steps, step_rise, step_tread, drop)
-    scenario = Scenario(battery_voltage_v=battery_v)
-    common = dict(jump=params, robot=spec, scenario=scenario, start_speed_m_s=start_speed,
-                  allow_body_contact=allow_body_contact)
-    timing = None
-    if behaviour(behaviour_name).uses_jump and scene.kind in ("box", "stairs"):
-        resume = 0.3 if behaviour_name == "jump" else None
-        rolling = (plan_rolling_s(behaviour_name, values, scene.first_edge_m, resume_rolling_s=resume, **common)
-                   if time_to_obstacle else 0.0)
-        timing = JumpTiming(rolling_s=rolling, resume_rolling_s=resume)
-    return run_behaviour(behaviour_name, values, scene=scene, timing=timing, duration_s=duration,
-                         keep_trace=keep_trace, **common)
+    run = timed_run(behaviour_name, values, scene, jump=params, robot=spec, scenario=Scenario(battery_voltage_v=battery_v),
+                    start_speed_m_s=start_speed, allow_body_contact=allow_body_contact, duration_s=duration,
+                    time_to_obstacle=time_to_obstacle)
+    return simulate_run(run, keep_trace=keep_trace)
+
+
+def behaviour_preset_run(preset_name, set_, robot, battery_v, duration, *, given):
+    """The `BehaviourRun` of behaviour preset ``preset_name`` (`pawjump.behaviour_presets`) with the --set
+    overrides and --robot; ``given``: the scene and behaviour options set on the command line, refused
+    (the preset carries its behaviour and scene)."""
+    from pawjump.behaviour_presets import behaviour_preset
+    from pawjump.scene_run import preset_run
+    from pawjump.simulation import Scenario
+
+    if given:
+        raise ParameterError(f"--preset {preset_name}: carries its behaviour and scene; drop {', '.join(given)}")
+    return preset_run(behaviour_preset(preset_name), values=parse_assignments(set_), robot=robot,
+                      scenario=Scenario(battery_voltage_v=battery_v), duration_s=duration)
+
+
+def _scene_options_given(behaviour_name, obstacle_height, obstacle_length, steps, drop, start_speed) -> list[str]:
+    """The behaviour and scene options set away from their defaults (a behaviour preset refuses them)."""
+    flags = (("--behaviour", behaviour_name != "jump"), ("--obstacle-height", obstacle_height is not None),
+             ("--obstacle-length", obstacle_length is not None), ("--steps", steps is not None),
+             ("--drop", drop is not None), ("--start-speed", start_speed != 0.0))
+    return [name for name, set_ in flags if set_]
 
 
 def with_outcome(result, spec, obstacle_height, obstacle_distance):
@@ -150,7 +166,7 @@ def with_outcome(result, spec, obstacle_height, obstacle_distance):
 
 
 def simulate_command(
-    preset_name: str = typer.Option("optimized", "--preset", help=f"Parameter preset: {', '.join(PRESETS)}."),
+    preset_name: str = typer.Option("optimized", "--preset", help=PRESET_HELP),
     set_: Optional[list[str]] = typer.Option(None, "--set", help="Override a parameter, NAME=VALUE (SI, radians)."),
     robot: Optional[str] = typer.Option(None, "--robot", help=ROBOT_HELP),
     battery_v: Optional[float] = typer.Option(None, "--battery-v", help="Battery voltage override (V)."),
@@ -186,25 +202,34 @@ def simulate_command(
                          allow_body_contact=allow_body_contact, duration=duration)
     try:
         preflight.output_dir(plot, "--plot")
-        values = parse_assignments(set_)
-        scene_run = uses_scene_run(**scene_options)
-        # with a behaviour, --set mixes the eight jump parameters and the behaviour's own (run_behaviour checks those)
-        params = preset(preset_name).replace(**({k: v for k, v in values.items() if k in PARAMETER_NAMES}
-                                                if scene_run else values))
-        spec = load_robot(robot)
         if trace is not None:
             check_table_path(trace, "--trace")
-        if scene_run:
-            result = scene_run_from_options(params, values, spec, battery_v, obstacle_height,
-                                            obstacle_distance, time_to_obstacle, keep_trace=plot is not None or trace is not None,
-                                            **scene_options)
+        keep = plot is not None or trace is not None
+        if preset_name in BEHAVIOUR_PRESETS:
+            from pawjump.scene_run import simulate_run
+
+            given = _scene_options_given(behaviour_name, obstacle_height, obstacle_length, steps, drop, start_speed)
+            run = behaviour_preset_run(preset_name, set_, robot, battery_v, duration, given=given)
+            result, spec = simulate_run(run, keep_trace=keep), run.robot
         else:
-            scenario = scenario_from_options(params, spec, battery_v, obstacle_height, obstacle_distance, time_to_obstacle)
-            result = with_outcome(simulate(params, robot=spec, scenario=scenario, keep_trace=True), spec,
-                                  obstacle_height, obstacle_distance)
+            values = parse_assignments(set_)
+            scene_run = uses_scene_run(**scene_options)
+            # with a behaviour, --set mixes the eight jump parameters and the behaviour's own (run_behaviour checks those)
+            params = preset(preset_name).replace(**({k: v for k, v in values.items() if k in PARAMETER_NAMES}
+                                                    if scene_run else values))
+            spec = load_robot(robot)
+            if scene_run:
+                result = scene_run_from_options(params, values, spec, battery_v, obstacle_height, obstacle_distance,
+                                                time_to_obstacle, keep_trace=keep, **scene_options)
+            else:
+                scenario = scenario_from_options(params, spec, battery_v, obstacle_height, obstacle_distance,
+                                                 time_to_obstacle)
+                result = with_outcome(simulate(params, robot=spec, scenario=scenario, keep_trace=True), spec,
+                                      obstacle_height, obstacle_distance)
     except (ParameterError, RobotSpecError, ValueError) as exc:
         _fail(str(exc))
-    payload = {**result.metrics, "params": params.as_dict(), "preset": preset_name, "robot": spec.name}
+    payload = {**result.metrics, "params": result.params.as_dict() if result.params is not None else None,
+               "preset": preset_name, "robot": spec.name}
     if trace is not None:
         payload["trace"] = str(write_table(result.to_dataframe(), trace, "--trace"))
     if plot is not None:
@@ -281,7 +306,7 @@ def standing_jump_command(
 
 
 def animate_command(
-    preset_name: str = typer.Option("optimized", "--preset", help=f"Parameter preset: {', '.join(PRESETS)}."),
+    preset_name: str = typer.Option("optimized", "--preset", help=PRESET_HELP),
     set_: Optional[list[str]] = typer.Option(None, "--set", help="Override a parameter, NAME=VALUE."),
     robot: Optional[str] = typer.Option(None, "--robot", help=ROBOT_HELP),
     out: Path = typer.Option(Path("jump.gif"), "--out", help="Output file (.gif or .mp4)."),
@@ -293,12 +318,18 @@ def animate_command(
                                           help="Roll at omega1 until the jump's crossing point meets the edge."),
 ) -> None:
     """Side-view animation of the jump: MuJoCo offscreen rendering where GL works, else a matplotlib side view."""
-    from pawjump.animate import animate_jump
+    from pawjump.animate import animate_behaviour, animate_jump
 
     if renderer not in ("auto", "mujoco", "matplotlib"):
         _fail(f"--renderer: must be auto, mujoco or matplotlib, got {renderer!r}")
     try:
         preflight.output_file(out, "--out", suffixes=(".gif", ".mp4"))
+        if preset_name in BEHAVIOUR_PRESETS:
+            given = ["--obstacle-height"] if obstacle_height is not None else []
+            run = behaviour_preset_run(preset_name, set_, robot, None, None, given=given)
+            used, _ = animate_behaviour(run, out, fps=fps, renderer=renderer)
+            console.print(f"wrote {out} ({used} renderer)")
+            return
         params = preset(preset_name).replace(**parse_assignments(set_))
         spec = load_robot(robot)
         scenario = scenario_from_options(params, spec, None, obstacle_height, obstacle_distance, time_to_obstacle)

@@ -1,0 +1,65 @@
+"""Presets for the behaviours beyond the thesis (`pawjump.routines`): a behaviour, its values, the scene
+and the robot they were found on, and what they do there (the claim the tests check on the measured
+outcome). ``pawjump simulate --preset NAME`` runs one; ``pawjump animate --preset NAME`` draws it.
+
+They sit beside the jump presets of `pawjump.parameters.PRESETS` (the thesis's eight-parameter sets,
+which any robot and scene may use): a behaviour preset carries its robot and scene, since what it does
+is a property of those. How each was found is in docs/capability.md. The scene is plain data (its kind
+and the keyword arguments of `pawjump.scene`'s constructor for it), so the CLI can list the presets
+without loading MuJoCo.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Mapping
+
+from pawjump.parameters import ParameterError
+
+
+@dataclass(frozen=True)
+class BehaviourPreset:
+    """One preset: ``behaviour`` with ``values`` (its own parameters and, for behaviours built on the
+    five-phase jump, overrides of the ``jump`` preset), run on ``robot`` in the scene ``scene_kind``
+    ("open", "box", "stairs", "drop") built with ``scene_args`` (`pawjump.scene.box_scene` etc.'s keyword
+    arguments, SI units) from ``start_speed_m_s``; ``claim`` says what it does there, ``command`` the line
+    that reproduces it."""
+
+    name: str
+    behaviour: str
+    robot: str
+    scene_kind: str
+    scene_args: Mapping[str, float]
+    claim: str
+    values: Mapping[str, float] = field(default_factory=dict)
+    jump: str = "optimized"
+    start_speed_m_s: float = 0.0
+
+    @property
+    def command(self) -> str:
+        return f"pawjump simulate --preset {self.name} --json"
+
+
+BEHAVIOUR_PRESETS: dict[str, BehaviourPreset] = {p.name: p for p in (
+    BehaviourPreset(
+        "stepdown150", "step-down", "paw-light-drive", "drop", {"height_m": 0.15, "distance_m": 1.5},
+        "rolls off a 150 mm platform edge 1.5 m ahead at 20 rad/s, lands on the floor below upright and "
+        "rolls on (landed_on_step true, about 1 m/s)",
+        values={"roll_speed_rad_s": 20.0}),
+    BehaviourPreset(
+        "landing139", "landing-jump", "paw-light-drive", "open", {},
+        "the optimized five-phase jump (139 mm) with the landing routine at its nominal values, on open "
+        "ground: lands upright and rolls on at about 1.8 m/s"),
+    BehaviourPreset(
+        "step80", "landing-jump", "paw-light-drive", "box", {"height_m": 0.08, "distance_m": 2.0},
+        "the landing jump timed from the distance onto an 80 mm box 2 m ahead: lands on its top, upright, "
+        "and rolls on (obstacle_cleared and landed_on_step true, about 2.2 m/s)"),
+)}
+
+
+def behaviour_preset(name: str) -> BehaviourPreset:
+    """The preset ``name``; ParameterError listing the behaviour presets for any other name."""
+    try:
+        return BEHAVIOUR_PRESETS[name]
+    except KeyError:
+        raise ParameterError(f"preset: unknown {name!r}; behaviour presets: {', '.join(BEHAVIOUR_PRESETS)}") from None

@@ -1,0 +1,77 @@
+"""Each behaviour preset does what its claim (and docs/capability.md) says, asserted on the measured outcome."""
+
+import json
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+from typer.testing import CliRunner
+
+from pawjump.behaviour_presets import BEHAVIOUR_PRESETS, behaviour_preset
+from pawjump.cli import app
+from pawjump.metrics import UPRIGHT_MAX_TILT_RAD
+from pawjump.parameters import ParameterError
+from pawjump.scene_run import preset_run, simulate_run
+
+runner = CliRunner()
+DOCS = Path(__file__).resolve().parents[2] / "docs" / "capability.md"
+
+
+@pytest.fixture(scope="module", params=sorted(BEHAVIOUR_PRESETS))
+def ran(request):
+    preset = BEHAVIOUR_PRESETS[request.param]
+    return preset, simulate_run(preset_run(preset))
+
+
+def _upright_and_rolling_at_the_end(result, min_speed_m_s):
+    """Upright (the metrics' 30 deg) through the last 0.3 s, every wheel touching the
+    ground in the last 0.2 s (the springs may still bounce it), and rolling forward."""
+    tr, t = result.trace, result.trace.time_s
+    assert tr["body_up_z"][-1] > math.cos(UPRIGHT_MAX_TILT_RAD)
+    assert np.abs(tr["body_pitch_rad"][t > t[-1] - 0.3]).max() < UPRIGHT_MAX_TILT_RAD
+    assert (tr["wheel_normal_force_n"][t > t[-1] - 0.2] > 1.0).any(axis=0).all()
+    assert result.metrics["final_speed_m_s"] > min_speed_m_s
+
+
+def test_preset_does_what_it_claims(ran):
+    preset, result = ran
+    m = result.metrics
+    assert not result.failed, result.failure_reason
+    assert m["behaviour"] == preset.behaviour
+    if preset.scene_kind == "drop":                    # off the edge, onto the floor below, rolling
+        assert m["landed_on_step"] is True
+        assert result.trace["cg_x_m"][-1] > preset.scene_args["distance_m"]
+        _upright_and_rolling_at_the_end(result, 0.5)
+    elif preset.scene_kind == "box":                   # onto the box's top, upright, rolling
+        assert m["obstacle_cleared"] is True and m["landed_on_step"] is True
+        assert m["rolling_s"] > 0                      # timed from the distance
+        _upright_and_rolling_at_the_end(result, 1.0)
+    else:                                              # open ground: a jump, landed upright, rolling on
+        assert result.jump_height_m > 0.1
+        _upright_and_rolling_at_the_end(result, 1.0)
+
+
+def test_every_preset_is_documented_with_its_command():
+    text = DOCS.read_text()
+    for preset in BEHAVIOUR_PRESETS.values():
+        assert preset.command in text, preset.name
+
+
+def test_cli_runs_a_preset_on_its_robot():
+    out = runner.invoke(app, ["simulate", "--preset", "stepdown150", "--json"])
+    assert out.exit_code == 0, out.output
+    data = json.loads(out.stdout)
+    assert data["robot"] == "PAW-light-drive" and data["behaviour"] == "step-down" and data["params"] is None
+    assert data["landed_on_step"] is True
+
+
+def test_cli_refuses_a_scene_beside_a_preset():
+    out = runner.invoke(app, ["simulate", "--preset", "step80", "--drop", "0.1"])
+    assert out.exit_code == 2
+    assert "--preset step80: carries its behaviour and scene; drop --drop" in out.output
+
+
+def test_unknown_preset_names_the_presets():
+    with pytest.raises(ParameterError, match="behaviour presets: .*stepdown150"):
+        behaviour_preset("nope")
