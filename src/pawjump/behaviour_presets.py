@@ -52,8 +52,22 @@ BEHAVIOUR_PRESETS: dict[str, BehaviourPreset] = {p.name: p for p in (
         "ground: lands upright and rolls on at about 1.8 m/s"),
     BehaviourPreset(
         "step80", "landing-jump", "paw-light-drive", "box", {"height_m": 0.08, "distance_m": 2.0},
-        "the landing jump timed from the distance onto an 80 mm box 2 m ahead: lands on its top, upright, "
-        "and rolls on (obstacle_cleared and landed_on_step true, about 2.2 m/s)"),
+        "the landing jump timed from the distance onto an 80 mm box 2 m ahead: the front wheels land on its "
+        "top, the rear tyres meet the near face 23 mm up and roll over its corner (0.04 s); it ends on the "
+        "top upright and rolls on (obstacle_cleared and landed_on_step true, about 2.2 m/s)"),
+    BehaviourPreset(
+        "rolling120", "rolling-jump", "paw-light-drive", "box", {"height_m": 0.12, "distance_m": 3.0},
+        "rolling at 1 m/s into the landing jump, timed onto a 120 mm box 3 m ahead: the front wheels land on "
+        "its top, the rear tyres meet the near face 42 mm up and roll over its corner (0.06 s); it ends on "
+        "the top upright and rolls on (about 2.2 m/s); the same values do so from 0, 0.25, 0.5 and 0.75 m/s "
+        "(found by `python -m pawjump.optimize.step_search --behaviour rolling-jump --height 0.12 "
+        "--distance 2.5 --start-speed 1.0 --population 10 --generations 10 --seed 1`)",
+        values={"delta_r1": 0.563524, "omega1": 40.6615, "t_f": 0.57497, "omega2": 73.8318, "t_r1": 0.599387,
+                "omega3": 13.5997, "t_w": 0.728447, "t_r2": 0.781644, "roll_front_rad": -0.635884,
+                "roll_rear_rad": 0.368394, "crouch_s": 0.163717, "land_delay_s": 0.24252, "swing_s": 0.0779404,
+                "front_land_rad": -0.499944, "rear_land_rad": 0.66529, "land_speed_ratio": 1.00037,
+                "spin_s": 0.34661},
+        start_speed_m_s=1.0),
 )}
 
 

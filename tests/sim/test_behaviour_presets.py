@@ -52,6 +52,22 @@ def test_preset_does_what_it_claims(ran):
         _upright_and_rolling_at_the_end(result, 1.0)
 
 
+@pytest.mark.parametrize("start_speed_m_s", [0.0, 0.5])
+def test_rolling_preset_lands_from_any_start_speed_up_to_its_own(start_speed_m_s):
+    """rolling120's claim: the same values get onto the 120 mm box and roll on from slower starts too."""
+    result = simulate_run(preset_run(BEHAVIOUR_PRESETS["rolling120"], start_speed_m_s=start_speed_m_s))
+    assert not result.failed and result.metrics["landed_on_step"] is True
+    _upright_and_rolling_at_the_end(result, 1.0)
+
+
+def test_box_presets_roll_over_the_corner_not_up_the_face(ran):
+    """The box presets' rear tyres touch the near face only briefly (rolling over the corner, as the
+    claims say), not a climb of the face by friction (0.11 s and more in the first round's 150 mm search)."""
+    preset, result = ran
+    if preset.scene_kind == "box":
+        assert result.metrics["wheel_off_face_contact_s"] < 0.1
+
+
 def test_every_preset_is_documented_with_its_command():
     text = DOCS.read_text()
     for preset in BEHAVIOUR_PRESETS.values():

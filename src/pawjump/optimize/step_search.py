@@ -1,6 +1,7 @@
 """A small search for a behaviour that lands on a step: CMA-ES (`pawjump.optimize.cmaes`) over the eight
 jump parameters (Table 5.4 bounds) and the behaviour's own registry, each candidate timed to the step from
-its distance (`pawjump.scene_run.plan_rolling_s`) and run in the scene.
+its distance (`pawjump.scene_run.timed_run`) and run in the scene, from standstill or (``--start-speed``)
+rolling.
 
 Score (maximized): min(step clearance, H) / H + 1 if obstacle_cleared + 1 if landed_on_step (0 to 3); a
 failed run or one that cannot be timed scores 0. With ``max_face_contact_s`` (default 0.01 s) the two
@@ -21,13 +22,12 @@ import json
 import math
 from typing import Mapping
 
-from pawjump.behaviours import JumpTiming
 from pawjump.optimize.cmaes import CMAES
 from pawjump.optimize.space import SearchSpace
 from pawjump.parameters import JUMP_PARAMETERS, PRESETS, ParameterError
 from pawjump.routines import behaviour
 from pawjump.scene import box_scene
-from pawjump.scene_run import plan_rolling_s, run_behaviour
+from pawjump.scene_run import simulate_run, timed_run
 
 
 def search_space(name: str) -> SearchSpace:
@@ -39,13 +39,12 @@ def search_space(name: str) -> SearchSpace:
 
 
 def step_score(name: str, values: Mapping[str, float], height_m: float, distance_m: float, robot, *,
-               max_face_contact_s: float | None = 0.01) -> tuple[float, dict]:
-    """(score, metrics) of one candidate on a box ``height_m`` high, ``distance_m`` ahead (module docstring)."""
-    scene = box_scene(height_m, distance_m)
+               max_face_contact_s: float | None = 0.01, start_speed_m_s: float = 0.0) -> tuple[float, dict]:
+    """(score, metrics) of one candidate on a box ``height_m`` high, ``distance_m`` ahead, from a rolling
+    start at ``start_speed_m_s`` (m/s; behaviours that may start rolling) (module docstring)."""
     try:
-        rolling = plan_rolling_s(name, values, scene.first_edge_m, robot=robot)
-        result = run_behaviour(name, values, robot=robot, scene=scene, timing=JumpTiming(rolling_s=rolling, resume_rolling_s=0.3 if name == "jump" else None),
-                               keep_trace=False)
+        run = timed_run(name, values, box_scene(height_m, distance_m), robot=robot, start_speed_m_s=start_speed_m_s)
+        result = simulate_run(run, keep_trace=False)
     except (ParameterError, ValueError) as exc:
         return 0.0, {"failure_reason": str(exc)}
     m = result.metrics
@@ -64,6 +63,7 @@ def main(argv: list[str] | None = None) -> dict:
     ap.add_argument("--population", type=int, default=8)
     ap.add_argument("--generations", type=int, default=6)
     ap.add_argument("--seed", type=int, default=1)
+    ap.add_argument("--start-speed", type=float, default=0.0, help="rolling start, m/s (rolling-jump)")
     ap.add_argument("--sigma0", type=float, default=0.2)
     ap.add_argument("--max-face-contact", type=float, default=0.01,
                     help="s of wheel contact with the box's faces or edges a landing may have (negative: any)")
@@ -76,7 +76,8 @@ def main(argv: list[str] | None = None) -> dict:
     best = (-math.inf, None, None)
     for g in range(args.generations):
         asked = opt.ask()
-        scored = [step_score(args.behaviour, x, args.height, args.distance, args.robot, max_face_contact_s=face)
+        scored = [step_score(args.behaviour, x, args.height, args.distance, args.robot, max_face_contact_s=face,
+                             start_speed_m_s=args.start_speed)
                   for x in asked]
         opt.tell(asked, [s for s, _ in scored])
         for x, (s, m) in zip(asked, scored):
@@ -86,7 +87,7 @@ def main(argv: list[str] | None = None) -> dict:
     score, values, m = best
     sets = " ".join(f"--set {k}={v:.6g}" for k, v in values.items())
     line = (f"pawjump simulate --robot {args.robot} --behaviour {args.behaviour} --obstacle-height {args.height} "
-            f"--obstacle-distance {args.distance} {sets} --json")
+            f"--obstacle-distance {args.distance} --start-speed {args.start_speed:g} {sets} --json")
     out = {"score": score, "values": values, "command": line,
            **{k: m.get(k) for k in ("step_clearance_m", "obstacle_cleared", "landed_on_step", "steps_climbed",
                                     "final_speed_m_s", "max_landing_impact_n", "wheel_off_face_contact_s",
