@@ -1,0 +1,51 @@
+"""The behaviour presets' animations and stills in docs/figures (docs/capability.md, issue 12).
+
+Usage:
+    PYTHONPATH=src python scripts/capability_figures.py [NAME ...] [--out docs/figures]
+
+For each behaviour preset (`pawjump.behaviour_presets`; default: all) it writes
+``capability_NAME.gif`` (the side view at 20 frames per simulated second, 640 x 300, the scene drawn:
+`pawjump.animate.animate_behaviour`) and ``capability_NAME.png`` (four frames stacked: before the edge
+or takeoff, at it, in the air, after the landing: `pawjump.animate.snapshot_strip`), and prints each
+run's outcome.
+"""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+from pawjump.animate import animate_behaviour, snapshot_strip
+from pawjump.behaviour_presets import BEHAVIOUR_PRESETS
+from pawjump.routines import front_edge_time_s
+from pawjump.scene_run import preset_run
+
+
+def still_times_s(run, metrics) -> list[float]:
+    """Four moments of the run (s): around the edge for a step-down, around the flight for a jump."""
+    if run.behaviour.name == "step-down":
+        edge = front_edge_time_s(run.setting)
+        return [edge - 0.3, edge + 0.1, edge + 0.3, edge + 0.8]
+    takeoff, landing = metrics["takeoff_time_s"], metrics["landing_time_s"]
+    landing = landing if landing is not None else takeoff + 0.3
+    return [takeoff - 0.25, takeoff, 0.5 * (takeoff + landing), landing + 0.4]
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("names", nargs="*", default=sorted(BEHAVIOUR_PRESETS))
+    ap.add_argument("--out", type=Path, default=Path("docs/figures"))
+    args = ap.parse_args()
+    for name in args.names:
+        run = preset_run(BEHAVIOUR_PRESETS[name])
+        used, result = animate_behaviour(run, args.out / f"capability_{name}.gif", fps=20, width_px=640,
+                                         height_px=300, progress=False)
+        times = still_times_s(run, result.metrics)
+        snapshot_strip(run, args.out / f"capability_{name}.png", times, width_px=640, height_px=260)
+        m = result.metrics
+        print(f"{name}: {used} renderer, stills at {', '.join(f'{t:.2f}' for t in times)} s; "
+              f"landed_on_step {m.get('landed_on_step')}, final speed {m['final_speed_m_s']:.2f} m/s")
+
+
+if __name__ == "__main__":
+    main()
