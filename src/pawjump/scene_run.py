@@ -10,22 +10,30 @@ duration (long enough to land and roll on) unless one is given, and ends early o
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass
 from typing import Mapping
 
 import numpy as np
 
 from pawjump import metrics as M
+from pawjump.behaviour_presets import BehaviourPreset
 from pawjump.behaviours import JumpTiming
-from pawjump.kernel import plant_for, run_profile, static_crouch
-from pawjump.parameters import ACCELERATION_TIME_S, PRESETS, JumpParams, ParameterError
+from pawjump.edge_timing import solve_rolling_s
+from pawjump.control import Profile
+from pawjump.kernel import RunOutcome, plant_for, run_profile, static_crouch
+from pawjump.model import Plant
+from pawjump.parameters import PRESETS, JumpParams, ParameterError
 from pawjump.robot import RobotSpec
-from pawjump.routines import Setting, behaviour, check_start_speed, split_values
-from pawjump.scene import Scene
+from pawjump.routines import Behaviour, Setting, behaviour, check_start_speed, split_values
+from pawjump.scene import Scene, box_scene, drop_scene, stairs_scene
 from pawjump.simulation import JumpResult, Scenario, robot_for_scenario, time_grid
 from pawjump.trace import C_PITCH, C_UP
 
 
-def _flip_stop(log: np.ndarray, k: int) -> bool:
+SCENES = {"open": Scene, "box": box_scene, "stairs": stairs_scene, "drop": drop_scene}   # scene kind -> constructor
+
+
+def flip_stop(log: np.ndarray, k: int) -> bool:
     """should_stop rule: end the run once the body is upside down or pitched past 90 degrees."""
     return bool(log[k, C_UP] < 0.0 or abs(log[k, C_PITCH]) > math.pi / 2)
 
@@ -82,6 +90,43 @@ def run_behaviour(name: str = "jump", values: Mapping[str, float] | None = None,
         ParameterError: unknown behaviour or parameter, a value outside its bounds, a bad start speed.
     """
     scenario = scenario or Scenario()
+    run = behaviour_run(name, values, jump=jump, robot=robot, scene=scene, scenario=scenario,
+                        start_speed_m_s=start_speed_m_s, allow_body_contact=allow_body_contact, timing=timing,
+                        duration_s=duration_s)
+    return simulate_run(run, keep_trace=keep_trace)
+
+
+def simulate_run(run: "BehaviourRun", *, keep_trace: bool = True) -> JumpResult:
+    """Simulate a `BehaviourRun` (ended early only if the body flips) and measure it."""
+    outcome = run_profile(run.plant, run.profile, run.qpos0, qvel0=run.qvel0, should_stop=flip_stop)
+    return measure_behaviour(run, outcome, keep_trace=keep_trace)
+
+
+@dataclass(frozen=True, eq=False)
+class BehaviourRun:
+    """Everything one run of a behaviour in a scene is simulated and measured from: the behaviour, its
+    setting, the robot, scene and scenario, the body-contact rule, the plant, the desired profile and the
+    start (qpos0, qvel0: None at rest)."""
+
+    behaviour: Behaviour
+    setting: Setting
+    robot: RobotSpec
+    scene: Scene
+    scenario: Scenario
+    allow_body_contact: str
+    plant: Plant
+    profile: Profile
+    qpos0: np.ndarray
+    qvel0: np.ndarray | None
+
+
+def behaviour_run(name: str = "jump", values: Mapping[str, float] | None = None, *, jump: JumpParams | None = None,
+                  robot: RobotSpec | str | None = None, scene: Scene | None = None,
+                  scenario: Scenario | None = None, start_speed_m_s: float = 0.0,
+                  allow_body_contact: str = "none", timing: JumpTiming | None = None,
+                  duration_s: float | None = None) -> BehaviourRun:
+    """The `BehaviourRun` of `run_behaviour`'s arguments, checked (ParameterError as there), not yet run."""
+    scenario = scenario or Scenario()
     scene = scene or Scene()
     spec = robot_for_scenario(robot, scenario)
     b, setting = _setting(name, values or {}, jump, spec, scene, scenario, start_speed_m_s, timing, duration_s)
@@ -89,14 +134,18 @@ def run_behaviour(name: str = "jump", values: Mapping[str, float] | None = None,
         raise ParameterError(f"allow_body_contact: must be one of {', '.join(M.BODY_CONTACT_RULES)}, "
                              f"got {allow_body_contact!r}")
     plant = plant_for(spec, scenario.timestep_s, scene if scene.boxes else None)
-    profile = b.profile(setting)
     qpos0 = np.array(static_crouch(plant, tuple(float(a) for a in b.initial_hips(setting))))
     qpos0[2] += scene.start_height_m
-    outcome = run_profile(plant, profile, qpos0, qvel0=rolling_qvel(plant, setting.start_speed_m_s),
-                          should_stop=_flip_stop)
+    return BehaviourRun(b, setting, spec, scene, scenario, allow_body_contact, plant, b.profile(setting), qpos0,
+                        rolling_qvel(plant, setting.start_speed_m_s))
+
+
+def measure_behaviour(run: BehaviourRun, outcome: RunOutcome, *, keep_trace: bool = True) -> JumpResult:
+    """The JumpResult of a `BehaviourRun` simulated to ``outcome``: jump metrics + outcome metrics."""
+    b, setting, spec, scene = run.behaviour, run.setting, run.robot, run.scene
     trace = outcome.trace
-    allowed = M.body_contact_allowed(trace, spec, allow_body_contact, scene)
-    rolling = timing.rolling_s if timing is not None else 0.0
+    allowed = M.body_contact_allowed(trace, spec, run.allow_body_contact, scene)
+    rolling = setting.timing.rolling_s if setting.timing is not None else 0.0
     brake = setting.jump.t_w + rolling if setting.jump is not None else None
     height, reason, metrics = M.jump_metrics(trace, spec, outcome.energy_j, outcome.diverged, brake,
                                              allowed_body_contact=allowed)
@@ -108,8 +157,9 @@ def run_behaviour(name: str = "jump", values: Mapping[str, float] | None = None,
                 else M.first_flight_index(t, trace["wheel_normal_force_n"], after_s=0.05))
     metrics.update(M.outcome_metrics(trace, spec, scene, reason is not None, airborne))
     metrics.update(behaviour=b.name, behaviour_params=dict(setting.values), start_speed_m_s=setting.start_speed_m_s,
-                   allow_body_contact=allow_body_contact, rolling_s=rolling,
-                   body_contact_s=float((trace["body_normal_force_n"] > M.CONTACT_FORCE_N).sum() * scenario.timestep_s))
+                   allow_body_contact=run.allow_body_contact, rolling_s=rolling,
+                   body_contact_s=float((trace["body_normal_force_n"] > M.CONTACT_FORCE_N).sum()
+                                        * run.scenario.timestep_s))
     metrics, not_finite = M.finite_metrics(metrics)
     if not_finite and reason is None:
         height, reason = 0.0, f"non-finite metric(s): {', '.join(not_finite)}"
@@ -119,26 +169,58 @@ def run_behaviour(name: str = "jump", values: Mapping[str, float] | None = None,
 
 def plan_rolling_s(name: str, values: Mapping[str, float] | None, edge_x_m: float, *, jump: JumpParams | None = None,
                    robot: RobotSpec | str | None = None, scenario: Scenario | None = None,
-                   start_speed_m_s: float = 0.0, allow_body_contact: str = "none") -> float:
-    """Steady rolling (s) at omega1 to insert before the jump so that the wheel paths' crossing point (found
-    on open ground) meets an edge ``edge_x_m`` ahead: the jump timed from the distance alone.
+                   start_speed_m_s: float = 0.0, allow_body_contact: str = "none",
+                   resume_rolling_s: float | None = None) -> float:
+    """Steady rolling (s) at omega1 to insert before the jump so that the wheel paths' crossing point meets
+    an edge ``edge_x_m`` ahead: the jump timed from the distance alone. The crossing point is measured on
+    open ground with each candidate rolling time (`pawjump.edge_timing.solve_rolling_s`).
 
     Raises ValueError (naming the distance) when the edge is closer than the jump can reach.
     """
-    free = run_behaviour(name, values, jump=jump, robot=robot, scenario=scenario, start_speed_m_s=start_speed_m_s,
-                         allow_body_contact=allow_body_contact)
-    x_cross = free.metrics["crossing_x_m"]
-    if free.failed or x_cross is None:
-        raise ValueError(f"cannot time this jump to an obstacle: on open ground it clears nothing "
-                         f"({free.failure_reason or free.metrics.get('note', 'no crossing')})")
-    tr = free.trace
-    k = int(np.searchsorted(tr.time_s, ACCELERATION_TIME_S))   # end of the acceleration phase: the rolling speed
-    speed = float(np.gradient(tr["cg_x_m"], tr.time_s)[k])
-    rolling = (edge_x_m - x_cross) / speed
-    if rolling < 0:
-        raise ValueError(f"obstacle distance_m: {edge_x_m} m is too close for this jump; its edge "
-                         f"must be at least {x_cross:.3f} m ahead of the start")
-    return float(rolling)
+    b = behaviour(name)
+    params = jump or PRESETS["optimized"]
+    if b.uses_jump:
+        params = params.replace(**split_values(b, values or {})[0])
+
+    def crossing_x_at(rolling_s: float) -> float | None:
+        timing = JumpTiming(rolling_s=rolling_s, resume_rolling_s=resume_rolling_s)
+        free = run_behaviour(name, values, jump=jump, robot=robot, scenario=scenario, start_speed_m_s=start_speed_m_s,
+                             allow_body_contact=allow_body_contact, timing=timing, keep_trace=False)
+        return free.metrics["crossing_x_m"] if free.metrics["takeoff_time_s"] is not None else None
+
+    spec = robot_for_scenario(robot, scenario or Scenario())
+    return solve_rolling_s(crossing_x_at, edge_x_m, speed_guess_m_s=params.omega1 * spec.wheel_radius_m)
+
+
+def timed_run(name: str, values: Mapping[str, float] | None, scene: Scene, *, jump: JumpParams | None = None,
+              robot: RobotSpec | str | None = None, scenario: Scenario | None = None, start_speed_m_s: float = 0.0,
+              allow_body_contact: str = "none", duration_s: float | None = None,
+              time_to_obstacle: bool = True) -> BehaviourRun:
+    """`behaviour_run` in ``scene``, a jump towards a step or stairs timed from the distance to the first
+    face (`plan_rolling_s`; ``time_to_obstacle=False``: no rolling inserted); the thesis jump rolls on
+    0.3 s after t_r2 (the other jumps have their landing routine)."""
+    common = dict(jump=jump, robot=robot, scenario=scenario, start_speed_m_s=start_speed_m_s,
+                  allow_body_contact=allow_body_contact)
+    timing = None
+    if behaviour(name).uses_jump and scene.kind in ("box", "stairs"):
+        resume = 0.3 if name == "jump" else None
+        rolling = (plan_rolling_s(name, values, scene.first_edge_m, resume_rolling_s=resume, **common)
+                   if time_to_obstacle else 0.0)
+        timing = JumpTiming(rolling_s=rolling, resume_rolling_s=resume)
+    return behaviour_run(name, values, scene=scene, timing=timing, duration_s=duration_s, **common)
+
+
+def preset_run(preset: BehaviourPreset, *, values: Mapping[str, float] | None = None,
+               robot: RobotSpec | str | None = None, scenario: Scenario | None = None,
+               duration_s: float | None = None, start_speed_m_s: float | None = None) -> BehaviourRun:
+    """The `BehaviourRun` of a behaviour preset (`pawjump.behaviour_presets`), timed to its scene;
+    ``values`` override the preset's, ``robot`` (default: the preset's) and ``start_speed_m_s`` (m/s,
+    default: the preset's) replace its own."""
+    scene = SCENES[preset.scene_kind](**preset.scene_args)
+    return timed_run(preset.behaviour, {**preset.values, **(values or {})}, scene, jump=PRESETS[preset.jump],
+                     robot=robot or preset.robot, scenario=scenario,
+                     start_speed_m_s=preset.start_speed_m_s if start_speed_m_s is None else start_speed_m_s,
+                     duration_s=duration_s)
 
 
 def outcome_for(result: JumpResult, robot: RobotSpec, scene: Scene) -> dict:
