@@ -1,12 +1,16 @@
-"""Benchmark of the optimizers (issue 4, item 8): GA, CMA-ES, TPE and GP on equal evaluation budgets.
+"""Benchmark of the optimizers (issues 4 and 11): every optimizer on equal evaluation budgets.
 
 Usage:
     python bench/optimizers.py [--budget 1500] [--seeds 5] [--population 30] [--workers 2]
-                               [--optimizers ga,cmaes,tpe,gp,auto:clearance] [--function simulation|synthetic]
-                               [--robot paw-light-drive] [--target-seed 1] [--out bench/out/optimizers]
+                               [--optimizers ga,cmaes,...] [--function simulation|synthetic]
+                               [--robot paw-light-drive] [--target-seed 1] [--bounds table|wide]
+                               [--plot FILE.png] [--out bench/out/optimizers]
 
-An optimizer entry is NAME or NAME:OBJECTIVE (crossing, the default, or clearance); every curve is the best
-crossing height (jump_height_m) evaluated so far, whatever is optimized. ``--target-seed S`` also runs the
+An optimizer entry is NAME or NAME:OBJECTIVE (crossing, the default, or clearance); the default list is
+every optimizer (``OPTIMIZER_NAMES``: the GA, CMA-ES, TPE, the scikit-learn GP, Optuna's GPSampler,
+IPOP-CMA-ES, ``auto`` and pycma's lq-CMA-ES), the continuous ones (GPSampler, auto, lq-CMA-ES) on the
+clearance. Every curve is the best crossing height (jump_height_m) evaluated so far, whatever is optimized,
+counted per trial from the store (a trial's position in its study). ``--target-seed S`` also runs the
 default thesis GA (population 30, 50 generations, crossing) with seed S and reports the evaluations each
 optimizer needs to reach its final best height (issue 11's target: the median over seeds within 250).
 
@@ -26,13 +30,14 @@ from __future__ import annotations
 
 import argparse
 import csv
+import os
 import statistics
 import sys
 import time
 from pathlib import Path
 
 from pawjump import store
-from pawjump.optimize import OptimizerSettings, StopRules, default_space
+from pawjump.optimize import OPTIMIZER_NAMES, OptimizerSettings, StopRules, default_space
 from pawjump.optimize import driver
 from pawjump.optimize.evaluators import make_evaluator
 from pawjump.optimize.objectives import SimulationObjective
@@ -44,11 +49,27 @@ sys.path.insert(0, str(__import__('pathlib').Path(__file__).resolve().parent))
 from _machine import machine  # noqa: E402
 
 CHECKPOINTS = (100, 250, 500, 1000, 1500)
+# the optimizers that search the continuous clearance by default (the rest the thesis's crossing)
+ON_CLEARANCE = ("optuna-gp", "auto", "lq-cmaes")
+DEFAULT_OPTIMIZERS = ",".join(f"{n}:clearance" if n in ON_CLEARANCE else n for n in OPTIMIZER_NAMES)
 
 
-def best_curve(result: driver.RunResult) -> list[tuple[int, float]]:
-    """(evaluations, best crossing height so far, whatever is optimized) after each generation."""
-    return [(s.evaluations, s.best_jump_height_m) for s in result.history]
+def best_curve(url: str, study_name: str) -> list[tuple[int, float]]:
+    """(evaluations, best crossing height so far, whatever is optimized) after each trial of the study,
+    in trial order (failed trials count 0 m)."""
+    heights = store.trials_dataframe(url, study_name).sort_values("number")["jump_height_m"].fillna(0.0)
+    best, curve = 0.0, []
+    for n, h in enumerate(heights, start=1):
+        best = max(best, float(h))
+        curve.append((n, best))
+    return curve
+
+
+def load_average() -> str:
+    try:
+        return " ".join(f"{v:.1f}" for v in os.getloadavg())
+    except OSError:
+        return "unknown"
 
 
 def best_at(curve: list[tuple[int, float]], evaluations: int) -> float:
@@ -61,7 +82,8 @@ def evaluations_to_reach(curve: list[tuple[int, float]], height: float) -> int |
 
 
 def run_one(entry: str, seed: int, *, budget: int | None, population: int, evaluator, url: str, tag: str = "",
-            generations: int | None = None, space=None) -> driver.RunResult:
+            generations: int | None = None, space=None) -> tuple[driver.RunResult, str]:
+    """Run (or resume) one optimizer entry; the result and its study's name."""
     name, _, objective = entry.partition(":")
     scoring = Scoring(objective or "crossing")
     space = space or default_space()
@@ -75,7 +97,7 @@ def run_one(entry: str, seed: int, *, budget: int | None, population: int, evalu
     inner = evaluator.objective
     evaluator.objective = plan.objective
     try:
-        return run_study(plan, evaluator, resume=store.study_exists(url, plan.study_name))
+        return run_study(plan, evaluator, resume=store.study_exists(url, plan.study_name)), study
     finally:
         evaluator.objective = inner
 
@@ -90,13 +112,14 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--seeds", type=int, default=5)
     parser.add_argument("--population", type=int, default=30)
     parser.add_argument("--workers", type=int, default=2)
-    parser.add_argument("--optimizers", default="ga,cmaes,tpe,gp")
+    parser.add_argument("--optimizers", default=DEFAULT_OPTIMIZERS)
     parser.add_argument("--function", "--objective", choices=("simulation", "synthetic"), default="simulation")
     parser.add_argument("--robot", default=None, help="robot name or TOML file (default: the PAW)")
     parser.add_argument("--target-seed", type=int, default=None)
     parser.add_argument("--auto-recipe", default=None, help="auto's recipe (pawjump.optimize.auto.RECIPES), default its RECIPE")
     parser.add_argument("--bounds", choices=("table", "wide"), default="table",
                         help="the optimizers' box: Table 5.4 or parameters.WIDE_BOUNDS (the target GA keeps Table 5.4)")
+    parser.add_argument("--plot", type=Path, default=None, help="write the median curves to this PNG")
     parser.add_argument("--out", type=Path, default=Path("bench/out/optimizers"))
     args = parser.parse_args(argv)
 
@@ -116,7 +139,7 @@ def main(argv: list[str] | None = None) -> int:
     robot = load_robot(args.robot)
     space = default_space() if args.bounds == "table" else default_space().with_bounds(wide_bounds())
     objective = SimulationObjective(robot=robot) if args.function == "simulation" else Terraced.in_space(default_space())
-    print(f"machine: {machine()}")
+    print(f"machine: {machine()}; load average (1, 5, 15 min) at the start: {load_average()}")
     print(f"function: {args.function} on {robot.name}, {args.bounds} bounds; budget {args.budget} evaluations, seeds 0-{args.seeds - 1}, "
           f"population (batch) {args.population}, {args.workers} workers; store {url}")
     curves: dict[str, list[list[tuple[int, float]]]] = {}
@@ -127,30 +150,35 @@ def main(argv: list[str] | None = None) -> int:
         with quiet_optuna():
             if args.target_seed is not None:
                 start = time.perf_counter()
-                ga = run_one("ga", args.target_seed, budget=None, population=30, evaluator=evaluator, url=url,
-                             generations=50)
+                ga, study = run_one("ga", args.target_seed, budget=None, population=30, evaluator=evaluator, url=url,
+                                    generations=50)
                 target = ga.best_jump_height_m
                 print(f"target: default thesis GA (seed {args.target_seed}, 50 generations): best {1e3 * target:.1f} mm "
                       f"after {ga.evaluations} evaluations, first reached at "
-                      f"{evaluations_to_reach(best_curve(ga), target)} ({time.perf_counter() - start:.0f} s)", flush=True)
+                      f"{evaluations_to_reach(best_curve(url, study), target)} ({time.perf_counter() - start:.0f} s)", flush=True)
             for name in names:
                 for seed in range(args.seeds):
                     start = time.perf_counter()
-                    result = run_one(name, seed, budget=args.budget, population=args.population, evaluator=evaluator, url=url,
-                                     space=space, tag="" if args.bounds == "table" else "-wide")
-                    if target is not None:
-                        print(f"    reaches the target at {evaluations_to_reach(best_curve(result), target)}", flush=True)
+                    result, study = run_one(name, seed, budget=args.budget, population=args.population,
+                                            evaluator=evaluator, url=url, space=space,
+                                            tag="" if args.bounds == "table" else "-wide")
                     elapsed = time.perf_counter() - start
-                    curves.setdefault(name, []).append(best_curve(result))
+                    curve = best_curve(url, study)[:args.budget]
+                    curves.setdefault(name, []).append(curve)
                     times.setdefault(name, []).append(elapsed)
                     print(f"  {name} seed {seed}: best crossing {1e3 * result.best_jump_height_m:.1f} mm (best told value "
                           f"{1e3 * result.best_height_m:.1f} mm) after {result.evaluations} "
                           f"evaluations ({result.new_evaluations} new) in {elapsed:.0f} s "
-                          f"[ask+tell {result.timings.ask_s + result.timings.tell_s:.1f} s]", flush=True)
+                          f"[ask+tell {result.timings.ask_s + result.timings.tell_s:.1f} s]"
+                          + ("" if target is None else f"; reaches the target at {evaluations_to_reach(curve, target)}"),
+                          flush=True)
     finally:
         evaluator.close()
     write_curves(args.out / "curves.csv", curves)
     print_table(curves, times, args.budget, target)
+    print(f"\nload average (1, 5, 15 min) at the end: {load_average()}")
+    if args.plot is not None:
+        plot_curves(args.plot, curves, args.budget, target, title=f"{robot.name}, {args.bounds} bounds")
     return 0
 
 
@@ -188,6 +216,35 @@ def print_table(curves: dict[str, list[list[tuple[int, float]]]], times: dict[st
         median, name = min((median_evaluations_to(runs, target)[0], name) for name, runs in curves.items())
         print(f"\nfewest evaluations to the GA's final median height (median over seeds, unreached = never): "
               f"{name} ({median:.0f})" if median != float("inf") else "\nno optimizer's median seed reached it")
+
+
+def plot_curves(path: Path, curves: dict[str, list[list[tuple[int, float]]]], budget: int,
+                target: float | None, *, title: str) -> None:
+    """The median over seeds (line) and its range (band) of the best crossing height vs evaluations."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    n = list(range(1, budget + 1))
+    fig, ax = plt.subplots(figsize=(7.5, 4.5))
+    for name, runs in curves.items():
+        heights = [[1e3 * best_at(c, k) for k in n] for c in runs]
+        columns = list(zip(*heights))
+        line, = ax.plot(n, [statistics.median(col) for col in columns], label=name)
+        ax.fill_between(n, [min(col) for col in columns], [max(col) for col in columns], color=line.get_color(),
+                        alpha=0.12, linewidth=0)
+    if target is not None:
+        ax.axhline(1e3 * target, color="k", linestyle="--", linewidth=1, label="default GA's final best")
+    ax.set_xlabel("evaluations")
+    ax.set_ylabel("best jump_height_m so far (mm)")
+    ax.set_title(f"median and range over seeds: {title}")
+    ax.set_ylim(bottom=max(0.0, ax.get_ylim()[0]))
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
 
 
 def median_evaluations_to(runs: list[list[tuple[int, float]]], height: float) -> tuple[float, int]:

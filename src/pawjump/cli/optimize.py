@@ -157,7 +157,7 @@ def _design_plan(opts: dict[str, Any], overrides: dict[str, tuple[float, float]]
 
 
 def optimize(
-    optimizer: str = typer.Option("ga", "--optimizer", help="ga (thesis GA), cmaes (pycma), tpe (Optuna), gp (scikit-learn GP, Thompson sampling), optuna-gp (Optuna GPSampler, needs the gp extra), cmaes-ipop (pycma CMA-ES with IPOP restarts) or auto (Sobol global phase, then IPOP-CMA-ES; see docs/optimization.md)."),
+    optimizer: str = typer.Option("ga", "--optimizer", help="ga (thesis GA), cmaes (pycma), tpe (Optuna), gp (scikit-learn GP, Thompson sampling), optuna-gp (Optuna GPSampler, needs the gp extra), cmaes-ipop (pycma CMA-ES with IPOP restarts), lq-cmaes (pycma surrogate-assisted lq-CMA-ES, one evaluation at a time) or auto (Sobol global phase, then IPOP-CMA-ES; see docs/optimization.md)."),
     population: int = typer.Option(30, "--population", help="Individuals per generation (batch size for every optimizer)."),
     generations: Optional[int] = typer.Option(None, "--generations", help="Generations (default 50 unless --evaluations is given)."),
     evaluations: Optional[int] = typer.Option(None, "--evaluations", help="Stop once this many evaluations are stored."),

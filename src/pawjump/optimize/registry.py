@@ -9,7 +9,7 @@ from pawjump.optimize.base import Optimizer, StopRules, check_population
 from pawjump.optimize.space import OptimizeError, SearchSpace
 from pawjump.parameters import PRESETS
 
-OPTIMIZER_NAMES: tuple[str, ...] = ("ga", "cmaes", "tpe", "gp", "optuna-gp", "cmaes-ipop", "auto")
+OPTIMIZER_NAMES: tuple[str, ...] = ("ga", "cmaes", "tpe", "gp", "optuna-gp", "cmaes-ipop", "auto", "lq-cmaes")
 
 
 def check_optimizer_name(name: str) -> str:
@@ -102,6 +102,18 @@ def make_optimizer(settings: OptimizerSettings, space: SearchSpace) -> Optimizer
         from pawjump.optimize.auto import AutoOptimizer
 
         return AutoOptimizer(space, **common)
+    if settings.optimizer == "lq-cmaes":
+        from pawjump.optimize.lqcmaes import LQCMAES
+
+        # lq-CMA-ES asks one evaluation at a time: its stop rules count evaluations, so a generation of
+        # the settings is ``population`` of them (the same budget as the batch optimizers)
+        rules = settings.stop_rules
+        per = settings.population
+        common["stop_rules"] = StopRules(
+            generations=None if rules.generations is None else rules.generations * per,
+            goal_height_m=rules.goal_height_m,
+            patience=None if rules.patience is None else rules.patience * per)
+        return LQCMAES(space, **common)
     if settings.optimizer == "tpe":
         from pawjump.optimize.optuna_samplers import OptunaSamplerOptimizer
 
