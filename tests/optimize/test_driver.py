@@ -10,7 +10,7 @@ from pawjump.optimize import driver
 from pawjump.optimize.evaluators import InlineEvaluator, LocalPoolEvaluator, DaskEvaluator
 from pawjump.optimize.space import OptimizeError
 
-POPULATION = {"ga": 10, "cmaes": 8, "tpe": 6, "gp": 6, "optuna-gp": 4, "cmaes-ipop": 8, "auto": 8}   # optuna-gp: ~1 s a point; 5 x 4 > 15
+POPULATION = {"ga": 10, "cmaes": 8, "tpe": 6, "gp": 6, "optuna-gp": 4, "cmaes-ipop": 8, "auto": 8, "lq-cmaes": 8}   # optuna-gp: ~1 s a point; 5 x 4 > 15
 
 
 def _settings(name, seed=0, generations=5):

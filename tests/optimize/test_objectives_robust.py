@@ -22,7 +22,7 @@ from pawjump.parameters import JUMP_PARAMETERS, WIDE_BOUNDS, wide_bounds
 
 # (population, generations) per optimizer on the 8-D terraced bowl (as tests/optimize/test_optimizers.py)
 BUDGET = {"ga": (20, 25), "cmaes": (12, 25), "tpe": (10, 20), "gp": (10, 12), "optuna-gp": (6, 6),
-          "cmaes-ipop": (12, 25), "auto": (16, 25)}
+          "cmaes-ipop": (12, 25), "auto": (16, 25), "lq-cmaes": (10, 15)}
 
 
 def _loop(optimizer, objective):

@@ -10,7 +10,15 @@ from pawjump.optimize.space import OptimizeError
 # GP per asked point (~1 s each on this machine), so it gets the smallest budget that still reaches the
 # 90 % mark (6 x 6; 6 x 4 reaches 0.167 of 0.2 m), and the property tests below run it for 2 generations.
 BUDGET = {"ga": (20, 25), "cmaes": (12, 25), "tpe": (10, 20), "gp": (10, 12), "optuna-gp": (6, 6),
-          "cmaes-ipop": (12, 25), "auto": (16, 25)}   # auto: its own batch sizes (16 in the global phase)
+          "cmaes-ipop": (12, 25), "auto": (16, 25),   # auto: its own batch sizes (16 in the global phase)
+          "lq-cmaes": (10, 15)}
+# lq-CMA-ES asks one evaluation at a time; its stop rules count ``population`` evaluations a generation
+ONE_AT_A_TIME = ("lq-cmaes",)
+
+
+def _batches(name, generations):
+    """The batches (asks) an optimizer of BUDGET makes in ``generations`` generations of its settings."""
+    return generations * BUDGET[name][0] if name in ONE_AT_A_TIME else generations
 
 
 def _loop(optimizer, objective):
@@ -38,7 +46,8 @@ def test_reaches_the_known_maximum(name, bowl):
     assert result.best_height_m == pytest.approx(height)
     assert result.best_height_m >= 0.9 * bowl.peak_m, result
     assert r2 <= 0.1
-    assert result.generations == BUDGET[name][1] and result.stop == {"generations": BUDGET[name][1]}
+    batches = _batches(name, BUDGET[name][1])
+    assert result.generations == batches and result.stop == {"generations": batches}
 
 
 @pytest.mark.parametrize("name", OPTIMIZER_NAMES)
@@ -62,7 +71,7 @@ def test_goal_height_and_patience_stop(name, bowl):
     assert "goal_height_m" in goal.stop() and goal.result.best_height_m >= 0.05
     flat = _make(name, generations=50, patience=2)
     _loop(flat, lambda batch: [type(r)(0.1, False) for r in bowl(batch)])  # nothing ever improves
-    assert flat.stop().get("patience") == 2 and flat.generation == 3
+    assert flat.stop().get("patience") == _batches(name, 2) and flat.generation == _batches(name, 2) + 1
 
 
 @pytest.mark.parametrize("name", OPTIMIZER_NAMES)
@@ -71,21 +80,24 @@ def test_ask_tell_protocol(name):
     with pytest.raises(OptimizeError, match="nothing was asked"):
         optimizer.tell([], [])
     batch = optimizer.ask()
-    assert len(batch) == BUDGET[name][0] and set(batch[0]) == set(default_space().names)
+    assert len(batch) == (1 if name in ONE_AT_A_TIME else BUDGET[name][0]) and set(batch[0]) == set(default_space().names)
     with pytest.raises(OptimizeError, match="not been told"):
         optimizer.ask()
     with pytest.raises(OptimizeError, match="heights"):
-        optimizer.tell(batch, [0.1])
+        optimizer.tell(batch, [0.1] * (len(batch) + 1))
     optimizer.tell(batch, [float("nan")] * len(batch))   # non-finite heights count as 0
     assert optimizer.generation == 1
 
 
-def test_cmaes_leaves_numpy_global_random_state_alone():
+@pytest.mark.parametrize("name", ["cmaes", "lq-cmaes"])
+def test_pycma_optimizers_leave_numpy_global_random_state_alone(name, bowl):
     np.random.seed(123)
     expected = np.random.rand()
     np.random.seed(123)
-    optimizer = _make("cmaes")
-    optimizer.tell(optimizer.ask(), [0.1] * BUDGET["cmaes"][0])
+    optimizer = _make(name)
+    for _ in range(3):
+        batch = optimizer.ask()
+        optimizer.tell(batch, [r.score for r in bowl(batch)])
     assert np.random.rand() == expected
 
 
