@@ -183,12 +183,24 @@ def main(argv: list[str] | None = None) -> int:
 
 
 def write_curves(path: Path, curves: dict[str, list[list[tuple[int, float]]]]) -> None:
+    """The best-so-far step curves: a row where the best changes, and the last evaluation of each run."""
     with path.open("w", newline="") as handle:
         writer = csv.writer(handle)
         writer.writerow(["optimizer", "seed", "evaluations", "best_height_m"])
         for name, runs in curves.items():
             for seed, curve in enumerate(runs):
-                writer.writerows([name, seed, n, h] for n, h in curve)
+                steps = [(n, h) for i, (n, h) in enumerate(curve) if i == 0 or h != curve[i - 1][1] or i == len(curve) - 1]
+                writer.writerows([name, seed, n, h] for n, h in steps)
+
+
+def read_curves(path: Path) -> dict[str, list[list[tuple[int, float]]]]:
+    """What :func:`write_curves` wrote (step curves; :func:`best_at` reads them as they are)."""
+    curves: dict[str, dict[int, list[tuple[int, float]]]] = {}
+    with path.open(newline="") as handle:
+        for row in csv.DictReader(handle):
+            curves.setdefault(row["optimizer"], {}).setdefault(int(row["seed"]), []).append(
+                (int(row["evaluations"]), float(row["best_height_m"])))
+    return {name: [runs[s] for s in sorted(runs)] for name, runs in curves.items()}
 
 
 def print_table(curves: dict[str, list[list[tuple[int, float]]]], times: dict[str, list[float]], budget: int,
@@ -239,8 +251,9 @@ def plot_curves(path: Path, curves: dict[str, list[list[tuple[int, float]]]], bu
     ax.set_xlabel("evaluations")
     ax.set_ylabel("best jump_height_m so far (mm)")
     ax.set_title(f"median and range over seeds: {title}")
-    ax.set_ylim(bottom=max(0.0, ax.get_ylim()[0]))
-    ax.legend(fontsize=8)
+    # the optimizers differ near the target: show from 80 % of it (a curve below is a failed search)
+    ax.set_ylim(bottom=0.8e3 * target if target is not None else max(0.0, ax.get_ylim()[0]))
+    ax.legend(fontsize=8, loc="lower right", ncol=2)
     fig.tight_layout()
     path.parent.mkdir(parents=True, exist_ok=True)
     fig.savefig(path, dpi=110)
