@@ -129,3 +129,19 @@ def test_optimizers_accept_extra_design_variables(bowl):
         batch = _loop(optimizer, objective)[-1]
         assert set(batch[0]) == set(space.names)
         assert optimizer.result.best_params["d"] > 0
+
+
+def test_lq_cmaes_ends_pycmas_thread_when_dropped(bowl):
+    import gc
+    import threading
+
+    before = set(threading.enumerate())
+    optimizer = _make("lq-cmaes")
+    batch = optimizer.ask()
+    optimizer.tell(batch, [r.score for r in bowl(batch)])
+    started = [t for t in set(threading.enumerate()) - before if t.name == "lq-cmaes"]
+    assert len(started) == 1 and started[0].is_alive()   # pycma's loop waits on its thread for the next value
+    del optimizer
+    gc.collect()
+    started[0].join(timeout=5)
+    assert not started[0].is_alive()
