@@ -140,12 +140,18 @@ PRESETS: dict[str, JumpParams] = {
     "optimized": JumpParams(**{p.name: p.optimized for p in JUMP_PARAMETERS}),
     # Table 5.5 read literally: delta_r1 = 53.6 deg = 0.9355 rad (outside the Table 5.4 bounds).
     "optimized-deg": JumpParams(**{**{p.name: p.optimized for p in JUMP_PARAMETERS}, "delta_r1": math.radians(53.6)}),
+    # Not a thesis set: the best of `pawjump optimize --optimizer auto --bounds wide --objective clearance
+    # --evaluations 600 --seed 2` on the physical PAW (issue 9 round 3, docs/calibration.md), rounded. Its
+    # rear rotation starts with the front thrust (t_r1 at tau, outside Table 5.4's 0.53-0.66 s).
+    "physical-wide": JumpParams(delta_r1=0.4375, omega1=32.44, t_f=0.6004, omega2=97.84, t_r1=0.5002,
+                                omega3=-116.06, t_w=0.7825, t_r2=0.5685),
 }
 
 
 def preset(name: str) -> JumpParams:
     """The preset ``name`` (manual: Table 5.3; optimized: Table 5.5; optimized-deg: Table 5.5 with
-    delta_r1 read as 53.6 degrees); ParameterError listing the presets for any other name."""
+    delta_r1 read as 53.6 degrees; physical-wide: the physical PAW's best found outside Table 5.4's
+    bounds); ParameterError listing the presets for any other name."""
     try:
         return PRESETS[name]
     except KeyError:

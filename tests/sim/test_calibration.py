@@ -46,3 +46,28 @@ def test_rear_wheels_saturate_near_82_rad_s(rear_wheel_peaks):
     """Target 72-92 rad/s (thesis 82, robot 77). Was a strict xfail at 72.0 / 71.6 rad/s; since the
     transmission efficiency acts by the direction of power flow the physical PAW reads 78.4 / 77.4."""
     assert all(72.0 <= p <= 92.0 for p in rear_wheel_peaks)
+
+
+# --- the physical PAW outside Table 5.4's bounds (issue 9 round 3) ---------------------------------
+
+@pytest.fixture(scope="module")
+def physical_wide():
+    from pawjump.simulation import Scenario
+
+    return {dt: simulate(PRESETS["physical-wide"], scenario=Scenario(timestep_s=dt), keep_trace=False)
+            for dt in (5e-4, 2.5e-4)}
+
+
+def test_the_physical_paw_jumps_with_the_wide_bounds_preset(physical_wide):
+    """The preset found with `--bounds wide` takes off on the physical PAW: a real jump (the rear wheels
+    leave after the front ones) over a step of several centimetres, not a lift of a few millimetres."""
+    result = physical_wide[5e-4]
+    assert not result.metrics["failed"]
+    assert result.metrics["takeoff_time_s"] is not None and result.metrics["flight_time_s"] > 0.1
+    assert result.metrics["step_clearance_m"] > 0.03
+
+
+def test_the_wide_bounds_jump_is_converged_in_the_step(physical_wide):
+    coarse, fine = physical_wide[5e-4], physical_wide[2.5e-4]
+    assert fine.jump_height_m == pytest.approx(coarse.jump_height_m, abs=0.002)
+    assert fine.metrics["takeoff_time_s"] == pytest.approx(coarse.metrics["takeoff_time_s"], abs=1e-3)
