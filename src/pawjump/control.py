@@ -31,6 +31,9 @@ def piecewise_linear(times_s: np.ndarray, knot_times_s, knot_values) -> tuple[np
     kv = np.asarray(knot_values, dtype=float)
     if np.any(np.diff(kt) < 0):
         raise ValueError(f"knot times must be non-decreasing, got {kt.tolist()}")
+    times_s = np.asarray(times_s)
+    if times_s.ndim == 1 and times_s.dtype == np.float64 and _ascending(times_s):
+        return _piecewise_linear_sorted(times_s, kt, kv)
     idx = np.searchsorted(kt, times_s, side="right") - 1
     idx = np.clip(idx, 0, len(kt) - 1)
     nxt = np.minimum(idx + 1, len(kt) - 1)
@@ -41,6 +44,32 @@ def piecewise_linear(times_s: np.ndarray, knot_times_s, knot_values) -> tuple[np
     value = kv[idx] + slope * (times_s - kt[idx])
     value = np.where(times_s < kt[0], kv[0], value)
     value = np.where(times_s >= kt[-1], kv[-1], value)
+    return value, slope
+
+
+def _ascending(times_s: np.ndarray) -> bool:
+    """True if ``times_s`` (1-D) is non-decreasing and free of NaN (a simulation time grid)."""
+    return bool(times_s.size < 2 or (times_s[1:] >= times_s[:-1]).all())
+
+
+def _piecewise_linear_sorted(times_s: np.ndarray, kt: np.ndarray, kv: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """`piecewise_linear` on an ascending time grid, one slice per knot segment: the samples in
+    [kt[j], kt[j+1]) get kv[j] + slope_j * (t - kt[j]), element for element the general path's
+    arithmetic (so bit-identical to it), without its per-sample index arrays."""
+    value = np.empty_like(times_s)
+    slope = np.zeros_like(times_s)
+    # first sample at or after each knot: samples [at[j], at[j+1]) lie in segment j
+    at = np.searchsorted(times_s, kt, side="left")
+    value[:at[0]] = kv[0]
+    for j in range(len(kt) - 1):
+        lo, hi = at[j], at[j + 1]
+        if hi <= lo:
+            continue
+        span = kt[j + 1] - kt[j]
+        seg = (kv[j + 1] - kv[j]) / span if span > 0 else 0.0
+        slope[lo:hi] = seg
+        value[lo:hi] = kv[j] + seg * (times_s[lo:hi] - kt[j])
+    value[at[-1]:] = kv[-1]
     return value, slope
 
 
@@ -71,7 +100,10 @@ class Profile:
 
     def packed(self) -> np.ndarray:
         """(n_steps, 24): the four-leg blocks of PROFILE_BLOCKS side by side, as floats, for the kernel."""
-        return np.ascontiguousarray(np.hstack([getattr(self, name).astype(float) for name in PROFILE_BLOCKS]))
+        out = np.empty((len(self.hip_angle_rad), 4 * len(PROFILE_BLOCKS)))
+        for b, name in enumerate(PROFILE_BLOCKS):   # assignment casts as astype(float) does
+            out[:, 4 * b:4 * b + 4] = getattr(self, name)
+        return out
 
 
 PROFILE_BLOCKS: tuple[str, ...] = ("hip_angle_rad", "hip_rate_rad_s", "wheel_angle_rad", "wheel_speed_rad_s",

@@ -218,6 +218,17 @@ def plant_addresses(plant: Plant) -> np.ndarray:
     return np.concatenate([np.atleast_1d(getattr(i, name)) for name, _ in INDEX_BLOCKS]).astype(np.int64)
 
 
+@lru_cache(maxsize=32)
+def plant_constants(plant: Plant, timestep_s: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(drivetrain constants, plant addresses, tyre constants) of ``plant`` at this step, built once per
+    plant and step (read-only, shared by every thread; `closed_loop` hands the kernel copies)."""
+    arrays = (drivetrain_constants(plant.robot, timestep_s), plant_addresses(plant),
+              tyre_constants(plant.robot, timestep_s, wheel_axle_inertia_kg_m2(plant.robot)))
+    for a in arrays:
+        a.setflags(write=False)
+    return arrays
+
+
 def initial_state() -> np.ndarray:
     """The controller state at rest: integrals and currents zero, the wheel amplifiers on."""
     state = np.zeros(N_STATE)
@@ -254,13 +265,11 @@ def closed_loop(plant: Plant, profile: Profile, data: mujoco.MjData, *, qpos_eve
     model = plant.model
     n = len(profile.time_s)
     prof = profile.packed()
-    consts = drivetrain_constants(plant.robot, model.opt.timestep)
+    consts, ix, tyre = (a.copy() for a in plant_constants(plant, model.opt.timestep))
     state = initial_state()
-    ix = plant_addresses(plant)
     log = np.empty((n, len(LOG_COLUMNS)))   # every column of every step run is written by the kernel
     every = int(qpos_every)
     frames = np.zeros(((n + every - 1) // every if every else 1, model.nq))
-    tyre = tyre_constants(plant.robot, model.opt.timestep, wheel_axle_inertia_kg_m2(plant.robot))
     args = (model._address, data._address, data.qpos, data.qvel, data.qacc, data.sensordata, data.xpos, data.xmat,
             data.subtree_com, data.ctrl, prof, consts, state, ix, log, frames, every, data.cvel, data.xfrc_applied, tyre,
             never_stop() if stop is None else np.ascontiguousarray(stop, dtype=np.float64), initial_stop_state(),

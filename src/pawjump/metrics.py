@@ -118,9 +118,12 @@ def step_clearance_m(front_x: np.ndarray, front_h: np.ndarray, rear_x: np.ndarra
     lo, hi = max(fx[0], rx[0]), min(fx[-1], rx[-1])
     if hi <= lo:
         return 0.0
-    grid = np.union1d(fx[(fx >= lo) & (fx <= hi)], rx[(rx >= lo) & (rx <= hi)])
-    lower = np.minimum(np.interp(grid, fx, fh), np.interp(grid, rx, rh))
-    best = float(lower.max()) if grid.size else 0.0
+    # the grid is the union of both paths' samples in [lo, hi]: each path at its own samples is its
+    # sample (np.interp returns fp there exactly), and the max needs neither order nor uniqueness
+    f_in, r_in = (fx >= lo) & (fx <= hi), (rx >= lo) & (rx <= hi)
+    lower = np.concatenate([np.minimum(fh[f_in], np.interp(fx[f_in], rx, rh)),
+                            np.minimum(np.interp(rx[r_in], fx, fh), rh[r_in])])
+    best = float(lower.max()) if lower.size else 0.0
     return best if best > CLEAR_OF_GROUND_M else 0.0
 
 
@@ -129,6 +132,17 @@ def _runs(mask: np.ndarray) -> list[tuple[int, int]]:
     padded = np.concatenate([[False], mask, [False]])
     edges = np.flatnonzero(np.diff(padded.astype(np.int8)))
     return list(zip(edges[::2], edges[1::2]))
+
+
+def wheels_off_ground(wheel_touch_n: np.ndarray, legs: np.ndarray) -> np.ndarray:
+    """(n,) True where every wheel of ``legs`` (a LEGS-order boolean mask) reads a normal force below
+    CONTACT_FORCE_N: ``np.all(wheel_touch_n[:, legs] < CONTACT_FORCE_N, axis=1)`` column by column,
+    without the (n, k) copies."""
+    cols = np.flatnonzero(legs)
+    off = np.ones(len(wheel_touch_n), dtype=bool)
+    for c in cols:
+        off &= wheel_touch_n[:, c] < CONTACT_FORCE_N
+    return off
 
 
 @dataclass(frozen=True)
@@ -157,11 +171,11 @@ def find_rear_takeoff(time_s: np.ndarray, wheel_touch_n: np.ndarray, front: np.n
     starts at the latest then (None: any time).
     """
     late = time_s > after_s
-    front_air = np.all(wheel_touch_n[:, front] < CONTACT_FORCE_N, axis=1) & late
+    front_air = wheels_off_ground(wheel_touch_n, front) & late
     if not front_air.any():
         return FlightPhase(None, None)
     first_front = int(np.argmax(front_air))
-    rear_air = np.all(wheel_touch_n[:, ~front] < CONTACT_FORCE_N, axis=1) & late
+    rear_air = wheels_off_ground(wheel_touch_n, ~front) & late
     rear_air[:first_front] = False
     for start, stop in _runs(rear_air):
         if before_s is not None and time_s[start] > before_s:
@@ -180,10 +194,10 @@ def jump_window_end(time_s: np.ndarray, wheel_touch_n: np.ndarray, flight: Fligh
     if flight.landing_index is None:
         return n
     land = flight.landing_index
-    touched = np.maximum.accumulate(wheel_touch_n[land:] >= CONTACT_FORCE_N, axis=0).all(axis=1)
-    if not touched.any():
+    hit = wheel_touch_n[land:] >= CONTACT_FORCE_N
+    if not hit.any(axis=0).all():   # some wheel never touches again
         return n
-    all_down = land + int(np.argmax(touched))
+    all_down = land + int(hit.argmax(axis=0).max())   # the last wheel's first touch
     linger = land + int(np.searchsorted(time_s[land:] - time_s[land], JUMP_END_AFTER_LANDING_S, side="right"))
     return min(max(all_down, linger) + 1, n)
 
@@ -261,7 +275,7 @@ def tip_back_metrics(time_s: np.ndarray, wheel_touch_n: np.ndarray, front_cleara
     """
     t0, t1 = TIPBACK_WINDOW_S
     window = (time_s > t0) & (time_s <= t1)
-    lifted = np.all(wheel_touch_n[:, FRONT] < CONTACT_FORCE_N, axis=1) & window
+    lifted = wheels_off_ground(wheel_touch_n, FRONT) & window
     runs = [(int(a), int(b)) for a, b in _runs(lifted)]
     durations = [float(time_s[b - 1] - time_s[a]) for a, b in runs]
     longest = max(durations, default=0.0)
