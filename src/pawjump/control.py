@@ -76,7 +76,15 @@ def _piecewise_linear_sorted(times_s: np.ndarray, kt: np.ndarray, kv: np.ndarray
 def cumulative_angle(speed_rad_s: np.ndarray, dt_s: float) -> np.ndarray:
     """Desired angle as the trapezoidal integral of a desired speed sampled every dt (starts at 0)."""
     out = np.zeros_like(speed_rad_s)
-    out[1:] = np.cumsum(0.5 * (speed_rad_s[1:] + speed_rad_s[:-1]) * dt_s, axis=0)
+    if speed_rad_s.dtype != np.float64:
+        out[1:] = np.cumsum(0.5 * (speed_rad_s[1:] + speed_rad_s[:-1]) * dt_s, axis=0)
+        return out
+    if len(out) < 2:
+        return out
+    step = np.add(speed_rad_s[1:], speed_rad_s[:-1])   # 0.5 (v[k+1] + v[k]) dt, in place, in this order
+    np.multiply(0.5, step, out=step)
+    np.multiply(step, dt_s, out=step)
+    np.cumsum(step, axis=0, out=out[1:])
     return out
 
 
@@ -100,10 +108,25 @@ class Profile:
 
     def packed(self) -> np.ndarray:
         """(n_steps, 24): the four-leg blocks of PROFILE_BLOCKS side by side, as floats, for the kernel."""
-        out = np.empty((len(self.hip_angle_rad), 4 * len(PROFILE_BLOCKS)))
-        for b, name in enumerate(PROFILE_BLOCKS):   # assignment casts as astype(float) does
-            out[:, 4 * b:4 * b + 4] = getattr(self, name)
+        blocks = tuple(np.ascontiguousarray(getattr(self, name), dtype=np.float64) for name in PROFILE_BLOCKS)
+        if any(b.shape != blocks[0].shape or b.ndim != 2 for b in blocks):
+            return np.ascontiguousarray(np.hstack(blocks))   # unusual shapes: numpy's own rules and errors
+        out = np.empty((blocks[0].shape[0], sum(b.shape[1] for b in blocks)))
+        _interleave(out, blocks)
         return out
+
+
+@njit(cache=True, nogil=True)
+def _interleave(out, blocks):
+    """out[k] = the k-th rows of ``blocks`` (equal-shape 2-D float arrays) side by side, row by row: numpy's
+    column-block assignment of (n, 4) blocks costs ~10x more (a short inner loop per row)."""
+    width = blocks[0].shape[1]
+    for k in range(out.shape[0]):
+        at = 0
+        for b in blocks:
+            for j in range(width):
+                out[k, at + j] = b[k, j]
+            at += width
 
 
 PROFILE_BLOCKS: tuple[str, ...] = ("hip_angle_rad", "hip_rate_rad_s", "wheel_angle_rad", "wheel_speed_rad_s",

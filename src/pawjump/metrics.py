@@ -380,14 +380,17 @@ def crossing_and_obstacle_metrics(trace: Trace, robot: RobotSpec, obstacle: Obst
     ``jump_end_s``, the ``jump_end_time_s`` metric, None: the whole trace) and, with an obstacle in the
     scene, whether the robot ended up on top of it (all four wheels past its edge, on its top, at the
     end of the run)."""
-    wx, wz = trace.data[:, C_W_POS::3][:, :4], trace.data[:, C_W_POS + 2::3][:, :4]
-    low = wz - robot.wheel_radius_m
-    low = low - low[0]
-    end = len(low) if jump_end_s is None else int(np.searchsorted(trace.time_s, jump_end_s, side="right"))
-    x, _ = path_crossing(wx[:end, 0], low[:end, 0], wx[:end, 2], low[:end, 2])
+    data = trace.data
+    end = len(data) if jump_end_s is None else int(np.searchsorted(trace.time_s, jump_end_s, side="right"))
+    r = robot.wheel_radius_m
+    start_low = data[0, C_W_POS + 2::3][:4] - r
+    # the two wheels' paths up to the jump's end only (each sample's arithmetic as on the whole trace)
+    x, _ = path_crossing(data[:end, C_W_POS], (data[:end, C_W_POS + 2] - r) - start_low[0],
+                         data[:end, C_W_POS + 6], (data[:end, C_W_POS + 8] - r) - start_low[2])
     out: dict[str, Any] = {"crossing_x_m": x}
     if obstacle is not None:
-        on_top = (wx[-1] > obstacle.distance_m) & (low[-1] > obstacle.height_m - 0.01)
+        wx_end, low_end = data[-1, C_W_POS::3][:4], (data[-1, C_W_POS + 2::3][:4] - r) - start_low
+        on_top = (wx_end > obstacle.distance_m) & (low_end > obstacle.height_m - 0.01)
         out.update(obstacle_height_m=obstacle.height_m, obstacle_distance_m=obstacle.distance_m,
                    obstacle_cleared=bool(on_top.all() and not failed))
     return out
