@@ -170,19 +170,49 @@ def find_rear_takeoff(time_s: np.ndarray, wheel_touch_n: np.ndarray, front: np.n
     path to pass over its edge, not all four wheels in the air at once. ``before_s``: the takeoff
     starts at the latest then (None: any time).
     """
-    late = time_s > after_s
-    front_air = wheels_off_ground(wheel_touch_n, front) & late
-    if not front_air.any():
+    front = np.asarray(front, dtype=bool)
+    touch = np.asarray(wheel_touch_n, dtype=np.float64)
+    if touch.ndim != 2 or front.shape != (touch.shape[1],):
+        raise ValueError(f"front: must be a boolean mask of the {touch.shape[-1]} wheel columns, got shape {front.shape}")
+    start, stop = _rear_takeoff(np.asarray(time_s, dtype=np.float64), touch, front, float(after_s),
+                                0.0 if before_s is None else float(before_s), before_s is not None,
+                                MIN_FLIGHT_S, CONTACT_FORCE_N)
+    if start < 0:
         return FlightPhase(None, None)
-    first_front = int(np.argmax(front_air))
-    rear_air = wheels_off_ground(wheel_touch_n, ~front) & late
-    rear_air[:first_front] = False
-    for start, stop in _runs(rear_air):
-        if before_s is not None and time_s[start] > before_s:
-            break
-        if time_s[stop - 1] - time_s[start] >= MIN_FLIGHT_S:
-            return FlightPhase(int(start), int(stop) if stop < len(time_s) else None)
-    return FlightPhase(None, None)
+    return FlightPhase(int(start), int(stop) if stop < len(touch) else None)
+
+
+@njit(cache=True, nogil=True)
+def _legs_off(touch, i, legs, contact_n):
+    """Every wheel of ``legs`` below ``contact_n`` at row i."""
+    for j in range(touch.shape[1]):
+        if legs[j] and not touch[i, j] < contact_n:
+            return False
+    return True
+
+
+@njit(cache=True, nogil=True)
+def _rear_takeoff(time_s, touch, front, after_s, before_s, has_before, min_flight_s, contact_n):
+    """(start, stop) of `find_rear_takeoff`'s rear flight in one pass over the rows ((-1, -1): none): from
+    the first row after ``after_s`` with the front wheels off, the first run of rows with the rear
+    wheels off lasting min_flight_s, none starting after ``before_s``."""
+    n = len(time_s)
+    rear = ~front
+    i = 0
+    while i < n and not (time_s[i] > after_s and _legs_off(touch, i, front, contact_n)):
+        i += 1
+    while i < n:
+        if not (time_s[i] > after_s and _legs_off(touch, i, rear, contact_n)):
+            i += 1
+            continue
+        start = i
+        while i < n and time_s[i] > after_s and _legs_off(touch, i, rear, contact_n):
+            i += 1
+        if has_before and time_s[start] > before_s:
+            return -1, -1
+        if time_s[i - 1] - time_s[start] >= min_flight_s:
+            return start, i
+    return -1, -1
 
 
 def jump_window_end(time_s: np.ndarray, wheel_touch_n: np.ndarray, flight: FlightPhase) -> int:
