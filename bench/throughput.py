@@ -44,6 +44,9 @@ from pawjump.robot import default_robot, load_robot  # noqa: E402
 from pawjump.trace import Trace  # noqa: E402
 
 CORES = 2
+# the numba kernels a jump calls with the GIL released (nogil=True): the closed loop, the wheel-path
+# crossings, the profile packing and the rear-takeoff scan
+NOGIL_KERNELS = ("_run_chunk", "_crossings", "_interleave", "_rear_takeoff")
 
 
 def load() -> str:
@@ -94,7 +97,7 @@ def gil_share(robot, sets) -> float:
     S.simulate_many(sets, robot=robot, workers=1)
     prof.disable()
     wall = time.perf_counter() - t0
-    nogil = sum(v[2] for k, v in pstats.Stats(prof).stats.items() if k[2] in ("_run_chunk", "_crossings"))
+    nogil = sum(v[2] for k, v in pstats.Stats(prof).stats.items() if k[2] in NOGIL_KERNELS)
     return 1.0 - nogil / wall
 
 
