@@ -68,7 +68,10 @@ def _piecewise_linear_sorted(times_s: np.ndarray, kt: np.ndarray, kv: np.ndarray
         span = kt[j + 1] - kt[j]
         seg = (kv[j + 1] - kv[j]) / span if span > 0 else 0.0
         slope[lo:hi] = seg
-        value[lo:hi] = kv[j] + seg * (times_s[lo:hi] - kt[j])
+        part = value[lo:hi]   # kv[j] + seg * (t - kt[j]), in place
+        np.subtract(times_s[lo:hi], kt[j], out=part)
+        np.multiply(seg, part, out=part)
+        np.add(kv[j], part, out=part)
     value[at[-1]:] = kv[-1]
     return value, slope
 
