@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import MISSING, dataclass, field, fields, replace
+from functools import lru_cache
 from importlib import resources
 from pathlib import Path
 from typing import Any, Mapping
@@ -225,17 +226,26 @@ def load_robot(robot: str | Path | RobotSpec | None = None) -> RobotSpec:
         return robot
     name = "paw" if robot is None else str(robot)
     if name in BUNDLED_ROBOTS:
-        text = resources.files("pawjump.robots").joinpath(BUNDLED_ROBOTS[name]).read_text()
-        source = f"bundled {BUNDLED_ROBOTS[name]}"
-    else:
-        path = Path(name)
-        if not path.is_file():
-            why = "does not exist" if not path.exists() else "is not a file"
-            raise RobotSpecError(f"robot: {name!r} is neither a bundled robot ({', '.join(BUNDLED_ROBOTS)}) "
-                                 f"nor a TOML file ({name!r} {why})")
-        text, source = None, name
+        return _bundled_robot(name)
+    path = Path(name)
+    if not path.is_file():
+        why = "does not exist" if not path.exists() else "is not a file"
+        raise RobotSpecError(f"robot: {name!r} is neither a bundled robot ({', '.join(BUNDLED_ROBOTS)}) "
+                             f"nor a TOML file ({name!r} {why})")
     try:   # size and nesting limits: pawjump.tomlfile
-        data = tomlfile.read_toml(source) if text is None else tomlfile.loads(text, source=source)
+        data = tomlfile.read_toml(name)
+    except tomlfile.TomlFileError as exc:
+        raise RobotSpecError(str(exc)) from None
+    return robot_from_mapping(data)
+
+
+@lru_cache(maxsize=None)
+def _bundled_robot(name: str) -> RobotSpec:
+    """A bundled robot (an immutable spec from a file inside the package), parsed once per process:
+    ``simulate_many`` names one per batch."""
+    text = resources.files("pawjump.robots").joinpath(BUNDLED_ROBOTS[name]).read_text()
+    try:   # size and nesting limits: pawjump.tomlfile
+        data = tomlfile.loads(text, source=f"bundled {BUNDLED_ROBOTS[name]}")
     except tomlfile.TomlFileError as exc:
         raise RobotSpecError(str(exc)) from None
     return robot_from_mapping(data)
