@@ -45,8 +45,8 @@ from pawjump.trace import Trace  # noqa: E402
 
 CORES = 2
 # the numba kernels a jump calls with the GIL released (nogil=True): the closed loop, the wheel-path
-# crossings, the profile packing, the rear-takeoff scan and the trace peaks
-NOGIL_KERNELS = ("_run_chunk", "_crossings", "_interleave", "_rear_takeoff", "_column_extremes")
+# crossings, the profile packing and the rear-takeoff scan
+NOGIL_KERNELS = ("_run_chunk", "_crossings", "_interleave", "_rear_takeoff")
 
 
 def load() -> str:

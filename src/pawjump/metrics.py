@@ -9,10 +9,10 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 from pawjump.jit import njit
 
-from pawjump.legs import FRONT, LEGS
+from pawjump.legs import FRONT
 from pawjump.parameters import ACCELERATION_TIME_S
 from pawjump.robot import RobotSpec
-from pawjump.trace import C_W_POS, COL, Trace
+from pawjump.trace import C_W_POS, Trace
 
 if TYPE_CHECKING:   # only a type: the metrics need no MuJoCo
     from pawjump.model import Obstacle
@@ -339,87 +339,6 @@ def rear_contact_chatter_fraction(time_s: np.ndarray, wheel_touch_n: np.ndarray,
     return float(chatter.sum() / window.sum())
 
 
-# The peaks of a jump: (metric, trace block or column, legs (LEGS-order mask; None: the whole block or the
-# column), reduction: "max", "min" or "absmax" (the largest magnitude))
-PEAKS: tuple[tuple[str, str, np.ndarray | None, str], ...] = (
-    ("max_rear_leg_compression_m", "leg_compression_m", ~FRONT, "max"),
-    ("max_front_leg_compression_m", "leg_compression_m", FRONT, "max"),
-    ("max_rear_wheel_speed_rad_s", "wheel_speed_rad_s", ~FRONT, "max"),
-    ("min_rear_wheel_speed_rad_s", "wheel_speed_rad_s", ~FRONT, "min"),
-    ("peak_hip_torque_nm", "hip_torque_nm", None, "absmax"),
-    ("peak_hip_current_a", "hip_current_a", None, "absmax"),
-    ("peak_wheel_current_a", "wheel_current_a", None, "absmax"),
-    ("min_battery_voltage_v", "battery_voltage_v", None, "min"),
-    ("max_body_pitch_rad", "body_pitch_rad", None, "max"),
-    ("min_body_pitch_rad", "body_pitch_rad", None, "min"),
-)
-PEAK_METRICS: tuple[str, ...] = tuple(p[0] for p in PEAKS)
-_REDUCTION = {"max": 0, "min": 1, "absmax": 2}
-
-
-def _peak_columns() -> tuple[np.ndarray, list[np.ndarray]]:
-    """(every trace column a peak reads, and for each peak the rows of those columns in that array)."""
-    cols, rows = [], []
-    for _, block, legs, _ in PEAKS:
-        if block in COL:
-            mine = [COL[block]]
-        else:
-            mine = [COL[f"{block}_{leg}"] for leg, on in zip(LEGS, [True] * len(LEGS) if legs is None else legs) if on]
-        rows.append(np.array([len(cols) + i for i in range(len(mine))]))
-        cols.extend(mine)
-    return np.array(cols, dtype=np.int64), rows
-
-
-_PEAK_COLS, _PEAK_ROWS = _peak_columns()
-
-
-@njit(cache=True, nogil=True)
-def _column_extremes(data, cols):
-    """(len(cols), 3): the max, min and largest |x| of each of ``cols`` of ``data`` (NaN where the column
-    holds one), in one pass over the rows."""
-    out = np.empty((len(cols), 3))
-    out[:, 0] = -np.inf
-    out[:, 1] = np.inf
-    out[:, 2] = 0.0
-    nan = np.zeros(len(cols), dtype=np.bool_)
-    for k in range(data.shape[0]):
-        for q in range(len(cols)):
-            x = data[k, cols[q]]
-            if x != x:
-                nan[q] = True
-            if x > out[q, 0]:
-                out[q, 0] = x
-            if x < out[q, 1]:
-                out[q, 1] = x
-            if abs(x) > out[q, 2]:
-                out[q, 2] = abs(x)
-    for q in range(len(cols)):
-        if nan[q]:
-            out[q, :] = np.nan
-    return out
-
-
-def _peak_numpy(trace: Trace, block: str, legs: np.ndarray | None, reduction: str) -> float:
-    values = trace[block] if legs is None else trace[block][:, legs]
-    return float(np.abs(values).max() if reduction == "absmax" else getattr(values, reduction)())
-
-
-def peaks(trace: Trace) -> list[float]:
-    """The PEAKS of ``trace`` (in that order), as NumPy's max/min/abs-max of each give them: one nogil
-    pass over the rows; a peak of exactly zero (whose sign NumPy's reduction order picks) and an empty
-    trace are NumPy's own."""
-    data = trace.data
-    if len(data) == 0 or data.dtype != np.float64:
-        return [_peak_numpy(trace, b, legs, r) for _, b, legs, r in PEAKS]
-    stats = _column_extremes(data, _PEAK_COLS)
-    out = []
-    for (_, block, legs, reduction), rows in zip(PEAKS, _PEAK_ROWS):
-        kind = _REDUCTION[reduction]
-        v = float(stats[rows, kind].min() if kind == 1 else stats[rows, kind].max())
-        out.append(_peak_numpy(trace, block, legs, reduction) if v == 0.0 else v)
-    return out
-
-
 def jump_metrics(trace: Trace, robot: RobotSpec, energy_j: float, diverged: str | None,
                  brake_start_s: float | None = None, takeoff_by_s: float | None = None, *,
                  allowed_body_contact: np.ndarray | None = None) -> tuple[float, str | None, dict]:
@@ -449,23 +368,22 @@ def jump_metrics(trace: Trace, robot: RobotSpec, energy_j: float, diverged: str 
         sides = [obstacle_height_m(wx[:, f], low[:, f], wx[:, b], low[:, b]) for f, b in ((0, 2), (1, 3))]
         height = float(min(sides))
         clearance = min(step_clearance_m(wx[:, f], low[:, f], wx[:, b], low[:, b]) for f, b in ((0, 2), (1, 3)))
-    peak = dict(zip(PEAK_METRICS, peaks(trace)))
     metrics: dict[str, Any] = {
         "jump_height_m": height,
         "step_clearance_m": float(clearance),
         "takeoff_time_s": None, "takeoff_velocity_m_s": None, "takeoff_angle_rad": None,
         "landing_time_s": None, "flight_time_s": None,
-        "max_rear_leg_compression_m": peak["max_rear_leg_compression_m"],
-        "max_front_leg_compression_m": peak["max_front_leg_compression_m"],
-        "max_rear_wheel_speed_rad_s": peak["max_rear_wheel_speed_rad_s"],
-        "min_rear_wheel_speed_rad_s": peak["min_rear_wheel_speed_rad_s"],   # signed: braking spins them back
-        "peak_hip_torque_nm": peak["peak_hip_torque_nm"],
-        "peak_hip_current_a": peak["peak_hip_current_a"],
-        "peak_wheel_current_a": peak["peak_wheel_current_a"],
-        "min_battery_voltage_v": peak["min_battery_voltage_v"],
+        "max_rear_leg_compression_m": float(trace["leg_compression_m"][:, rear].max()),
+        "max_front_leg_compression_m": float(trace["leg_compression_m"][:, FRONT].max()),
+        "max_rear_wheel_speed_rad_s": float(trace["wheel_speed_rad_s"][:, rear].max()),
+        "min_rear_wheel_speed_rad_s": float(trace["wheel_speed_rad_s"][:, rear].min()),   # signed: braking spins them back
+        "peak_hip_torque_nm": float(np.abs(trace["hip_torque_nm"]).max()),
+        "peak_hip_current_a": float(np.abs(trace["hip_current_a"]).max()),
+        "peak_wheel_current_a": float(np.abs(trace["wheel_current_a"]).max()),
+        "min_battery_voltage_v": float(trace["battery_voltage_v"].min()),
         "energy_drawn_j": energy_j,
-        "max_body_pitch_rad": peak["max_body_pitch_rad"],
-        "min_body_pitch_rad": peak["min_body_pitch_rad"],
+        "max_body_pitch_rad": float(trace["body_pitch_rad"].max()),
+        "min_body_pitch_rad": float(trace["body_pitch_rad"].min()),
         "rear_contact_chatter_fraction": chatter,
         **tip_back_metrics(t[:end], touch[:end], low[:, FRONT]),
         "jump_end_time_s": float(t[end - 1]),

@@ -174,22 +174,3 @@ def test_a_run_uses_the_cached_constants_it_would_compute():
     first = run_profile(plant, profile, qpos0, stop=jump_stop_rule(p, Scenario()))
     again = run_profile(plant, profile, qpos0, stop=jump_stop_rule(p, Scenario()))   # from the cache
     assert np.array_equal(first.log, again.log) and first.energy_j == again.energy_j
-
-
-def test_peaks_are_numpys_max_min_and_abs_max_bit_for_bit():
-    from pawjump.trace import Trace
-    data = simulate(random_params(1, seed=10)[0], robot=LIGHT).trace.data
-    rng = np.random.default_rng(11)
-    cases = [data, data[:1], np.zeros_like(data[:50]), -np.zeros_like(data[:50])]
-    for _ in range(30):   # zeros of both signs, NaN and infinities sprinkled over the peak columns
-        d = data[:200].copy()
-        cols = rng.choice(M._PEAK_COLS, size=6)
-        rows = rng.integers(0, len(d), size=6)
-        d[rows, cols] = rng.choice([0.0, -0.0, np.nan, np.inf, -np.inf], size=6)
-        if rng.random() < 0.5:
-            d[:, cols[0]] = rng.choice([0.0, -0.0], size=len(d))
-        cases.append(d)
-    for d in cases:
-        trace = Trace(d)
-        want = [M._peak_numpy(trace, b, legs, r) for _, b, legs, r in M.PEAKS]
-        assert repr(M.peaks(trace)) == repr(want)
