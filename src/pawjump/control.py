@@ -31,6 +31,9 @@ def piecewise_linear(times_s: np.ndarray, knot_times_s, knot_values) -> tuple[np
     kv = np.asarray(knot_values, dtype=float)
     if np.any(np.diff(kt) < 0):
         raise ValueError(f"knot times must be non-decreasing, got {kt.tolist()}")
+    times_s = np.asarray(times_s)
+    if times_s.ndim == 1 and times_s.dtype == np.float64 and _ascending(times_s):
+        return _piecewise_linear_sorted(times_s, kt, kv)
     idx = np.searchsorted(kt, times_s, side="right") - 1
     idx = np.clip(idx, 0, len(kt) - 1)
     nxt = np.minimum(idx + 1, len(kt) - 1)
@@ -44,10 +47,47 @@ def piecewise_linear(times_s: np.ndarray, knot_times_s, knot_values) -> tuple[np
     return value, slope
 
 
+def _ascending(times_s: np.ndarray) -> bool:
+    """True if ``times_s`` (1-D) is non-decreasing and free of NaN (a simulation time grid)."""
+    return bool(times_s.size < 2 or (times_s[1:] >= times_s[:-1]).all())
+
+
+def _piecewise_linear_sorted(times_s: np.ndarray, kt: np.ndarray, kv: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """`piecewise_linear` on an ascending time grid, one slice per knot segment: the samples in
+    [kt[j], kt[j+1]) get kv[j] + slope_j * (t - kt[j]), element for element the general path's
+    arithmetic (so bit-identical to it), without its per-sample index arrays."""
+    value = np.empty_like(times_s)
+    slope = np.zeros_like(times_s)
+    # first sample at or after each knot: samples [at[j], at[j+1]) lie in segment j
+    at = np.searchsorted(times_s, kt, side="left")
+    value[:at[0]] = kv[0]
+    for j in range(len(kt) - 1):
+        lo, hi = at[j], at[j + 1]
+        if hi <= lo:
+            continue
+        span = kt[j + 1] - kt[j]
+        seg = (kv[j + 1] - kv[j]) / span if span > 0 else 0.0
+        slope[lo:hi] = seg
+        part = value[lo:hi]   # kv[j] + seg * (t - kt[j]), in place
+        np.subtract(times_s[lo:hi], kt[j], out=part)
+        np.multiply(seg, part, out=part)
+        np.add(kv[j], part, out=part)
+    value[at[-1]:] = kv[-1]
+    return value, slope
+
+
 def cumulative_angle(speed_rad_s: np.ndarray, dt_s: float) -> np.ndarray:
     """Desired angle as the trapezoidal integral of a desired speed sampled every dt (starts at 0)."""
     out = np.zeros_like(speed_rad_s)
-    out[1:] = np.cumsum(0.5 * (speed_rad_s[1:] + speed_rad_s[:-1]) * dt_s, axis=0)
+    if speed_rad_s.dtype != np.float64:
+        out[1:] = np.cumsum(0.5 * (speed_rad_s[1:] + speed_rad_s[:-1]) * dt_s, axis=0)
+        return out
+    if len(out) < 2:
+        return out
+    step = np.add(speed_rad_s[1:], speed_rad_s[:-1])   # 0.5 (v[k+1] + v[k]) dt, in place, in this order
+    np.multiply(0.5, step, out=step)
+    np.multiply(step, dt_s, out=step)
+    np.cumsum(step, axis=0, out=out[1:])
     return out
 
 
@@ -71,7 +111,25 @@ class Profile:
 
     def packed(self) -> np.ndarray:
         """(n_steps, 24): the four-leg blocks of PROFILE_BLOCKS side by side, as floats, for the kernel."""
-        return np.ascontiguousarray(np.hstack([getattr(self, name).astype(float) for name in PROFILE_BLOCKS]))
+        blocks = tuple(np.ascontiguousarray(getattr(self, name), dtype=np.float64) for name in PROFILE_BLOCKS)
+        if any(b.shape != blocks[0].shape or b.ndim != 2 for b in blocks):
+            return np.ascontiguousarray(np.hstack(blocks))   # unusual shapes: numpy's own rules and errors
+        out = np.empty((blocks[0].shape[0], sum(b.shape[1] for b in blocks)))
+        _interleave(out, blocks)
+        return out
+
+
+@njit(cache=True, nogil=True)
+def _interleave(out, blocks):
+    """out[k] = the k-th rows of ``blocks`` (equal-shape 2-D float arrays) side by side, row by row: numpy's
+    column-block assignment of (n, 4) blocks costs ~10x more (a short inner loop per row)."""
+    width = blocks[0].shape[1]
+    for k in range(out.shape[0]):
+        at = 0
+        for b in blocks:
+            for j in range(width):
+                out[k, at + j] = b[k, j]
+            at += width
 
 
 PROFILE_BLOCKS: tuple[str, ...] = ("hip_angle_rad", "hip_rate_rad_s", "wheel_angle_rad", "wheel_speed_rad_s",

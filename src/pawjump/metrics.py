@@ -118,9 +118,12 @@ def step_clearance_m(front_x: np.ndarray, front_h: np.ndarray, rear_x: np.ndarra
     lo, hi = max(fx[0], rx[0]), min(fx[-1], rx[-1])
     if hi <= lo:
         return 0.0
-    grid = np.union1d(fx[(fx >= lo) & (fx <= hi)], rx[(rx >= lo) & (rx <= hi)])
-    lower = np.minimum(np.interp(grid, fx, fh), np.interp(grid, rx, rh))
-    best = float(lower.max()) if grid.size else 0.0
+    # the grid is the union of both paths' samples in [lo, hi]: each path at its own samples is its
+    # sample (np.interp returns fp there exactly), and the max needs neither order nor uniqueness
+    f_in, r_in = (fx >= lo) & (fx <= hi), (rx >= lo) & (rx <= hi)
+    lower = np.concatenate([np.minimum(fh[f_in], np.interp(fx[f_in], rx, rh)),
+                            np.minimum(np.interp(rx[r_in], fx, fh), rh[r_in])])
+    best = float(lower.max()) if lower.size else 0.0
     return best if best > CLEAR_OF_GROUND_M else 0.0
 
 
@@ -129,6 +132,17 @@ def _runs(mask: np.ndarray) -> list[tuple[int, int]]:
     padded = np.concatenate([[False], mask, [False]])
     edges = np.flatnonzero(np.diff(padded.astype(np.int8)))
     return list(zip(edges[::2], edges[1::2]))
+
+
+def wheels_off_ground(wheel_touch_n: np.ndarray, legs: np.ndarray) -> np.ndarray:
+    """(n,) True where every wheel of ``legs`` (a LEGS-order boolean mask) reads a normal force below
+    CONTACT_FORCE_N: ``np.all(wheel_touch_n[:, legs] < CONTACT_FORCE_N, axis=1)`` column by column,
+    without the (n, k) copies."""
+    cols = np.flatnonzero(legs)
+    off = np.ones(len(wheel_touch_n), dtype=bool)
+    for c in cols:
+        off &= wheel_touch_n[:, c] < CONTACT_FORCE_N
+    return off
 
 
 @dataclass(frozen=True)
@@ -156,19 +170,49 @@ def find_rear_takeoff(time_s: np.ndarray, wheel_touch_n: np.ndarray, front: np.n
     path to pass over its edge, not all four wheels in the air at once. ``before_s``: the takeoff
     starts at the latest then (None: any time).
     """
-    late = time_s > after_s
-    front_air = np.all(wheel_touch_n[:, front] < CONTACT_FORCE_N, axis=1) & late
-    if not front_air.any():
+    front = np.asarray(front, dtype=bool)
+    touch = np.asarray(wheel_touch_n, dtype=np.float64)
+    if touch.ndim != 2 or front.shape != (touch.shape[1],):
+        raise ValueError(f"front: must be a boolean mask of the {touch.shape[-1]} wheel columns, got shape {front.shape}")
+    start, stop = _rear_takeoff(np.asarray(time_s, dtype=np.float64), touch, front, float(after_s),
+                                0.0 if before_s is None else float(before_s), before_s is not None,
+                                MIN_FLIGHT_S, CONTACT_FORCE_N)
+    if start < 0:
         return FlightPhase(None, None)
-    first_front = int(np.argmax(front_air))
-    rear_air = np.all(wheel_touch_n[:, ~front] < CONTACT_FORCE_N, axis=1) & late
-    rear_air[:first_front] = False
-    for start, stop in _runs(rear_air):
-        if before_s is not None and time_s[start] > before_s:
-            break
-        if time_s[stop - 1] - time_s[start] >= MIN_FLIGHT_S:
-            return FlightPhase(int(start), int(stop) if stop < len(time_s) else None)
-    return FlightPhase(None, None)
+    return FlightPhase(int(start), int(stop) if stop < len(touch) else None)
+
+
+@njit(cache=True, nogil=True)
+def _legs_off(touch, i, legs, contact_n):
+    """Every wheel of ``legs`` below ``contact_n`` at row i."""
+    for j in range(touch.shape[1]):
+        if legs[j] and not touch[i, j] < contact_n:
+            return False
+    return True
+
+
+@njit(cache=True, nogil=True)
+def _rear_takeoff(time_s, touch, front, after_s, before_s, has_before, min_flight_s, contact_n):
+    """(start, stop) of `find_rear_takeoff`'s rear flight in one pass over the rows ((-1, -1): none): from
+    the first row after ``after_s`` with the front wheels off, the first run of rows with the rear
+    wheels off lasting min_flight_s, none starting after ``before_s``."""
+    n = len(time_s)
+    rear = ~front
+    i = 0
+    while i < n and not (time_s[i] > after_s and _legs_off(touch, i, front, contact_n)):
+        i += 1
+    while i < n:
+        if not (time_s[i] > after_s and _legs_off(touch, i, rear, contact_n)):
+            i += 1
+            continue
+        start = i
+        while i < n and time_s[i] > after_s and _legs_off(touch, i, rear, contact_n):
+            i += 1
+        if has_before and time_s[start] > before_s:
+            return -1, -1
+        if time_s[i - 1] - time_s[start] >= min_flight_s:
+            return start, i
+    return -1, -1
 
 
 def jump_window_end(time_s: np.ndarray, wheel_touch_n: np.ndarray, flight: FlightPhase) -> int:
@@ -180,10 +224,10 @@ def jump_window_end(time_s: np.ndarray, wheel_touch_n: np.ndarray, flight: Fligh
     if flight.landing_index is None:
         return n
     land = flight.landing_index
-    touched = np.maximum.accumulate(wheel_touch_n[land:] >= CONTACT_FORCE_N, axis=0).all(axis=1)
-    if not touched.any():
+    hit = wheel_touch_n[land:] >= CONTACT_FORCE_N
+    if not hit.any(axis=0).all():   # some wheel never touches again
         return n
-    all_down = land + int(np.argmax(touched))
+    all_down = land + int(hit.argmax(axis=0).max())   # the last wheel's first touch
     linger = land + int(np.searchsorted(time_s[land:] - time_s[land], JUMP_END_AFTER_LANDING_S, side="right"))
     return min(max(all_down, linger) + 1, n)
 
@@ -261,7 +305,7 @@ def tip_back_metrics(time_s: np.ndarray, wheel_touch_n: np.ndarray, front_cleara
     """
     t0, t1 = TIPBACK_WINDOW_S
     window = (time_s > t0) & (time_s <= t1)
-    lifted = np.all(wheel_touch_n[:, FRONT] < CONTACT_FORCE_N, axis=1) & window
+    lifted = wheels_off_ground(wheel_touch_n, FRONT) & window
     runs = [(int(a), int(b)) for a, b in _runs(lifted)]
     durations = [float(time_s[b - 1] - time_s[a]) for a, b in runs]
     longest = max(durations, default=0.0)
@@ -366,14 +410,17 @@ def crossing_and_obstacle_metrics(trace: Trace, robot: RobotSpec, obstacle: Obst
     ``jump_end_s``, the ``jump_end_time_s`` metric, None: the whole trace) and, with an obstacle in the
     scene, whether the robot ended up on top of it (all four wheels past its edge, on its top, at the
     end of the run)."""
-    wx, wz = trace.data[:, C_W_POS::3][:, :4], trace.data[:, C_W_POS + 2::3][:, :4]
-    low = wz - robot.wheel_radius_m
-    low = low - low[0]
-    end = len(low) if jump_end_s is None else int(np.searchsorted(trace.time_s, jump_end_s, side="right"))
-    x, _ = path_crossing(wx[:end, 0], low[:end, 0], wx[:end, 2], low[:end, 2])
+    data = trace.data
+    end = len(data) if jump_end_s is None else int(np.searchsorted(trace.time_s, jump_end_s, side="right"))
+    r = robot.wheel_radius_m
+    start_low = data[0, C_W_POS + 2::3][:4] - r
+    # the two wheels' paths up to the jump's end only (each sample's arithmetic as on the whole trace)
+    x, _ = path_crossing(data[:end, C_W_POS], (data[:end, C_W_POS + 2] - r) - start_low[0],
+                         data[:end, C_W_POS + 6], (data[:end, C_W_POS + 8] - r) - start_low[2])
     out: dict[str, Any] = {"crossing_x_m": x}
     if obstacle is not None:
-        on_top = (wx[-1] > obstacle.distance_m) & (low[-1] > obstacle.height_m - 0.01)
+        wx_end, low_end = data[-1, C_W_POS::3][:4], (data[-1, C_W_POS + 2::3][:4] - r) - start_low
+        on_top = (wx_end > obstacle.distance_m) & (low_end > obstacle.height_m - 0.01)
         out.update(obstacle_height_m=obstacle.height_m, obstacle_distance_m=obstacle.distance_m,
                    obstacle_cleared=bool(on_top.all() and not failed))
     return out
