@@ -8,6 +8,11 @@ import numpy as np
 from pawjump.jit import njit
 
 
+FLIGHT_LAW_BLOCKS: tuple[str, ...] = ("law_on", "law_delay_s", "law_angle_rad", "law_kp", "law_kd_s", "law_min_rad",
+                                      "law_max_rad", "law_wheel_per_m")
+"""The flight law's columns of a `Profile` (four per name, LEGS order; `pawjump.flight_law`)."""
+
+
 @njit(cache=True)
 def pid_torque(angle: float, rate: float, desired_angle: float, desired_rate: float, integral: float,
                kp: float, kd: float, ki: float, integral_limit: float, dt_s: float):
@@ -68,15 +73,41 @@ class Profile:
     wheel_speed_rad_s: np.ndarray
     wheel_enabled: np.ndarray
     wheel_reanchor: np.ndarray
+    # the flight and landing feedback law (`pawjump.flight_law`); None: off (zeros)
+    law_on: np.ndarray | None = None
+    law_delay_s: np.ndarray | None = None
+    law_angle_rad: np.ndarray | None = None
+    law_kp: np.ndarray | None = None
+    law_kd_s: np.ndarray | None = None
+    law_min_rad: np.ndarray | None = None
+    law_max_rad: np.ndarray | None = None
+    law_wheel_per_m: np.ndarray | None = None
+
+    @property
+    def uses_flight_law(self) -> bool:
+        """True where some leg has the feedback law switched on at some step."""
+        return self.law_on is not None and bool(np.any(self.law_on > 0.5))
 
     def packed(self) -> np.ndarray:
-        """(n_steps, 24): the four-leg blocks of PROFILE_BLOCKS side by side, as floats, for the kernel."""
-        return np.ascontiguousarray(np.hstack([getattr(self, name).astype(float) for name in PROFILE_BLOCKS]))
+        """(n_steps, 56): the four-leg blocks of PROFILE_BLOCKS side by side, as floats, for the kernel (the
+        flight law's blocks zero where not given)."""
+        zeros = np.zeros_like(self.hip_angle_rad, dtype=float)
+        return np.ascontiguousarray(np.hstack([
+            zeros if getattr(self, name) is None else np.broadcast_to(getattr(self, name), zeros.shape).astype(float)
+            for name in PROFILE_BLOCKS]))
 
 
 PROFILE_BLOCKS: tuple[str, ...] = ("hip_angle_rad", "hip_rate_rad_s", "wheel_angle_rad", "wheel_speed_rad_s",
-                                   "wheel_enabled", "wheel_reanchor")
+                                   "wheel_enabled", "wheel_reanchor", *FLIGHT_LAW_BLOCKS)
 """The column order of ``Profile.packed``: four columns (LEGS order) per name."""
+
+
+@njit(cache=True)
+def flight_hip_angle(pitch_rad: float, pitch_rate_rad_s: float, angle_rad: float, kp: float, kd_s: float,
+                     lower_rad: float, upper_rad: float) -> float:
+    """The flight law's desired hip angle (rad): angle + kp pitch + kd pitch rate, clipped to
+    [lower, upper] (pitch nose up positive, rad; its rate rad/s; kd in s)."""
+    return min(max(angle_rad + kp * pitch_rad + kd_s * pitch_rate_rad_s, lower_rad), upper_rad)
 
 
 def segment_starts(time_s: np.ndarray, switch_times_s) -> np.ndarray:

@@ -23,6 +23,7 @@ from pawjump.jit import njit
 from pawjump.control import PROFILE_BLOCKS, Profile, pid_torque
 from pawjump.drivetrain import (CONSTANT_NAMES, battery_voltage, drivetrain_constants, held_voltage_for_current,
                                 hip_amp_motor_step, transmitted_torque, wheel_duty_factor, wheel_motor_current)
+from pawjump.flight_law import apply_flight_law
 from pawjump.mjc import mj_com_vel_c, mj_step_c
 from pawjump.model import (Obstacle, Plant, build_plant, mujoco_warning, static_crouch_pose,
                            wheel_axle_inertia_kg_m2)
@@ -174,11 +175,13 @@ def _run_chunk(k0, k1, model_ptr, data_ptr, qpos, qvel, qacc, sens, xpos, xmat, 
                ix, log, frames, every, cvel, xfrc, tyre_consts, stop_consts, stop_state, warnings, act, qfrc):
     """Steps k0..k1-1; returns (next k, status): status 1 = non-finite state or a MuJoCo warning
     (``warnings``: the view of ``data.warning.number``, checked after every step), 2 = the stop rule
-    (``pawjump.stoprule``) ended the run after logging row next k - 1, 0 = fine. Before each ``mj_step``
+    (``pawjump.stoprule``) ended the run after logging row next k - 1, 0 = fine. Before each step the
+    flight law (``pawjump.flight_law``, where the profile has it on) may rewrite its row. Before each ``mj_step``
     the tyre-floor friction (``pawjump.tyre``) is applied from the current velocities."""
     for k in range(k0, k1):
         if every > 0 and k % every == 0:
             frames[k // every, :] = qpos
+        apply_flight_law(k, prof, qvel, xmat, ix[IX.root_body], stop_consts, stop_state, consts[K.dt])
         if _control_step(k, qpos, qvel, sens, xpos, xmat, com, ctrl, prof, consts, state, ix, log, act, qfrc):
             return k, 1
         code = stop_update(k, log, qvel, stop_consts, stop_state)

@@ -16,7 +16,7 @@ from pawjump.parameters import JumpParams
 from pawjump.robot import RobotSpec
 from pawjump.kernel import plant_for, run_profile
 from pawjump.manoeuvres import stand_up
-from pawjump.scene_run import BehaviourRun, flip_stop, measure_behaviour
+from pawjump.scene_run import BehaviourRun, flip_stop, measure_behaviour, run_stop
 from pawjump.simulation import JumpResult, Scenario, jump_setup, jump_stop_rule
 from pawjump.trace import Trace
 
@@ -71,7 +71,7 @@ def behaviour_replay(run: BehaviourRun, *, fps: float = 50.0) -> tuple[Replay, J
     ``fps``, and its measured result."""
     every = steps_per_frame(fps, run.scenario.timestep_s)
     outcome = run_profile(run.plant, run.profile, run.qpos0, qvel0=run.qvel0, should_stop=flip_stop,
-                          qpos_every=every)
+                          qpos_every=every, stop=run_stop(run))
     replay = Replay(run.plant, outcome.qpos_frames, every * run.scenario.timestep_s, outcome.trace,
                     outcome.energy_j, outcome.diverged)
     return replay, measure_behaviour(run, outcome)

@@ -124,6 +124,22 @@ STEP_DOWN = Registry((
 ))
 
 
+FRONT_HIP_RANGE_RAD = (-1.2, 0.6)   # the hip angles the flight law may command (the other registries' range)
+REAR_HIP_RANGE_RAD = (-0.6, 1.2)
+FLIGHT_LAW = Registry((
+    BehaviourParameter("law_delay_s", "s", "time after the rear wheels leave the ground at which the law takes "
+                       "over the hips (at least the minimum flight, 0.02 s)", 0.0, 0.4, 0.02),
+    BehaviourParameter("front_law_rad", "rad", "front hip angle a_front the law holds at zero pitch", -1.2, 0.6, 0.0),
+    BehaviourParameter("rear_law_rad", "rad", "rear hip angle a_rear the law holds at zero pitch", -0.6, 1.2, 0.087),
+    BehaviourParameter("front_kp", "1", "front hip angle per rad of pitch (nose up positive)", -3.0, 3.0, 0.0),
+    BehaviourParameter("front_kd_s", "s", "front hip angle per rad/s of pitch rate", -0.3, 0.3, 0.0),
+    BehaviourParameter("rear_kp", "1", "rear hip angle per rad of pitch", -3.0, 3.0, 0.0),
+    BehaviourParameter("rear_kd_s", "s", "rear hip angle per rad/s of pitch rate", -0.3, 0.3, 0.0),
+    BehaviourParameter("wheel_match", "1", "wheel surface speed / body forward speed under the law (wheel speed "
+                       "matching; 0: the wheels keep the jump's profile)", 0.0, 1.5, 1.0),
+))
+
+
 @dataclass(frozen=True)
 class Setting:
     """Everything a behaviour's profile is built from: its own parameters (``values``), the eight jump
@@ -203,6 +219,30 @@ def _landing(s: Setting, base: Profile) -> Profile:
 
 def _landing_jump(s: Setting) -> Profile:
     return _landing(s, running_jump_profile(s.jump, s.time_s, s.dt_s, JumpTiming(rolling_s=_jump_timing(s).rolling_s)))
+
+
+def flight_law_columns(s: Setting, on_from_s: float) -> dict[str, np.ndarray]:
+    """The `Profile` columns (`pawjump.control.FLIGHT_LAW_BLOCKS`, (n, 4)) of the flight law with the
+    setting's FLIGHT_LAW values, on from ``on_from_s`` (s) for every leg (`pawjump.flight_law`)."""
+    v, n = s.values, len(s.time_s)
+
+    def per_leg(front: float, rear: float) -> np.ndarray:
+        return np.broadcast_to(np.where(FRONT, front, rear), (n, 4)).copy()
+
+    on = np.repeat((s.time_s >= on_from_s)[:, None], 4, axis=1).astype(float)
+    return dict(law_on=on, law_delay_s=per_leg(v["law_delay_s"], v["law_delay_s"]),
+                law_angle_rad=per_leg(v["front_law_rad"], v["rear_law_rad"]),
+                law_kp=per_leg(v["front_kp"], v["rear_kp"]), law_kd_s=per_leg(v["front_kd_s"], v["rear_kd_s"]),
+                law_min_rad=per_leg(FRONT_HIP_RANGE_RAD[0], REAR_HIP_RANGE_RAD[0]),
+                law_max_rad=per_leg(FRONT_HIP_RANGE_RAD[1], REAR_HIP_RANGE_RAD[1]),
+                law_wheel_per_m=per_leg(*[v["wheel_match"] / s.robot.wheel_radius_m] * 2))
+
+
+def _flight_law_jump(s: Setting) -> Profile:
+    """The five-phase jump; the flight law armed from the end of the rear rotation (t_r2, after any rolling)."""
+    rolling = _jump_timing(s).rolling_s
+    base = running_jump_profile(s.jump, s.time_s, s.dt_s, JumpTiming(rolling_s=rolling))
+    return replace(base, **flight_law_columns(s, s.jump.t_r2 + rolling))
 
 
 def _rolling_jump(s: Setting) -> Profile:
@@ -290,6 +330,9 @@ BEHAVIOURS: dict[str, Behaviour] = {b.name: b for b in (
               LANDING, True, False, _landing_jump, lambda s: initial_hip_angles(s.jump), _jump_duration),
     Behaviour("rolling-jump", "the landing jump from a rolling start (thesis 7.2.2)", ROLLING_START + LANDING,
               True, True, _rolling_jump, _roll_pose, _jump_duration),
+    Behaviour("flight-law-jump", "the five-phase jump with hip feedback on the body's pitch from the rear "
+              "takeoff on (flight and landing) and wheel speed matching", FLIGHT_LAW, True, False, _flight_law_jump,
+              lambda s: initial_hip_angles(s.jump), _jump_duration),
     Behaviour("step-down", "roll off a platform's edge (--drop) and roll on", STEP_DOWN, False, True, _step_down,
               _roll_pose, lambda s: min(front_edge_time_s(s) + 1.5, 30.0)),
 )}

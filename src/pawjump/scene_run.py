@@ -20,6 +20,7 @@ from pawjump.behaviour_presets import BehaviourPreset
 from pawjump.behaviours import JumpTiming
 from pawjump.edge_timing import solve_rolling_s
 from pawjump.control import Profile
+from pawjump.flight_law import tracking_stop_constants
 from pawjump.kernel import RunOutcome, plant_for, run_profile, static_crouch
 from pawjump.model import Plant
 from pawjump.parameters import PRESETS, JumpParams, ParameterError
@@ -98,8 +99,15 @@ def run_behaviour(name: str = "jump", values: Mapping[str, float] | None = None,
 
 def simulate_run(run: "BehaviourRun", *, keep_trace: bool = True) -> JumpResult:
     """Simulate a `BehaviourRun` (ended early only if the body flips) and measure it."""
-    outcome = run_profile(run.plant, run.profile, run.qpos0, qvel0=run.qvel0, should_stop=flip_stop)
+    outcome = run_profile(run.plant, run.profile, run.qpos0, qvel0=run.qvel0, should_stop=flip_stop,
+                          stop=run_stop(run))
     return measure_behaviour(run, outcome, keep_trace=keep_trace)
+
+
+def run_stop(run: "BehaviourRun") -> np.ndarray | None:
+    """The stop machine's constants for a run: following the takeoff and landing (never stopping) where
+    its profile has the flight law on (`pawjump.flight_law`), else None (off)."""
+    return tracking_stop_constants() if run.profile.uses_flight_law else None
 
 
 @dataclass(frozen=True, eq=False)

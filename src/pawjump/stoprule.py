@@ -45,6 +45,7 @@ def _layout(type_name: str, names: tuple[str, ...]):
 
 STOP_CONSTANTS: tuple[str, ...] = (
     "enabled",              # 0: never stop early (the run lasts the whole profile)
+    "track",                # 1 with enabled 0: follow the takeoff and landing (for `pawjump.flight_law`), never stop
     "after_s",              # wheel lifts count only after this time (metrics: ACCELERATION_TIME_S), s
     "contact_force_n",      # a wheel or the body touches above this normal force, N
     "min_flight_s",         # a rear lift shorter than this is a bounce, s
@@ -82,12 +83,12 @@ CHATTER_S = 0.01
 FAIL_GRACE_S = 0.02
 
 
-def stop_constants(*, enabled: bool, after_s: float, contact_force_n: float, min_flight_s: float,
+def stop_constants(*, enabled: bool, track: bool = False, after_s: float, contact_force_n: float, min_flight_s: float,
                    no_lift_deadline_s: float, linger_s: float, settle_s: float,
                    settle_vz_m_s: float = SETTLE_VZ_M_S, settle_rate_rad_s: float = SETTLE_RATE_RAD_S,
                    chatter_s: float = CHATTER_S, fail_grace_s: float = FAIL_GRACE_S) -> np.ndarray:
     """The stop constants laid out as STOP_CONSTANTS (float64)."""
-    values = dict(enabled=float(enabled), after_s=after_s, contact_force_n=contact_force_n,
+    values = dict(enabled=float(enabled), track=float(track), after_s=after_s, contact_force_n=contact_force_n,
                   min_flight_s=min_flight_s, no_lift_deadline_s=no_lift_deadline_s, linger_s=linger_s,
                   settle_s=settle_s, settle_vz_m_s=settle_vz_m_s, settle_rate_rad_s=settle_rate_rad_s,
                   chatter_s=chatter_s, fail_grace_s=fail_grace_s)
@@ -99,6 +100,13 @@ def never_stop() -> np.ndarray:
     """Constants that run the whole profile (the stop machine off)."""
     return stop_constants(enabled=False, after_s=0.0, contact_force_n=0.5, min_flight_s=0.02,
                           no_lift_deadline_s=math.inf, linger_s=0.0, settle_s=0.0)
+
+
+def tracking_constants(after_s: float, contact_force_n: float, min_flight_s: float) -> np.ndarray:
+    """Constants that follow the rear takeoff and the landing (the state `pawjump.flight_law` reads) over
+    the whole profile without ever stopping the run."""
+    return stop_constants(enabled=False, track=True, after_s=after_s, contact_force_n=contact_force_n,
+                          min_flight_s=min_flight_s, no_lift_deadline_s=math.inf, linger_s=0.0, settle_s=0.0)
 
 
 def initial_stop_state() -> np.ndarray:
@@ -114,9 +122,17 @@ def initial_stop_state() -> np.ndarray:
 def stop_update(k, log, qvel, sc, ss):
     """Advance the stop machine by logged row ``k`` (``qvel``: the state of that row; the root free
     joint's dofs first: linear velocity in the world frame, angular velocity in the body frame).
-    Returns the stop code (RUNNING to go on)."""
+    Returns the stop code (RUNNING to go on; always with ``enabled`` 0, ``track`` 1 only follows the state)."""
     if sc[SC.enabled] < 0.5:
+        if sc[SC.track] > 0.5:
+            _advance(k, log, qvel, sc, ss)
         return RUNNING
+    return _advance(k, log, qvel, sc, ss)
+
+
+@njit(cache=True, nogil=True)
+def _advance(k, log, qvel, sc, ss):
+    """One step of the stop machine (`stop_update`)."""
     cf = sc[SC.contact_force_n]
     t_now = log[k, 0]
     if ss[SS.failed_at] >= 0.0:

@@ -1,0 +1,84 @@
+"""A feedback law for the flight and landing phases (issue 12 build item 1), switched on by the takeoff.
+
+From the step at which the rear wheels have been off the ground for the stop machine's minimum flight
+(`pawjump.stoprule`: its ``rear_start`` / ``takeoff`` state, followed inside the kernel) plus a delay,
+each leg whose profile has the law on (column ``law_on``) stops following its desired profile: its hip
+is commanded to
+
+    delta_des = clip(a_leg + k_p * pitch + k_d * pitch_rate, lower, upper)
+
+(pitch nose up positive, rad; its rate, rad/s; ``law_angle_rad``, ``law_kp``, ``law_kd_s``,
+``law_min_rad``, ``law_max_rad``: `pawjump.control.flight_hip_angle`), at zero desired rate, and, where
+``law_wheel_per_m`` is not zero, its wheel is commanded to the body's forward speed times it (1 / r:
+wheel speed matching, the tyres touching down at the ground speed) until the landing and to the last such
+speed after it (rolling on), the desired wheel angle restarting from the actual one on the law's first step. Once on, the law stays on for the rest of the run.
+
+The law writes the rows it commands into the packed profile in place (the kernel reads them next, the log
+shows them), and marks them ``law_on`` = 2 (``APPLIED``). Profiles without the law (every behaviour but
+``flight-law-jump``) are untouched, so their runs are as before.
+"""
+
+from __future__ import annotations
+
+import math
+from collections import namedtuple
+
+from pawjump import metrics as M
+from pawjump.control import PROFILE_BLOCKS, flight_hip_angle
+from pawjump.jit import njit
+from pawjump.parameters import ACCELERATION_TIME_S
+from pawjump.stoprule import SC, SS, tracking_constants
+
+# the packed profile's columns (as kernel.P): prof[k, FP.name + leg]
+FP = namedtuple("FlightProfileIndex", PROFILE_BLOCKS)(*range(0, 4 * len(PROFILE_BLOCKS), 4))
+APPLIED = 2.0   # law_on of a row the law has commanded
+
+
+@njit(cache=True, nogil=True)
+def law_armed(k, sc, ss, delay_s, dt):
+    """True once the rear wheels have been airborne for the stop machine's minimum flight (or have landed
+    after a takeoff) and ``delay_s`` (s) has passed since they left the ground (state of rows < k)."""
+    start = ss[SS.takeoff] if ss[SS.takeoff] >= 0.0 else ss[SS.rear_start]
+    if start < 0.0:
+        return False
+    since = (k - start) * dt
+    return (ss[SS.landing] >= 0.0 or since >= sc[SC.min_flight_s]) and since >= delay_s
+
+
+@njit(cache=True, nogil=True)
+def apply_flight_law(k, prof, qvel, xmat, root, sc, ss, dt):
+    """Overwrite row ``k`` of the packed profile with the law's commands for every leg whose law is on
+    and armed (`law_armed`) or was applied on the previous row (module docstring)."""
+    pitch = math.atan2(xmat[root, 6], xmat[root, 0])   # as the log's body_pitch: nose up positive
+    rate = -qvel[4]                                      # body-frame y rate; nose up positive
+    for j in range(4):
+        if prof[k, FP.law_on + j] < 0.5:
+            continue
+        was = k > 0 and prof[k - 1, FP.law_on + j] > 1.5
+        if not (was or law_armed(k, sc, ss, prof[k, FP.law_delay_s + j], dt)):
+            continue
+        prof[k, FP.law_on + j] = APPLIED
+        prof[k, FP.hip_angle_rad + j] = flight_hip_angle(
+            pitch, rate, prof[k, FP.law_angle_rad + j], prof[k, FP.law_kp + j], prof[k, FP.law_kd_s + j],
+            prof[k, FP.law_min_rad + j], prof[k, FP.law_max_rad + j])
+        prof[k, FP.hip_rate_rad_s + j] = 0.0
+        per_m = prof[k, FP.law_wheel_per_m + j]
+        if per_m != 0.0:
+            # matched until the landing, then held (matching on the ground would feed the wheels' own push back)
+            landed = ss[SS.landing] >= 0.0 and was
+            speed = prof[k - 1, FP.wheel_speed_rad_s + j] if landed else qvel[0] * per_m
+            prof[k, FP.wheel_enabled + j] = 1.0
+            if was:
+                prof[k, FP.wheel_angle_rad + j] = (prof[k - 1, FP.wheel_angle_rad + j]
+                                                   + 0.5 * (speed + prof[k - 1, FP.wheel_speed_rad_s + j]) * dt)
+            else:
+                prof[k, FP.wheel_angle_rad + j] = 0.0
+                prof[k, FP.wheel_reanchor + j] = 1.0
+            prof[k, FP.wheel_speed_rad_s + j] = speed
+
+
+def tracking_stop_constants():
+    """Stop-machine constants that follow the takeoff and landing as the jump metrics define them (after
+    the acceleration phase, `pawjump.metrics` contact force and minimum flight) and never stop the run:
+    what a run of a profile with the law needs (`pawjump.scene_run`)."""
+    return tracking_constants(ACCELERATION_TIME_S, M.CONTACT_FORCE_N, M.MIN_FLIGHT_S)
