@@ -54,6 +54,18 @@ def step_score(name: str, values: Mapping[str, float], height_m: float, distance
     return score, m
 
 
+def start_values(path: str, names) -> dict[str, float]:
+    """The start values in a JSON file: its ``values`` (as a search prints them) or its top level, only the
+    searched names; ParameterError (one line) for a name not searched."""
+    with open(path) as fh:
+        data = json.load(fh)
+    values = data.get("values", data)
+    unknown = [k for k in values if k not in names]
+    if unknown:
+        raise ParameterError(f"start: {unknown[0]!r} is not a searched parameter; searched: {', '.join(names)}")
+    return {k: float(v) for k, v in values.items()}
+
+
 def main(argv: list[str] | None = None) -> dict:
     ap = argparse.ArgumentParser(prog="python -m pawjump.optimize.step_search", description=__doc__.splitlines()[0])
     ap.add_argument("--robot", default="paw-light-drive")
@@ -67,11 +79,15 @@ def main(argv: list[str] | None = None) -> dict:
     ap.add_argument("--sigma0", type=float, default=0.2)
     ap.add_argument("--max-face-contact", type=float, default=0.01,
                     help="s of wheel contact with the box's faces or edges a landing may have (negative: any)")
+    ap.add_argument("--start", default=None,
+                    help="JSON file whose 'values' (a search's printed result) or top level start the search")
     args = ap.parse_args(argv)
     face = None if args.max_face_contact < 0 else args.max_face_contact
     b = behaviour(args.behaviour)
     space = search_space(args.behaviour)
     start = {**(PRESETS["optimized"].as_dict() if b.uses_jump else {}), **b.registry.nominal()}
+    if args.start is not None:
+        start.update(start_values(args.start, space.names))
     opt = CMAES(space, population=args.population, seed=args.seed, start=start, sigma0=args.sigma0)
     best = (-math.inf, None, None)
     for g in range(args.generations):
