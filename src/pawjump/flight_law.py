@@ -10,8 +10,9 @@ is commanded to
 (pitch nose up positive, rad; its rate, rad/s; ``law_angle_rad``, ``law_kp``, ``law_kd_s``,
 ``law_min_rad``, ``law_max_rad``: `pawjump.control.flight_hip_angle`), at zero desired rate, and, where
 ``law_wheel_per_m`` is not zero, its wheel is commanded to the body's forward speed times it (1 / r:
-wheel speed matching, the tyres touching down at the ground speed) until the landing and to the last such
-speed after it (rolling on), the desired wheel angle restarting from the actual one on the law's first step. Once on, the law stays on for the rest of the run.
+wheel speed matching, the tyres touching down at the ground speed) until the landing; after it the wheel
+speed ramps from there to ``law_roll_rad_s`` at ``law_roll_accel_rad_s2`` (rolling on; 0: held). The
+desired wheel angle restarts from the actual one on the law's first step and integrates the speed. Once on, the law stays on for the rest of the run.
 
 The law writes the rows it commands into the packed profile in place (the kernel reads them next, the log
 shows them), and marks them ``law_on`` = 2 (``APPLIED``). Profiles without the law (every behaviour but
@@ -64,9 +65,14 @@ def apply_flight_law(k, prof, qvel, xmat, root, sc, ss, dt):
         prof[k, FP.hip_rate_rad_s + j] = 0.0
         per_m = prof[k, FP.law_wheel_per_m + j]
         if per_m != 0.0:
-            # matched until the landing, then held (matching on the ground would feed the wheels' own push back)
-            landed = ss[SS.landing] >= 0.0 and was
-            speed = prof[k - 1, FP.wheel_speed_rad_s + j] if landed else qvel[0] * per_m
+            # matched until the landing (matching on the ground would feed the wheels' own push back), then
+            # ramped to the roll-on speed
+            if ss[SS.landing] >= 0.0 and was:
+                last = prof[k - 1, FP.wheel_speed_rad_s + j]
+                step = prof[k, FP.law_roll_accel_rad_s2 + j] * dt
+                speed = last + min(max(prof[k, FP.law_roll_rad_s + j] - last, -step), step)
+            else:
+                speed = qvel[0] * per_m
             prof[k, FP.wheel_enabled + j] = 1.0
             if was:
                 prof[k, FP.wheel_angle_rad + j] = (prof[k - 1, FP.wheel_angle_rad + j]

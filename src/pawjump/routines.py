@@ -137,6 +137,10 @@ FLIGHT_LAW = Registry((
     BehaviourParameter("rear_kd_s", "s", "rear hip angle per rad/s of pitch rate", -0.3, 0.3, 0.0),
     BehaviourParameter("wheel_match", "1", "wheel surface speed / body forward speed under the law (wheel speed "
                        "matching; 0: the wheels keep the jump's profile)", 0.0, 1.5, 1.0),
+    BehaviourParameter("roll_on_ratio", "1", "wheel speed after the landing / omega1 (rolling on), reached at "
+                       "roll_on_accel", 0.0, 1.5, 1.0),
+    BehaviourParameter("roll_on_accel_rad_s2", "rad/s^2", "wheel acceleration from the matched speed to the "
+                       "roll-on speed after the landing", 1.0, 200.0, 20.0),
 ))
 
 
@@ -235,7 +239,9 @@ def flight_law_columns(s: Setting, on_from_s: float) -> dict[str, np.ndarray]:
                 law_kp=per_leg(v["front_kp"], v["rear_kp"]), law_kd_s=per_leg(v["front_kd_s"], v["rear_kd_s"]),
                 law_min_rad=per_leg(FRONT_HIP_RANGE_RAD[0], REAR_HIP_RANGE_RAD[0]),
                 law_max_rad=per_leg(FRONT_HIP_RANGE_RAD[1], REAR_HIP_RANGE_RAD[1]),
-                law_wheel_per_m=per_leg(*[v["wheel_match"] / s.robot.wheel_radius_m] * 2))
+                law_wheel_per_m=per_leg(*[v["wheel_match"] / s.robot.wheel_radius_m] * 2),
+                law_roll_rad_s=per_leg(*[v["roll_on_ratio"] * s.jump.omega1] * 2),
+                law_roll_accel_rad_s2=per_leg(*[v["roll_on_accel_rad_s2"]] * 2))
 
 
 def _flight_law_jump(s: Setting) -> Profile:

@@ -53,6 +53,8 @@ def _law_profile(n: int, *, on=(1, 1, 1, 1), delay_s=0.03, wheel_per_m=10.0) -> 
     prof[:, FP.law_min_rad:FP.law_min_rad + 4] = -1.0
     prof[:, FP.law_max_rad:FP.law_max_rad + 4] = 1.0
     prof[:, FP.law_wheel_per_m:FP.law_wheel_per_m + 4] = wheel_per_m
+    prof[:, FP.law_roll_rad_s:FP.law_roll_rad_s + 4] = 20.0
+    prof[:, FP.law_roll_accel_rad_s2:FP.law_roll_accel_rad_s2 + 4] = 1000.0    # 1 rad/s per step
     return prof
 
 
@@ -82,11 +84,12 @@ def test_law_waits_for_the_takeoff_and_its_delay_then_commands_hips_and_wheels()
     assert prof[71, FP.hip_angle_rad] == pytest.approx(0.1 - 0.1)
     assert prof[71, FP.wheel_angle_rad] == pytest.approx(0.5 * (10.0 + 15.0) * DT)
     assert prof[71, FP.wheel_reanchor] == 0.0
-    # after the landing the matched wheel speed is held, not followed
+    # after the landing the body's speed is no longer followed: the wheel ramps to the roll-on speed
     ss[SS.takeoff], ss[SS.landing] = 40, 71
     qvel3, _ = _pitched_state(0.0, 0.0, 3.0)
-    apply_flight_law(72, prof, qvel3, xmat2, 0, sc, ss, DT)
-    assert prof[72, FP.wheel_speed_rad_s] == pytest.approx(10.0)
+    for k in range(72, 85):
+        apply_flight_law(k, prof, qvel3, xmat2, 0, sc, ss, DT)
+    np.testing.assert_allclose(prof[72:85, FP.wheel_speed_rad_s], [11, 12, 13, 14, 15, 16, 17, 18, 19, 20, 20, 20, 20])
 
 
 def test_tracking_stop_machine_never_stops_but_follows_the_takeoff():

@@ -6,7 +6,8 @@ rolling.
 Score (maximized): min(step clearance, H) / H + 1 if obstacle_cleared + 1 if landed_on_step (0 to 3); a
 failed run or one that cannot be timed scores 0. With ``max_face_contact_s`` (default 0.01 s) the two
 bonuses count only when no wheel touched a face or edge of the box for longer than that
-(``wheel_off_face_contact_s``): a rear wheel climbing the near face by friction is not a jump onto it.
+(``wheel_off_face_contact_s``): a rear wheel climbing the near face by friction is not a jump onto it;
+with ``min_final_speed_m_s`` they also need the run to end rolling at least that fast (rolling on).
 
     python -m pawjump.optimize.step_search --robot paw-light-drive --height 0.15 --distance 2.5 \
         --behaviour landing-jump --population 8 --generations 6 --seed 1
@@ -39,7 +40,8 @@ def search_space(name: str) -> SearchSpace:
 
 
 def step_score(name: str, values: Mapping[str, float], height_m: float, distance_m: float, robot, *,
-               max_face_contact_s: float | None = 0.01, start_speed_m_s: float = 0.0) -> tuple[float, dict]:
+               max_face_contact_s: float | None = 0.01, start_speed_m_s: float = 0.0,
+               min_final_speed_m_s: float | None = None) -> tuple[float, dict]:
     """(score, metrics) of one candidate on a box ``height_m`` high, ``distance_m`` ahead, from a rolling
     start at ``start_speed_m_s`` (m/s; behaviours that may start rolling) (module docstring)."""
     try:
@@ -50,6 +52,8 @@ def step_score(name: str, values: Mapping[str, float], height_m: float, distance
     m = result.metrics
     share = 0.0 if result.failed else min(m["step_clearance_m"] or 0.0, height_m) / height_m
     clean = max_face_contact_s is None or m["wheel_off_face_contact_s"] <= max_face_contact_s
+    if min_final_speed_m_s is not None:   # rolling on: the landing bonus needs this speed at the end
+        clean = clean and (m["final_speed_m_s"] or 0.0) >= min_final_speed_m_s
     score = share + clean * (float(bool(m.get("obstacle_cleared"))) + float(bool(m.get("landed_on_step"))))
     return score, m
 
@@ -79,6 +83,8 @@ def main(argv: list[str] | None = None) -> dict:
     ap.add_argument("--sigma0", type=float, default=0.2)
     ap.add_argument("--max-face-contact", type=float, default=0.01,
                     help="s of wheel contact with the box's faces or edges a landing may have (negative: any)")
+    ap.add_argument("--min-final-speed", type=float, default=None,
+                    help="m/s the run must end rolling at for the two bonuses (default: any)")
     ap.add_argument("--start", default=None,
                     help="JSON file whose 'values' (a search's printed result) or top level start the search")
     args = ap.parse_args(argv)
@@ -93,7 +99,7 @@ def main(argv: list[str] | None = None) -> dict:
     for g in range(args.generations):
         asked = opt.ask()
         scored = [step_score(args.behaviour, x, args.height, args.distance, args.robot, max_face_contact_s=face,
-                             start_speed_m_s=args.start_speed)
+                             start_speed_m_s=args.start_speed, min_final_speed_m_s=args.min_final_speed)
                   for x in asked]
         opt.tell(asked, [s for s, _ in scored])
         for x, (s, m) in zip(asked, scored):
