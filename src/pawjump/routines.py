@@ -140,7 +140,7 @@ FLIGHT_LAW = Registry((
     BehaviourParameter("roll_on_ratio", "1", "wheel speed after the landing / omega1 (rolling on), reached at "
                        "roll_on_accel", 0.0, 1.5, 1.0),
     BehaviourParameter("roll_on_accel_rad_s2", "rad/s^2", "wheel acceleration from the matched speed to the "
-                       "roll-on speed after the landing", 1.0, 200.0, 20.0),
+                       "roll-on speed after the landing (0: the matched speed is held)", 0.0, 200.0, 0.0),
 ))
 
 
