@@ -15,7 +15,9 @@ speed ramps from there to ``law_roll_rad_s`` at ``law_roll_accel_rad_s2`` (rolli
 desired wheel angle restarts from the actual one on the law's first step and integrates the speed. Once on, the law stays on for the rest of the run.
 
 The law writes the rows it commands into the packed profile in place (the kernel reads them next, the log
-shows them), and marks them ``law_on`` = 2 (``APPLIED``). Profiles without the law (every behaviour but
+shows them), and marks them ``law_on`` = 2 (``APPLIED``). Rows with ``law_on`` = 3 (``REARM``, a later
+jump's flight: the stop machine follows only the first takeoff) arm on the rear wheels' own airborne time
+(the stop machine's last touch of each) instead. Profiles without the law (every behaviour but
 ``flight-law-jump``) are untouched, so their runs are as before.
 """
 
@@ -33,6 +35,7 @@ from pawjump.stoprule import SC, SS, tracking_constants
 # the packed profile's columns (as kernel.P): prof[k, FP.name + leg]
 FP = namedtuple("FlightProfileIndex", PROFILE_BLOCKS)(*range(0, 4 * len(PROFILE_BLOCKS), 4))
 APPLIED = 2.0   # law_on of a row the law has commanded
+REARM = 3.0     # law_on of a row whose law arms on the rear wheels' own airborne time (a second jump)
 
 
 @njit(cache=True, nogil=True)
@@ -47,16 +50,31 @@ def law_armed(k, sc, ss, delay_s, dt):
 
 
 @njit(cache=True, nogil=True)
+def rear_airborne_armed(k, sc, ss, delay_s, dt):
+    """True once both rear wheels have been off the ground (the stop machine's last touch of each) for the
+    minimum flight and ``delay_s`` (s): the arming of a law re-armed for a later jump (``REARM``)."""
+    last = -1e18
+    for j in range(4):
+        if sc[SC.front_0 + j] < 0.5:
+            last = max(last, ss[SS.last_touch_0 + j])
+    since = (k - 1 - last) * dt
+    return since >= sc[SC.min_flight_s] and since >= delay_s
+
+
+@njit(cache=True, nogil=True)
 def apply_flight_law(k, prof, qvel, xmat, root, sc, ss, dt):
     """Overwrite row ``k`` of the packed profile with the law's commands for every leg whose law is on
     and armed (`law_armed`) or was applied on the previous row (module docstring)."""
     pitch = math.atan2(xmat[root, 6], xmat[root, 0])   # as the log's body_pitch: nose up positive
     rate = -qvel[4]                                      # body-frame y rate; nose up positive
     for j in range(4):
-        if prof[k, FP.law_on + j] < 0.5:
+        mode = prof[k, FP.law_on + j]
+        if mode < 0.5:
             continue
-        was = k > 0 and prof[k - 1, FP.law_on + j] > 1.5
-        if not (was or law_armed(k, sc, ss, prof[k, FP.law_delay_s + j], dt)):
+        was = k > 0 and abs(prof[k - 1, FP.law_on + j] - APPLIED) < 0.25
+        delay = prof[k, FP.law_delay_s + j]
+        armed = rear_airborne_armed(k, sc, ss, delay, dt) if mode > 2.5 else law_armed(k, sc, ss, delay, dt)
+        if not (was or armed):
             continue
         prof[k, FP.law_on + j] = APPLIED
         prof[k, FP.hip_angle_rad + j] = flight_hip_angle(
@@ -67,7 +85,7 @@ def apply_flight_law(k, prof, qvel, xmat, root, sc, ss, dt):
         if per_m != 0.0:
             # matched until the landing (matching on the ground would feed the wheels' own push back), then
             # ramped to the roll-on speed
-            if ss[SS.landing] >= 0.0 and was:
+            if was and (ss[SS.landing] >= 0.0 if mode < 2.5 else not rear_airborne_armed(k, sc, ss, 0.0, dt)):
                 last = prof[k - 1, FP.wheel_speed_rad_s + j]
                 step = prof[k, FP.law_roll_accel_rad_s2 + j] * dt
                 speed = last + min(max(prof[k, FP.law_roll_rad_s + j] - last, -step), step)

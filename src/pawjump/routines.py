@@ -144,6 +144,25 @@ FLIGHT_LAW = Registry((
 ))
 
 
+SECOND_JUMP = Registry((
+    BehaviourParameter("jump2_roll_s", "s", "rolling time from the first landing to the second jump's thrust "
+                       "(its tau)", 0.2, 3.0, 0.8),
+    BehaviourParameter("crouch2_s", "s", "time to move from the law's angles to the crouch before the second "
+                       "jump (the wheels change to omega1 meanwhile)", 0.05, 0.6, 0.25),
+))
+
+
+@dataclass(frozen=True)
+class SecondJumpStart:
+    """Where a second jump starts from, read off a first run of the same behaviour (identical up to there):
+    the first landing (s), and the desired hip angles (rad) and wheel speeds (rad/s) the flight law
+    commanded when the crouch for the second jump begins ((4,), LEGS order)."""
+
+    landing_s: float
+    hip_rad: np.ndarray
+    wheel_rad_s: np.ndarray
+
+
 @dataclass(frozen=True)
 class Setting:
     """Everything a behaviour's profile is built from: its own parameters (``values``), the eight jump
@@ -158,6 +177,7 @@ class Setting:
     scene: Scene
     start_speed_m_s: float = 0.0
     timing: JumpTiming | None = None
+    second: SecondJumpStart | None = None
 
 
 @dataclass(frozen=True)
@@ -251,6 +271,49 @@ def _flight_law_jump(s: Setting) -> Profile:
     return replace(base, **flight_law_columns(s, s.jump.t_r2 + rolling))
 
 
+def second_jump_times_s(s: Setting, landing_s: float) -> tuple[float, float]:
+    """(start of the crouch, the second jump's tau) of the stairs jump, s, from the first landing."""
+    t2 = landing_s + s.values["jump2_roll_s"]
+    return t2 - s.values["crouch2_s"], t2
+
+
+def _stairs_jump(s: Setting) -> Profile:
+    """The flight-law jump; with ``s.second`` (the first landing, from a first run) a second one: from the
+    crouch's start the law hands the hips back (a ramp from its last angles to the crouch) and the wheels
+    (a ramp to omega1), then the five-phase jump from its tau on, its flight law re-armed on the rear
+    wheels' own takeoff (`pawjump.flight_law.REARM`)."""
+    first = _flight_law_jump(s)
+    if s.second is None:
+        return first
+    p, t, tau = s.jump, s.time_s, ACCELERATION_TIME_S
+    t_crouch, t2 = second_jump_times_s(s, s.second.landing_s)
+    base = running_jump_profile(p, t - (t2 - tau), s.dt_s)
+    hip_ramp, hip_rate = _ramp(t, t_crouch, t2, s.second.hip_rad, initial_hip_angles(p))
+    w_ramp, _ = _ramp(t, t_crouch, t2, s.second.wheel_rad_s, np.full(4, p.omega1))
+    crouching, jumping = ((t >= t_crouch) & (t < t2))[:, None], (t >= t2)[:, None]
+    second = crouching | jumping
+
+    def pick(ramp, jump, old):
+        return np.where(jumping, jump, np.where(crouching, ramp, old))
+
+    speed = pick(w_ramp, base.wheel_speed_rad_s, first.wheel_speed_rad_s)
+    law = flight_law_columns(s, p.t_r2 + (t2 - tau))
+    law_on = np.where(second, np.where(law["law_on"] > 0.5, 3.0, 0.0), first.law_on)
+    reanchor = np.where(second, base.wheel_reanchor, first.wheel_reanchor)
+    reanchor[int(np.searchsorted(t, t_crouch))] = 1.0
+    return _with_wheels(first, speed, s.dt_s, hip_angle_rad=pick(hip_ramp, base.hip_angle_rad, first.hip_angle_rad),
+                        hip_rate_rad_s=pick(hip_rate, base.hip_rate_rad_s, first.hip_rate_rad_s),
+                        wheel_enabled=pick(1.0, base.wheel_enabled, first.wheel_enabled), wheel_reanchor=reanchor,
+                        law_on=law_on)
+
+
+def _stairs_duration(s: Setting) -> float:
+    """The first landing (or, before it is known, the latest it comes: t_r2 + 1.2 s) plus the rolling, the
+    second jump's strokes and 1.2 s to land and roll on."""
+    landing = s.second.landing_s if s.second is not None else _jump_duration(s)
+    return min(landing + s.values["jump2_roll_s"] + (s.jump.t_r2 - ACCELERATION_TIME_S) + 1.2, 30.0)
+
+
 def _rolling_jump(s: Setting) -> Profile:
     """The landing jump whose acceleration phase starts rolling: wheels from start_speed / r to omega1 over
     tau, hips from the rolling pose to the crouch over crouch_s."""
@@ -339,6 +402,9 @@ BEHAVIOURS: dict[str, Behaviour] = {b.name: b for b in (
     Behaviour("flight-law-jump", "the five-phase jump with hip feedback on the body's pitch from the rear "
               "takeoff on (flight and landing) and wheel speed matching", FLIGHT_LAW, True, False, _flight_law_jump,
               lambda s: initial_hip_angles(s.jump), _jump_duration),
+    Behaviour("stairs-jump", "the flight-law jump twice: the second jump starts a set rolling time after the "
+              "first landing (two steps of stairs)", FLIGHT_LAW + SECOND_JUMP, True, False, _stairs_jump,
+              lambda s: initial_hip_angles(s.jump), _stairs_duration),
     Behaviour("step-down", "roll off a platform's edge (--drop) and roll on", STEP_DOWN, False, True, _step_down,
               _roll_pose, lambda s: min(front_edge_time_s(s) + 1.5, 30.0)),
 )}

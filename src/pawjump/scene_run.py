@@ -25,7 +25,8 @@ from pawjump.kernel import RunOutcome, plant_for, run_profile, static_crouch
 from pawjump.model import Plant
 from pawjump.parameters import PRESETS, JumpParams, ParameterError
 from pawjump.robot import RobotSpec
-from pawjump.routines import Behaviour, Setting, behaviour, check_start_speed, split_values
+from pawjump.routines import (Behaviour, SecondJumpStart, Setting, behaviour, check_start_speed, second_jump_times_s,
+                              split_values)
 from pawjump.scene import Scene, box_scene, drop_scene, stairs_scene
 from pawjump.simulation import JumpResult, Scenario, robot_for_scenario, time_grid
 from pawjump.trace import C_PITCH, C_UP
@@ -51,19 +52,19 @@ def rolling_qvel(plant, start_speed_m_s: float) -> np.ndarray | None:
     return qvel
 
 
-def _setting(name, values, jump, spec, scene, scenario, start_speed_m_s, timing, duration_s):
+def _setting(name, values, jump, spec, scene, scenario, start_speed_m_s, timing, duration_s, second=None):
     b = behaviour(name)
     jump_values, own = split_values(b, values)
     params = (jump or PRESETS["optimized"]).replace(**jump_values) if b.uses_jump else None
     own = b.registry.validate(own, b.name)
     v0 = check_start_speed(b, start_speed_m_s)
-    probe = Setting(own, params, np.zeros(1), scenario.timestep_s, spec, scene, v0, timing)
+    probe = Setting(own, params, np.zeros(1), scenario.timestep_s, spec, scene, v0, timing, second)
     duration = b.default_duration_s(probe) if duration_s is None else float(duration_s)
     if not (0.1 <= duration <= 30.0):
         raise ParameterError(f"duration_s: must be in [0.1, 30] s, got {duration:g}")
     rolling = timing.rolling_s if timing is not None else 0.0
     t = time_grid(duration + rolling, scenario.timestep_s)
-    return b, Setting(own, params, t, scenario.timestep_s, spec, scene, v0, timing)
+    return b, Setting(own, params, t, scenario.timestep_s, spec, scene, v0, timing, second)
 
 
 def run_behaviour(name: str = "jump", values: Mapping[str, float] | None = None, *, jump: JumpParams | None = None,
@@ -132,12 +133,13 @@ def behaviour_run(name: str = "jump", values: Mapping[str, float] | None = None,
                   robot: RobotSpec | str | None = None, scene: Scene | None = None,
                   scenario: Scenario | None = None, start_speed_m_s: float = 0.0,
                   allow_body_contact: str = "none", timing: JumpTiming | None = None,
-                  duration_s: float | None = None) -> BehaviourRun:
-    """The `BehaviourRun` of `run_behaviour`'s arguments, checked (ParameterError as there), not yet run."""
+                  duration_s: float | None = None, second: SecondJumpStart | None = None) -> BehaviourRun:
+    """The `BehaviourRun` of `run_behaviour`'s arguments, checked (ParameterError as there), not yet run;
+    ``second``: where a second jump starts (the stairs jump; `second_jump_run` finds it)."""
     scenario = scenario or Scenario()
     scene = scene or Scene()
     spec = robot_for_scenario(robot, scenario)
-    b, setting = _setting(name, values or {}, jump, spec, scene, scenario, start_speed_m_s, timing, duration_s)
+    b, setting = _setting(name, values or {}, jump, spec, scene, scenario, start_speed_m_s, timing, duration_s, second)
     if allow_body_contact not in M.BODY_CONTACT_RULES:
         raise ParameterError(f"allow_body_contact: must be one of {', '.join(M.BODY_CONTACT_RULES)}, "
                              f"got {allow_body_contact!r}")
@@ -215,7 +217,29 @@ def timed_run(name: str, values: Mapping[str, float] | None, scene: Scene, *, ju
         rolling = (plan_rolling_s(name, values, scene.first_edge_m, resume_rolling_s=resume, **common)
                    if time_to_obstacle else 0.0)
         timing = JumpTiming(rolling_s=rolling, resume_rolling_s=resume)
-    return behaviour_run(name, values, scene=scene, timing=timing, duration_s=duration_s, **common)
+    run = behaviour_run(name, values, scene=scene, timing=timing, duration_s=duration_s, **common)
+    return second_jump_run(run, duration_s) if name == "stairs-jump" else run
+
+
+def second_jump_run(run: BehaviourRun, duration_s: float | None = None) -> BehaviourRun:
+    """The stairs jump with its second jump placed: ``run`` (without one) is simulated to find its first
+    landing (the rear wheels' touchdown after the takeoff) and the law's commands when the crouch for the
+    second jump begins; the returned run is the same behaviour with the second jump from there (identical
+    to ``run`` up to the crouch: the simulation is deterministic). Without a landing (a failed first jump)
+    ``run`` itself is returned."""
+    first = simulate_run(run)
+    landing = first.metrics.get("landing_time_s")
+    if landing is None or first.failed:
+        return run
+    t_crouch, _ = second_jump_times_s(run.setting, landing)
+    tr = first.trace
+    k = min(int(np.searchsorted(tr.time_s, t_crouch)), len(tr.time_s) - 1)
+    second = SecondJumpStart(landing, tr["hip_desired_rad"][k].copy(), tr["wheel_desired_rad_s"][k].copy())
+    s = run.setting
+    return behaviour_run(run.behaviour.name, dict(s.values), jump=s.jump, robot=run.robot, scene=run.scene,
+                         scenario=run.scenario, start_speed_m_s=s.start_speed_m_s,
+                         allow_body_contact=run.allow_body_contact, timing=s.timing, duration_s=duration_s,
+                         second=second)
 
 
 def preset_run(preset: BehaviourPreset, *, values: Mapping[str, float] | None = None,

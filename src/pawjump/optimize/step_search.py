@@ -27,7 +27,7 @@ from pawjump.optimize.cmaes import CMAES
 from pawjump.optimize.space import SearchSpace
 from pawjump.parameters import JUMP_PARAMETERS, PRESETS, ParameterError
 from pawjump.routines import behaviour
-from pawjump.scene import box_scene
+from pawjump.scene import box_scene, stairs_scene
 from pawjump.scene_run import simulate_run, timed_run
 
 
@@ -70,6 +70,20 @@ def start_values(path: str, names) -> dict[str, float]:
     return {k: float(v) for k, v in values.items()}
 
 
+def stairs_score(name: str, values: Mapping[str, float], steps: int, rise_m: float, tread_m: float,
+                 distance_m: float, robot, *, max_face_contact_s: float | None = 0.01) -> tuple[float, dict]:
+    """(score, metrics) of one candidate on ``steps`` stairs (rise, tread, first face distance, m):
+    steps_climbed + 1 if it ends on the last top (landed_on_step) with the face contact within the limit."""
+    try:
+        run = timed_run(name, values, stairs_scene(steps, rise_m, tread_m, distance_m), robot=robot)
+        result = simulate_run(run, keep_trace=False)
+    except (ParameterError, ValueError) as exc:
+        return 0.0, {"failure_reason": str(exc)}
+    m = result.metrics
+    clean = max_face_contact_s is None or m["wheel_off_face_contact_s"] <= max_face_contact_s
+    return float(m["steps_climbed"] or 0) + float(bool(m.get("landed_on_step")) and clean), m
+
+
 def main(argv: list[str] | None = None) -> dict:
     ap = argparse.ArgumentParser(prog="python -m pawjump.optimize.step_search", description=__doc__.splitlines()[0])
     ap.add_argument("--robot", default="paw-light-drive")
@@ -85,6 +99,10 @@ def main(argv: list[str] | None = None) -> dict:
                     help="s of wheel contact with the box's faces or edges a landing may have (negative: any)")
     ap.add_argument("--min-final-speed", type=float, default=None,
                     help="m/s the run must end rolling at for the two bonuses (default: any)")
+    ap.add_argument("--steps", type=int, default=0,
+                    help="stairs of this many steps (--height each, --tread deep) instead of one box; score "
+                         "steps_climbed + 1 for ending on the last top (stairs_score)")
+    ap.add_argument("--tread", type=float, default=1.0, help="stair tread, m (with --steps)")
     ap.add_argument("--start", default=None,
                     help="JSON file whose 'values' (a search's printed result) or top level start the search")
     args = ap.parse_args(argv)
@@ -98,9 +116,13 @@ def main(argv: list[str] | None = None) -> dict:
     best = (-math.inf, None, None)
     for g in range(args.generations):
         asked = opt.ask()
-        scored = [step_score(args.behaviour, x, args.height, args.distance, args.robot, max_face_contact_s=face,
-                             start_speed_m_s=args.start_speed, min_final_speed_m_s=args.min_final_speed)
-                  for x in asked]
+        if args.steps:
+            scored = [stairs_score(args.behaviour, x, args.steps, args.height, args.tread, args.distance, args.robot,
+                                   max_face_contact_s=face) for x in asked]
+        else:
+            scored = [step_score(args.behaviour, x, args.height, args.distance, args.robot, max_face_contact_s=face,
+                                 start_speed_m_s=args.start_speed, min_final_speed_m_s=args.min_final_speed)
+                      for x in asked]
         opt.tell(asked, [s for s, _ in scored])
         for x, (s, m) in zip(asked, scored):
             if s > best[0]:
@@ -108,7 +130,9 @@ def main(argv: list[str] | None = None) -> dict:
         print(json.dumps({"generation": g, "best_score": best[0], "scores": [round(s, 3) for s, _ in scored]}), flush=True)
     score, values, m = best
     sets = " ".join(f"--set {k}={v:.6g}" for k, v in values.items())
-    line = (f"pawjump simulate --robot {args.robot} --behaviour {args.behaviour} --obstacle-height {args.height} "
+    scene = (f"--steps {args.steps} --step-rise {args.height} --step-tread {args.tread}" if args.steps
+             else f"--obstacle-height {args.height}")
+    line = (f"pawjump simulate --robot {args.robot} --behaviour {args.behaviour} {scene} "
             f"--obstacle-distance {args.distance} --start-speed {args.start_speed:g} {sets} --json")
     out = {"score": score, "values": values, "command": line,
            **{k: m.get(k) for k in ("step_clearance_m", "obstacle_cleared", "landed_on_step", "steps_climbed",
