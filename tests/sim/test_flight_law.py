@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from pawjump.control import FLIGHT_LAW_BLOCKS, PROFILE_BLOCKS, flight_hip_angle
-from pawjump.flight_law import APPLIED, FP, apply_flight_law, law_armed, tracking_stop_constants
+from pawjump.flight_law import APPLIED, FP, REARM, apply_flight_law, law_armed, tracking_stop_constants
 from pawjump.kernel import P
 from pawjump.parameters import ParameterError
 from pawjump.routines import BEHAVIOURS, FLIGHT_LAW
@@ -147,3 +147,25 @@ def test_flight_law_registry_bounds_are_enforced():
     assert BEHAVIOURS["flight-law-jump"].registry is FLIGHT_LAW
     with pytest.raises(ParameterError, match="front_kp"):
         run_behaviour("flight-law-jump", {"front_kp": 9.0}, robot="paw-light-drive")
+
+
+def test_rearmed_law_arms_on_the_rear_wheels_own_airborne_time():
+    """REARM rows (a second jump) arm once both rear wheels have not touched for the delay, whatever the
+    stop machine's first takeoff says."""
+    sc = tracking_constants(0.5, 0.5, 0.02)
+    ss = initial_stop_state()
+    ss[SS.takeoff], ss[SS.landing] = 10, 60                     # the first jump, long over
+    prof = _law_profile(400, delay_s=0.03)
+    prof[:, FP.law_on:FP.law_on + 4] = REARM
+    qvel, xmat = _pitched_state(0.1, 0.0, 1.0)
+    for j in range(4):
+        ss[SS.last_touch_0 + j] = 299                           # every wheel touched at row 299
+    apply_flight_law(300, prof, qvel, xmat, 0, sc, ss, DT)
+    assert prof[300, FP.law_on] == REARM and prof[300, FP.hip_angle_rad] == 0.4
+    ss[SS.last_touch_0 + 2] = ss[SS.last_touch_0 + 3] = 300    # rear wheels last touched at row 300
+    ss[SS.last_touch_0] = ss[SS.last_touch_0 + 1] = 340        # (the front ones later: they do not count)
+    apply_flight_law(320, prof, qvel, xmat, 0, sc, ss, DT)      # 0.019 s airborne: not yet
+    assert prof[320, FP.law_on] == REARM
+    apply_flight_law(331, prof, qvel, xmat, 0, sc, ss, DT)      # 0.030 s: armed
+    assert prof[331, FP.law_on] == APPLIED
+    assert prof[331, FP.hip_angle_rad] == pytest.approx(0.1 + 1.0 * 0.1)
