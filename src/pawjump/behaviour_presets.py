@@ -34,6 +34,8 @@ class BehaviourPreset:
     values: Mapping[str, float] = field(default_factory=dict)
     jump: str = "optimized"
     start_speed_m_s: float = 0.0
+    rolls_on_m_s: float = 1.0        # the least speed (m/s) the claim says it ends rolling at
+    clean_landing: bool = False      # the claim: no wheel touches a face or edge for over 0.01 s
 
     @property
     def command(self) -> str:
@@ -68,6 +70,18 @@ BEHAVIOUR_PRESETS: dict[str, BehaviourPreset] = {p.name: p for p in (
                 "front_land_rad": -0.499944, "rear_land_rad": 0.66529, "land_speed_ratio": 1.00037,
                 "spin_s": 0.34661},
         start_speed_m_s=1.0),
+    BehaviourPreset(
+        "land150", "flight-law-jump", "paw-light-drive", "box", {"height_m": 0.15, "distance_m": 2.5},
+        "the five-phase jump with the flight law (hip feedback on pitch from the rear takeoff, wheel speed "
+        "matching), timed onto a 150 mm box 2.5 m ahead: all four wheels land on the top without touching "
+        "its face or edge for more than 0.01 s, upright, and it rolls on slowly (about 0.3 m/s at the end of "
+        "its run, 0.5 m/s after 3 s) (found by `python -m pawjump.optimize.step_search --behaviour "
+        "flight-law-jump --height 0.15 --distance 2.5 --population 10 --generations 15 --seed 1`)",
+        values={"delta_r1": 0.540642, "omega1": 31.837517, "t_f": 0.563405, "omega2": 70.567124, "t_r1": 0.652217,
+                "omega3": -8.351973, "t_w": 0.727748, "t_r2": 0.788405, "law_delay_s": 0.054976,
+                "front_law_rad": 0.444292, "rear_law_rad": -0.591928, "front_kp": 0.773903, "front_kd_s": 0.229024,
+                "rear_kp": 1.254467, "rear_kd_s": 0.066969, "wheel_match": 0.575434},
+        rolls_on_m_s=0.2, clean_landing=True),
 )}
 
 

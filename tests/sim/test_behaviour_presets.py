@@ -46,10 +46,15 @@ def test_preset_does_what_it_claims(ran):
     elif preset.scene_kind == "box":                   # onto the box's top, upright, rolling
         assert m["obstacle_cleared"] is True and m["landed_on_step"] is True
         assert m["rolling_s"] > 0                      # timed from the distance
-        _upright_and_rolling_at_the_end(result, 1.0)
+        _upright_and_rolling_at_the_end(result, preset.rolls_on_m_s)
+        if preset.clean_landing:                       # over the edge, not over the corner
+            assert m["wheel_off_face_contact_s"] <= 0.01
+    elif preset.scene_kind == "stairs":                # up the steps, the last climbed, rolling on it
+        assert m["steps_climbed"] == preset.scene_args["steps"] and m["landed_on_step"] is True
+        _upright_and_rolling_at_the_end(result, preset.rolls_on_m_s)
     else:                                              # open ground: a jump, landed upright, rolling on
         assert result.jump_height_m > 0.1
-        _upright_and_rolling_at_the_end(result, 1.0)
+        _upright_and_rolling_at_the_end(result, preset.rolls_on_m_s)
 
 
 @pytest.mark.parametrize("start_speed_m_s", [0.0, 0.5])
