@@ -16,6 +16,7 @@ from pawjump.scene_run import behaviour_run, run_behaviour, simulate_run
 from pawjump.stoprule import RUNNING, SC, SS, initial_stop_state, stop_update, tracking_constants
 
 DT = 0.001
+LAND150_ROLLING_S = 0.7837   # land150 planned rolling (docs/capability.md)
 
 
 def test_law_is_offset_plus_pd_on_pitch_clipped():
@@ -169,3 +170,37 @@ def test_rearmed_law_arms_on_the_rear_wheels_own_airborne_time():
     apply_flight_law(331, prof, qvel, xmat, 0, sc, ss, DT)      # 0.030 s: armed
     assert prof[331, FP.law_on] == APPLIED
     assert prof[331, FP.hip_angle_rad] == pytest.approx(0.1 + 1.0 * 0.1)
+
+
+def test_stairs_jump_places_its_second_jump_after_the_first_landing():
+    """The stairs jump: without a known landing it is the flight-law jump; timed on stairs, its second run
+    is the first one (step for step) up to the crouch for the second jump, which starts jump2_roll_s -
+    crouch2_s after the first landing, and its second flight's law rows are re-armed (REARM)."""
+    from pawjump.routines import second_jump_times_s
+    from pawjump.scene import stairs_scene
+    from pawjump.scene_run import second_jump_run
+
+    alone = behaviour_run("stairs-jump", robot="paw-light-drive")
+    as_flight_law = BEHAVIOURS["flight-law-jump"].profile(alone.setting)
+    for name in PROFILE_BLOCKS:
+        assert np.array_equal(getattr(alone.profile, name), getattr(as_flight_law, name)), name
+    from pawjump.behaviour_presets import BEHAVIOUR_PRESETS
+    from pawjump.behaviours import JumpTiming
+    values = {**BEHAVIOUR_PRESETS["land150"].values, "jump2_roll_s": 0.5}    # a first jump that lands
+    first = behaviour_run("stairs-jump", values, robot="paw-light-drive", scene=stairs_scene(2, 0.15, 1.5, 2.5),
+                          timing=JumpTiming(rolling_s=LAND150_ROLLING_S))
+    plain = simulate_run(first)
+    landing = plain.metrics["landing_time_s"]
+    assert landing is not None
+    run = second_jump_run(first)
+    assert run.setting.second is not None and run.setting.second.landing_s == landing
+    t_crouch, t2 = second_jump_times_s(run.setting, landing)
+    assert t2 - t_crouch == pytest.approx(run.setting.values["crouch2_s"])
+    t = run.profile.time_s
+    k = int(np.searchsorted(t, t_crouch))
+    law_on = run.profile.law_on
+    assert (law_on[k:int(np.searchsorted(t, t2))] == 0).all()
+    assert (law_on[-1] == REARM).all()
+    second = simulate_run(run)
+    n = min(k, len(plain.trace.time_s))
+    assert np.array_equal(second.trace.data[:n], plain.trace.data[:n])
