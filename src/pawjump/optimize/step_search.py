@@ -129,7 +129,7 @@ def main(argv: list[str] | None = None) -> dict:
                 best = (s, dict(x), m)
         print(json.dumps({"generation": g, "best_score": best[0], "scores": [round(s, 3) for s, _ in scored]}), flush=True)
     score, values, m = best
-    sets = " ".join(f"--set {k}={v:.6g}" for k, v in values.items())
+    sets = " ".join(f"--set {k}={v!r}" for k, v in values.items())   # full precision: runs can be that sensitive
     scene = (f"--steps {args.steps} --step-rise {args.height} --step-tread {args.tread}" if args.steps
              else f"--obstacle-height {args.height}")
     line = (f"pawjump simulate --robot {args.robot} --behaviour {args.behaviour} {scene} "
