@@ -204,3 +204,19 @@ def test_stairs_jump_places_its_second_jump_after_the_first_landing():
     second = simulate_run(run)
     n = min(k, len(plain.trace.time_s))
     assert np.array_equal(second.trace.data[:n], plain.trace.data[:n])
+
+
+def test_step_search_starts_from_a_printed_result(tmp_path):
+    """--start reads a search's printed JSON (its values) or a plain mapping; a name not searched is a
+    one-line error naming it."""
+    import json
+
+    from pawjump.optimize.step_search import search_space, start_values
+    names = search_space("flight-law-jump").names
+    printed = tmp_path / "best.json"
+    printed.write_text(json.dumps({"score": 3.0, "values": {"t_w": 0.7, "front_kp": 0.5}}))
+    assert start_values(str(printed), names) == {"t_w": 0.7, "front_kp": 0.5}
+    plain = tmp_path / "plain.json"
+    plain.write_text(json.dumps({"swing_s": 0.1}))
+    with pytest.raises(ParameterError, match="start: 'swing_s' is not a searched parameter"):
+        start_values(str(plain), names)

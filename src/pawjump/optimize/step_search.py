@@ -41,11 +41,12 @@ def search_space(name: str) -> SearchSpace:
 
 def step_score(name: str, values: Mapping[str, float], height_m: float, distance_m: float, robot, *,
                max_face_contact_s: float | None = 0.01, start_speed_m_s: float = 0.0,
-               min_final_speed_m_s: float | None = None) -> tuple[float, dict]:
+               min_final_speed_m_s: float | None = None, duration_s: float | None = None) -> tuple[float, dict]:
     """(score, metrics) of one candidate on a box ``height_m`` high, ``distance_m`` ahead, from a rolling
     start at ``start_speed_m_s`` (m/s; behaviours that may start rolling) (module docstring)."""
     try:
-        run = timed_run(name, values, box_scene(height_m, distance_m), robot=robot, start_speed_m_s=start_speed_m_s)
+        run = timed_run(name, values, box_scene(height_m, distance_m), robot=robot, start_speed_m_s=start_speed_m_s,
+                        duration_s=duration_s)
         result = simulate_run(run, keep_trace=False)
     except (ParameterError, ValueError) as exc:
         return 0.0, {"failure_reason": str(exc)}
@@ -71,11 +72,13 @@ def start_values(path: str, names) -> dict[str, float]:
 
 
 def stairs_score(name: str, values: Mapping[str, float], steps: int, rise_m: float, tread_m: float,
-                 distance_m: float, robot, *, max_face_contact_s: float | None = 0.01) -> tuple[float, dict]:
+                 distance_m: float, robot, *, max_face_contact_s: float | None = 0.01,
+                 duration_s: float | None = None) -> tuple[float, dict]:
     """(score, metrics) of one candidate on ``steps`` stairs (rise, tread, first face distance, m):
     steps_climbed + 1 if it ends on the last top (landed_on_step) with the face contact within the limit."""
     try:
-        run = timed_run(name, values, stairs_scene(steps, rise_m, tread_m, distance_m), robot=robot)
+        run = timed_run(name, values, stairs_scene(steps, rise_m, tread_m, distance_m), robot=robot,
+                        duration_s=duration_s)
         result = simulate_run(run, keep_trace=False)
     except (ParameterError, ValueError) as exc:
         return 0.0, {"failure_reason": str(exc)}
@@ -102,6 +105,8 @@ def main(argv: list[str] | None = None) -> dict:
     ap.add_argument("--steps", type=int, default=0,
                     help="stairs of this many steps (--height each, --tread deep) instead of one box; score "
                          "steps_climbed + 1 for ending on the last top (stairs_score)")
+    ap.add_argument("--duration", type=float, default=None,
+                    help="s simulated after any rolling (default: the behaviour's, t_r2 + 1.2 s for the jumps)")
     ap.add_argument("--tread", type=float, default=1.0, help="stair tread, m (with --steps)")
     ap.add_argument("--start", default=None,
                     help="JSON file whose 'values' (a search's printed result) or top level start the search")
@@ -118,10 +123,11 @@ def main(argv: list[str] | None = None) -> dict:
         asked = opt.ask()
         if args.steps:
             scored = [stairs_score(args.behaviour, x, args.steps, args.height, args.tread, args.distance, args.robot,
-                                   max_face_contact_s=face) for x in asked]
+                                   max_face_contact_s=face, duration_s=args.duration) for x in asked]
         else:
             scored = [step_score(args.behaviour, x, args.height, args.distance, args.robot, max_face_contact_s=face,
-                                 start_speed_m_s=args.start_speed, min_final_speed_m_s=args.min_final_speed)
+                                 start_speed_m_s=args.start_speed, min_final_speed_m_s=args.min_final_speed,
+                                 duration_s=args.duration)
                       for x in asked]
         opt.tell(asked, [s for s, _ in scored])
         for x, (s, m) in zip(asked, scored):
@@ -133,7 +139,8 @@ def main(argv: list[str] | None = None) -> dict:
     scene = (f"--steps {args.steps} --step-rise {args.height} --step-tread {args.tread}" if args.steps
              else f"--obstacle-height {args.height}")
     line = (f"pawjump simulate --robot {args.robot} --behaviour {args.behaviour} {scene} "
-            f"--obstacle-distance {args.distance} --start-speed {args.start_speed:g} {sets} --json")
+            f"--obstacle-distance {args.distance} --start-speed {args.start_speed:g} {sets}"
+            + (f" --duration {args.duration:g}" if args.duration else "") + " --json")
     out = {"score": score, "values": values, "command": line,
            **{k: m.get(k) for k in ("step_clearance_m", "obstacle_cleared", "landed_on_step", "steps_climbed",
                                     "final_speed_m_s", "max_landing_impact_n", "wheel_off_face_contact_s",
