@@ -9,7 +9,8 @@ from pawjump.jit import njit
 
 
 FLIGHT_LAW_BLOCKS: tuple[str, ...] = ("law_on", "law_delay_s", "law_angle_rad", "law_kp", "law_kd_s", "law_min_rad",
-                                      "law_max_rad", "law_wheel_per_m", "law_roll_rad_s", "law_roll_accel_rad_s2")
+                                      "law_max_rad", "law_wheel_per_m", "law_roll_rad_s", "law_roll_accel_rad_s2",
+                                      "law_ground_blend", "law_ground_angle_rad", "law_ground_kp", "law_ground_kd_s")
 """The flight law's columns of a `Profile` (four per name, LEGS order; `pawjump.flight_law`)."""
 
 
@@ -84,6 +85,10 @@ class Profile:
     law_wheel_per_m: np.ndarray | None = None
     law_roll_rad_s: np.ndarray | None = None
     law_roll_accel_rad_s2: np.ndarray | None = None
+    law_ground_blend: np.ndarray | None = None
+    law_ground_angle_rad: np.ndarray | None = None
+    law_ground_kp: np.ndarray | None = None
+    law_ground_kd_s: np.ndarray | None = None
 
     @property
     def uses_flight_law(self) -> bool:
@@ -91,7 +96,7 @@ class Profile:
         return self.law_on is not None and bool(np.any(self.law_on > 0.5))
 
     def packed(self) -> np.ndarray:
-        """(n_steps, 64): the four-leg blocks of PROFILE_BLOCKS side by side, as floats, for the kernel (the
+        """(n_steps, 80): the four-leg blocks of PROFILE_BLOCKS side by side, as floats, for the kernel (the
         flight law's blocks zero where not given)."""
         zeros = np.zeros_like(self.hip_angle_rad, dtype=float)
         return np.ascontiguousarray(np.hstack([

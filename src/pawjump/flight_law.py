@@ -11,7 +11,9 @@ is commanded to
 ``law_min_rad``, ``law_max_rad``: `pawjump.control.flight_hip_angle`), at zero desired rate, and, where
 ``law_wheel_per_m`` is not zero, its wheel is commanded to the body's forward speed times it (1 / r:
 wheel speed matching, the tyres touching down at the ground speed) until the landing; after it the wheel
-speed ramps from there to ``law_roll_rad_s`` at ``law_roll_accel_rad_s2`` (rolling on; 0: held). The
+speed ramps from there to ``law_roll_rad_s`` at ``law_roll_accel_rad_s2`` (rolling on; 0: held), and
+the law's angle and gains become ``law_ground_blend`` of the way to the ground ones (``law_ground_angle_rad``,
+``law_ground_kp``, ``law_ground_kd_s``; blend 0: the flight law throughout). The
 desired wheel angle restarts from the actual one on the law's first step and integrates the speed. Once on, the law stays on for the rest of the run.
 
 The law writes the rows it commands into the packed profile in place (the kernel reads them next, the log
@@ -77,15 +79,19 @@ def apply_flight_law(k, prof, qvel, xmat, root, sc, ss, dt):
         if not (was or armed):
             continue
         prof[k, FP.law_on + j] = APPLIED
+        down = was and (ss[SS.landing] >= 0.0 if mode < 2.5 else not rear_airborne_armed(k, sc, ss, 0.0, dt))
+        b = prof[k, FP.law_ground_blend + j] if down else 0.0   # on the ground: blended to the ground gains
         prof[k, FP.hip_angle_rad + j] = flight_hip_angle(
-            pitch, rate, prof[k, FP.law_angle_rad + j], prof[k, FP.law_kp + j], prof[k, FP.law_kd_s + j],
+            pitch, rate, (1 - b) * prof[k, FP.law_angle_rad + j] + b * prof[k, FP.law_ground_angle_rad + j],
+            (1 - b) * prof[k, FP.law_kp + j] + b * prof[k, FP.law_ground_kp + j],
+            (1 - b) * prof[k, FP.law_kd_s + j] + b * prof[k, FP.law_ground_kd_s + j],
             prof[k, FP.law_min_rad + j], prof[k, FP.law_max_rad + j])
         prof[k, FP.hip_rate_rad_s + j] = 0.0
         per_m = prof[k, FP.law_wheel_per_m + j]
         if per_m != 0.0:
             # matched until the landing (matching on the ground would feed the wheels' own push back), then
             # ramped to the roll-on speed
-            if was and (ss[SS.landing] >= 0.0 if mode < 2.5 else not rear_airborne_armed(k, sc, ss, 0.0, dt)):
+            if down:
                 last = prof[k - 1, FP.wheel_speed_rad_s + j]
                 step = prof[k, FP.law_roll_accel_rad_s2 + j] * dt
                 speed = last + min(max(prof[k, FP.law_roll_rad_s + j] - last, -step), step)

@@ -141,6 +141,14 @@ FLIGHT_LAW = Registry((
                        "roll_on_accel", 0.0, 1.5, 1.0),
     BehaviourParameter("roll_on_accel_rad_s2", "rad/s^2", "wheel acceleration from the matched speed to the "
                        "roll-on speed after the landing (0: the matched speed is held)", 0.0, 200.0, 0.0),
+    BehaviourParameter("ground_blend", "1", "after the landing the law's angles and gains move this share of the "
+                       "way to the ground ones below (0: the flight law throughout)", 0.0, 1.0, 0.0),
+    BehaviourParameter("front_ground_rad", "rad", "front hip angle the ground law holds at zero pitch", -1.2, 0.6, 0.0),
+    BehaviourParameter("rear_ground_rad", "rad", "rear hip angle the ground law holds at zero pitch", -0.6, 1.2, 0.087),
+    BehaviourParameter("front_ground_kp", "1", "ground law: front hip angle per rad of pitch", -3.0, 3.0, 0.0),
+    BehaviourParameter("rear_ground_kp", "1", "ground law: rear hip angle per rad of pitch", -3.0, 3.0, 0.0),
+    BehaviourParameter("ground_kd_s", "s", "ground law: hip angle per rad/s of pitch rate (both pairs)",
+                       -0.3, 0.3, 0.0),
 ))
 
 
@@ -261,7 +269,11 @@ def flight_law_columns(s: Setting, on_from_s: float) -> dict[str, np.ndarray]:
                 law_max_rad=per_leg(FRONT_HIP_RANGE_RAD[1], REAR_HIP_RANGE_RAD[1]),
                 law_wheel_per_m=per_leg(*[v["wheel_match"] / s.robot.wheel_radius_m] * 2),
                 law_roll_rad_s=per_leg(*[v["roll_on_ratio"] * s.jump.omega1] * 2),
-                law_roll_accel_rad_s2=per_leg(*[v["roll_on_accel_rad_s2"]] * 2))
+                law_roll_accel_rad_s2=per_leg(*[v["roll_on_accel_rad_s2"]] * 2),
+                law_ground_blend=per_leg(*[v["ground_blend"]] * 2),
+                law_ground_angle_rad=per_leg(v["front_ground_rad"], v["rear_ground_rad"]),
+                law_ground_kp=per_leg(v["front_ground_kp"], v["rear_ground_kp"]),
+                law_ground_kd_s=per_leg(*[v["ground_kd_s"]] * 2))
 
 
 def _flight_law_jump(s: Setting) -> Profile:
