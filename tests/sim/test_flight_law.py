@@ -220,3 +220,20 @@ def test_step_search_starts_from_a_printed_result(tmp_path):
     plain.write_text(json.dumps({"swing_s": 0.1}))
     with pytest.raises(ParameterError, match="start: 'swing_s' is not a searched parameter"):
         start_values(str(plain), names)
+
+
+def test_after_the_landing_the_law_blends_to_its_ground_gains():
+    sc = tracking_constants(0.5, 0.5, 0.02)
+    ss = initial_stop_state()
+    prof = _law_profile(100, delay_s=0.0)
+    prof[:, FP.law_ground_blend:FP.law_ground_blend + 4] = 0.5
+    prof[:, FP.law_ground_angle_rad:FP.law_ground_angle_rad + 4] = 0.3
+    prof[:, FP.law_ground_kp:FP.law_ground_kp + 4] = 2.0
+    prof[:, FP.law_ground_kd_s:FP.law_ground_kd_s + 4] = 0.0
+    qvel, xmat = _pitched_state(0.1, 1.0, 1.0)
+    ss[SS.rear_start] = 10
+    apply_flight_law(40, prof, qvel, xmat, 0, sc, ss, DT)          # in flight: the flight gains
+    assert prof[40, FP.hip_angle_rad] == pytest.approx(0.1 + 0.1 + 0.1)
+    ss[SS.takeoff], ss[SS.landing] = 10, 41
+    apply_flight_law(41, prof, qvel, xmat, 0, sc, ss, DT)          # landed: half way to the ground gains
+    assert prof[41, FP.hip_angle_rad] == pytest.approx(0.2 + 1.5 * 0.1 + 0.05 * 1.0)
