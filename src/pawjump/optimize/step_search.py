@@ -31,12 +31,16 @@ from pawjump.scene import box_scene, stairs_scene
 from pawjump.scene_run import simulate_run, timed_run
 
 
-def search_space(name: str) -> SearchSpace:
-    """The eight jump parameters (Table 5.4 bounds) where the behaviour takes them, and its own registry."""
+def search_space(name: str, frozen: tuple[str, ...] = ()) -> SearchSpace:
+    """The eight jump parameters (Table 5.4 bounds) where the behaviour takes them, and its own registry,
+    less the ``frozen`` names (held at their nominal values; ParameterError for a name it does not have)."""
     b = behaviour(name)
     triples = [(p.name, p.lower, p.upper) for p in JUMP_PARAMETERS] if b.uses_jump else []
     triples += [(p.name, p.lower, p.upper) for p in b.registry.parameters]
-    return SearchSpace.from_triples(triples)
+    unknown = [n for n in frozen if n not in {t[0] for t in triples}]
+    if unknown:
+        raise ParameterError(f"freeze: {unknown[0]!r} is not a parameter of behaviour {name!r}")
+    return SearchSpace.from_triples([t for t in triples if t[0] not in frozen])
 
 
 def step_score(name: str, values: Mapping[str, float], height_m: float, distance_m: float, robot, *,
@@ -108,15 +112,20 @@ def main(argv: list[str] | None = None) -> dict:
     ap.add_argument("--duration", type=float, default=None,
                     help="s simulated after any rolling (default: the behaviour's, t_r2 + 1.2 s for the jumps)")
     ap.add_argument("--tread", type=float, default=1.0, help="stair tread, m (with --steps)")
+    ap.add_argument("--freeze", default="",
+                    help="comma-separated parameters held at their nominal values, not searched (e.g. to rerun a "
+                         "search made before a registry grew)")
     ap.add_argument("--start", default=None,
                     help="JSON file whose 'values' (a search's printed result) or top level start the search")
     args = ap.parse_args(argv)
     face = None if args.max_face_contact < 0 else args.max_face_contact
     b = behaviour(args.behaviour)
-    space = search_space(args.behaviour)
+    frozen = tuple(n for n in args.freeze.split(",") if n)
+    space = search_space(args.behaviour, frozen)
     start = {**(PRESETS["optimized"].as_dict() if b.uses_jump else {}), **b.registry.nominal()}
     if args.start is not None:
-        start.update(start_values(args.start, space.names))
+        start.update(start_values(args.start, search_space(args.behaviour).names))
+    start = {k: v for k, v in start.items() if k in space.names}
     opt = CMAES(space, population=args.population, seed=args.seed, start=start, sigma0=args.sigma0)
     best = (-math.inf, None, None)
     for g in range(args.generations):
