@@ -76,7 +76,8 @@ BEHAVIOUR_PRESETS: dict[str, BehaviourPreset] = {p.name: p for p in (
         "matching), timed onto a 150 mm box 2.5 m ahead: all four wheels land on the top without touching "
         "its face or edge for more than 0.01 s, upright, and it rolls on slowly (about 0.3 m/s at the end of "
         "its run, 0.5 m/s after 3 s) (found by `python -m pawjump.optimize.step_search --behaviour "
-        "flight-law-jump --height 0.15 --distance 2.5 --population 10 --generations 15 --seed 1`)",
+        "flight-law-jump --height 0.15 --distance 2.5 --population 10 --generations 15 --seed 1 --freeze ...`, "
+        "docs/capability.md)",
         values={"delta_r1": 0.540642, "omega1": 31.837517, "t_f": 0.563405, "omega2": 70.567124, "t_r1": 0.652217,
                 "omega3": -8.351973, "t_w": 0.727748, "t_r2": 0.788405, "law_delay_s": 0.054976,
                 "front_law_rad": 0.444292, "rear_law_rad": -0.591928, "front_kp": 0.773903, "front_kd_s": 0.229024,
