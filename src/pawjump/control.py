@@ -8,6 +8,12 @@ import numpy as np
 from pawjump.jit import njit
 
 
+FLIGHT_LAW_BLOCKS: tuple[str, ...] = ("law_on", "law_delay_s", "law_angle_rad", "law_kp", "law_kd_s", "law_min_rad",
+                                      "law_max_rad", "law_wheel_per_m", "law_roll_rad_s", "law_roll_accel_rad_s2",
+                                      "law_ground_blend", "law_ground_angle_rad", "law_ground_kp", "law_ground_kd_s")
+"""The flight law's columns of a `Profile` (four per name, LEGS order; `pawjump.flight_law`)."""
+
+
 @njit(cache=True)
 def pid_torque(angle: float, rate: float, desired_angle: float, desired_rate: float, integral: float,
                kp: float, kd: float, ki: float, integral_limit: float, dt_s: float):
@@ -108,15 +114,48 @@ class Profile:
     wheel_speed_rad_s: np.ndarray
     wheel_enabled: np.ndarray
     wheel_reanchor: np.ndarray
+    # the flight and landing feedback law (`pawjump.flight_law`); None: off (zeros)
+    law_on: np.ndarray | None = None
+    law_delay_s: np.ndarray | None = None
+    law_angle_rad: np.ndarray | None = None
+    law_kp: np.ndarray | None = None
+    law_kd_s: np.ndarray | None = None
+    law_min_rad: np.ndarray | None = None
+    law_max_rad: np.ndarray | None = None
+    law_wheel_per_m: np.ndarray | None = None
+    law_roll_rad_s: np.ndarray | None = None
+    law_roll_accel_rad_s2: np.ndarray | None = None
+    law_ground_blend: np.ndarray | None = None
+    law_ground_angle_rad: np.ndarray | None = None
+    law_ground_kp: np.ndarray | None = None
+    law_ground_kd_s: np.ndarray | None = None
+
+    @property
+    def uses_flight_law(self) -> bool:
+        """True where some leg has the feedback law switched on at some step."""
+        return self.law_on is not None and bool(np.any(self.law_on > 0.5))
 
     def packed(self) -> np.ndarray:
-        """(n_steps, 24): the four-leg blocks of PROFILE_BLOCKS side by side, as floats, for the kernel."""
-        blocks = tuple(np.ascontiguousarray(getattr(self, name), dtype=np.float64) for name in PROFILE_BLOCKS)
+        """(n_steps, 4 x len(PROFILE_BLOCKS)): the four-leg blocks of PROFILE_BLOCKS side by side, as floats, for
+        the kernel (the flight law's blocks zero where not given)."""
+        shape = np.shape(self.hip_angle_rad)
+        blocks = tuple(_packed_block(getattr(self, name), shape, name.startswith("law_")) for name in PROFILE_BLOCKS)
         if any(b.shape != blocks[0].shape or b.ndim != 2 for b in blocks):
             return np.ascontiguousarray(np.hstack(blocks))   # unusual shapes: numpy's own rules and errors
         out = np.empty((blocks[0].shape[0], sum(b.shape[1] for b in blocks)))
         _interleave(out, blocks)
         return out
+
+
+def _packed_block(value, shape: tuple, optional: bool) -> np.ndarray:
+    """One block for ``Profile.packed``: zeros for an absent optional block (the flight law's, which may
+    also be given per leg and broadcast over the steps), else the block as contiguous floats."""
+    if value is None:
+        return np.zeros(shape)
+    if optional and np.shape(value) != shape:
+        return np.array(np.broadcast_to(value, shape), dtype=np.float64)   # a writable copy: one numba type
+    block = np.ascontiguousarray(value, dtype=np.float64)
+    return block if block.flags.writeable else block.copy()   # numba types read-only arrays apart
 
 
 @njit(cache=True, nogil=True)
@@ -133,8 +172,16 @@ def _interleave(out, blocks):
 
 
 PROFILE_BLOCKS: tuple[str, ...] = ("hip_angle_rad", "hip_rate_rad_s", "wheel_angle_rad", "wheel_speed_rad_s",
-                                   "wheel_enabled", "wheel_reanchor")
+                                   "wheel_enabled", "wheel_reanchor", *FLIGHT_LAW_BLOCKS)
 """The column order of ``Profile.packed``: four columns (LEGS order) per name."""
+
+
+@njit(cache=True)
+def flight_hip_angle(pitch_rad: float, pitch_rate_rad_s: float, angle_rad: float, kp: float, kd_s: float,
+                     lower_rad: float, upper_rad: float) -> float:
+    """The flight law's desired hip angle (rad): angle + kp pitch + kd pitch rate, clipped to
+    [lower, upper] (pitch nose up positive, rad; its rate rad/s; kd in s)."""
+    return min(max(angle_rad + kp * pitch_rad + kd_s * pitch_rate_rad_s, lower_rad), upper_rad)
 
 
 def segment_starts(time_s: np.ndarray, switch_times_s) -> np.ndarray:

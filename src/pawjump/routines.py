@@ -124,6 +124,53 @@ STEP_DOWN = Registry((
 ))
 
 
+FRONT_HIP_RANGE_RAD = (-1.2, 0.6)   # the hip angles the flight law may command (the other registries' range)
+REAR_HIP_RANGE_RAD = (-0.6, 1.2)
+FLIGHT_LAW = Registry((
+    BehaviourParameter("law_delay_s", "s", "time after the rear wheels leave the ground at which the law takes "
+                       "over the hips (at least the minimum flight, 0.02 s)", 0.0, 0.4, 0.02),
+    BehaviourParameter("front_law_rad", "rad", "front hip angle a_front the law holds at zero pitch", -1.2, 0.6, 0.0),
+    BehaviourParameter("rear_law_rad", "rad", "rear hip angle a_rear the law holds at zero pitch", -0.6, 1.2, 0.087),
+    BehaviourParameter("front_kp", "1", "front hip angle per rad of pitch (nose up positive)", -3.0, 3.0, 0.0),
+    BehaviourParameter("front_kd_s", "s", "front hip angle per rad/s of pitch rate", -0.3, 0.3, 0.0),
+    BehaviourParameter("rear_kp", "1", "rear hip angle per rad of pitch", -3.0, 3.0, 0.0),
+    BehaviourParameter("rear_kd_s", "s", "rear hip angle per rad/s of pitch rate", -0.3, 0.3, 0.0),
+    BehaviourParameter("wheel_match", "1", "wheel surface speed / body forward speed under the law (wheel speed "
+                       "matching; 0: the wheels keep the jump's profile)", 0.0, 1.5, 1.0),
+    BehaviourParameter("roll_on_ratio", "1", "wheel speed after the landing / omega1 (rolling on), reached at "
+                       "roll_on_accel", 0.0, 1.5, 1.0),
+    BehaviourParameter("roll_on_accel_rad_s2", "rad/s^2", "wheel acceleration from the matched speed to the "
+                       "roll-on speed after the landing (0: the matched speed is held)", 0.0, 200.0, 0.0),
+    BehaviourParameter("ground_blend", "1", "after the landing the law's angles and gains move this share of the "
+                       "way to the ground ones below (0: the flight law throughout)", 0.0, 1.0, 0.0),
+    BehaviourParameter("front_ground_rad", "rad", "front hip angle the ground law holds at zero pitch", -1.2, 0.6, 0.0),
+    BehaviourParameter("rear_ground_rad", "rad", "rear hip angle the ground law holds at zero pitch", -0.6, 1.2, 0.087),
+    BehaviourParameter("front_ground_kp", "1", "ground law: front hip angle per rad of pitch", -3.0, 3.0, 0.0),
+    BehaviourParameter("rear_ground_kp", "1", "ground law: rear hip angle per rad of pitch", -3.0, 3.0, 0.0),
+    BehaviourParameter("ground_kd_s", "s", "ground law: hip angle per rad/s of pitch rate (both pairs)",
+                       -0.3, 0.3, 0.0),
+))
+
+
+SECOND_JUMP = Registry((
+    BehaviourParameter("jump2_roll_s", "s", "rolling time from the first landing to the second jump's thrust "
+                       "(its tau)", 0.2, 3.0, 0.8),
+    BehaviourParameter("crouch2_s", "s", "time to move from the law's angles to the crouch before the second "
+                       "jump (the wheels change to omega1 meanwhile)", 0.05, 0.6, 0.25),
+))
+
+
+@dataclass(frozen=True)
+class SecondJumpStart:
+    """Where a second jump starts from, read off a first run of the same behaviour (identical up to there):
+    the first landing (s), and the desired hip angles (rad) and wheel speeds (rad/s) the flight law
+    commanded when the crouch for the second jump begins ((4,), LEGS order)."""
+
+    landing_s: float
+    hip_rad: np.ndarray
+    wheel_rad_s: np.ndarray
+
+
 @dataclass(frozen=True)
 class Setting:
     """Everything a behaviour's profile is built from: its own parameters (``values``), the eight jump
@@ -138,6 +185,7 @@ class Setting:
     scene: Scene
     start_speed_m_s: float = 0.0
     timing: JumpTiming | None = None
+    second: SecondJumpStart | None = None
 
 
 @dataclass(frozen=True)
@@ -203,6 +251,79 @@ def _landing(s: Setting, base: Profile) -> Profile:
 
 def _landing_jump(s: Setting) -> Profile:
     return _landing(s, running_jump_profile(s.jump, s.time_s, s.dt_s, JumpTiming(rolling_s=_jump_timing(s).rolling_s)))
+
+
+def flight_law_columns(s: Setting, on_from_s: float) -> dict[str, np.ndarray]:
+    """The `Profile` columns (`pawjump.control.FLIGHT_LAW_BLOCKS`, (n, 4)) of the flight law with the
+    setting's FLIGHT_LAW values, on from ``on_from_s`` (s) for every leg (`pawjump.flight_law`)."""
+    v, n = s.values, len(s.time_s)
+
+    def per_leg(front: float, rear: float) -> np.ndarray:
+        return np.broadcast_to(np.where(FRONT, front, rear), (n, 4)).copy()
+
+    on = np.repeat((s.time_s >= on_from_s)[:, None], 4, axis=1).astype(float)
+    return dict(law_on=on, law_delay_s=per_leg(v["law_delay_s"], v["law_delay_s"]),
+                law_angle_rad=per_leg(v["front_law_rad"], v["rear_law_rad"]),
+                law_kp=per_leg(v["front_kp"], v["rear_kp"]), law_kd_s=per_leg(v["front_kd_s"], v["rear_kd_s"]),
+                law_min_rad=per_leg(FRONT_HIP_RANGE_RAD[0], REAR_HIP_RANGE_RAD[0]),
+                law_max_rad=per_leg(FRONT_HIP_RANGE_RAD[1], REAR_HIP_RANGE_RAD[1]),
+                law_wheel_per_m=per_leg(*[v["wheel_match"] / s.robot.wheel_radius_m] * 2),
+                law_roll_rad_s=per_leg(*[v["roll_on_ratio"] * s.jump.omega1] * 2),
+                law_roll_accel_rad_s2=per_leg(*[v["roll_on_accel_rad_s2"]] * 2),
+                law_ground_blend=per_leg(*[v["ground_blend"]] * 2),
+                law_ground_angle_rad=per_leg(v["front_ground_rad"], v["rear_ground_rad"]),
+                law_ground_kp=per_leg(v["front_ground_kp"], v["rear_ground_kp"]),
+                law_ground_kd_s=per_leg(*[v["ground_kd_s"]] * 2))
+
+
+def _flight_law_jump(s: Setting) -> Profile:
+    """The five-phase jump; the flight law armed from the end of the rear rotation (t_r2, after any rolling)."""
+    rolling = _jump_timing(s).rolling_s
+    base = running_jump_profile(s.jump, s.time_s, s.dt_s, JumpTiming(rolling_s=rolling))
+    return replace(base, **flight_law_columns(s, s.jump.t_r2 + rolling))
+
+
+def second_jump_times_s(s: Setting, landing_s: float) -> tuple[float, float]:
+    """(start of the crouch, the second jump's tau) of the stairs jump, s, from the first landing."""
+    t2 = landing_s + s.values["jump2_roll_s"]
+    return t2 - s.values["crouch2_s"], t2
+
+
+def _stairs_jump(s: Setting) -> Profile:
+    """The flight-law jump; with ``s.second`` (the first landing, from a first run) a second one: from the
+    crouch's start the law hands the hips back (a ramp from its last angles to the crouch) and the wheels
+    (a ramp to omega1), then the five-phase jump from its tau on, its flight law re-armed on the rear
+    wheels' own takeoff (`pawjump.flight_law.REARM`)."""
+    first = _flight_law_jump(s)
+    if s.second is None:
+        return first
+    p, t, tau = s.jump, s.time_s, ACCELERATION_TIME_S
+    t_crouch, t2 = second_jump_times_s(s, s.second.landing_s)
+    base = running_jump_profile(p, t - (t2 - tau), s.dt_s)
+    hip_ramp, hip_rate = _ramp(t, t_crouch, t2, s.second.hip_rad, initial_hip_angles(p))
+    w_ramp, _ = _ramp(t, t_crouch, t2, s.second.wheel_rad_s, np.full(4, p.omega1))
+    crouching, jumping = ((t >= t_crouch) & (t < t2))[:, None], (t >= t2)[:, None]
+    second = crouching | jumping
+
+    def pick(ramp, jump, old):
+        return np.where(jumping, jump, np.where(crouching, ramp, old))
+
+    speed = pick(w_ramp, base.wheel_speed_rad_s, first.wheel_speed_rad_s)
+    law = flight_law_columns(s, p.t_r2 + (t2 - tau))
+    law_on = np.where(second, np.where(law["law_on"] > 0.5, 3.0, 0.0), first.law_on)
+    reanchor = np.where(second, base.wheel_reanchor, first.wheel_reanchor)
+    reanchor[int(np.searchsorted(t, t_crouch))] = 1.0
+    return _with_wheels(first, speed, s.dt_s, hip_angle_rad=pick(hip_ramp, base.hip_angle_rad, first.hip_angle_rad),
+                        hip_rate_rad_s=pick(hip_rate, base.hip_rate_rad_s, first.hip_rate_rad_s),
+                        wheel_enabled=pick(1.0, base.wheel_enabled, first.wheel_enabled), wheel_reanchor=reanchor,
+                        law_on=law_on)
+
+
+def _stairs_duration(s: Setting) -> float:
+    """The first landing (or, before it is known, the latest it comes: t_r2 + 1.2 s) plus the rolling, the
+    second jump's strokes and 1.2 s to land and roll on."""
+    landing = s.second.landing_s if s.second is not None else _jump_duration(s)
+    return min(landing + s.values["jump2_roll_s"] + (s.jump.t_r2 - ACCELERATION_TIME_S) + 1.2, 30.0)
 
 
 def _rolling_jump(s: Setting) -> Profile:
@@ -290,6 +411,12 @@ BEHAVIOURS: dict[str, Behaviour] = {b.name: b for b in (
               LANDING, True, False, _landing_jump, lambda s: initial_hip_angles(s.jump), _jump_duration),
     Behaviour("rolling-jump", "the landing jump from a rolling start (thesis 7.2.2)", ROLLING_START + LANDING,
               True, True, _rolling_jump, _roll_pose, _jump_duration),
+    Behaviour("flight-law-jump", "the five-phase jump with hip feedback on the body's pitch from the rear "
+              "takeoff on (flight and landing) and wheel speed matching", FLIGHT_LAW, True, False, _flight_law_jump,
+              lambda s: initial_hip_angles(s.jump), _jump_duration),
+    Behaviour("stairs-jump", "the flight-law jump twice: the second jump starts a set rolling time after the "
+              "first landing (two steps of stairs)", FLIGHT_LAW + SECOND_JUMP, True, False, _stairs_jump,
+              lambda s: initial_hip_angles(s.jump), _stairs_duration),
     Behaviour("step-down", "roll off a platform's edge (--drop) and roll on", STEP_DOWN, False, True, _step_down,
               _roll_pose, lambda s: min(front_edge_time_s(s) + 1.5, 30.0)),
 )}

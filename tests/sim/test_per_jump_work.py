@@ -92,7 +92,9 @@ def test_profile_packing_and_wheel_angle_match_plain_numpy():
     _, profile, _ = jump_setup(p, LIGHT, Scenario())
     packed = profile.packed()
     assert packed.flags.c_contiguous and packed.dtype == np.float64
-    assert np.array_equal(packed, np.hstack([getattr(profile, n).astype(float) for n in PROFILE_BLOCKS]))
+    want = [np.zeros(profile.hip_angle_rad.shape) if getattr(profile, n) is None else getattr(profile, n).astype(float)
+            for n in PROFILE_BLOCKS]   # the flight law's blocks are None outside its behaviour
+    assert np.array_equal(packed, np.hstack(want))
     speed = profile.wheel_speed_rad_s
     want = np.zeros_like(speed)
     want[1:] = np.cumsum(0.5 * (speed[1:] + speed[:-1]) * DT, axis=0)
@@ -105,7 +107,7 @@ def test_profile_packing_keeps_numpy_rules_for_uneven_blocks():
     blocks = {name: np.ones((n, 4)) for name in PROFILE_BLOCKS}
     blocks["wheel_reanchor"] = np.ones((n, 3))
     packed = Profile(time_s=np.arange(n) * DT, **blocks).packed()
-    assert packed.shape == (n, 23)
+    assert packed.shape == (n, 4 * len(PROFILE_BLOCKS) - 1)
 
 
 def _step_clearance_union(fx, fh, rx, rh):

@@ -6,7 +6,8 @@ rolling.
 Score (maximized): min(step clearance, H) / H + 1 if obstacle_cleared + 1 if landed_on_step (0 to 3); a
 failed run or one that cannot be timed scores 0. With ``max_face_contact_s`` (default 0.01 s) the two
 bonuses count only when no wheel touched a face or edge of the box for longer than that
-(``wheel_off_face_contact_s``): a rear wheel climbing the near face by friction is not a jump onto it.
+(``wheel_off_face_contact_s``): a rear wheel climbing the near face by friction is not a jump onto it;
+with ``min_final_speed_m_s`` they also need the run to end rolling at least that fast (rolling on).
 
     python -m pawjump.optimize.step_search --robot paw-light-drive --height 0.15 --distance 2.5 \
         --behaviour landing-jump --population 8 --generations 6 --seed 1
@@ -26,32 +27,68 @@ from pawjump.optimize.cmaes import CMAES
 from pawjump.optimize.space import SearchSpace
 from pawjump.parameters import JUMP_PARAMETERS, PRESETS, ParameterError
 from pawjump.routines import behaviour
-from pawjump.scene import box_scene
+from pawjump.scene import box_scene, stairs_scene
 from pawjump.scene_run import simulate_run, timed_run
 
 
-def search_space(name: str) -> SearchSpace:
-    """The eight jump parameters (Table 5.4 bounds) where the behaviour takes them, and its own registry."""
+def search_space(name: str, frozen: tuple[str, ...] = ()) -> SearchSpace:
+    """The eight jump parameters (Table 5.4 bounds) where the behaviour takes them, and its own registry,
+    less the ``frozen`` names (held at their nominal values; ParameterError for a name it does not have)."""
     b = behaviour(name)
     triples = [(p.name, p.lower, p.upper) for p in JUMP_PARAMETERS] if b.uses_jump else []
     triples += [(p.name, p.lower, p.upper) for p in b.registry.parameters]
-    return SearchSpace.from_triples(triples)
+    unknown = [n for n in frozen if n not in {t[0] for t in triples}]
+    if unknown:
+        raise ParameterError(f"freeze: {unknown[0]!r} is not a parameter of behaviour {name!r}")
+    return SearchSpace.from_triples([t for t in triples if t[0] not in frozen])
 
 
 def step_score(name: str, values: Mapping[str, float], height_m: float, distance_m: float, robot, *,
-               max_face_contact_s: float | None = 0.01, start_speed_m_s: float = 0.0) -> tuple[float, dict]:
+               max_face_contact_s: float | None = 0.01, start_speed_m_s: float = 0.0,
+               min_final_speed_m_s: float | None = None, duration_s: float | None = None) -> tuple[float, dict]:
     """(score, metrics) of one candidate on a box ``height_m`` high, ``distance_m`` ahead, from a rolling
     start at ``start_speed_m_s`` (m/s; behaviours that may start rolling) (module docstring)."""
     try:
-        run = timed_run(name, values, box_scene(height_m, distance_m), robot=robot, start_speed_m_s=start_speed_m_s)
+        run = timed_run(name, values, box_scene(height_m, distance_m), robot=robot, start_speed_m_s=start_speed_m_s,
+                        duration_s=duration_s)
         result = simulate_run(run, keep_trace=False)
     except (ParameterError, ValueError) as exc:
         return 0.0, {"failure_reason": str(exc)}
     m = result.metrics
     share = 0.0 if result.failed else min(m["step_clearance_m"] or 0.0, height_m) / height_m
     clean = max_face_contact_s is None or m["wheel_off_face_contact_s"] <= max_face_contact_s
+    if min_final_speed_m_s is not None:   # rolling on: the landing bonus needs this speed at the end
+        clean = clean and (m["final_speed_m_s"] or 0.0) >= min_final_speed_m_s
     score = share + clean * (float(bool(m.get("obstacle_cleared"))) + float(bool(m.get("landed_on_step"))))
     return score, m
+
+
+def start_values(path: str, names) -> dict[str, float]:
+    """The start values in a JSON file: its ``values`` (as a search prints them) or its top level, only the
+    searched names; ParameterError (one line) for a name not searched."""
+    with open(path) as fh:
+        data = json.load(fh)
+    values = data.get("values", data)
+    unknown = [k for k in values if k not in names]
+    if unknown:
+        raise ParameterError(f"start: {unknown[0]!r} is not a searched parameter; searched: {', '.join(names)}")
+    return {k: float(v) for k, v in values.items()}
+
+
+def stairs_score(name: str, values: Mapping[str, float], steps: int, rise_m: float, tread_m: float,
+                 distance_m: float, robot, *, max_face_contact_s: float | None = 0.01,
+                 duration_s: float | None = None) -> tuple[float, dict]:
+    """(score, metrics) of one candidate on ``steps`` stairs (rise, tread, first face distance, m):
+    steps_climbed + 1 if it ends on the last top (landed_on_step) with the face contact within the limit."""
+    try:
+        run = timed_run(name, values, stairs_scene(steps, rise_m, tread_m, distance_m), robot=robot,
+                        duration_s=duration_s)
+        result = simulate_run(run, keep_trace=False)
+    except (ParameterError, ValueError) as exc:
+        return 0.0, {"failure_reason": str(exc)}
+    m = result.metrics
+    clean = max_face_contact_s is None or m["wheel_off_face_contact_s"] <= max_face_contact_s
+    return float(m["steps_climbed"] or 0) + float(bool(m.get("landed_on_step")) and clean), m
 
 
 def main(argv: list[str] | None = None) -> dict:
@@ -67,27 +104,52 @@ def main(argv: list[str] | None = None) -> dict:
     ap.add_argument("--sigma0", type=float, default=0.2)
     ap.add_argument("--max-face-contact", type=float, default=0.01,
                     help="s of wheel contact with the box's faces or edges a landing may have (negative: any)")
+    ap.add_argument("--min-final-speed", type=float, default=None,
+                    help="m/s the run must end rolling at for the two bonuses (default: any)")
+    ap.add_argument("--steps", type=int, default=0,
+                    help="stairs of this many steps (--height each, --tread deep) instead of one box; score "
+                         "steps_climbed + 1 for ending on the last top (stairs_score)")
+    ap.add_argument("--duration", type=float, default=None,
+                    help="s simulated after any rolling (default: the behaviour's, t_r2 + 1.2 s for the jumps)")
+    ap.add_argument("--tread", type=float, default=1.0, help="stair tread, m (with --steps)")
+    ap.add_argument("--freeze", default="",
+                    help="comma-separated parameters held at their nominal values, not searched (e.g. to rerun a "
+                         "search made before a registry grew)")
+    ap.add_argument("--start", default=None,
+                    help="JSON file whose 'values' (a search's printed result) or top level start the search")
     args = ap.parse_args(argv)
     face = None if args.max_face_contact < 0 else args.max_face_contact
     b = behaviour(args.behaviour)
-    space = search_space(args.behaviour)
+    frozen = tuple(n for n in args.freeze.split(",") if n)
+    space = search_space(args.behaviour, frozen)
     start = {**(PRESETS["optimized"].as_dict() if b.uses_jump else {}), **b.registry.nominal()}
+    if args.start is not None:
+        start.update(start_values(args.start, search_space(args.behaviour).names))
+    start = {k: v for k, v in start.items() if k in space.names}
     opt = CMAES(space, population=args.population, seed=args.seed, start=start, sigma0=args.sigma0)
     best = (-math.inf, None, None)
     for g in range(args.generations):
         asked = opt.ask()
-        scored = [step_score(args.behaviour, x, args.height, args.distance, args.robot, max_face_contact_s=face,
-                             start_speed_m_s=args.start_speed)
-                  for x in asked]
+        if args.steps:
+            scored = [stairs_score(args.behaviour, x, args.steps, args.height, args.tread, args.distance, args.robot,
+                                   max_face_contact_s=face, duration_s=args.duration) for x in asked]
+        else:
+            scored = [step_score(args.behaviour, x, args.height, args.distance, args.robot, max_face_contact_s=face,
+                                 start_speed_m_s=args.start_speed, min_final_speed_m_s=args.min_final_speed,
+                                 duration_s=args.duration)
+                      for x in asked]
         opt.tell(asked, [s for s, _ in scored])
         for x, (s, m) in zip(asked, scored):
             if s > best[0]:
                 best = (s, dict(x), m)
         print(json.dumps({"generation": g, "best_score": best[0], "scores": [round(s, 3) for s, _ in scored]}), flush=True)
     score, values, m = best
-    sets = " ".join(f"--set {k}={v:.6g}" for k, v in values.items())
-    line = (f"pawjump simulate --robot {args.robot} --behaviour {args.behaviour} --obstacle-height {args.height} "
-            f"--obstacle-distance {args.distance} --start-speed {args.start_speed:g} {sets} --json")
+    sets = " ".join(f"--set {k}={v!r}" for k, v in values.items())   # full precision: runs can be that sensitive
+    scene = (f"--steps {args.steps} --step-rise {args.height} --step-tread {args.tread}" if args.steps
+             else f"--obstacle-height {args.height}")
+    line = (f"pawjump simulate --robot {args.robot} --behaviour {args.behaviour} {scene} "
+            f"--obstacle-distance {args.distance} --start-speed {args.start_speed:g} {sets}"
+            + (f" --duration {args.duration:g}" if args.duration else "") + " --json")
     out = {"score": score, "values": values, "command": line,
            **{k: m.get(k) for k in ("step_clearance_m", "obstacle_cleared", "landed_on_step", "steps_climbed",
                                     "final_speed_m_s", "max_landing_impact_n", "wheel_off_face_contact_s",
