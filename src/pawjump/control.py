@@ -139,7 +139,9 @@ class Profile:
         """(n_steps, 4 x len(PROFILE_BLOCKS)): the four-leg blocks of PROFILE_BLOCKS side by side, as floats, for
         the kernel (the flight law's blocks zero where not given)."""
         shape = np.shape(self.hip_angle_rad)
-        blocks = tuple(_packed_block(getattr(self, name), shape, name.startswith("law_")) for name in PROFILE_BLOCKS)
+        absent = np.zeros(shape)   # one array for every block not given (read, never written, by the packing)
+        blocks = tuple(absent if getattr(self, name) is None else
+                       _packed_block(getattr(self, name), shape, name.startswith("law_")) for name in PROFILE_BLOCKS)
         if any(b.shape != blocks[0].shape or b.ndim != 2 for b in blocks):
             return np.ascontiguousarray(np.hstack(blocks))   # unusual shapes: numpy's own rules and errors
         out = np.empty((blocks[0].shape[0], sum(b.shape[1] for b in blocks)))
@@ -148,10 +150,8 @@ class Profile:
 
 
 def _packed_block(value, shape: tuple, optional: bool) -> np.ndarray:
-    """One block for ``Profile.packed``: zeros for an absent optional block (the flight law's, which may
-    also be given per leg and broadcast over the steps), else the block as contiguous floats."""
-    if value is None:
-        return np.zeros(shape)
+    """One given block for ``Profile.packed`` as contiguous writable floats; an optional block (the flight
+    law's) may also be given per leg and is broadcast over the steps."""
     if optional and np.shape(value) != shape:
         return np.array(np.broadcast_to(value, shape), dtype=np.float64)   # a writable copy: one numba type
     block = np.ascontiguousarray(value, dtype=np.float64)

@@ -67,6 +67,8 @@ def rear_airborne_armed(k, sc, ss, delay_s, dt):
 def apply_flight_law(k, prof, qvel, xmat, root, sc, ss, dt):
     """Overwrite row ``k`` of the packed profile with the law's commands for every leg whose law is on
     and armed (`law_armed`) or was applied on the previous row (module docstring)."""
+    if max(prof[k, FP.law_on], prof[k, FP.law_on + 1], prof[k, FP.law_on + 2], prof[k, FP.law_on + 3]) < 0.5:
+        return   # every step of every run without the law
     pitch = math.atan2(xmat[root, 6], xmat[root, 0])   # as the log's body_pitch: nose up positive
     rate = -qvel[4]                                      # body-frame y rate; nose up positive
     for j in range(4):

@@ -273,11 +273,12 @@ def closed_loop(plant: Plant, profile: Profile, data: mujoco.MjData, *, qpos_eve
     log = np.empty((n, len(LOG_COLUMNS)))   # every column of every step run is written by the kernel
     every = int(qpos_every)
     frames = np.zeros(((n + every - 1) // every if every else 1, model.nq))
+    stop_state = initial_stop_state()
     args = (model._address, data._address, data.qpos, data.qvel, data.qacc, data.sensordata, data.xpos, data.xmat,
             data.subtree_com, data.ctrl, prof, consts, state, ix, log, frames, every, data.cvel, data.xfrc_applied, tyre,
-            never_stop() if stop is None else np.ascontiguousarray(stop, dtype=np.float64), initial_stop_state(),
+            never_stop() if stop is None else np.ascontiguousarray(stop, dtype=np.float64), stop_state,
             data.warning.number, _act_view(data), data.qfrc_applied)
-    return ClosedLoop(args=args, state=state, log=log, frames=frames, every=every, stop_state=args[-4])
+    return ClosedLoop(args=args, state=state, log=log, frames=frames, every=every, stop_state=stop_state)
 
 
 @dataclass(frozen=True)

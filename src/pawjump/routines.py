@@ -129,8 +129,10 @@ REAR_HIP_RANGE_RAD = (-0.6, 1.2)
 FLIGHT_LAW = Registry((
     BehaviourParameter("law_delay_s", "s", "time after the rear wheels leave the ground at which the law takes "
                        "over the hips (at least the minimum flight, 0.02 s)", 0.0, 0.4, 0.02),
-    BehaviourParameter("front_law_rad", "rad", "front hip angle a_front the law holds at zero pitch", -1.2, 0.6, 0.0),
-    BehaviourParameter("rear_law_rad", "rad", "rear hip angle a_rear the law holds at zero pitch", -0.6, 1.2, 0.087),
+    BehaviourParameter("front_law_rad", "rad", "front hip angle a_front the law holds at zero pitch",
+                       *FRONT_HIP_RANGE_RAD, 0.0),
+    BehaviourParameter("rear_law_rad", "rad", "rear hip angle a_rear the law holds at zero pitch",
+                       *REAR_HIP_RANGE_RAD, 0.087),
     BehaviourParameter("front_kp", "1", "front hip angle per rad of pitch (nose up positive)", -3.0, 3.0, 0.0),
     BehaviourParameter("front_kd_s", "s", "front hip angle per rad/s of pitch rate", -0.3, 0.3, 0.0),
     BehaviourParameter("rear_kp", "1", "rear hip angle per rad of pitch", -3.0, 3.0, 0.0),
@@ -143,8 +145,10 @@ FLIGHT_LAW = Registry((
                        "roll-on speed after the landing (0: the matched speed is held)", 0.0, 200.0, 0.0),
     BehaviourParameter("ground_blend", "1", "after the landing the law's angles and gains move this share of the "
                        "way to the ground ones below (0: the flight law throughout)", 0.0, 1.0, 0.0),
-    BehaviourParameter("front_ground_rad", "rad", "front hip angle the ground law holds at zero pitch", -1.2, 0.6, 0.0),
-    BehaviourParameter("rear_ground_rad", "rad", "rear hip angle the ground law holds at zero pitch", -0.6, 1.2, 0.087),
+    BehaviourParameter("front_ground_rad", "rad", "front hip angle the ground law holds at zero pitch",
+                       *FRONT_HIP_RANGE_RAD, 0.0),
+    BehaviourParameter("rear_ground_rad", "rad", "rear hip angle the ground law holds at zero pitch",
+                       *REAR_HIP_RANGE_RAD, 0.087),
     BehaviourParameter("front_ground_kp", "1", "ground law: front hip angle per rad of pitch", -3.0, 3.0, 0.0),
     BehaviourParameter("rear_ground_kp", "1", "ground law: rear hip angle per rad of pitch", -3.0, 3.0, 0.0),
     BehaviourParameter("ground_kd_s", "s", "ground law: hip angle per rad/s of pitch rate (both pairs)",
