@@ -10,6 +10,7 @@ World frame: x forward, y left, z up; hip angles are rotations about +y, positiv
 
 from __future__ import annotations
 
+import threading
 from dataclasses import dataclass
 
 import mujoco
@@ -300,13 +301,26 @@ def crouch_pose(plant: Plant, hip_angles_rad: np.ndarray, compression_m: np.ndar
     return qpos
 
 
+_SCRATCH = threading.local()
+
+
+def _scratch_data(model: mujoco.MjModel) -> mujoco.MjData:
+    """One MjData of ``model`` per thread for kinematics-only work (mj_kinematics and mj_comPos read
+    nothing but qpos and the model, so a reused one gives the same numbers; allocating one costs ~0.6 ms,
+    held under the GIL)."""
+    entry = getattr(_SCRATCH, "entry", None)
+    if entry is None or entry[0] is not model:
+        entry = _SCRATCH.entry = (model, mujoco.MjData(model))
+    return entry[1]
+
+
 def static_crouch_pose(plant: Plant, hip_angles_rad: np.ndarray) -> np.ndarray:
     """Crouch pose with each spring pre-compressed by its static share of the weight (rigid-body statics).
 
     Starting near equilibrium keeps the settling transient small; the controller holds the rest.
     """
     robot, model = plant.robot, plant.model
-    data = mujoco.MjData(model)
+    data = _scratch_data(model)
     qpos = crouch_pose(plant, hip_angles_rad)
     for _ in range(3):
         data.qpos[:] = qpos

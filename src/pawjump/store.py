@@ -29,15 +29,17 @@ import math
 import warnings
 from dataclasses import replace
 from pathlib import Path
-from typing import Any, Iterable, Iterator, Mapping, Sequence
+from typing import TYPE_CHECKING, Any, Iterable, Iterator, Mapping, Sequence
 
 import numpy as np
 import optuna
-import pandas as pd
 from optuna.distributions import FloatDistribution, distribution_to_json
 from optuna.trial import TrialState
 
 from pawjump.record import Evaluation, measures
+
+if TYPE_CHECKING:
+    import pandas as pd
 
 DEFAULT_STORAGE = "sqlite:///pawjump.db"
 CONFIG_ATTR = "pawjump_config"
@@ -425,7 +427,7 @@ def load_evaluations(study: optuna.Study) -> list[Evaluation]:
 _FIRST_COLUMNS = ("number", "state", "jump_height_m", "failure_reason", "generation", "individual", "optimizer", "wall_time_s")
 
 
-def trials_dataframe(storage: str | optuna.storages.BaseStorage | None, study_name: str) -> pd.DataFrame:
+def trials_dataframe(storage: str | optuna.storages.BaseStorage | None, study_name: str) -> "pd.DataFrame":
     """One row per trial: number, state, jump_height_m (0.0 for failed), failure_reason, generation,
     individual, optimizer, wall_time_s, the parameter columns (study order), then every other metric, among
     them objective_value (the trial's value: the optimized value; None for failed) and step_clearance_m."""
@@ -434,6 +436,8 @@ def trials_dataframe(storage: str | optuna.storages.BaseStorage | None, study_na
         study = optuna.load_study(study_name=study_name, storage=storage)
     except KeyError as exc:
         raise StoreError(f"study: no study named {study_name!r} in the storage") from exc
+    import pandas as pd   # only the tables need it (it costs ~0.3 s of every optimize run's start-up)
+
     rows = [_trial_row(t) for t in study.get_trials(deepcopy=False)]
     param_names = _ordered_param_names(study)
     frame = pd.DataFrame(rows)

@@ -97,3 +97,36 @@ def test_export_trials_unknown_study(tmp_path):
     _study_with_a_failure(url)
     result = runner.invoke(app, ["export-trials", "--storage", url, "--study", "nope", "--out", str(tmp_path / "t.csv")])
     assert result.exit_code == 2 and "no study named 'nope'" in result.stderr
+
+
+_LOADED = """
+import sys
+from pawjump.cli import main
+sys.argv = ["pawjump", *sys.argv[1:]]
+try:
+    main()
+except SystemExit:
+    pass
+print("LOADED", *sorted(m for m in ("pandas", "optuna", "sqlalchemy") if m in sys.modules), file=sys.stderr)
+"""
+
+
+def _heavy_modules_loaded(tmp_path, *args: str) -> set[str]:
+    import subprocess
+    import sys
+
+    out = subprocess.run([sys.executable, "-c", _LOADED, *args], capture_output=True, text=True, cwd=tmp_path, check=True)
+    line = [ln for ln in out.stderr.splitlines() if ln.startswith("LOADED")][-1]
+    return set(line.split()[1:])
+
+
+def test_simulate_starts_without_the_store_stack(tmp_path):
+    """`pawjump simulate` needs neither pandas nor the experiment store (start-up time, issue 10 item 6)."""
+    assert _heavy_modules_loaded(tmp_path, "simulate", "--preset", "manual", "--json") == set()
+
+
+def test_optimize_starts_without_pandas(tmp_path):
+    """`pawjump optimize` opens its store through Optuna and SQLAlchemy but loads pandas only for tables."""
+    loaded = _heavy_modules_loaded(tmp_path, "optimize", "--population", "2", "--generations", "1", "--workers", "0",
+                                   "--storage", f"sqlite:///{tmp_path / 's.db'}", "--json")
+    assert loaded == {"optuna", "sqlalchemy"}
