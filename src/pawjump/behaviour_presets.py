@@ -86,6 +86,41 @@ BEHAVIOUR_PRESETS: dict[str, BehaviourPreset] = {p.name: p for p in (
 )}
 
 
+# the scene options that may replace a preset's scene values: option name -> (scene kind, scene argument)
+SCENE_OPTIONS: dict[str, tuple[str, str]] = {
+    "obstacle_height": ("box", "height_m"), "obstacle_length": ("box", "length_m"),
+    "steps": ("stairs", "steps"), "step_rise": ("stairs", "rise_m"), "step_tread": ("stairs", "tread_m"),
+    "drop": ("drop", "height_m"), "obstacle_distance": ("", "distance_m"),
+}
+_SCENE_DEFAULTS = {"box": {"length_m": 3.0}, "stairs": {"rise_m": 0.15, "tread_m": 0.5}, "drop": {}}
+
+
+def preset_scene(preset: BehaviourPreset, overrides: Mapping[str, float]) -> tuple[str, dict[str, float]]:
+    """(scene kind, scene arguments) of ``preset`` with ``overrides`` (`SCENE_OPTIONS` names, SI units)
+    replacing its values: the preset's own scene where no option names another kind, else the named
+    kind built from the options (and the preset's distance to its first face when they give none)."""
+    unknown = sorted(set(overrides) - set(SCENE_OPTIONS))
+    if unknown:
+        raise ParameterError(f"scene option: unknown {unknown[0]!r}; allowed: {', '.join(SCENE_OPTIONS)}")
+    kinds = sorted({SCENE_OPTIONS[n][0] for n in overrides} - {""})
+    if len(kinds) > 1:
+        raise ParameterError(f"preset {preset.name}: the options name two scenes ({' and '.join(kinds)}); choose one")
+    kind = kinds[0] if kinds else preset.scene_kind
+    if kind == "open":
+        if overrides:
+            raise ParameterError(f"preset {preset.name}: its scene is open ground; --obstacle-distance needs "
+                                 "--obstacle-height, --steps or --drop")
+        return kind, {}
+    args = dict(preset.scene_args) if kind == preset.scene_kind else {
+        **_SCENE_DEFAULTS[kind], **({"distance_m": preset.scene_args["distance_m"]} if "distance_m" in preset.scene_args else {})}
+    args.update({SCENE_OPTIONS[n][1]: v for n, v in overrides.items()})
+    missing = {"box": ("height_m", "distance_m"), "stairs": ("steps", "distance_m"), "drop": ("height_m", "distance_m")}[kind]
+    absent = [a for a in missing if a not in args]
+    if absent:
+        raise ParameterError(f"preset {preset.name}: a {kind} scene needs {', '.join(absent)} (give --obstacle-distance)")
+    return kind, args
+
+
 def behaviour_preset(name: str) -> BehaviourPreset:
     """The preset ``name``; ParameterError listing the behaviour presets for any other name."""
     try:

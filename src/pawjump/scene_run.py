@@ -16,7 +16,7 @@ from typing import Mapping
 import numpy as np
 
 from pawjump import metrics as M
-from pawjump.behaviour_presets import BehaviourPreset
+from pawjump.behaviour_presets import BehaviourPreset, preset_scene
 from pawjump.behaviours import JumpTiming
 from pawjump.edge_timing import solve_rolling_s
 from pawjump.control import Profile
@@ -244,11 +244,14 @@ def second_jump_run(run: BehaviourRun, duration_s: float | None = None) -> Behav
 
 def preset_run(preset: BehaviourPreset, *, values: Mapping[str, float] | None = None,
                robot: RobotSpec | str | None = None, scenario: Scenario | None = None,
-               duration_s: float | None = None, start_speed_m_s: float | None = None) -> BehaviourRun:
+               duration_s: float | None = None, start_speed_m_s: float | None = None,
+               scene_overrides: Mapping[str, float] | None = None) -> BehaviourRun:
     """The `BehaviourRun` of a behaviour preset (`pawjump.behaviour_presets`), timed to its scene;
     ``values`` override the preset's, ``robot`` (default: the preset's) and ``start_speed_m_s`` (m/s,
-    default: the preset's) replace its own."""
-    scene = SCENES[preset.scene_kind](**preset.scene_args)
+    default: the preset's) replace its own, and ``scene_overrides`` (`behaviour_presets.preset_scene`)
+    its scene's values: the preset's behaviour run elsewhere (its claim is about its own scene)."""
+    kind, args = preset_scene(preset, scene_overrides or {})
+    scene = SCENES[kind](**args)
     return timed_run(preset.behaviour, {**preset.values, **(values or {})}, scene, jump=PRESETS[preset.jump],
                      robot=robot or preset.robot, scenario=scenario,
                      start_speed_m_s=preset.start_speed_m_s if start_speed_m_s is None else start_speed_m_s,

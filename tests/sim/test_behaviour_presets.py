@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 from typer.testing import CliRunner
 
-from pawjump.behaviour_presets import BEHAVIOUR_PRESETS, behaviour_preset
+from pawjump.behaviour_presets import BEHAVIOUR_PRESETS, behaviour_preset, preset_scene
 from pawjump.cli import app
 from pawjump.metrics import UPRIGHT_MAX_TILT_RAD
 from pawjump.parameters import ParameterError
@@ -87,10 +87,41 @@ def test_cli_runs_a_preset_on_its_robot():
     assert data["landed_on_step"] is True
 
 
-def test_cli_refuses_a_scene_beside_a_preset():
-    out = runner.invoke(app, ["simulate", "--preset", "step80", "--drop", "0.1"])
+def test_cli_runs_a_preset_in_a_scene_given_beside_it():
+    """Scene options beside a behaviour preset replace its scene's values: here a 100 mm box instead of
+    80 mm, still 2 m ahead (the preset's distance), timed from that distance."""
+    out = runner.invoke(app, ["simulate", "--preset", "step80", "--obstacle-height", "0.1", "--json"])
+    assert out.exit_code == 0, out.output
+    data = json.loads(out.stdout)
+    assert data["scene"] == "box" and data["behaviour"] == "landing-jump"
+    assert data["step_clearance_m"] > 0.1   # cleared the higher box's edge, so it was there
+
+
+def test_cli_refuses_a_behaviour_beside_a_preset():
+    out = runner.invoke(app, ["simulate", "--preset", "step80", "--behaviour", "rolling-jump"])
     assert out.exit_code == 2
-    assert "--preset step80: carries its behaviour and scene; drop --drop" in out.output
+    assert "--preset step80: is a behaviour preset; drop --behaviour" in out.output
+
+
+def test_preset_scene_keeps_what_the_options_do_not_give():
+    step80 = behaviour_preset("step80")
+    assert preset_scene(step80, {}) == ("box", {"height_m": 0.08, "distance_m": 2.0})
+    assert preset_scene(step80, {"obstacle_distance": 3.0}) == ("box", {"height_m": 0.08, "distance_m": 3.0})
+    assert preset_scene(step80, {"drop": 0.1}) == ("drop", {"height_m": 0.1, "distance_m": 2.0})
+    assert preset_scene(step80, {"steps": 2}) == ("stairs", {"rise_m": 0.15, "tread_m": 0.5, "distance_m": 2.0, "steps": 2})
+    assert preset_scene(behaviour_preset("landing139"), {"obstacle_height": 0.1, "obstacle_distance": 2.5}) == (
+        "box", {"length_m": 3.0, "height_m": 0.1, "distance_m": 2.5})
+
+
+@pytest.mark.parametrize("preset, options, message", [
+    ("stepdown150", {"steps": 2, "drop": 0.1}, "two scenes"),
+    ("landing139", {"obstacle_distance": 2.0}, "open ground"),
+    ("landing139", {"obstacle_height": 0.1}, "needs distance_m"),
+    ("step80", {"wheel": 1.0}, "unknown 'wheel'"),
+])
+def test_preset_scene_refuses_what_cannot_be_built(preset, options, message):
+    with pytest.raises(ParameterError, match=message):
+        preset_scene(behaviour_preset(preset), options)
 
 
 def test_unknown_preset_names_the_presets():

@@ -133,26 +133,28 @@ def scene_run_from_options(params, values, spec, battery_v, obstacle_height, obs
     return simulate_run(run, keep_trace=keep_trace)
 
 
-def behaviour_preset_run(preset_name, set_, robot, battery_v, duration, *, given):
+def behaviour_preset_run(preset_name, set_, robot, battery_v, duration, *, behaviour_given=False,
+                         scene_overrides=None, start_speed=None):
     """The `BehaviourRun` of behaviour preset ``preset_name`` (`pawjump.behaviour_presets`) with the --set
-    overrides and --robot; ``given``: the scene and behaviour options set on the command line, refused
-    (the preset carries its behaviour and scene)."""
+    overrides and --robot; ``scene_overrides`` (the scene options given on the command line) and
+    ``start_speed`` (m/s) replace its scene's values; --behaviour is refused (the preset is its behaviour)."""
     from pawjump.behaviour_presets import behaviour_preset
     from pawjump.scene_run import preset_run
     from pawjump.simulation import Scenario
 
-    if given:
-        raise ParameterError(f"--preset {preset_name}: carries its behaviour and scene; drop {', '.join(given)}")
+    if behaviour_given:
+        raise ParameterError(f"--preset {preset_name}: is a behaviour preset; drop --behaviour")
     return preset_run(behaviour_preset(preset_name), values=parse_assignments(set_), robot=robot,
-                      scenario=Scenario(battery_voltage_v=battery_v), duration_s=duration)
+                      scenario=Scenario(battery_voltage_v=battery_v), duration_s=duration,
+                      start_speed_m_s=start_speed, scene_overrides=scene_overrides)
 
 
-def _scene_options_given(behaviour_name, obstacle_height, obstacle_length, steps, drop, start_speed) -> list[str]:
-    """The behaviour and scene options set away from their defaults (a behaviour preset refuses them)."""
-    flags = (("--behaviour", behaviour_name != "jump"), ("--obstacle-height", obstacle_height is not None),
-             ("--obstacle-length", obstacle_length is not None), ("--steps", steps is not None),
-             ("--drop", drop is not None), ("--start-speed", start_speed != 0.0))
-    return [name for name, set_ in flags if set_]
+def scene_options_given(ctx: typer.Context, **values) -> dict:
+    """Those of the scene options ``values`` (`behaviour_presets.SCENE_OPTIONS` names) given on the
+    command line, with their values."""
+    # by name: Typer carries its own copy of click, whose ParameterSource is not click.core's
+    return {name: value for name, value in values.items()
+            if getattr(ctx.get_parameter_source(name), "name", None) == "COMMANDLINE"}
 
 
 def with_outcome(result, spec, obstacle_height, obstacle_distance):
@@ -167,6 +169,7 @@ def with_outcome(result, spec, obstacle_height, obstacle_distance):
 
 
 def simulate_command(
+    ctx: typer.Context,
     preset_name: str = typer.Option("optimized", "--preset", help=PRESET_HELP),
     set_: Optional[list[str]] = typer.Option(None, "--set", help="Override a parameter, NAME=VALUE (SI, radians)."),
     robot: Optional[str] = typer.Option(None, "--robot", help=ROBOT_HELP),
@@ -209,8 +212,12 @@ def simulate_command(
         if preset_name in BEHAVIOUR_PRESETS:
             from pawjump.scene_run import simulate_run
 
-            given = _scene_options_given(behaviour_name, obstacle_height, obstacle_length, steps, drop, start_speed)
-            run = behaviour_preset_run(preset_name, set_, robot, battery_v, duration, given=given)
+            overrides = scene_options_given(ctx, obstacle_height=obstacle_height, obstacle_distance=obstacle_distance,
+                                            obstacle_length=obstacle_length, steps=steps, step_rise=step_rise,
+                                            step_tread=step_tread, drop=drop)
+            speed = scene_options_given(ctx, start_speed=start_speed).get("start_speed")
+            run = behaviour_preset_run(preset_name, set_, robot, battery_v, duration, behaviour_given=behaviour_name != "jump",
+                                       scene_overrides=overrides, start_speed=speed)
             result, spec = simulate_run(run, keep_trace=keep), run.robot
         else:
             values = parse_assignments(set_)
@@ -294,6 +301,7 @@ def standing_jump_command(
 
 
 def animate_command(
+    ctx: typer.Context,
     preset_name: str = typer.Option("optimized", "--preset", help=PRESET_HELP),
     set_: Optional[list[str]] = typer.Option(None, "--set", help="Override a parameter, NAME=VALUE."),
     robot: Optional[str] = typer.Option(None, "--robot", help=ROBOT_HELP),
@@ -313,8 +321,8 @@ def animate_command(
     try:
         preflight.output_file(out, "--out", suffixes=(".gif", ".mp4"))
         if preset_name in BEHAVIOUR_PRESETS:
-            given = ["--obstacle-height"] if obstacle_height is not None else []
-            run = behaviour_preset_run(preset_name, set_, robot, None, None, given=given)
+            overrides = scene_options_given(ctx, obstacle_height=obstacle_height, obstacle_distance=obstacle_distance)
+            run = behaviour_preset_run(preset_name, set_, robot, None, None, scene_overrides=overrides)
             used, _ = animate_behaviour(run, out, fps=fps, renderer=renderer)
             console.print(f"wrote {out}: side-view animation of the {preset_name} behaviour with its scene, {fps} "
                           f"frames per simulated second ({used} renderer)", highlight=False)
