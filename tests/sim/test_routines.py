@@ -126,3 +126,30 @@ def test_step_search_space_is_the_jump_bounds_and_the_behaviour_registry():
     assert space.names == tuple(p.name for p in JUMP_PARAMETERS) + reg.names
     np.testing.assert_array_equal(space.upper[8:], reg.bounds_array()[:, 1])
     assert search_space("step-down").names == behaviour("step-down").registry.names
+
+
+def test_step_search_scores_several_distances_by_their_mean_and_reports_the_worst(monkeypatch):
+    from pawjump.optimize import step_search
+
+    by_distance = {1.5: 3.0, 2.5: 1.0, 3.5: 2.0}
+    monkeypatch.setattr(step_search, "step_score",
+                        lambda name, values, h, d, robot, **kw: (by_distance[d], {"landed_on_step": by_distance[d] == 3.0}))
+    score, metrics = step_search.distances_score("landing-jump", {}, 0.15, [1.5, 2.5, 3.5], "paw-light-drive")
+    assert score == pytest.approx(2.0)
+    assert metrics["worst_distance_m"] == 2.5 and metrics["landed_on_step"] is False
+    assert metrics["scores_by_distance"] == {"1.5": 3.0, "2.5": 1.0, "3.5": 2.0}
+
+
+@pytest.mark.parametrize("text, expected", [("2.5", [2.5]), ("1.5,2.5, 3.5", [1.5, 2.5, 3.5])])
+def test_step_search_distance_list(text, expected):
+    from pawjump.optimize.step_search import parse_distances
+
+    assert parse_distances(text) == expected
+
+
+@pytest.mark.parametrize("text", ["", "far", "1.5,,x"])
+def test_step_search_refuses_a_bad_distance_list(text):
+    from pawjump.optimize.step_search import parse_distances
+
+    with pytest.raises(ParameterError, match="distance: a distance or comma-separated distances in m"):
+        parse_distances(text)

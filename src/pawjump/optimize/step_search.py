@@ -63,6 +63,28 @@ def step_score(name: str, values: Mapping[str, float], height_m: float, distance
     return score, m
 
 
+def distances_score(name: str, values: Mapping[str, float], height_m: float, distances_m, robot,
+                    **options) -> tuple[float, dict]:
+    """(mean score, metrics of the worst distance plus ``scores_by_distance``) of one candidate timed to the
+    same box from each of ``distances_m`` (m): a jump meant for any start distance (issue 12)."""
+    scored = [step_score(name, values, height_m, d, robot, **options) for d in distances_m]
+    worst = min(range(len(scored)), key=lambda i: scored[i][0])
+    metrics = {**scored[worst][1], "worst_distance_m": distances_m[worst],
+               "scores_by_distance": {f"{d:g}": round(s, 4) for d, (s, _) in zip(distances_m, scored)}}
+    return sum(s for s, _ in scored) / len(scored), metrics
+
+
+def parse_distances(text: str) -> list[float]:
+    """``--distance`` as a list: one distance or comma-separated ones, m (ParameterError for anything else)."""
+    try:
+        values = [float(t) for t in str(text).split(",") if t.strip()]
+    except ValueError:
+        raise ParameterError(f"distance: a distance or comma-separated distances in m, got {text!r}") from None
+    if not values:
+        raise ParameterError(f"distance: a distance or comma-separated distances in m, got {text!r}")
+    return values
+
+
 def start_values(path: str, names) -> dict[str, float]:
     """The start values in a JSON file: its ``values`` (as a search prints them) or its top level, only the
     searched names; ParameterError (one line) for a name not searched."""
@@ -96,7 +118,9 @@ def main(argv: list[str] | None = None) -> dict:
     ap.add_argument("--robot", default="paw-light-drive")
     ap.add_argument("--behaviour", default="landing-jump")
     ap.add_argument("--height", type=float, default=0.15, help="box height, m")
-    ap.add_argument("--distance", type=float, default=2.5, help="box near face, m ahead")
+    ap.add_argument("--distance", default="2.5",
+                    help="box near face, m ahead; comma-separated distances score the mean over them (one box, "
+                         "the jump timed from each)")
     ap.add_argument("--population", type=int, default=8)
     ap.add_argument("--generations", type=int, default=6)
     ap.add_argument("--seed", type=int, default=1)
@@ -119,6 +143,7 @@ def main(argv: list[str] | None = None) -> dict:
                     help="JSON file whose 'values' (a search's printed result) or top level start the search")
     args = ap.parse_args(argv)
     face = None if args.max_face_contact < 0 else args.max_face_contact
+    distances = parse_distances(args.distance)
     b = behaviour(args.behaviour)
     frozen = tuple(n for n in args.freeze.split(",") if n)
     space = search_space(args.behaviour, frozen)
@@ -131,10 +156,15 @@ def main(argv: list[str] | None = None) -> dict:
     for g in range(args.generations):
         asked = opt.ask()
         if args.steps:
-            scored = [stairs_score(args.behaviour, x, args.steps, args.height, args.tread, args.distance, args.robot,
+            scored = [stairs_score(args.behaviour, x, args.steps, args.height, args.tread, distances[0], args.robot,
                                    max_face_contact_s=face, duration_s=args.duration) for x in asked]
+        elif len(distances) > 1:
+            scored = [distances_score(args.behaviour, x, args.height, distances, args.robot, max_face_contact_s=face,
+                                      start_speed_m_s=args.start_speed, min_final_speed_m_s=args.min_final_speed,
+                                      duration_s=args.duration)
+                      for x in asked]
         else:
-            scored = [step_score(args.behaviour, x, args.height, args.distance, args.robot, max_face_contact_s=face,
+            scored = [step_score(args.behaviour, x, args.height, distances[0], args.robot, max_face_contact_s=face,
                                  start_speed_m_s=args.start_speed, min_final_speed_m_s=args.min_final_speed,
                                  duration_s=args.duration)
                       for x in asked]
@@ -148,12 +178,12 @@ def main(argv: list[str] | None = None) -> dict:
     scene = (f"--steps {args.steps} --step-rise {args.height} --step-tread {args.tread}" if args.steps
              else f"--obstacle-height {args.height}")
     line = (f"pawjump simulate --robot {args.robot} --behaviour {args.behaviour} {scene} "
-            f"--obstacle-distance {args.distance} --start-speed {args.start_speed:g} {sets}"
+            f"--obstacle-distance {distances[0]:g} --start-speed {args.start_speed:g} {sets}"
             + (f" --duration {args.duration:g}" if args.duration else "") + " --json")
     out = {"score": score, "values": values, "command": line,
            **{k: m.get(k) for k in ("step_clearance_m", "obstacle_cleared", "landed_on_step", "steps_climbed",
                                     "final_speed_m_s", "max_landing_impact_n", "wheel_off_face_contact_s",
-                                    "failure_reason")}}
+                                    "failure_reason", "scores_by_distance")}}
     print(json.dumps(out, default=str))
     return out
 
