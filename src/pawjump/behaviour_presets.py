@@ -22,8 +22,8 @@ class BehaviourPreset:
     """One preset: ``behaviour`` with ``values`` (its own parameters and, for behaviours built on the
     five-phase jump, overrides of the ``jump`` preset), run on ``robot`` in the scene ``scene_kind``
     ("open", "box", "stairs", "drop") built with ``scene_args`` (`pawjump.scene.box_scene` etc.'s keyword
-    arguments, SI units) from ``start_speed_m_s``; ``claim`` says what it does there, ``command`` the line
-    that reproduces it."""
+    arguments, SI units) from ``start_speed_m_s``, timed to its step by ``timing`` for ``duration_s``;
+    ``claim`` says what it does there, ``command`` the line that reproduces it."""
 
     name: str
     behaviour: str
@@ -36,11 +36,19 @@ class BehaviourPreset:
     start_speed_m_s: float = 0.0
     rolls_on_m_s: float = 1.0        # the least speed (m/s) the claim says it ends rolling at
     clean_landing: bool = False      # the claim: no wheel touches a face or edge for over 0.01 s
+    timing: str = "run-up"           # how it is timed to its step (`pawjump.scene_run.TIMINGS`)
+    duration_s: float | None = None  # simulated time after any rolling, s (None: the behaviour's)
 
     @property
     def command(self) -> str:
         return f"pawjump simulate --preset {self.name} --json"
 
+
+_ROLLING120_VALUES = {
+    "delta_r1": 0.563524, "omega1": 40.6615, "t_f": 0.57497, "omega2": 73.8318, "t_r1": 0.599387, "omega3": 13.5997,
+    "t_w": 0.728447, "t_r2": 0.781644, "roll_front_rad": -0.635884, "roll_rear_rad": 0.368394, "crouch_s": 0.163717,
+    "land_delay_s": 0.24252, "swing_s": 0.0779404, "front_land_rad": -0.499944, "rear_land_rad": 0.66529,
+    "land_speed_ratio": 1.00037, "spin_s": 0.34661}
 
 BEHAVIOUR_PRESETS: dict[str, BehaviourPreset] = {p.name: p for p in (
     BehaviourPreset(
@@ -64,12 +72,7 @@ BEHAVIOUR_PRESETS: dict[str, BehaviourPreset] = {p.name: p for p in (
         "the top upright and rolls on (about 2.2 m/s); the same values do so from 0, 0.25, 0.5 and 0.75 m/s "
         "(found by `python -m pawjump.optimize.step_search --behaviour rolling-jump --height 0.12 "
         "--distance 2.5 --start-speed 1.0 --population 10 --generations 10 --seed 1`)",
-        values={"delta_r1": 0.563524, "omega1": 40.6615, "t_f": 0.57497, "omega2": 73.8318, "t_r1": 0.599387,
-                "omega3": 13.5997, "t_w": 0.728447, "t_r2": 0.781644, "roll_front_rad": -0.635884,
-                "roll_rear_rad": 0.368394, "crouch_s": 0.163717, "land_delay_s": 0.24252, "swing_s": 0.0779404,
-                "front_land_rad": -0.499944, "rear_land_rad": 0.66529, "land_speed_ratio": 1.00037,
-                "spin_s": 0.34661},
-        start_speed_m_s=1.0),
+        values=_ROLLING120_VALUES, start_speed_m_s=1.0),
     BehaviourPreset(
         "land150", "flight-law-jump", "paw-light-drive", "box", {"height_m": 0.15, "distance_m": 2.5},
         "the five-phase jump with the flight law (hip feedback on pitch from the rear takeoff, wheel speed "
@@ -83,6 +86,13 @@ BEHAVIOUR_PRESETS: dict[str, BehaviourPreset] = {p.name: p for p in (
                 "front_law_rad": 0.444292, "rear_law_rad": -0.591928, "front_kp": 0.773903, "front_kd_s": 0.229024,
                 "rear_kp": 1.254467, "rear_kd_s": 0.066969, "wheel_match": 0.575434},
         rolls_on_m_s=0.2, clean_landing=True),
+    BehaviourPreset(
+        "approach150", "rolling-jump", "paw-light-drive", "box", {"height_m": 0.15, "distance_m": 2.5},
+        "rolling120's values from a rolling start at 0.5 m/s, approached at that speed and timed from the "
+        "distance (`--timing approach`): the same jump from every distance of 1.5 to 4 m onto a 150 mm box; "
+        "the front wheels land on its top, the rear tyres roll over its corner (about 0.06 s), and it ends "
+        "on the top upright, rolling on at about 2 m/s",
+        values=_ROLLING120_VALUES, start_speed_m_s=0.5, timing="approach", duration_s=2.5),
 )}
 
 

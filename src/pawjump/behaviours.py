@@ -7,7 +7,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from pawjump.control import Profile, cumulative_angle, piecewise_linear, segment_starts
+from pawjump.control import FLIGHT_LAW_BLOCKS, Profile, cumulative_angle, piecewise_linear, segment_starts
 from pawjump.legs import FRONT
 from pawjump.parameters import (ACCELERATION_TIME_S, FRONT_ANGLE_FINAL_RAD, FRONT_ANGLE_INITIAL_RAD,
                                 FRONT_WHEEL_FREE_END_S, REAR_ANGLE_FINAL_RAD, JumpParams)
@@ -130,3 +130,35 @@ def standing_jump_profile(sj: StandingJumpParams, time_s: np.ndarray) -> Profile
                             [sj.rear_initial_rad] * 2 + [sj.rear_final_rad] * 2)
     return Profile(time_s=time_s, hip_angle_rad=_per_leg(front[0], rear[0]), hip_rate_rad_s=_per_leg(front[1], rear[1]),
                    **_hold_wheels(time_s))
+
+
+def with_approach(profile: Profile, approach_steps: int, wheel_speed_rad_s: float, dt_s: float) -> Profile:
+    """``profile`` started ``approach_steps`` later, after steady rolling (the approach to a step): through
+    the approach the hips hold the profile's first desired angles (rate 0), every wheel tracks
+    ``wheel_speed_rad_s`` (its desired angle advancing from 0) with the amplifiers as at the profile's first
+    step, and the flight law is off; the profile's own rows follow, their wheel angles carried on from the
+    approach. A robot started rolling at that speed in that pose is in the same state when its behaviour
+    begins whatever the approach lasts, so its reach from there does not depend on it."""
+    m = int(approach_steps)
+    if m < 0:
+        raise ValueError(f"approach_steps: must be >= 0, got {approach_steps}")
+    if m == 0:
+        return profile
+    n = len(profile.time_s)
+
+    def prefixed(rows: np.ndarray | None, head: np.ndarray | float | None) -> np.ndarray | None:
+        if rows is None or np.ndim(rows) != 2 or np.shape(rows)[0] != n:
+            return rows   # absent, or one value per leg for every step
+        lead = np.broadcast_to(rows[0] if head is None else head, (m, rows.shape[1]))
+        return np.concatenate([lead, rows])
+
+    lead_angle = wheel_speed_rad_s * dt_s * np.arange(m)
+    wheel_angle = np.concatenate([np.repeat(lead_angle[:, None], 4, axis=1),
+                                  profile.wheel_angle_rad + wheel_speed_rad_s * dt_s * m])
+    reanchor = prefixed(profile.wheel_reanchor, 0.0)
+    reanchor[0] = 1.0
+    law = {name: prefixed(getattr(profile, name), 0.0 if name == "law_on" else None) for name in FLIGHT_LAW_BLOCKS}
+    return Profile(time_s=np.arange(n + m) * dt_s, hip_angle_rad=prefixed(profile.hip_angle_rad, None),
+                   hip_rate_rad_s=prefixed(profile.hip_rate_rad_s, 0.0), wheel_angle_rad=wheel_angle,
+                   wheel_speed_rad_s=prefixed(profile.wheel_speed_rad_s, wheel_speed_rad_s),
+                   wheel_enabled=prefixed(profile.wheel_enabled, None), wheel_reanchor=reanchor, **law)

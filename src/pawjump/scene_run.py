@@ -17,15 +17,15 @@ import numpy as np
 
 from pawjump import metrics as M
 from pawjump.behaviour_presets import BehaviourPreset, preset_scene
-from pawjump.behaviours import JumpTiming
-from pawjump.edge_timing import solve_rolling_s
+from pawjump.behaviours import JumpTiming, with_approach
+from pawjump.edge_timing import MAX_ROLLING_S, solve_rolling_s
 from pawjump.control import Profile
 from pawjump.flight_law import tracking_stop_constants
 from pawjump.kernel import RunOutcome, plant_for, run_profile, static_crouch
 from pawjump.model import Plant
 from pawjump.parameters import PRESETS, JumpParams, ParameterError
 from pawjump.robot import RobotSpec
-from pawjump.routines import (Behaviour, SecondJumpStart, Setting, behaviour, check_start_speed, second_jump_times_s,
+from pawjump.routines import (BEHAVIOURS, Behaviour, SecondJumpStart, Setting, behaviour, check_start_speed, second_jump_times_s,
                               split_values)
 from pawjump.scene import Scene, box_scene, drop_scene, stairs_scene
 from pawjump.simulation import JumpResult, Scenario, robot_for_scenario, time_grid
@@ -127,15 +127,18 @@ class BehaviourRun:
     profile: Profile
     qpos0: np.ndarray
     qvel0: np.ndarray | None
+    approach_s: float = 0.0   # steady rolling at the start speed before the behaviour (`with_approach`), s
 
 
 def behaviour_run(name: str = "jump", values: Mapping[str, float] | None = None, *, jump: JumpParams | None = None,
                   robot: RobotSpec | str | None = None, scene: Scene | None = None,
                   scenario: Scenario | None = None, start_speed_m_s: float = 0.0,
                   allow_body_contact: str = "none", timing: JumpTiming | None = None,
-                  duration_s: float | None = None, second: SecondJumpStart | None = None) -> BehaviourRun:
+                  duration_s: float | None = None, second: SecondJumpStart | None = None,
+                  approach_s: float = 0.0) -> BehaviourRun:
     """The `BehaviourRun` of `run_behaviour`'s arguments, checked (ParameterError as there), not yet run;
-    ``second``: where a second jump starts (the stairs jump; `second_jump_run` finds it)."""
+    ``second``: where a second jump starts (the stairs jump; `second_jump_run` finds it); ``approach_s``:
+    steady rolling at the start speed before the behaviour begins (`check_approach`)."""
     scenario = scenario or Scenario()
     scene = scene or Scene()
     spec = robot_for_scenario(robot, scenario)
@@ -146,8 +149,26 @@ def behaviour_run(name: str = "jump", values: Mapping[str, float] | None = None,
     plant = plant_for(spec, scenario.timestep_s, scene if scene.boxes else None)
     qpos0 = np.array(static_crouch(plant, tuple(float(a) for a in b.initial_hips(setting))))
     qpos0[2] += scene.start_height_m
-    return BehaviourRun(b, setting, spec, scene, scenario, allow_body_contact, plant, b.profile(setting), qpos0,
-                        rolling_qvel(plant, setting.start_speed_m_s))
+    check_approach(b, setting.start_speed_m_s, approach_s, second)
+    steps = int(round(approach_s / scenario.timestep_s))
+    profile = with_approach(b.profile(setting), steps, setting.start_speed_m_s / spec.wheel_radius_m, scenario.timestep_s)
+    return BehaviourRun(b, setting, spec, scene, scenario, allow_body_contact, plant, profile, qpos0,
+                        rolling_qvel(plant, setting.start_speed_m_s), round(steps * scenario.timestep_s, 9))
+
+
+def check_approach(b, start_speed_m_s: float, approach_s: float, second=None) -> None:
+    """An approach (steady rolling before the behaviour) needs a behaviour that starts rolling, a start
+    speed and no second jump; ParameterError naming what is missing."""
+    if not (0.0 <= approach_s <= MAX_ROLLING_S):
+        raise ParameterError(f"approach_s: must be in [0, {MAX_ROLLING_S:g}] s, got {approach_s:g}")
+    if approach_s == 0.0:
+        return
+    if not b.rolling_start or start_speed_m_s <= 0.0:
+        starts = ", ".join(n for n, x in BEHAVIOURS.items() if x.rolling_start)
+        raise ParameterError(f"approach: needs a start speed above 0 and a behaviour that starts rolling ({starts}); "
+                             f"got {b.name!r} at {start_speed_m_s:g} m/s")
+    if second is not None:
+        raise ParameterError("approach: not with a second jump")
 
 
 def measure_behaviour(run: BehaviourRun, outcome: RunOutcome, *, keep_trace: bool = True) -> JumpResult:
@@ -156,7 +177,7 @@ def measure_behaviour(run: BehaviourRun, outcome: RunOutcome, *, keep_trace: boo
     trace = outcome.trace
     allowed = M.body_contact_allowed(trace, spec, run.allow_body_contact, scene)
     rolling = setting.timing.rolling_s if setting.timing is not None else 0.0
-    brake = setting.jump.t_w + rolling if setting.jump is not None else None
+    brake = setting.jump.t_w + rolling + run.approach_s if setting.jump is not None else None
     height, reason, metrics = M.jump_metrics(trace, spec, outcome.energy_j, outcome.diverged, brake,
                                              allowed_body_contact=allowed)
     if not math.isfinite(height):
@@ -167,7 +188,7 @@ def measure_behaviour(run: BehaviourRun, outcome: RunOutcome, *, keep_trace: boo
                 else M.first_flight_index(t, trace["wheel_normal_force_n"], after_s=0.05))
     metrics.update(M.outcome_metrics(trace, spec, scene, reason is not None, airborne))
     metrics.update(behaviour=b.name, behaviour_params=dict(setting.values), start_speed_m_s=setting.start_speed_m_s,
-                   allow_body_contact=run.allow_body_contact, rolling_s=rolling,
+                   allow_body_contact=run.allow_body_contact, rolling_s=rolling, approach_s=run.approach_s,
                    body_contact_s=float((trace["body_normal_force_n"] > M.CONTACT_FORCE_N).sum()
                                         * run.scenario.timestep_s))
     metrics, not_finite = M.finite_metrics(metrics)
@@ -202,16 +223,43 @@ def plan_rolling_s(name: str, values: Mapping[str, float] | None, edge_x_m: floa
     return solve_rolling_s(crossing_x_at, edge_x_m, speed_guess_m_s=params.omega1 * spec.wheel_radius_m)
 
 
+def plan_approach_s(name: str, values: Mapping[str, float] | None, edge_x_m: float, *, start_speed_m_s: float,
+                    jump: JumpParams | None = None, robot: RobotSpec | str | None = None,
+                    scenario: Scenario | None = None, allow_body_contact: str = "none") -> float:
+    """Steady rolling (s) at the start speed before a rolling-start behaviour so that its crossing point
+    meets an edge ``edge_x_m`` ahead (measured on open ground, `pawjump.edge_timing.solve_rolling_s`): the
+    jump then starts from the same state at every distance, and only the approach changes with it."""
+    check_approach(behaviour(name), start_speed_m_s, 1.0)
+
+    def crossing_x_at(approach_s: float) -> float | None:
+        run = behaviour_run(name, values, jump=jump, robot=robot, scenario=scenario, start_speed_m_s=start_speed_m_s,
+                            allow_body_contact=allow_body_contact, approach_s=approach_s)
+        free = simulate_run(run, keep_trace=False)
+        return free.metrics["crossing_x_m"] if free.metrics["takeoff_time_s"] is not None else None
+
+    return solve_rolling_s(crossing_x_at, edge_x_m, speed_guess_m_s=start_speed_m_s)
+
+
+TIMINGS = ("run-up", "approach")   # how a jump is timed to a step: rolling at omega1 after tau, or at the start speed before
+
+
 def timed_run(name: str, values: Mapping[str, float] | None, scene: Scene, *, jump: JumpParams | None = None,
               robot: RobotSpec | str | None = None, scenario: Scenario | None = None, start_speed_m_s: float = 0.0,
               allow_body_contact: str = "none", duration_s: float | None = None,
-              time_to_obstacle: bool = True) -> BehaviourRun:
+              time_to_obstacle: bool = True, timing_mode: str = "run-up") -> BehaviourRun:
     """`behaviour_run` in ``scene``, a jump towards a step or stairs timed from the distance to the first
-    face (`plan_rolling_s`; ``time_to_obstacle=False``: no rolling inserted); the thesis jump rolls on
-    0.3 s after t_r2 (the other jumps have their landing routine)."""
+    face (``time_to_obstacle=False``: not timed): ``timing_mode`` "run-up" rolls at omega1 between the
+    acceleration phase and the jump (`plan_rolling_s`), "approach" rolls at the start speed before the
+    behaviour begins (`plan_approach_s`: a rolling-start behaviour, the same jump from every distance);
+    the thesis jump rolls on 0.3 s after t_r2 (the other jumps have their landing routine)."""
+    if timing_mode not in TIMINGS:
+        raise ParameterError(f"timing: must be one of {', '.join(TIMINGS)}, got {timing_mode!r}")
     common = dict(jump=jump, robot=robot, scenario=scenario, start_speed_m_s=start_speed_m_s,
                   allow_body_contact=allow_body_contact)
     timing = None
+    if timing_mode == "approach" and scene.kind in ("box", "stairs"):
+        approach = plan_approach_s(name, values, scene.first_edge_m, **common) if time_to_obstacle else 0.0
+        return behaviour_run(name, values, scene=scene, duration_s=duration_s, approach_s=approach, **common)
     if behaviour(name).uses_jump and scene.kind in ("box", "stairs"):
         resume = 0.3 if name == "jump" else None
         rolling = (plan_rolling_s(name, values, scene.first_edge_m, resume_rolling_s=resume, **common)
@@ -245,17 +293,19 @@ def second_jump_run(run: BehaviourRun, duration_s: float | None = None) -> Behav
 def preset_run(preset: BehaviourPreset, *, values: Mapping[str, float] | None = None,
                robot: RobotSpec | str | None = None, scenario: Scenario | None = None,
                duration_s: float | None = None, start_speed_m_s: float | None = None,
-               scene_overrides: Mapping[str, float] | None = None) -> BehaviourRun:
+               scene_overrides: Mapping[str, float] | None = None, timing_mode: str | None = None) -> BehaviourRun:
     """The `BehaviourRun` of a behaviour preset (`pawjump.behaviour_presets`), timed to its scene;
-    ``values`` override the preset's, ``robot`` (default: the preset's) and ``start_speed_m_s`` (m/s,
-    default: the preset's) replace its own, and ``scene_overrides`` (`behaviour_presets.preset_scene`)
-    its scene's values: the preset's behaviour run elsewhere (its claim is about its own scene)."""
+    ``values`` override the preset's, ``robot`` (default: the preset's), ``start_speed_m_s`` (m/s),
+    ``duration_s`` and ``timing_mode`` (default: the preset's) replace its own, and ``scene_overrides``
+    (`behaviour_presets.preset_scene`) its scene's values: the preset's behaviour run elsewhere (its
+    claim is about its own scene)."""
     kind, args = preset_scene(preset, scene_overrides or {})
     scene = SCENES[kind](**args)
     return timed_run(preset.behaviour, {**preset.values, **(values or {})}, scene, jump=PRESETS[preset.jump],
                      robot=robot or preset.robot, scenario=scenario,
                      start_speed_m_s=preset.start_speed_m_s if start_speed_m_s is None else start_speed_m_s,
-                     duration_s=duration_s)
+                     duration_s=preset.duration_s if duration_s is None else duration_s,
+                     timing_mode=timing_mode or preset.timing)
 
 
 def outcome_for(result: JumpResult, robot: RobotSpec, scene: Scene) -> dict:

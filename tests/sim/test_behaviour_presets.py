@@ -45,7 +45,7 @@ def test_preset_does_what_it_claims(ran):
         _upright_and_rolling_at_the_end(result, 0.5)
     elif preset.scene_kind == "box":                   # onto the box's top, upright, rolling
         assert m["obstacle_cleared"] is True and m["landed_on_step"] is True
-        assert m["rolling_s"] > 0                      # timed from the distance
+        assert m["rolling_s"] > 0 or m["approach_s"] > 0   # timed from the distance
         _upright_and_rolling_at_the_end(result, preset.rolls_on_m_s)
         if preset.clean_landing:                       # over the edge, not over the corner
             assert m["wheel_off_face_contact_s"] <= 0.01
@@ -63,6 +63,21 @@ def test_rolling_preset_lands_from_any_start_speed_up_to_its_own(start_speed_m_s
     result = simulate_run(preset_run(BEHAVIOUR_PRESETS["rolling120"], start_speed_m_s=start_speed_m_s))
     assert not result.failed and result.metrics["landed_on_step"] is True
     _upright_and_rolling_at_the_end(result, 1.0)
+
+
+@pytest.mark.parametrize("distance_m", [1.5, 4.0])
+def test_approach_preset_makes_the_same_jump_from_other_distances(distance_m):
+    """approach150's claim: approached at its start speed, the jump starts from the same state whatever
+    the distance, so it lands on the 150 mm box from 1.5 m and from 4 m as from its own 2.5 m."""
+    preset = BEHAVIOUR_PRESETS["approach150"]
+    own = simulate_run(preset_run(preset)).metrics
+    result = simulate_run(preset_run(preset, scene_overrides={"obstacle_distance": distance_m}))
+    m = result.metrics
+    assert not result.failed and m["obstacle_cleared"] is True and m["landed_on_step"] is True
+    # only the approach at (about: the rolling robot's own speed) its start speed took up the distance
+    assert (m["approach_s"] - own["approach_s"]) * preset.start_speed_m_s == pytest.approx(distance_m - 2.5, rel=0.03)
+    assert m["step_clearance_m"] == pytest.approx(own["step_clearance_m"], abs=0.003)
+    _upright_and_rolling_at_the_end(result, preset.rolls_on_m_s)
 
 
 def test_box_presets_roll_over_the_corner_not_up_the_face(ran):

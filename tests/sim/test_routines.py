@@ -153,3 +153,52 @@ def test_step_search_refuses_a_bad_distance_list(text):
 
     with pytest.raises(ParameterError, match="distance: a distance or comma-separated distances in m"):
         parse_distances(text)
+
+
+def test_an_approach_delays_the_behaviour_behind_steady_rolling():
+    from pawjump.behaviours import with_approach
+    from pawjump.scene_run import behaviour_run
+
+    run = behaviour_run("rolling-jump", robot=ROBOT, start_speed_m_s=0.5)
+    p, m, w = run.profile, 400, 0.5 / ROBOT.wheel_radius_m
+    late = with_approach(p, m, w, DT)
+    assert len(late.time_s) == len(p.time_s) + m and late.time_s[m] == pytest.approx(m * DT)
+    np.testing.assert_array_equal(late.hip_angle_rad[:m], np.broadcast_to(p.hip_angle_rad[0], (m, 4)))
+    np.testing.assert_array_equal(late.hip_angle_rad[m:], p.hip_angle_rad)
+    np.testing.assert_array_equal(late.wheel_speed_rad_s[:m], w)
+    np.testing.assert_allclose(late.wheel_angle_rad[m:], p.wheel_angle_rad + w * m * DT)
+    assert np.all(np.diff(late.wheel_angle_rad[: m + 1], axis=0) == pytest.approx(w * DT))
+    assert with_approach(p, 0, w, DT) is p
+
+
+def test_an_approach_moves_the_rolling_jump_on_by_its_speed_times_its_length():
+    """From a rolling start the robot is in steady rolling, so an approach of T s at v moves the whole
+    jump v T further on and changes nothing else of it (the basis of `--timing approach`)."""
+    from pawjump.scene_run import behaviour_run, simulate_run
+
+    runs = [simulate_run(behaviour_run("rolling-jump", robot=ROBOT, start_speed_m_s=0.5, approach_s=t), keep_trace=False)
+            for t in (0.0, 1.0)]
+    m0, m1 = runs[0].metrics, runs[1].metrics
+    assert m1["approach_s"] == 1.0 and m0["approach_s"] == 0.0
+    assert m1["crossing_x_m"] - m0["crossing_x_m"] == pytest.approx(0.5, abs=0.02)
+    assert m1["takeoff_time_s"] - m0["takeoff_time_s"] == pytest.approx(1.0, abs=0.01)
+    assert runs[1].jump_height_m == pytest.approx(runs[0].jump_height_m, abs=0.002)
+
+
+@pytest.mark.parametrize("name, speed, message", [
+    ("jump", 0.0, "needs a start speed above 0 and a behaviour that starts rolling"),
+    ("rolling-jump", 0.0, "needs a start speed above 0"),
+])
+def test_an_approach_needs_a_rolling_start(name, speed, message):
+    from pawjump.scene_run import behaviour_run
+
+    with pytest.raises(ParameterError, match=message):
+        behaviour_run(name, robot=ROBOT, start_speed_m_s=speed, approach_s=1.0)
+
+
+def test_timing_mode_is_checked():
+    from pawjump.scene import box_scene
+    from pawjump.scene_run import timed_run
+
+    with pytest.raises(ParameterError, match="timing: must be one of run-up, approach"):
+        timed_run("rolling-jump", None, box_scene(0.1, 2.5), robot=ROBOT, start_speed_m_s=0.5, timing_mode="early")

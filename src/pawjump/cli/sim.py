@@ -93,10 +93,10 @@ def scenario_from_options(params, spec, battery_v, obstacle_height, obstacle_dis
 
 
 def uses_scene_run(*, behaviour_name, obstacle_length, steps, step_rise, step_tread, drop, start_speed,
-                   allow_body_contact, duration) -> bool:
+                   allow_body_contact, duration, timing="run-up") -> bool:
     """Whether the options need `pawjump.scene_run` (a behaviour or scene beyond the thesis jump at one step)."""
     return (behaviour_name != "jump" or obstacle_length is not None or steps is not None or drop is not None
-            or start_speed != 0.0 or allow_body_contact != "none" or duration is not None)
+            or start_speed != 0.0 or allow_body_contact != "none" or duration is not None or timing != "run-up")
 
 
 def scene_from_options(obstacle_height, obstacle_distance, obstacle_length, steps, step_rise, step_tread, drop):
@@ -120,7 +120,7 @@ def scene_from_options(obstacle_height, obstacle_distance, obstacle_length, step
 
 def scene_run_from_options(params, values, spec, battery_v, obstacle_height, obstacle_distance, time_to_obstacle, *,
                            keep_trace, behaviour_name, obstacle_length, steps, step_rise, step_tread, drop,
-                           start_speed, allow_body_contact, duration):
+                           start_speed, allow_body_contact, duration, timing="run-up"):
     """`pawjump.scene_run.run_behaviour` for the simulate options; a jump towards a step or stairs is timed
     from the distance to the first face (steady rolling at omega1), and the thesis jump rolls on after."""
     from pawjump.scene_run import simulate_run, timed_run
@@ -129,12 +129,12 @@ def scene_run_from_options(params, values, spec, battery_v, obstacle_height, obs
     scene = scene_from_options(obstacle_height, obstacle_distance, obstacle_length, steps, step_rise, step_tread, drop)
     run = timed_run(behaviour_name, values, scene, jump=params, robot=spec, scenario=Scenario(battery_voltage_v=battery_v),
                     start_speed_m_s=start_speed, allow_body_contact=allow_body_contact, duration_s=duration,
-                    time_to_obstacle=time_to_obstacle)
+                    time_to_obstacle=time_to_obstacle, timing_mode=timing)
     return simulate_run(run, keep_trace=keep_trace)
 
 
 def behaviour_preset_run(preset_name, set_, robot, battery_v, duration, *, behaviour_given=False,
-                         scene_overrides=None, start_speed=None):
+                         scene_overrides=None, start_speed=None, timing=None):
     """The `BehaviourRun` of behaviour preset ``preset_name`` (`pawjump.behaviour_presets`) with the --set
     overrides and --robot; ``scene_overrides`` (the scene options given on the command line) and
     ``start_speed`` (m/s) replace its scene's values; --behaviour is refused (the preset is its behaviour)."""
@@ -146,7 +146,7 @@ def behaviour_preset_run(preset_name, set_, robot, battery_v, duration, *, behav
         raise ParameterError(f"--preset {preset_name}: is a behaviour preset; drop --behaviour")
     return preset_run(behaviour_preset(preset_name), values=parse_assignments(set_), robot=robot,
                       scenario=Scenario(battery_voltage_v=battery_v), duration_s=duration,
-                      start_speed_m_s=start_speed, scene_overrides=scene_overrides)
+                      start_speed_m_s=start_speed, scene_overrides=scene_overrides, timing_mode=timing)
 
 
 def scene_options_given(ctx: typer.Context, **values) -> dict:
@@ -192,6 +192,10 @@ def simulate_command(
     allow_body_contact: str = typer.Option("none", "--allow-body-contact",
                                            help="none (any body contact is a strike) or rear (thesis Figure 6.9)."),
     duration: Optional[float] = typer.Option(None, "--duration", help="Simulated time, s [default: the behaviour's]."),
+    timing: str = typer.Option("run-up", "--timing",
+                               help="How a jump is timed to a step: run-up (roll at omega1 after the acceleration "
+                                    "phase) or approach (roll at --start-speed before a rolling-start behaviour: "
+                                    "the same jump from every distance)."),
 ) -> None:
     """Simulate the five-phase running jump (thesis section 5.1), or another --behaviour, and print its metrics.
 
@@ -203,7 +207,7 @@ def simulate_command(
 
     scene_options = dict(behaviour_name=behaviour_name, obstacle_length=obstacle_length, steps=steps,
                          step_rise=step_rise, step_tread=step_tread, drop=drop, start_speed=start_speed,
-                         allow_body_contact=allow_body_contact, duration=duration)
+                         allow_body_contact=allow_body_contact, duration=duration, timing=timing)
     try:
         preflight.output_dir(plot, "--plot")
         if trace is not None:
@@ -215,9 +219,10 @@ def simulate_command(
             overrides = scene_options_given(ctx, obstacle_height=obstacle_height, obstacle_distance=obstacle_distance,
                                             obstacle_length=obstacle_length, steps=steps, step_rise=step_rise,
                                             step_tread=step_tread, drop=drop)
-            speed = scene_options_given(ctx, start_speed=start_speed).get("start_speed")
+            given = scene_options_given(ctx, start_speed=start_speed, timing=timing)
             run = behaviour_preset_run(preset_name, set_, robot, battery_v, duration, behaviour_given=behaviour_name != "jump",
-                                       scene_overrides=overrides, start_speed=speed)
+                                       scene_overrides=overrides, start_speed=given.get("start_speed"),
+                                       timing=given.get("timing"))
             result, spec = simulate_run(run, keep_trace=keep), run.robot
         else:
             values = parse_assignments(set_)
