@@ -45,12 +45,13 @@ def search_space(name: str, frozen: tuple[str, ...] = ()) -> SearchSpace:
 
 def step_score(name: str, values: Mapping[str, float], height_m: float, distance_m: float, robot, *,
                max_face_contact_s: float | None = 0.01, start_speed_m_s: float = 0.0,
-               min_final_speed_m_s: float | None = None, duration_s: float | None = None) -> tuple[float, dict]:
+               min_final_speed_m_s: float | None = None, duration_s: float | None = None,
+               timing_mode: str = "run-up") -> tuple[float, dict]:
     """(score, metrics) of one candidate on a box ``height_m`` high, ``distance_m`` ahead, from a rolling
     start at ``start_speed_m_s`` (m/s; behaviours that may start rolling) (module docstring)."""
     try:
         run = timed_run(name, values, box_scene(height_m, distance_m), robot=robot, start_speed_m_s=start_speed_m_s,
-                        duration_s=duration_s)
+                        duration_s=duration_s, timing_mode=timing_mode)
         result = simulate_run(run, keep_trace=False)
     except (ParameterError, ValueError) as exc:
         return 0.0, {"failure_reason": str(exc)}
@@ -139,6 +140,9 @@ def main(argv: list[str] | None = None) -> dict:
     ap.add_argument("--freeze", default="",
                     help="comma-separated parameters held at their nominal values, not searched (e.g. to rerun a "
                          "search made before a registry grew)")
+    ap.add_argument("--timing", default="run-up", choices=("run-up", "approach"),
+                    help="how each candidate is timed to the box: run-up (rolling at omega1 after tau) or approach "
+                         "(rolling at --start-speed before a rolling-start behaviour)")
     ap.add_argument("--start", default=None,
                     help="JSON file whose 'values' (a search's printed result) or top level start the search")
     args = ap.parse_args(argv)
@@ -161,12 +165,12 @@ def main(argv: list[str] | None = None) -> dict:
         elif len(distances) > 1:
             scored = [distances_score(args.behaviour, x, args.height, distances, args.robot, max_face_contact_s=face,
                                       start_speed_m_s=args.start_speed, min_final_speed_m_s=args.min_final_speed,
-                                      duration_s=args.duration)
+                                      duration_s=args.duration, timing_mode=args.timing)
                       for x in asked]
         else:
             scored = [step_score(args.behaviour, x, args.height, distances[0], args.robot, max_face_contact_s=face,
                                  start_speed_m_s=args.start_speed, min_final_speed_m_s=args.min_final_speed,
-                                 duration_s=args.duration)
+                                 duration_s=args.duration, timing_mode=args.timing)
                       for x in asked]
         opt.tell(asked, [s for s, _ in scored])
         for x, (s, m) in zip(asked, scored):
@@ -179,7 +183,8 @@ def main(argv: list[str] | None = None) -> dict:
              else f"--obstacle-height {args.height}")
     line = (f"pawjump simulate --robot {args.robot} --behaviour {args.behaviour} {scene} "
             f"--obstacle-distance {distances[0]:g} --start-speed {args.start_speed:g} {sets}"
-            + (f" --duration {args.duration:g}" if args.duration else "") + " --json")
+            + (f" --duration {args.duration:g}" if args.duration else "")
+            + (f" --timing {args.timing}" if args.timing != "run-up" else "") + " --json")
     out = {"score": score, "values": values, "command": line,
            **{k: m.get(k) for k in ("step_clearance_m", "obstacle_cleared", "landed_on_step", "steps_climbed",
                                     "final_speed_m_s", "max_landing_impact_n", "wheel_off_face_contact_s",
