@@ -202,3 +202,16 @@ def test_timing_mode_is_checked():
 
     with pytest.raises(ParameterError, match="timing: must be one of run-up, approach"):
         timed_run("rolling-jump", None, box_scene(0.1, 2.5), robot=ROBOT, start_speed_m_s=0.5, timing_mode="early")
+
+
+def test_simulate_cli_refuses_an_approach_without_a_rolling_start():
+    out = CliRunner().invoke(app, ["simulate", "--timing", "approach", "--obstacle-height", "0.1"])
+    assert out.exit_code == 2
+    assert "approach: needs a start speed above 0 and a behaviour that starts rolling" in out.output
+
+
+def test_simulate_cli_times_a_rolling_start_by_its_approach():
+    out = CliRunner().invoke(app, ["simulate", "--preset", "approach150", "--obstacle-distance", "3.0", "--json"])
+    assert out.exit_code == 0, out.output
+    data = json.loads(out.stdout)
+    assert data["rolling_s"] == 0.0 and data["approach_s"] > 2.5   # 0.5 m further on at 0.5 m/s than its own 2.5 m
