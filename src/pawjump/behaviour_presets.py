@@ -76,23 +76,31 @@ BEHAVIOUR_PRESETS: dict[str, BehaviourPreset] = {p.name: p for p in (
     BehaviourPreset(
         "land150", "flight-law-jump", "paw-light-drive", "box", {"height_m": 0.15, "distance_m": 2.5},
         "the five-phase jump with the flight law (hip feedback on pitch from the rear takeoff, wheel speed "
-        "matching), timed onto a 150 mm box 2.5 m ahead: all four wheels land on the top without touching "
-        "its face or edge for more than 0.01 s, upright, and it rolls on slowly (about 0.3 m/s at the end of "
-        "its run, 0.5 m/s after 3 s) (found by `python -m pawjump.optimize.step_search --behaviour "
-        "flight-law-jump --height 0.15 --distance 2.5 --population 10 --generations 15 --seed 1 --freeze ...`, "
-        "docs/capability.md)",
+        "matching), timed onto a 150 mm box 2.5 m ahead: all four wheels land on the top, a rear tyre "
+        "brushing its edge (about 0.02 s; 0.003 s, a clean landing, under round 4's box contact), upright, "
+        "and it rolls on slowly (about 0.6 m/s) (found by `python -m pawjump.optimize.step_search --behaviour "
+        "flight-law-jump --height 0.15 --distance 2.5 --population 10 --generations 15 --seed 1 --freeze ...` "
+        "under round 4's box contact, docs/capability.md)",
         values={"delta_r1": 0.540642, "omega1": 31.837517, "t_f": 0.563405, "omega2": 70.567124, "t_r1": 0.652217,
                 "omega3": -8.351973, "t_w": 0.727748, "t_r2": 0.788405, "law_delay_s": 0.054976,
                 "front_law_rad": 0.444292, "rear_law_rad": -0.591928, "front_kp": 0.773903, "front_kd_s": 0.229024,
                 "rear_kp": 1.254467, "rear_kd_s": 0.066969, "wheel_match": 0.575434},
-        rolls_on_m_s=0.2, clean_landing=True),
+        rolls_on_m_s=0.2),
     BehaviourPreset(
         "approach150", "rolling-jump", "paw-light-drive", "box", {"height_m": 0.15, "distance_m": 2.5},
-        "rolling120's values from a rolling start at 0.5 m/s, approached at that speed and timed from the "
-        "distance (`--timing approach`): the same jump from every distance of 1.5 to 4 m onto a 150 mm box; "
-        "the front wheels land on its top, the rear tyres roll over its corner (about 0.06 s), and it ends "
-        "on the top upright, rolling on at about 2 m/s",
-        values=_ROLLING120_VALUES, start_speed_m_s=0.5, timing="approach", duration_s=2.5),
+        "rolling120's values from a rolling start at 1 m/s, approached at that speed and timed from the "
+        "distance (`--timing approach`): the same jump from every distance of 2 to 4 m onto a 150 mm box "
+        "(1.5 m is nearer than it reaches from 1 m/s); the front wheels land on its top, the rear tyres roll "
+        "over its corner (about 0.07 s), and it ends on the top upright, rolling on at about 2 m/s",
+        values=_ROLLING120_VALUES, start_speed_m_s=1.0, timing="approach", duration_s=2.5),
+    BehaviourPreset(
+        "stairs150", "rolling-jump", "paw-light-drive", "stairs",
+        {"steps": 2, "rise_m": 0.15, "tread_m": 5.0, "distance_m": 2.5},
+        "approach150's jump once per step up two 150 mm steps with 5 m treads: after landing on the first "
+        "top it slows back to 1 m/s and settles (`scene_run.approach_stairs_run`), and the same jump, timed "
+        "by its approach, takes it onto the second; it ends on the last top upright, rolling on at about "
+        "2 m/s (the rear tyres roll over each corner, about 0.07 s each)",
+        values=_ROLLING120_VALUES, start_speed_m_s=1.0, timing="approach", duration_s=2.5),
 )}
 
 

@@ -162,3 +162,48 @@ def with_approach(profile: Profile, approach_steps: int, wheel_speed_rad_s: floa
                    hip_rate_rad_s=prefixed(profile.hip_rate_rad_s, 0.0), wheel_angle_rad=wheel_angle,
                    wheel_speed_rad_s=prefixed(profile.wheel_speed_rad_s, wheel_speed_rad_s),
                    wheel_enabled=prefixed(profile.wheel_enabled, None), wheel_reanchor=reanchor, **law)
+
+
+def concat_profiles(first: Profile, then: Profile, dt_s: float) -> Profile:
+    """``first`` followed by ``then`` on one time grid: the desired wheel angles integrated over both (the
+    wheels re-anchored where ``then`` begins), the flight law's columns zero where a part has none."""
+    n1, n2 = len(first.time_s), len(then.time_s)
+    speed = np.concatenate([first.wheel_speed_rad_s, then.wheel_speed_rad_s])
+    reanchor = np.concatenate([first.wheel_reanchor, then.wheel_reanchor])
+    reanchor[n1] = 1.0
+
+    def joined(name: str) -> np.ndarray | None:
+        a, b = getattr(first, name), getattr(then, name)
+        if a is None and b is None:
+            return None
+        rows = lambda x, n: np.zeros((n, 4)) if x is None else np.array(np.broadcast_to(x, (n, 4)))
+        return np.concatenate([rows(a, n1), rows(b, n2)])
+
+    return Profile(time_s=np.arange(n1 + n2) * dt_s,
+                   hip_angle_rad=np.concatenate([first.hip_angle_rad, then.hip_angle_rad]),
+                   hip_rate_rad_s=np.concatenate([first.hip_rate_rad_s, then.hip_rate_rad_s]),
+                   wheel_angle_rad=cumulative_angle(speed, dt_s), wheel_speed_rad_s=speed,
+                   wheel_enabled=np.concatenate([first.wheel_enabled, then.wheel_enabled]), wheel_reanchor=reanchor,
+                   **{name: joined(name) for name in FLIGHT_LAW_BLOCKS})
+
+
+def slow_down_profile(after: Profile, pose_rad: np.ndarray, wheel_speed_rad_s: float, slow_s: float, settle_s: float,
+                      dt_s: float) -> Profile:
+    """What follows ``after`` to bring a landed robot back to steady rolling: over ``slow_s`` the hips move
+    linearly from ``after``'s last desired angles to ``pose_rad`` (rad, LEGS order) and every wheel from its
+    last desired speed to ``wheel_speed_rad_s``, amplifiers on; then both hold for ``settle_s``."""
+    m1, m2 = int(round(slow_s / dt_s)), int(round(settle_s / dt_s))
+    if m1 < 1 or m2 < 0:
+        raise ValueError(f"slow_s, settle_s: must be at least one step and >= 0, got {slow_s}, {settle_s}")
+    share = (np.arange(m1) / m1)[:, None]
+    h0, w0 = after.hip_angle_rad[-1], after.wheel_speed_rad_s[-1]
+    w1 = np.full(4, wheel_speed_rad_s)
+    hip = np.concatenate([h0 + (pose_rad - h0) * share, np.broadcast_to(pose_rad, (m2, 4))])
+    rate = np.concatenate([np.broadcast_to((pose_rad - h0) / slow_s, (m1, 4)), np.zeros((m2, 4))])
+    speed = np.concatenate([w0 + (w1 - w0) * share, np.broadcast_to(w1, (m2, 4))])
+    n = m1 + m2
+    reanchor = np.zeros((n, 4))
+    reanchor[0] = 1.0
+    return Profile(time_s=np.arange(n) * dt_s, hip_angle_rad=hip, hip_rate_rad_s=rate,
+                   wheel_angle_rad=cumulative_angle(speed, dt_s), wheel_speed_rad_s=speed,
+                   wheel_enabled=np.ones((n, 4)), wheel_reanchor=reanchor)

@@ -32,6 +32,7 @@ from pawjump.trace import (C_B_TOUCH, C_BODY, C_CG, C_COMPRESSION, C_HIP_ANGLE, 
                            C_PITCH, C_SHAFT, C_UP, C_VB, C_W_DES, C_W_POS, C_W_SPEED, C_W_TOUCH, C_WHEEL_I,
                            C_WHEEL_T, LOG_COLUMNS, Trace)
 from pawjump.stoprule import OUTCOME_NAMES, SS, initial_stop_state, never_stop, stop_update
+from pawjump.scene import tyre_tops
 from pawjump.tyre import apply_tyre_friction, tyre_constants
 from pawjump.trace import C_HIP_I_END, C_HIP_RATE, C_HIP_V, C_W_DUTY
 
@@ -226,7 +227,7 @@ def plant_constants(plant: Plant, timestep_s: float) -> tuple[np.ndarray, np.nda
     """(drivetrain constants, plant addresses, tyre constants) of ``plant`` at this step, built once per
     plant and step (read-only, shared by every thread; `closed_loop` hands the kernel copies)."""
     arrays = (drivetrain_constants(plant.robot, timestep_s), plant_addresses(plant),
-              tyre_constants(plant.robot, timestep_s, wheel_axle_inertia_kg_m2(plant.robot)))
+              tyre_constants(plant.robot, timestep_s, wheel_axle_inertia_kg_m2(plant.robot), tyre_tops(plant.model)))
     for a in arrays:
         a.setflags(write=False)
     return arrays

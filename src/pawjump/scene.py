@@ -56,14 +56,20 @@ class Box:
 @dataclass(frozen=True)
 class Scene:
     """The ground the robot runs on: the floor plus ``boxes`` (a tuple, in path order) and a ``kind``
-    naming what the boxes form ("open", "box", "stairs", "drop"; the metrics read it)."""
+    naming what the boxes form ("open", "box", "stairs", "drop"; the metrics read it). ``top_contact``:
+    the tyres' friction on the box tops, "tyre-law" (the floor's explicit law, `pawjump.tyre`; the boxes'
+    contacts frictionless in MuJoCo, faces and corners included) or "mujoco" (MuJoCo's friction on every
+    box contact, as before round 5)."""
 
     boxes: tuple[Box, ...] = ()
     kind: str = "open"
+    top_contact: str = "tyre-law"
 
     def __post_init__(self) -> None:
         if self.kind not in SCENE_KINDS:
             raise ValueError(f"scene kind: must be one of {', '.join(SCENE_KINDS)}, got {self.kind!r}")
+        if self.top_contact not in TOP_CONTACTS:
+            raise ValueError(f"scene top_contact: must be one of {', '.join(TOP_CONTACTS)}, got {self.top_contact!r}")
         object.__setattr__(self, "boxes", tuple(self.boxes))
 
     def ground_height_m(self, x_m) -> np.ndarray:
@@ -94,6 +100,7 @@ class Scene:
 
 
 SCENE_KINDS = ("open", "box", "stairs", "drop")
+TOP_CONTACTS = ("tyre-law", "mujoco")
 
 
 def box_scene(height_m: float, distance_m: float, length_m: float = 3.0) -> Scene:
@@ -144,13 +151,27 @@ def box_names(scene: Scene) -> list[str]:
 
 
 def add_scene(spec: mujoco.MjSpec, scene: Scene, robot: RobotSpec) -> None:
-    """Add the scene's boxes to ``spec``'s world as static geoms with the floor's contact values (MuJoCo's
-    friction: `pawjump.tyre`'s explicit law acts on the floor only)."""
+    """Add the scene's boxes to ``spec``'s world as static geoms with the floor's contact values: with
+    ``top_contact`` "tyre-law" frictionless in MuJoCo (condim 1, as the floor: `pawjump.tyre`'s law acts on
+    their tops, `tyre_tops` finds them), else with MuJoCo's friction (condim 3)."""
+    condim = 1 if scene.top_contact == "tyre-law" else 3
     for name, b in zip(box_names(scene), scene.boxes):
         half = [b.length_m / 2, PATH_HALF_WIDTH_M, b.top_m / 2]
         spec.worldbody.add_geom(name=name, type=mujoco.mjtGeom.mjGEOM_BOX, size=half,
-                                pos=[b.x_min_m + half[0], 0.0, half[2]],
+                                pos=[b.x_min_m + half[0], 0.0, half[2]], condim=condim,
                                 contype=FLOOR_BITS, conaffinity=WHEEL_BITS | BODY_BITS,
                                 friction=[robot.friction, 0.005, 0.0001],
                                 solref=[robot.contact_timeconst_s, robot.contact_dampratio],
                                 rgba=[0.45, 0.5, 0.6, 1])
+
+
+def tyre_tops(model: mujoco.MjModel) -> np.ndarray:
+    """(k, 3) (x_min, x_max, top height) in m of the compiled scene's box tops that the explicit tyre law
+    acts on: the world's box geoms the wheels collide with whose contacts are frictionless (condim 1)."""
+    rows = []
+    for g in range(model.ngeom):
+        if (model.geom_bodyid[g] == 0 and model.geom_type[g] == mujoco.mjtGeom.mjGEOM_BOX
+                and model.geom_condim[g] == 1 and model.geom_contype[g] & FLOOR_BITS):
+            (x, _, z), (hx, _, hz) = model.geom_pos[g], model.geom_size[g]
+            rows.append((x - hx, x + hx, z + hz))
+    return np.array(rows, dtype=np.float64).reshape(-1, 3)

@@ -10,14 +10,14 @@ duration (long enough to land and roll on) unless one is given, and ends early o
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import Mapping
 
 import numpy as np
 
 from pawjump import metrics as M
 from pawjump.behaviour_presets import BehaviourPreset, preset_scene
-from pawjump.behaviours import JumpTiming, with_approach
+from pawjump.behaviours import JumpTiming, concat_profiles, slow_down_profile, with_approach
 from pawjump.edge_timing import MAX_ROLLING_S, solve_rolling_s
 from pawjump.control import Profile
 from pawjump.flight_law import tracking_stop_constants
@@ -243,6 +243,57 @@ def plan_approach_s(name: str, values: Mapping[str, float] | None, edge_x_m: flo
 TIMINGS = ("run-up", "approach")   # how a jump is timed to a step: rolling at omega1 after tau, or at the start speed before
 
 
+# Stairs by the approach: between two jumps the robot slows back to the approach speed and settles, so
+# each step is climbed by the same jump from the same steady state (docs/capability.md, round 5)
+STAIRS_JUMP_S = 1.8    # each jump but the last runs this long after its approach (it has landed by then), s
+STAIRS_SLOW_S = 1.0    # from the landing routine's roll-on speed back to the approach speed, s
+STAIRS_SETTLE_S = 0.5  # steady rolling at the approach speed before the next approach, s
+
+
+def approach_stairs_run(name: str, values: Mapping[str, float] | None, scene: Scene, *, start_speed_m_s: float,
+                        jump: JumpParams | None = None, robot: RobotSpec | str | None = None,
+                        scenario: Scenario | None = None, allow_body_contact: str = "none",
+                        duration_s: float | None = None) -> BehaviourRun:
+    """The rolling-start behaviour ``name`` once per step of ``scene`` (stairs), each jump timed by its
+    approach: the first as `plan_approach_s`; after each landing the robot slows to the start speed in the
+    rolling pose (`behaviours.slow_down_profile`: STAIRS_SLOW_S, then STAIRS_SETTLE_S of steady rolling), and
+    the next approach is as long as puts the same jump's crossing point (its reach from a steady start,
+    measured on open ground) on the next face. The part before each new approach is simulated to find
+    where the robot is (the simulation is deterministic, so the final run repeats it step for step);
+    ``duration_s``: the last jump's time after its approach. ParameterError when a tread is too short."""
+    common = dict(jump=jump, robot=robot, scenario=scenario, start_speed_m_s=start_speed_m_s,
+                  allow_body_contact=allow_body_contact)
+    faces = [b.x_min_m for b in scene.boxes_ahead]
+    if behaviour_run(name, values, **common).profile.uses_flight_law:
+        raise ParameterError(f"stairs: behaviour {name!r} uses the flight law, which counts from a run's first "
+                             "takeoff only; climb stairs by the approach with rolling-jump (or use stairs-jump)")
+    first = behaviour_run(name, values, scene=scene, duration_s=STAIRS_JUMP_S,
+                          approach_s=plan_approach_s(name, values, faces[0], **common), **common)
+    dt, wheel = first.scenario.timestep_s, start_speed_m_s / first.robot.wheel_radius_m
+    free = simulate_run(behaviour_run(name, values, **common), keep_trace=True)
+    if free.metrics["crossing_x_m"] is None:
+        raise ParameterError(f"stairs: behaviour {name!r} makes no crossing point on open ground; it cannot be timed")
+    reach_m = free.metrics["crossing_x_m"] - free.trace["cg_x_m"][0]
+    pose = np.asarray(first.behaviour.initial_hips(first.setting), dtype=float)
+    last = behaviour_run(name, values, duration_s=duration_s, **common).profile
+    middle = behaviour_run(name, values, duration_s=STAIRS_JUMP_S, **common).profile
+    profile = first.profile
+    for i, face in enumerate(faces[1:], start=1):
+        profile = concat_profiles(profile, slow_down_profile(profile, pose, wheel, STAIRS_SLOW_S, STAIRS_SETTLE_S, dt), dt)
+        probe = run_profile(first.plant, profile, first.qpos0, qvel0=first.qvel0, should_stop=flip_stop)
+        x_now = float(probe.trace["cg_x_m"][-1])
+        approach_s = (face - x_now - reach_m) / start_speed_m_s
+        if probe.diverged or probe.stop_reason == "callback" or approach_s < 0.0:
+            raise ParameterError(f"stairs: step {i + 1}'s face at {face:g} m is too near: after landing on step {i} "
+                                 f"and slowing to {start_speed_m_s:g} m/s the robot is at {x_now:.2f} m and its jump "
+                                 f"reaches {reach_m:.2f} m (a longer tread is needed)"
+                                 if approach_s < 0.0 else f"stairs: the robot does not reach step {i + 1}'s approach "
+                                 f"upright ({probe.stop_reason})")
+        jump_rows = last if i == len(faces) - 1 else middle
+        profile = concat_profiles(profile, with_approach(jump_rows, int(round(approach_s / dt)), wheel, dt), dt)
+    return replace(first, profile=profile)
+
+
 def timed_run(name: str, values: Mapping[str, float] | None, scene: Scene, *, jump: JumpParams | None = None,
               robot: RobotSpec | str | None = None, scenario: Scenario | None = None, start_speed_m_s: float = 0.0,
               allow_body_contact: str = "none", duration_s: float | None = None,
@@ -257,6 +308,8 @@ def timed_run(name: str, values: Mapping[str, float] | None, scene: Scene, *, ju
     common = dict(jump=jump, robot=robot, scenario=scenario, start_speed_m_s=start_speed_m_s,
                   allow_body_contact=allow_body_contact)
     timing = None
+    if timing_mode == "approach" and scene.kind == "stairs" and len(scene.boxes_ahead) > 1 and time_to_obstacle:
+        return approach_stairs_run(name, values, scene, duration_s=duration_s, **common)
     if timing_mode == "approach" and scene.kind in ("box", "stairs"):
         approach = plan_approach_s(name, values, scene.first_edge_m, **common) if time_to_obstacle else 0.0
         return behaviour_run(name, values, scene=scene, duration_s=duration_s, approach_s=approach, **common)

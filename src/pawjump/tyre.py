@@ -17,7 +17,11 @@ stable: v_reg >= 1.2 dt mu N / m_t, with m_t = I_wheel / r^2 the tyre's tangenti
 reverses the slip). Optionally (``tyre_sliding_friction_ratio`` < 1) mu follows a slip curve: the peak
 ``friction`` up to v_reg, falling exponentially over ``tyre_sliding_speed_m_s`` towards ratio x peak when
 the tyre slides fast (`slip_friction`); ratio 1, the default, is the constant law. The slip velocity is taken from the current velocities (mj_comVel after the
-step), so the law has no delay; N is the previous step's. Contacts off the floor (an obstacle's top or face) keep MuJoCo's friction.
+step), so the law has no delay; N is the previous step's. The law acts on the box tops of a scene too
+(`pawjump.scene`: their contacts are frictionless in MuJoCo, condim 1, like the floor's): the surface
+under a wheel is the highest top spanning its centre's x, else the floor. A tyre on a box's corner or
+against its face (its lowest point more than FLOOR_BAND_M below the top it is over, or a floor tyre
+against a face) gets no friction: only the contact's normal force acts there.
 """
 
 from __future__ import annotations
@@ -34,14 +38,31 @@ FLOOR_BAND_M = 0.004   # the explicit law acts while the tyre's lowest point is 
 STABILITY_FACTOR = 1.2  # v_reg >= this x dt mu N r^2 / I: one step removes at most 1/1.2 of the slip
 TYRE_CONSTANT_NAMES: tuple[str, ...] = ("dt", "friction", "radius", "wheel_inertia", "v_reg_min", "sliding_ratio",
                                         "sliding_speed")
+N_TYRE_CONSTANTS = len(TYRE_CONSTANT_NAMES)
 
 
-def tyre_constants(robot: RobotSpec, dt_s: float, wheel_axle_inertia_kg_m2: float) -> np.ndarray:
-    """Constants for ``apply_tyre_friction`` in TYRE_CONSTANT_NAMES order."""
+def tyre_constants(robot: RobotSpec, dt_s: float, wheel_axle_inertia_kg_m2: float,
+                   tops: np.ndarray | None = None) -> np.ndarray:
+    """Constants for ``apply_tyre_friction``: TYRE_CONSTANT_NAMES in order, then the number of box tops the
+    law also acts on and each top's (x_min, x_max, height) in m (``tops``, (k, 3); none: the floor only)."""
     values = {"dt": dt_s, "friction": robot.friction, "radius": robot.wheel_radius_m,
               "wheel_inertia": wheel_axle_inertia_kg_m2, "v_reg_min": robot.tyre_slip_velocity_m_s,
               "sliding_ratio": robot.tyre_sliding_friction_ratio, "sliding_speed": robot.tyre_sliding_speed_m_s}
-    return np.array([values[n] for n in TYRE_CONSTANT_NAMES], dtype=np.float64)
+    tops = np.zeros((0, 3)) if tops is None else np.asarray(tops, dtype=np.float64).reshape(-1, 3)
+    return np.concatenate([[values[n] for n in TYRE_CONSTANT_NAMES], [len(tops)], tops.ravel()]).astype(np.float64)
+
+
+@njit(cache=True, nogil=True)
+def ground_under_m(x_m: float, tc) -> float:
+    """Height (m) of the surface the law acts on under ``x_m``: the highest box top of ``tc`` spanning it,
+    else the floor (0)."""
+    n = int(tc[N_TYRE_CONSTANTS])
+    height = 0.0
+    for i in range(n):
+        base = N_TYRE_CONSTANTS + 1 + 3 * i
+        if tc[base] <= x_m <= tc[base + 1] and tc[base + 2] > height:
+            height = tc[base + 2]
+    return height
 
 
 @njit(cache=True, nogil=True)
@@ -82,9 +103,11 @@ def apply_tyre_friction(xpos, cvel, subtree_com, sensordata, xfrc, wheel_body, t
         for a in range(6):
             xfrc[b, a] = 0.0
         normal = sensordata[touch_adr[j]]
-        if normal <= 0.0 or xpos[b, 2] - r > FLOOR_BAND_M:
-            continue
-        # contact point p = wheel centre - r z; its velocity v = v_c + w x (p - c)
+        ground = ground_under_m(xpos[b, 0], tc)
+        above = xpos[b, 2] - r - ground   # the tyre's lowest point above the surface under its centre
+        if normal <= 0.0 or above > FLOOR_BAND_M or (ground > 0.0 and above < -FLOOR_BAND_M):
+            continue   # off the ground, or on a box's corner or face (MuJoCo's contact there)
+        # contact point p = wheel centre - r z (on the floor or a box top); its velocity v = v_c + w x (p - c)
         px, py, pz = xpos[b, 0] - cx, xpos[b, 1] - cy, xpos[b, 2] - r - cz
         wx, wy, wz = cvel[b, 0], cvel[b, 1], cvel[b, 2]
         vx = cvel[b, 3] + wy * pz - wz * py

@@ -214,4 +214,13 @@ def test_simulate_cli_times_a_rolling_start_by_its_approach():
     out = CliRunner().invoke(app, ["simulate", "--preset", "approach150", "--obstacle-distance", "3.0", "--json"])
     assert out.exit_code == 0, out.output
     data = json.loads(out.stdout)
-    assert data["rolling_s"] == 0.0 and data["approach_s"] > 2.5   # 0.5 m further on at 0.5 m/s than its own 2.5 m
+    assert data["rolling_s"] == 0.0 and data["approach_s"] > 1.0   # its own 2.5 m takes 0.82 s at 1 m/s; 0.5 m more
+
+
+def test_stairs_by_the_approach_refuse_the_flight_law():
+    from pawjump.scene import stairs_scene
+    from pawjump.scene_run import approach_stairs_run
+
+    with pytest.raises(ParameterError, match="uses the flight law"):
+        approach_stairs_run("rolling-flight-law-jump", None, stairs_scene(2, 0.15, 5.0, 2.5), robot=ROBOT,
+                            start_speed_m_s=1.0)

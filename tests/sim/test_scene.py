@@ -63,3 +63,57 @@ def test_bad_scene_is_a_one_line_error(make, fragment):
     with pytest.raises(ValueError, match=fragment.replace("(", r"\(").replace("[", r"\[").replace("]", r"\]")) as exc:
         make()
     assert "\n" not in str(exc.value)
+
+
+def test_box_tops_are_where_the_tyre_law_acts():
+    """With the default top contact the boxes are frictionless in MuJoCo (condim 1, as the floor) and
+    their tops are handed to the tyre law; with "mujoco" they keep MuJoCo's friction and the law none."""
+    from dataclasses import replace
+
+    from pawjump.scene import tyre_tops
+
+    scene = stairs_scene(2, 0.15, 1.0, 2.0)
+    model = build_plant(ROBOT, obstacle=scene).model
+    np.testing.assert_allclose(tyre_tops(model), [(2.0, 3.0, 0.15), (3.0, 6.0, 0.30)], atol=1e-9)
+    assert {int(model.geom_condim[g]) for g in range(model.ngeom) if model.geom_bodyid[g] == 0} == {1}
+    mujoco_model = build_plant(ROBOT, obstacle=replace(scene, top_contact="mujoco")).model
+    assert tyre_tops(mujoco_model).shape == (0, 3)
+    assert tyre_tops(build_plant(ROBOT).model).shape == (0, 3)
+
+
+def test_ground_under_a_wheel_is_the_highest_top_spanning_it():
+    from pawjump.tyre import ground_under_m, tyre_constants
+
+    tc = tyre_constants(ROBOT, 5e-4, 1e-3, np.array([(2.0, 3.0, 0.15), (3.0, 6.0, 0.30)]))
+    assert [ground_under_m(x, tc) for x in (0.0, 2.5, 3.0, 4.0, 7.0)] == [0.0, 0.15, 0.30, 0.30, 0.0]
+    assert ground_under_m(2.5, tyre_constants(ROBOT, 5e-4, 1e-3)) == 0.0
+
+
+def test_unknown_top_contact_is_refused():
+    with pytest.raises(ValueError, match="scene top_contact: must be one of tyre-law, mujoco"):
+        Scene(top_contact="ice")
+
+
+def test_a_jump_on_a_platform_top_is_the_jump_on_the_floor():
+    """The tyres obey the same law on a box top as on the floor: the rolling jump run on a 150 mm
+    platform moves as on open ground (measured: within 0.2 mm and 0.04 deg); with MuJoCo's friction on the
+    platform (the old box contact) the same jump chatters and flips (658 mm and 96 deg apart)."""
+    from dataclasses import replace
+
+    from pawjump.behaviour_presets import behaviour_preset
+    from pawjump.scene_run import behaviour_run, simulate_run
+
+    values = dict(behaviour_preset("approach150").values)
+
+    def run(scene):
+        return simulate_run(behaviour_run("rolling-jump", values, robot=ROBOT, scene=scene, start_speed_m_s=0.5,
+                                          duration_s=2.0)).trace
+
+    floor, top = run(Scene()), run(drop_scene(0.15, 30.0))
+    n = min(len(floor.time_s), len(top.time_s))
+    assert np.abs(floor["cg_x_m"][:n] - top["cg_x_m"][:n]).max() < 0.002
+    assert np.abs(floor["cg_z_m"][:n] - (top["cg_z_m"][:n] - 0.15)).max() < 0.002
+    assert np.abs(floor["body_pitch_rad"][:n] - top["body_pitch_rad"][:n]).max() < np.radians(0.5)
+    old = run(replace(drop_scene(0.15, 30.0), top_contact="mujoco"))
+    m = min(n, len(old.time_s))
+    assert np.abs(floor["body_pitch_rad"][:m] - old["body_pitch_rad"][:m]).max() > np.radians(10)
