@@ -21,13 +21,19 @@ from pawjump.routines import front_edge_time_s
 from pawjump.scene_run import preset_run
 
 
-def still_times_s(run, metrics) -> list[float]:
-    """Four moments of the run (s): around the edge for a step-down, around the flight for a jump."""
+def still_times_s(run, metrics, duration_s=None) -> list[float]:
+    """Four moments of the run (s): around the edge for a step-down, around the flight for a jump, the
+    first and the last jump for stairs by the approach (whose last jump runs ``duration_s`` after its
+    approach)."""
     if run.behaviour.name == "step-down":
         edge = front_edge_time_s(run.setting)
         return [edge - 0.3, edge + 0.1, edge + 0.3, edge + 0.8]
     takeoff, landing = metrics["takeoff_time_s"], metrics["landing_time_s"]
     landing = landing if landing is not None else takeoff + 0.3
+    if run.scene.kind == "stairs" and metrics.get("approach_s") and duration_s:   # stairs by the approach
+        end = metrics["simulated_time_s"]
+        last_takeoff = end - duration_s + (takeoff - metrics["approach_s"])
+        return [takeoff, landing + 0.4, last_takeoff, end - 0.3]
     return [takeoff - 0.25, takeoff, 0.5 * (takeoff + landing), landing + 0.4]
 
 
@@ -40,7 +46,7 @@ def main() -> None:
         run = preset_run(BEHAVIOUR_PRESETS[name])
         used, result = animate_behaviour(run, args.out / f"capability_{name}.gif", fps=20, width_px=640,
                                          height_px=300, progress=False)
-        times = still_times_s(run, result.metrics)
+        times = still_times_s(run, result.metrics, BEHAVIOUR_PRESETS[name].duration_s)
         snapshot_strip(run, args.out / f"capability_{name}.png", times, width_px=640, height_px=260)
         m = result.metrics
         print(f"{name}: {used} renderer, stills at {', '.join(f'{t:.2f}' for t in times)} s; "
