@@ -1,5 +1,5 @@
 """A small search for a behaviour that lands on a step: CMA-ES (`pawjump.optimize.cmaes`) over the eight
-jump parameters (Table 5.4 bounds) and the behaviour's own registry, each candidate timed to the step from
+jump parameters (Table 5.4 bounds; `--bounds wide`: `parameters.WIDE_BOUNDS`, from `--jump PRESET`) and the behaviour's own registry, each candidate timed to the step from
 its distance (`pawjump.scene_run.timed_run`) and run in the scene, from standstill or (``--start-speed``)
 rolling.
 
@@ -25,17 +25,19 @@ from typing import Mapping
 
 from pawjump.optimize.cmaes import CMAES
 from pawjump.optimize.space import SearchSpace
-from pawjump.parameters import JUMP_PARAMETERS, PRESETS, ParameterError
+from pawjump.parameters import JUMP_PARAMETERS, PRESETS, ParameterError, wide_bounds
 from pawjump.routines import behaviour
 from pawjump.scene import box_scene, stairs_scene
 from pawjump.scene_run import simulate_run, timed_run
 
 
-def search_space(name: str, frozen: tuple[str, ...] = ()) -> SearchSpace:
-    """The eight jump parameters (Table 5.4 bounds) where the behaviour takes them, and its own registry,
-    less the ``frozen`` names (held at their nominal values; ParameterError for a name it does not have)."""
+def search_space(name: str, frozen: tuple[str, ...] = (), *, wide: bool = False) -> SearchSpace:
+    """The eight jump parameters (Table 5.4 bounds; ``wide``: `pawjump.parameters.WIDE_BOUNDS`) where the
+    behaviour takes them, and its own registry, less the ``frozen`` names (held at their nominal values;
+    ParameterError for a name it does not have)."""
     b = behaviour(name)
-    triples = [(p.name, p.lower, p.upper) for p in JUMP_PARAMETERS] if b.uses_jump else []
+    limits = wide_bounds() if wide else {p.name: (p.lower, p.upper) for p in JUMP_PARAMETERS}
+    triples = [(p.name, *limits[p.name]) for p in JUMP_PARAMETERS] if b.uses_jump else []
     triples += [(p.name, p.lower, p.upper) for p in b.registry.parameters]
     unknown = [n for n in frozen if n not in {t[0] for t in triples}]
     if unknown:
@@ -45,22 +47,34 @@ def search_space(name: str, frozen: tuple[str, ...] = ()) -> SearchSpace:
 
 def step_score(name: str, values: Mapping[str, float], height_m: float, distance_m: float, robot, *,
                max_face_contact_s: float | None = 0.01, start_speed_m_s: float = 0.0,
-               min_final_speed_m_s: float | None = None, duration_s: float | None = None) -> tuple[float, dict]:
+               min_final_speed_m_s: float | None = None, duration_s: float | None = None,
+               jump: str = "optimized", graded_face: bool = False) -> tuple[float, dict]:
     """(score, metrics) of one candidate on a box ``height_m`` high, ``distance_m`` ahead, from a rolling
-    start at ``start_speed_m_s`` (m/s; behaviours that may start rolling) (module docstring)."""
+    start at ``start_speed_m_s`` (m/s; behaviours that may start rolling) (module docstring); jump
+    parameters not in ``values`` are the ``jump`` preset's; ``graded_face``: the bonuses are weighted by
+    min(1, max_face_contact_s / wheel_off_face_contact_s) instead of counting only within the limit (a
+    search then sees a landing with less face contact as better; 3 still only within the limit)."""
     try:
-        run = timed_run(name, values, box_scene(height_m, distance_m), robot=robot, start_speed_m_s=start_speed_m_s,
-                        duration_s=duration_s)
+        run = timed_run(name, values, box_scene(height_m, distance_m), jump=PRESETS[jump], robot=robot,
+                        start_speed_m_s=start_speed_m_s, duration_s=duration_s)
         result = simulate_run(run, keep_trace=False)
     except (ParameterError, ValueError) as exc:
         return 0.0, {"failure_reason": str(exc)}
     m = result.metrics
     share = 0.0 if result.failed else min(m["step_clearance_m"] or 0.0, height_m) / height_m
-    clean = max_face_contact_s is None or m["wheel_off_face_contact_s"] <= max_face_contact_s
+    clean = face_weight(m["wheel_off_face_contact_s"], max_face_contact_s, graded_face)
     if min_final_speed_m_s is not None:   # rolling on: the landing bonus needs this speed at the end
-        clean = clean and (m["final_speed_m_s"] or 0.0) >= min_final_speed_m_s
+        clean *= float((m["final_speed_m_s"] or 0.0) >= min_final_speed_m_s)
     score = share + clean * (float(bool(m.get("obstacle_cleared"))) + float(bool(m.get("landed_on_step"))))
     return score, m
+
+
+def face_weight(contact_s: float, max_contact_s: float | None, graded: bool) -> float:
+    """The weight (0 to 1) of the landing bonuses for ``contact_s`` of wheel contact with a face or edge:
+    1 within ``max_contact_s`` (None: any), else 0, or (``graded``) max_contact_s / contact_s."""
+    if max_contact_s is None or contact_s <= max_contact_s:
+        return 1.0
+    return max_contact_s / contact_s if graded else 0.0
 
 
 def start_values(path: str, names) -> dict[str, float]:
@@ -104,6 +118,8 @@ def main(argv: list[str] | None = None) -> dict:
     ap.add_argument("--sigma0", type=float, default=0.2)
     ap.add_argument("--max-face-contact", type=float, default=0.01,
                     help="s of wheel contact with the box's faces or edges a landing may have (negative: any)")
+    ap.add_argument("--graded-face", action="store_true",
+                    help="weight the bonuses by max-face-contact / face contact beyond the limit (step_score)")
     ap.add_argument("--min-final-speed", type=float, default=None,
                     help="m/s the run must end rolling at for the two bonuses (default: any)")
     ap.add_argument("--steps", type=int, default=0,
@@ -115,16 +131,21 @@ def main(argv: list[str] | None = None) -> dict:
     ap.add_argument("--freeze", default="",
                     help="comma-separated parameters held at their nominal values, not searched (e.g. to rerun a "
                          "search made before a registry grew)")
+    ap.add_argument("--jump", default="optimized", choices=sorted(PRESETS),
+                    help="jump preset the eight jump parameters start from (and are held at where frozen)")
+    ap.add_argument("--bounds", default="table", choices=("table", "wide"),
+                    help="the jump parameters' bounds: Table 5.4 or parameters.WIDE_BOUNDS")
     ap.add_argument("--start", default=None,
                     help="JSON file whose 'values' (a search's printed result) or top level start the search")
     args = ap.parse_args(argv)
     face = None if args.max_face_contact < 0 else args.max_face_contact
     b = behaviour(args.behaviour)
     frozen = tuple(n for n in args.freeze.split(",") if n)
-    space = search_space(args.behaviour, frozen)
-    start = {**(PRESETS["optimized"].as_dict() if b.uses_jump else {}), **b.registry.nominal()}
+    wide = args.bounds == "wide"
+    space = search_space(args.behaviour, frozen, wide=wide)
+    start = {**(PRESETS[args.jump].as_dict() if b.uses_jump else {}), **b.registry.nominal()}
     if args.start is not None:
-        start.update(start_values(args.start, search_space(args.behaviour).names))
+        start.update(start_values(args.start, search_space(args.behaviour, wide=wide).names))
     start = {k: v for k, v in start.items() if k in space.names}
     opt = CMAES(space, population=args.population, seed=args.seed, start=start, sigma0=args.sigma0)
     best = (-math.inf, None, None)
@@ -136,7 +157,8 @@ def main(argv: list[str] | None = None) -> dict:
         else:
             scored = [step_score(args.behaviour, x, args.height, args.distance, args.robot, max_face_contact_s=face,
                                  start_speed_m_s=args.start_speed, min_final_speed_m_s=args.min_final_speed,
-                                 duration_s=args.duration)
+                                 duration_s=args.duration, jump=args.jump,
+                                 graded_face=args.graded_face)
                       for x in asked]
         opt.tell(asked, [s for s, _ in scored])
         for x, (s, m) in zip(asked, scored):
@@ -147,7 +169,8 @@ def main(argv: list[str] | None = None) -> dict:
     sets = " ".join(f"--set {k}={v!r}" for k, v in values.items())   # full precision: runs can be that sensitive
     scene = (f"--steps {args.steps} --step-rise {args.height} --step-tread {args.tread}" if args.steps
              else f"--obstacle-height {args.height}")
-    line = (f"pawjump simulate --robot {args.robot} --behaviour {args.behaviour} {scene} "
+    preset = f"--preset {args.jump} " if args.jump != "optimized" else ""
+    line = (f"pawjump simulate --robot {args.robot} {preset}--behaviour {args.behaviour} {scene} "
             f"--obstacle-distance {args.distance} --start-speed {args.start_speed:g} {sets}"
             + (f" --duration {args.duration:g}" if args.duration else "") + " --json")
     out = {"score": score, "values": values, "command": line,
