@@ -42,6 +42,14 @@ class BehaviourPreset:
         return f"pawjump simulate --preset {self.name} --json"
 
 
+# The 60 mm flight-law jump on the bundled PAW: the eight jump parameters (outside Table 5.4, inside
+# parameters.WIDE_BOUNDS) and the flight law's, as the step search printed them, to 6 digits.
+PAW_STEP60 = {"delta_r1": 0.3882, "omega1": 22.1019, "t_f": 0.610372, "omega2": 70.5689, "t_r1": 0.500066,
+              "omega3": -108.633, "t_w": 0.814835, "t_r2": 0.550173, "law_delay_s": 0.06561,
+              "front_law_rad": -0.277815, "rear_law_rad": -0.390122, "front_kp": -0.118824,
+              "front_kd_s": -0.0702455, "rear_kp": -0.970779, "rear_kd_s": 0.0148582, "wheel_match": 0.625938}
+
+
 BEHAVIOUR_PRESETS: dict[str, BehaviourPreset] = {p.name: p for p in (
     BehaviourPreset(
         "stepdown150", "step-down", "paw-light-drive", "drop", {"height_m": 0.15, "distance_m": 1.5},
@@ -83,6 +91,28 @@ BEHAVIOUR_PRESETS: dict[str, BehaviourPreset] = {p.name: p for p in (
                 "front_law_rad": 0.444292, "rear_law_rad": -0.591928, "front_kp": 0.773903, "front_kd_s": 0.229024,
                 "rear_kp": 1.254467, "rear_kd_s": 0.066969, "wheel_match": 0.575434},
         rolls_on_m_s=0.2, clean_landing=True),
+    # The bundled PAW (robot "paw": physical geometry, motors, amplifiers, battery and belts);
+    # docs/capability.md, "On the bundled PAW".
+    BehaviourPreset(
+        "paw-stepdown150", "step-down", "paw", "drop", {"height_m": 0.15, "distance_m": 1.5},
+        "stepdown150's values on the bundled PAW: rolls off a 150 mm platform edge 1.5 m ahead at 20 rad/s, "
+        "lands on the floor below upright and rolls on (landed_on_step true, about 1 m/s)",
+        values={"roll_speed_rad_s": 20.0}),
+    BehaviourPreset(
+        "paw-step60", "flight-law-jump", "paw", "box", {"height_m": 0.06, "distance_m": 2.5},
+        "the bundled PAW onto a 60 mm box 2.5 m ahead, timed from the distance: the flight-law jump from the "
+        "physical-wide jump's values, searched; the front wheels are lifted over the face by the body's pitch "
+        "and land on the top, the rear wheels hop after them, grazing the corner for under 0.01 s; it ends on "
+        "the top upright and rolls on (about 1.1 m/s); the same values do so from 1.5 to 4 m (found by "
+        "`python -m pawjump.optimize.step_search --robot paw --behaviour flight-law-jump --jump physical-wide "
+        "--bounds wide --graded-face --height 0.06 ...`, docs/capability.md)",
+        values=PAW_STEP60, jump="physical-wide", clean_landing=True),
+    BehaviourPreset(
+        "paw-rolling60", "rolling-flight-law-jump", "paw", "box", {"height_m": 0.06, "distance_m": 2.5},
+        "paw-step60's values from a rolling start at 1 m/s (the rolling pose and crouch at their nominal "
+        "values): onto the 60 mm box 2.5 m ahead without touching its face or edge for more than 0.01 s, "
+        "upright, rolling on at about 1.1 m/s; the same from 0 and 0.5 m/s",
+        values=PAW_STEP60, jump="physical-wide", start_speed_m_s=1.0, clean_landing=True),
 )}
 
 

@@ -333,11 +333,21 @@ def _stairs_duration(s: Setting) -> float:
 def _rolling_jump(s: Setting) -> Profile:
     """The landing jump whose acceleration phase starts rolling: wheels from start_speed / r to omega1 over
     tau, hips from the rolling pose to the crouch over crouch_s."""
+    return _rolling_start(s, _landing_jump)
+
+
+def _rolling_flight_law_jump(s: Setting) -> Profile:
+    """The flight-law jump with `_rolling_jump`'s rolling start."""
+    return _rolling_start(s, _flight_law_jump)
+
+
+def _rolling_start(s: Setting, jump: Callable[[Setting], Profile]) -> Profile:
+    """``jump``'s profile whose acceleration phase starts rolling (ROLLING_START's values)."""
     v, p, t, tau = s.values, s.jump, s.time_s, ACCELERATION_TIME_S
     rolling = _jump_timing(s).rolling_s
     if p.t_r1 + rolling < v["crouch_s"]:
         raise ParameterError(f"crouch_s: must end before the rear rotation starts (t_r1 = {p.t_r1} s), got {v['crouch_s']}")
-    base = _landing_jump(s)
+    base = jump(s)
     w0 = s.start_speed_m_s / s.robot.wheel_radius_m
     early = t < tau
     speed = base.wheel_speed_rad_s.copy()
@@ -418,6 +428,8 @@ BEHAVIOURS: dict[str, Behaviour] = {b.name: b for b in (
     Behaviour("flight-law-jump", "the five-phase jump with hip feedback on the body's pitch from the rear "
               "takeoff on (flight and landing) and wheel speed matching", FLIGHT_LAW, True, False, _flight_law_jump,
               lambda s: initial_hip_angles(s.jump), _jump_duration),
+    Behaviour("rolling-flight-law-jump", "the flight-law jump from a rolling start (thesis 7.2.2)",
+              ROLLING_START + FLIGHT_LAW, True, True, _rolling_flight_law_jump, _roll_pose, _jump_duration),
     Behaviour("stairs-jump", "the flight-law jump twice: the second jump starts a set rolling time after the "
               "first landing (two steps of stairs)", FLIGHT_LAW + SECOND_JUMP, True, False, _stairs_jump,
               lambda s: initial_hip_angles(s.jump), _stairs_duration),

@@ -12,7 +12,9 @@ from pawjump.behaviour_presets import BEHAVIOUR_PRESETS, behaviour_preset
 from pawjump.cli import app
 from pawjump.metrics import UPRIGHT_MAX_TILT_RAD
 from pawjump.parameters import ParameterError
-from pawjump.scene_run import preset_run, simulate_run
+from pawjump.parameters import PRESETS
+from pawjump.scene import box_scene
+from pawjump.scene_run import preset_run, simulate_run, timed_run
 
 runner = CliRunner()
 DOCS = Path(__file__).resolve().parents[2] / "docs" / "capability.md"
@@ -63,6 +65,35 @@ def test_rolling_preset_lands_from_any_start_speed_up_to_its_own(start_speed_m_s
     result = simulate_run(preset_run(BEHAVIOUR_PRESETS["rolling120"], start_speed_m_s=start_speed_m_s))
     assert not result.failed and result.metrics["landed_on_step"] is True
     _upright_and_rolling_at_the_end(result, 1.0)
+
+
+@pytest.mark.parametrize("start_speed_m_s", [0.0, 0.5])
+def test_paw_rolling_preset_lands_from_slower_starts_too(start_speed_m_s):
+    """paw-rolling60's claim: the same values land cleanly on the 60 mm box and roll on from 0 and 0.5 m/s."""
+    result = simulate_run(preset_run(BEHAVIOUR_PRESETS["paw-rolling60"], start_speed_m_s=start_speed_m_s))
+    m = result.metrics
+    assert not result.failed and m["landed_on_step"] is True and m["wheel_off_face_contact_s"] <= 0.01
+    _upright_and_rolling_at_the_end(result, 1.0)
+
+
+@pytest.mark.parametrize("distance_m", [1.5, 4.0])
+def test_paw_step_preset_is_timed_from_any_distance(distance_m):
+    """paw-step60's claim: its values, timed from the distance alone, land cleanly from 1.5 to 4 m too."""
+    preset = BEHAVIOUR_PRESETS["paw-step60"]
+    run = timed_run(preset.behaviour, preset.values, box_scene(preset.scene_args["height_m"], distance_m),
+                    jump=PRESETS[preset.jump], robot=preset.robot)
+    result = simulate_run(run)
+    m = result.metrics
+    assert m["obstacle_cleared"] is True and m["landed_on_step"] is True and m["wheel_off_face_contact_s"] <= 0.01
+    _upright_and_rolling_at_the_end(result, 1.0)
+
+
+def test_bundled_paw_presets_run_on_the_bundled_paw():
+    out = runner.invoke(app, ["simulate", "--preset", "paw-step60", "--json"])
+    assert out.exit_code == 0, out.output
+    data = json.loads(out.stdout)
+    assert data["robot"] == "PAW" and data["behaviour"] == "flight-law-jump"
+    assert data["landed_on_step"] is True and data["obstacle_cleared"] is True
 
 
 def test_box_presets_roll_over_the_corner_not_up_the_face(ran):

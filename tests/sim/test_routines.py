@@ -126,3 +126,40 @@ def test_step_search_space_is_the_jump_bounds_and_the_behaviour_registry():
     assert space.names == tuple(p.name for p in JUMP_PARAMETERS) + reg.names
     np.testing.assert_array_equal(space.upper[8:], reg.bounds_array()[:, 1])
     assert search_space("step-down").names == behaviour("step-down").registry.names
+
+
+def test_step_search_wide_bounds_and_graded_face():
+    """--bounds wide searches the jump parameters within parameters.WIDE_BOUNDS (physical-wide lies inside, not
+    inside Table 5.4's); --graded-face weights the landing bonuses by the face-contact limit over the contact."""
+    from pawjump.optimize.step_search import face_weight, search_space
+    from pawjump.parameters import wide_bounds
+
+    wide = search_space("flight-law-jump", wide=True)
+    assert wide.bounds["omega3"] == wide_bounds()["omega3"]
+    assert wide.names == search_space("flight-law-jump").names
+    pw = PRESETS["physical-wide"].as_dict()
+    assert all(wide.bounds[k][0] <= v <= wide.bounds[k][1] for k, v in pw.items())
+    table = search_space("flight-law-jump")
+    assert not all(table.bounds[k][0] <= v <= table.bounds[k][1] for k, v in pw.items())
+    assert face_weight(0.005, 0.01, graded=False) == face_weight(0.005, 0.01, graded=True) == 1.0
+    assert face_weight(0.04, 0.01, graded=False) == 0.0
+    assert face_weight(0.04, 0.01, graded=True) == pytest.approx(0.25)
+    assert face_weight(0.04, None, graded=False) == 1.0
+
+
+def test_rolling_flight_law_jump_is_the_flight_law_jump_after_its_rolling_start():
+    """The rolling start changes only the acceleration phase (wheels from v0 / r, hips from the rolling
+    pose); from tau on the profile, the flight law's columns included, is the flight-law jump's."""
+    t = time_grid(2.0, DT)
+    rolling, plain = behaviour("rolling-flight-law-jump"), behaviour("flight-law-jump")
+    assert rolling.rolling_start and not plain.rolling_start
+    v_roll = rolling.registry.validate({}, rolling.name)
+    v_plain = plain.registry.validate({}, plain.name)
+    a = rolling.profile(Setting(v_roll, P, t, DT, ROBOT, Scene(), 0.8))
+    b = plain.profile(Setting(v_plain, P, t, DT, ROBOT, Scene()))
+    tau = int(np.searchsorted(t, 0.5))
+    np.testing.assert_array_equal(a.hip_angle_rad[tau:], b.hip_angle_rad[tau:])
+    np.testing.assert_array_equal(a.wheel_speed_rad_s[tau:], b.wheel_speed_rad_s[tau:])
+    np.testing.assert_array_equal(a.law_on, b.law_on)
+    assert a.wheel_speed_rad_s[0, 0] == pytest.approx(0.8 / ROBOT.wheel_radius_m)
+    np.testing.assert_allclose(a.hip_angle_rad[0], rolling.initial_hips(Setting(v_roll, P, t, DT, ROBOT, Scene())))
