@@ -76,16 +76,17 @@ def test_paw_rolling_preset_lands_from_slower_starts_too(start_speed_m_s):
     _upright_and_rolling_at_the_end(result, 1.0)
 
 
-@pytest.mark.parametrize("distance_m", [1.5, 4.0])
-def test_paw_step_preset_is_timed_from_any_distance(distance_m):
-    """paw-step60's claim: its values, timed from the distance alone, land cleanly from 1.5 to 4 m too."""
-    preset = BEHAVIOUR_PRESETS["paw-step60"]
+@pytest.mark.parametrize("name, distance_m", [("paw-step60", 1.5), ("paw-step60", 4.0), ("paw-step70", 2.0)])
+def test_paw_step_presets_are_timed_from_other_distances(name, distance_m):
+    """The claims of paw-step60 (1.5 to 4 m) and paw-step70 (2 to 4 m): the same values, timed from the
+    distance alone, land cleanly from the ends of those ranges too."""
+    preset = BEHAVIOUR_PRESETS[name]
     run = timed_run(preset.behaviour, preset.values, box_scene(preset.scene_args["height_m"], distance_m),
-                    jump=PRESETS[preset.jump], robot=preset.robot)
+                    jump=PRESETS[preset.jump], robot=preset.robot, duration_s=preset.duration_s)
     result = simulate_run(run)
     m = result.metrics
     assert m["obstacle_cleared"] is True and m["landed_on_step"] is True and m["wheel_off_face_contact_s"] <= 0.01
-    _upright_and_rolling_at_the_end(result, 1.0)
+    _upright_and_rolling_at_the_end(result, preset.rolls_on_m_s)
 
 
 def test_bundled_paw_presets_run_on_the_bundled_paw():
