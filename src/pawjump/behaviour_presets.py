@@ -131,6 +131,14 @@ BEHAVIOUR_PRESETS: dict[str, BehaviourPreset] = {p.name: p for p in (
         "values): onto the 60 mm box 2.5 m ahead without touching its face or edge for more than 0.01 s, "
         "upright, rolling on at about 1.1 m/s; the same from 0 and 0.5 m/s",
         values=PAW_STEP60, jump="physical-wide", start_speed_m_s=1.0, clean_landing=True),
+    BehaviourPreset(
+        "paw-rolling70", "rolling-flight-law-jump", "paw", "box", {"height_m": 0.07, "distance_m": 3.0},
+        "paw-step70's values from a rolling start at 1 m/s (the rolling pose and crouch at their nominal "
+        "values), run for 2.5 s after the rolling: onto the 70 mm box 3 m ahead, the rear tyres grazing the "
+        "corner for 0.0095 s (within the 0.01 s rule by one sample), upright, rolling on at about 0.8 m/s; the "
+        "same from 0 and 0.5 m/s",
+        values=PAW_STEP70, jump="physical-wide", start_speed_m_s=1.0, rolls_on_m_s=0.5, clean_landing=True,
+        duration_s=2.5),
 )}
 
 

@@ -67,13 +67,16 @@ def test_rolling_preset_lands_from_any_start_speed_up_to_its_own(start_speed_m_s
     _upright_and_rolling_at_the_end(result, 1.0)
 
 
-@pytest.mark.parametrize("start_speed_m_s", [0.0, 0.5])
-def test_paw_rolling_preset_lands_from_slower_starts_too(start_speed_m_s):
-    """paw-rolling60's claim: the same values land cleanly on the 60 mm box and roll on from 0 and 0.5 m/s."""
-    result = simulate_run(preset_run(BEHAVIOUR_PRESETS["paw-rolling60"], start_speed_m_s=start_speed_m_s))
+@pytest.mark.parametrize("name, start_speed_m_s", [("paw-rolling60", 0.0), ("paw-rolling60", 0.5),
+                                                   ("paw-rolling70", 0.0)])
+def test_paw_rolling_presets_land_from_slower_starts_too(name, start_speed_m_s):
+    """paw-rolling60's and paw-rolling70's claims: the same values land cleanly on their box and roll on
+    from slower starts (0 and 0.5 m/s) too."""
+    preset = BEHAVIOUR_PRESETS[name]
+    result = simulate_run(preset_run(preset, start_speed_m_s=start_speed_m_s))
     m = result.metrics
     assert not result.failed and m["landed_on_step"] is True and m["wheel_off_face_contact_s"] <= 0.01
-    _upright_and_rolling_at_the_end(result, 1.0)
+    _upright_and_rolling_at_the_end(result, preset.rolls_on_m_s)
 
 
 @pytest.mark.parametrize("name, distance_m", [("paw-step60", 1.5), ("paw-step60", 4.0), ("paw-step70", 2.0)])
