@@ -22,8 +22,8 @@ class BehaviourPreset:
     """One preset: ``behaviour`` with ``values`` (its own parameters and, for behaviours built on the
     five-phase jump, overrides of the ``jump`` preset), run on ``robot`` in the scene ``scene_kind``
     ("open", "box", "stairs", "drop") built with ``scene_args`` (`pawjump.scene.box_scene` etc.'s keyword
-    arguments, SI units) from ``start_speed_m_s``, for ``duration_s`` (None: the behaviour's default);
-    ``claim`` says what it does there, ``command`` the line that reproduces it."""
+    arguments, SI units) from ``start_speed_m_s``; ``claim`` says what it does there, ``command`` the line
+    that reproduces it."""
 
     name: str
     behaviour: str
@@ -36,7 +36,6 @@ class BehaviourPreset:
     start_speed_m_s: float = 0.0
     rolls_on_m_s: float = 1.0        # the least speed (m/s) the claim says it ends rolling at
     clean_landing: bool = False      # the claim: no wheel touches a face or edge for over 0.01 s
-    duration_s: float | None = None  # s simulated after any rolling (None: the behaviour's default)
 
     @property
     def command(self) -> str:
@@ -50,11 +49,11 @@ PAW_STEP60 = {"delta_r1": 0.3882, "omega1": 22.1019, "t_f": 0.610372, "omega2": 
               "front_law_rad": -0.277815, "rear_law_rad": -0.390122, "front_kp": -0.118824,
               "front_kd_s": -0.0702455, "rear_kp": -0.970779, "rear_kd_s": 0.0148582, "wheel_match": 0.625938}
 
-# The 70 mm one (searched from PAW_STEP60 onto a 70 mm box 3 m ahead, scored over 2.5 s), to 6 digits.
-PAW_STEP70 = {"delta_r1": 0.362691, "omega1": 21.4383, "t_f": 0.604562, "omega2": 70.0997, "t_r1": 0.501544,
-              "omega3": -102.949, "t_w": 0.804662, "t_r2": 0.556217, "law_delay_s": 0.0510447,
-              "front_law_rad": -0.258839, "rear_law_rad": -0.56838, "front_kp": -0.0730181,
-              "front_kd_s": -0.075557, "rear_kp": -1.32008, "rear_kd_s": -0.0445141, "wheel_match": 0.575395}
+# The 70 mm one (searched from PAW_STEP60's search onto a 70 mm box 3 m ahead at a 0.25 ms step), to 6 digits.
+PAW_STEP70 = {"delta_r1": 0.405044, "omega1": 23.649, "t_f": 0.593475, "omega2": 63.8142, "t_r1": 0.500007,
+              "omega3": -89.8167, "t_w": 0.798666, "t_r2": 0.556127, "law_delay_s": 0.0370434,
+              "front_law_rad": -0.339503, "rear_law_rad": -0.594059, "front_kp": 0.172353,
+              "front_kd_s": -0.0783956, "rear_kp": -0.447519, "rear_kd_s": 0.0274009, "wheel_match": 0.701118}
 
 
 BEHAVIOUR_PRESETS: dict[str, BehaviourPreset] = {p.name: p for p in (
@@ -116,15 +115,13 @@ BEHAVIOUR_PRESETS: dict[str, BehaviourPreset] = {p.name: p for p in (
         values=PAW_STEP60, jump="physical-wide", clean_landing=True),
     BehaviourPreset(
         "paw-step70", "flight-law-jump", "paw", "box", {"height_m": 0.07, "distance_m": 3.0},
-        "the bundled PAW onto a 70 mm box 3 m ahead, timed from the distance, run for 2.5 s after the rolling "
-        "(it rocks on the top for about a second before it settles): the flight-law jump searched from "
-        "paw-step60's values; as there the front wheels are lifted onto the top and the rear wheels hop after "
-        "them, grazing the corner for 0.009-0.0095 s (the 0.01 s rule with one or two samples to spare); it ends "
-        "on the top upright and rolls on slowly (about 0.8 m/s); the same values do so from 2 to 4 m "
-        "(found by `python -m pawjump.optimize.step_search --robot paw --behaviour flight-law-jump --jump "
-        "physical-wide --bounds wide --graded-face --height 0.07 --distance 3.0 --duration 2.5 ...`, "
-        "docs/capability.md)",
-        values=PAW_STEP70, jump="physical-wide", rolls_on_m_s=0.5, clean_landing=True, duration_s=2.5),
+        "the bundled PAW onto a 70 mm box 3 m ahead, timed from the distance: the flight-law jump searched from "
+        "paw-step60's search at a 0.25 ms step; as there the front wheels are lifted onto the top and the rear "
+        "wheels hop after them, grazing the corner for under 0.01 s; it ends on the top upright and rolls on "
+        "(about 1.2 m/s); the same values do so from 1.5 to 4 m, and at 0.5, 0.25 and 0.125 ms steps (found by "
+        "`python -m pawjump.optimize.step_search --robot paw --behaviour flight-law-jump --jump physical-wide "
+        "--bounds wide --graded-face --height 0.07 --distance 3.0 --timestep 0.00025 ...`, docs/capability.md)",
+        values=PAW_STEP70, jump="physical-wide", clean_landing=True),
     BehaviourPreset(
         "paw-rolling60", "rolling-flight-law-jump", "paw", "box", {"height_m": 0.06, "distance_m": 2.5},
         "paw-step60's values from a rolling start at 1 m/s (the rolling pose and crouch at their nominal "
@@ -134,11 +131,9 @@ BEHAVIOUR_PRESETS: dict[str, BehaviourPreset] = {p.name: p for p in (
     BehaviourPreset(
         "paw-rolling70", "rolling-flight-law-jump", "paw", "box", {"height_m": 0.07, "distance_m": 3.0},
         "paw-step70's values from a rolling start at 1 m/s (the rolling pose and crouch at their nominal "
-        "values), run for 2.5 s after the rolling: onto the 70 mm box 3 m ahead, the rear tyres grazing the "
-        "corner for 0.0095 s (within the 0.01 s rule by one sample), upright, rolling on at about 0.8 m/s; the "
-        "same from 0 and 0.5 m/s",
-        values=PAW_STEP70, jump="physical-wide", start_speed_m_s=1.0, rolls_on_m_s=0.5, clean_landing=True,
-        duration_s=2.5),
+        "values): onto the 70 mm box 3 m ahead without touching its face or edge for more than 0.01 s, "
+        "upright, rolling on at about 1.2 m/s; the same from 0 and 0.5 m/s",
+        values=PAW_STEP70, jump="physical-wide", start_speed_m_s=1.0, clean_landing=True),
 )}
 
 

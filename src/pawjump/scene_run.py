@@ -246,13 +246,13 @@ def preset_run(preset: BehaviourPreset, *, values: Mapping[str, float] | None = 
                robot: RobotSpec | str | None = None, scenario: Scenario | None = None,
                duration_s: float | None = None, start_speed_m_s: float | None = None) -> BehaviourRun:
     """The `BehaviourRun` of a behaviour preset (`pawjump.behaviour_presets`), timed to its scene;
-    ``values`` override the preset's, ``robot`` (default: the preset's), ``start_speed_m_s`` (m/s,
-    default: the preset's) and ``duration_s`` (s, default: the preset's) replace its own."""
+    ``values`` override the preset's, ``robot`` (default: the preset's) and ``start_speed_m_s`` (m/s,
+    default: the preset's) replace its own."""
     scene = SCENES[preset.scene_kind](**preset.scene_args)
     return timed_run(preset.behaviour, {**preset.values, **(values or {})}, scene, jump=PRESETS[preset.jump],
                      robot=robot or preset.robot, scenario=scenario,
                      start_speed_m_s=preset.start_speed_m_s if start_speed_m_s is None else start_speed_m_s,
-                     duration_s=preset.duration_s if duration_s is None else duration_s)
+                     duration_s=duration_s)
 
 
 def outcome_for(result: JumpResult, robot: RobotSpec, scene: Scene) -> dict:

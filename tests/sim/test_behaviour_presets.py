@@ -79,17 +79,26 @@ def test_paw_rolling_presets_land_from_slower_starts_too(name, start_speed_m_s):
     _upright_and_rolling_at_the_end(result, preset.rolls_on_m_s)
 
 
-@pytest.mark.parametrize("name, distance_m", [("paw-step60", 1.5), ("paw-step60", 4.0), ("paw-step70", 2.0)])
+@pytest.mark.parametrize("name, distance_m", [("paw-step60", 1.5), ("paw-step60", 4.0), ("paw-step70", 1.5)])
 def test_paw_step_presets_are_timed_from_other_distances(name, distance_m):
-    """The claims of paw-step60 (1.5 to 4 m) and paw-step70 (2 to 4 m): the same values, timed from the
-    distance alone, land cleanly from the ends of those ranges too."""
+    """The claims of paw-step60 and paw-step70 (from 1.5 to 4 m): the same values, timed from the distance
+    alone, land cleanly from the ends of that range too."""
     preset = BEHAVIOUR_PRESETS[name]
     run = timed_run(preset.behaviour, preset.values, box_scene(preset.scene_args["height_m"], distance_m),
-                    jump=PRESETS[preset.jump], robot=preset.robot, duration_s=preset.duration_s)
+                    jump=PRESETS[preset.jump], robot=preset.robot)
     result = simulate_run(run)
     m = result.metrics
     assert m["obstacle_cleared"] is True and m["landed_on_step"] is True and m["wheel_off_face_contact_s"] <= 0.01
     _upright_and_rolling_at_the_end(result, preset.rolls_on_m_s)
+
+
+def test_paw_step70_lands_at_a_finer_time_step_too():
+    """paw-step70's claim: converged in the time step (0.25 ms here; 0.5 ms in the fixture)."""
+    from pawjump.simulation import Scenario
+    result = simulate_run(preset_run(BEHAVIOUR_PRESETS["paw-step70"], scenario=Scenario(timestep_s=0.00025)))
+    m = result.metrics
+    assert m["obstacle_cleared"] is True and m["landed_on_step"] is True and m["wheel_off_face_contact_s"] <= 0.01
+    _upright_and_rolling_at_the_end(result, 1.0)
 
 
 def test_bundled_paw_presets_run_on_the_bundled_paw():

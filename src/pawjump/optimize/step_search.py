@@ -29,6 +29,7 @@ from pawjump.parameters import JUMP_PARAMETERS, PRESETS, ParameterError, wide_bo
 from pawjump.routines import behaviour
 from pawjump.scene import box_scene, stairs_scene
 from pawjump.scene_run import simulate_run, timed_run
+from pawjump.simulation import Scenario
 
 
 def search_space(name: str, frozen: tuple[str, ...] = (), *, wide: bool = False) -> SearchSpace:
@@ -48,15 +49,18 @@ def search_space(name: str, frozen: tuple[str, ...] = (), *, wide: bool = False)
 def step_score(name: str, values: Mapping[str, float], height_m: float, distance_m: float, robot, *,
                max_face_contact_s: float | None = 0.01, start_speed_m_s: float = 0.0,
                min_final_speed_m_s: float | None = None, duration_s: float | None = None,
-               jump: str = "optimized", graded_face: bool = False) -> tuple[float, dict]:
+               jump: str = "optimized", graded_face: bool = False,
+               timestep_s: float | None = None) -> tuple[float, dict]:
     """(score, metrics) of one candidate on a box ``height_m`` high, ``distance_m`` ahead, from a rolling
     start at ``start_speed_m_s`` (m/s; behaviours that may start rolling) (module docstring); jump
     parameters not in ``values`` are the ``jump`` preset's; ``graded_face``: the bonuses are weighted by
     min(1, max_face_contact_s / wheel_off_face_contact_s) instead of counting only within the limit (a
-    search then sees a landing with less face contact as better; 3 still only within the limit)."""
+    search then sees a landing with less face contact as better; 3 still only within the limit);
+    ``timestep_s``: the simulation step (None: the default, `pawjump.simulation.Scenario`)."""
     try:
+        scenario = Scenario() if timestep_s is None else Scenario(timestep_s=timestep_s)
         run = timed_run(name, values, box_scene(height_m, distance_m), jump=PRESETS[jump], robot=robot,
-                        start_speed_m_s=start_speed_m_s, duration_s=duration_s)
+                        scenario=scenario, start_speed_m_s=start_speed_m_s, duration_s=duration_s)
         result = simulate_run(run, keep_trace=False)
     except (ParameterError, ValueError) as exc:
         return 0.0, {"failure_reason": str(exc)}
@@ -120,6 +124,8 @@ def main(argv: list[str] | None = None) -> dict:
                     help="s of wheel contact with the box's faces or edges a landing may have (negative: any)")
     ap.add_argument("--graded-face", action="store_true",
                     help="weight the bonuses by max-face-contact / face contact beyond the limit (step_score)")
+    ap.add_argument("--timestep", type=float, default=None,
+                    help="simulation step, s (default: the simulator's; box searches only)")
     ap.add_argument("--min-final-speed", type=float, default=None,
                     help="m/s the run must end rolling at for the two bonuses (default: any)")
     ap.add_argument("--steps", type=int, default=0,
@@ -158,7 +164,7 @@ def main(argv: list[str] | None = None) -> dict:
             scored = [step_score(args.behaviour, x, args.height, args.distance, args.robot, max_face_contact_s=face,
                                  start_speed_m_s=args.start_speed, min_final_speed_m_s=args.min_final_speed,
                                  duration_s=args.duration, jump=args.jump,
-                                 graded_face=args.graded_face)
+                                 graded_face=args.graded_face, timestep_s=args.timestep)
                       for x in asked]
         opt.tell(asked, [s for s, _ in scored])
         for x, (s, m) in zip(asked, scored):
