@@ -1,7 +1,7 @@
 """A small search for a behaviour that lands on a step: CMA-ES (`pawjump.optimize.cmaes`) over the eight
-jump parameters (Table 5.4 bounds; `--bounds wide`: `parameters.WIDE_BOUNDS`, from `--jump PRESET`) and the behaviour's own registry, each candidate timed to the step from
-its distance (`pawjump.scene_run.timed_run`) and run in the scene, from standstill or (``--start-speed``)
-rolling.
+jump parameters (Table 5.4 bounds; ``--bounds wide``: `parameters.WIDE_BOUNDS`, from ``--jump PRESET``)
+and the behaviour's own registry, each candidate timed to the step from its distance
+(`pawjump.scene_run.timed_run`) and run in the scene, from standstill or (``--start-speed``) rolling.
 
 Score (maximized): min(step clearance, H) / H + 1 if obstacle_cleared + 1 if landed_on_step (0 to 3); a
 failed run or one that cannot be timed scores 0. With ``max_face_contact_s`` (default 0.01 s) the two
