@@ -119,8 +119,9 @@ BEHAVIOUR_PRESETS: dict[str, BehaviourPreset] = {p.name: p for p in (
         "paw-step60's search at a 0.25 ms step; as there the front wheels are lifted onto the top (their tyres "
         "grazing the corner for under 0.01 s) and the rear wheels hop after them; it ends on the top upright "
         "and rolls on (about 1.2 m/s); the same values do so from 1.5 to 4 m, and at 0.5, 0.25 and 0.125 ms "
-        "steps (found by `python -m pawjump.optimize.step_search --robot paw --behaviour flight-law-jump --jump physical-wide "
-        "--bounds wide --graded-face --height 0.07 --distance 3.0 --timestep 0.00025 ...`, docs/capability.md)",
+        "steps (found by `python -m pawjump.optimize.step_search --robot paw --behaviour flight-law-jump "
+        "--jump physical-wide --bounds wide --graded-face --height 0.07 --distance 3.0 --timestep 0.00025 ...`, "
+        "docs/capability.md)",
         values=PAW_STEP70, jump="physical-wide", clean_landing=True),
     BehaviourPreset(
         "paw-rolling60", "rolling-flight-law-jump", "paw", "box", {"height_m": 0.06, "distance_m": 2.5},
