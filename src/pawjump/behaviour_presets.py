@@ -50,6 +50,20 @@ _ROLLING120_VALUES = {
     "land_delay_s": 0.24252, "swing_s": 0.0779404, "front_land_rad": -0.499944, "rear_land_rad": 0.66529,
     "land_speed_ratio": 1.00037, "spin_s": 0.34661}
 
+# The 60 mm flight-law jump on the bundled PAW: the eight jump parameters (outside Table 5.4, inside
+# parameters.WIDE_BOUNDS) and the flight law's, as the step search printed them, to 6 digits.
+PAW_STEP60 = {"delta_r1": 0.3882, "omega1": 22.1019, "t_f": 0.610372, "omega2": 70.5689, "t_r1": 0.500066,
+              "omega3": -108.633, "t_w": 0.814835, "t_r2": 0.550173, "law_delay_s": 0.06561,
+              "front_law_rad": -0.277815, "rear_law_rad": -0.390122, "front_kp": -0.118824,
+              "front_kd_s": -0.0702455, "rear_kp": -0.970779, "rear_kd_s": 0.0148582, "wheel_match": 0.625938}
+
+# The 70 mm one (searched from PAW_STEP60's search onto a 70 mm box 3 m ahead at a 0.25 ms step), to 6 digits.
+PAW_STEP70 = {"delta_r1": 0.405044, "omega1": 23.649, "t_f": 0.593475, "omega2": 63.8142, "t_r1": 0.500007,
+              "omega3": -89.8167, "t_w": 0.798666, "t_r2": 0.556127, "law_delay_s": 0.0370434,
+              "front_law_rad": -0.339503, "rear_law_rad": -0.594059, "front_kp": 0.172353,
+              "front_kd_s": -0.0783956, "rear_kp": -0.447519, "rear_kd_s": 0.0274009, "wheel_match": 0.701118}
+
+
 BEHAVIOUR_PRESETS: dict[str, BehaviourPreset] = {p.name: p for p in (
     BehaviourPreset(
         "stepdown150", "step-down", "paw-light-drive", "drop", {"height_m": 0.15, "distance_m": 1.5},
@@ -101,6 +115,44 @@ BEHAVIOUR_PRESETS: dict[str, BehaviourPreset] = {p.name: p for p in (
         "by its approach, takes it onto the second; it ends on the last top upright, rolling on at about "
         "2 m/s (the rear tyres roll over each corner, about 0.07 s each)",
         values=_ROLLING120_VALUES, start_speed_m_s=1.0, timing="approach", duration_s=2.5),
+    # The bundled PAW (robot "paw": physical geometry, motors, amplifiers, battery and belts);
+    # docs/capability.md, "On the bundled PAW".
+    BehaviourPreset(
+        "paw-stepdown150", "step-down", "paw", "drop", {"height_m": 0.15, "distance_m": 1.5},
+        "stepdown150's values on the bundled PAW: rolls off a 150 mm platform edge 1.5 m ahead at 20 rad/s, "
+        "lands on the floor below upright and rolls on (landed_on_step true, about 1 m/s)",
+        values={"roll_speed_rad_s": 20.0}),
+    BehaviourPreset(
+        "paw-step60", "flight-law-jump", "paw", "box", {"height_m": 0.06, "distance_m": 2.5},
+        "the bundled PAW onto a 60 mm box 2.5 m ahead, timed from the distance: the flight-law jump from the "
+        "physical-wide jump's values, searched; the front wheels are lifted over the face by the body's pitch "
+        "and land on the top, the rear wheels hop after them, grazing the corner for under 0.01 s; it ends on "
+        "the top upright and rolls on (about 1 m/s); the same values do so from 1.5 to 4 m (found by "
+        "`python -m pawjump.optimize.step_search --robot paw --behaviour flight-law-jump --jump physical-wide "
+        "--bounds wide --graded-face --height 0.06 ...`, docs/capability.md)",
+        values=PAW_STEP60, jump="physical-wide", clean_landing=True, rolls_on_m_s=0.8),
+    BehaviourPreset(
+        "paw-step70", "flight-law-jump", "paw", "box", {"height_m": 0.07, "distance_m": 3.0},
+        "the bundled PAW onto a 70 mm box 3 m ahead, timed from the distance: the flight-law jump searched from "
+        "paw-step60's search at a 0.25 ms step; as there the front wheels are lifted onto the top (their tyres "
+        "grazing the corner for under 0.01 s) and the rear wheels hop after them; it ends on the top upright "
+        "and rolls on (about 1.2 m/s); the same values do so from 1.5 to 4 m, and at 0.5, 0.25 and 0.125 ms "
+        "steps (found by `python -m pawjump.optimize.step_search --robot paw --behaviour flight-law-jump "
+        "--jump physical-wide --bounds wide --graded-face --height 0.07 --distance 3.0 --timestep 0.00025 ...`, "
+        "docs/capability.md)",
+        values=PAW_STEP70, jump="physical-wide", clean_landing=True),
+    BehaviourPreset(
+        "paw-rolling60", "rolling-flight-law-jump", "paw", "box", {"height_m": 0.06, "distance_m": 2.5},
+        "paw-step60's values from a rolling start at 1 m/s (the rolling pose and crouch at their nominal "
+        "values): onto the 60 mm box 2.5 m ahead without touching its face or edge for more than 0.01 s, "
+        "upright, rolling on at about 1 m/s; the same from 0 and 0.5 m/s",
+        values=PAW_STEP60, jump="physical-wide", start_speed_m_s=1.0, clean_landing=True, rolls_on_m_s=0.8),
+    BehaviourPreset(
+        "paw-rolling70", "rolling-flight-law-jump", "paw", "box", {"height_m": 0.07, "distance_m": 3.0},
+        "paw-step70's values from a rolling start at 1 m/s (the rolling pose and crouch at their nominal "
+        "values): onto the 70 mm box 3 m ahead without touching its face or edge for more than 0.01 s, "
+        "upright, rolling on at about 1.2 m/s; the same from 0 and 0.5 m/s",
+        values=PAW_STEP70, jump="physical-wide", start_speed_m_s=1.0, clean_landing=True),
 )}
 
 

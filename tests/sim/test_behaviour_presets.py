@@ -12,7 +12,9 @@ from pawjump.behaviour_presets import BEHAVIOUR_PRESETS, behaviour_preset, prese
 from pawjump.cli import app
 from pawjump.metrics import UPRIGHT_MAX_TILT_RAD
 from pawjump.parameters import ParameterError
-from pawjump.scene_run import preset_run, simulate_run
+from pawjump.parameters import PRESETS
+from pawjump.scene import box_scene
+from pawjump.scene_run import preset_run, simulate_run, timed_run
 
 runner = CliRunner()
 DOCS = Path(__file__).resolve().parents[2] / "docs" / "capability.md"
@@ -78,6 +80,50 @@ def test_approach_preset_makes_the_same_jump_from_other_distances(distance_m):
     assert (m["approach_s"] - own["approach_s"]) * preset.start_speed_m_s == pytest.approx(distance_m - 2.5, rel=0.03)
     assert m["step_clearance_m"] > 0.15 and own["step_clearance_m"] > 0.15
     _upright_and_rolling_at_the_end(result, preset.rolls_on_m_s)
+
+
+
+
+@pytest.mark.parametrize("name, start_speed_m_s", [("paw-rolling60", 0.0), ("paw-rolling60", 0.5),
+                                                   ("paw-rolling70", 0.0)])
+def test_paw_rolling_presets_land_from_slower_starts_too(name, start_speed_m_s):
+    """paw-rolling60's and paw-rolling70's claims: the same values land cleanly on their box and roll on
+    from slower starts (0 and 0.5 m/s) too."""
+    preset = BEHAVIOUR_PRESETS[name]
+    result = simulate_run(preset_run(preset, start_speed_m_s=start_speed_m_s))
+    m = result.metrics
+    assert not result.failed and m["landed_on_step"] is True and m["wheel_off_face_contact_s"] <= 0.01
+    _upright_and_rolling_at_the_end(result, preset.rolls_on_m_s)
+
+
+@pytest.mark.parametrize("name, distance_m", [("paw-step60", 1.5), ("paw-step60", 4.0), ("paw-step70", 1.5)])
+def test_paw_step_presets_are_timed_from_other_distances(name, distance_m):
+    """The claims of paw-step60 and paw-step70 (from 1.5 to 4 m): the same values, timed from the distance
+    alone, land cleanly from the ends of that range too."""
+    preset = BEHAVIOUR_PRESETS[name]
+    run = timed_run(preset.behaviour, preset.values, box_scene(preset.scene_args["height_m"], distance_m),
+                    jump=PRESETS[preset.jump], robot=preset.robot)
+    result = simulate_run(run)
+    m = result.metrics
+    assert m["obstacle_cleared"] is True and m["landed_on_step"] is True and m["wheel_off_face_contact_s"] <= 0.01
+    _upright_and_rolling_at_the_end(result, preset.rolls_on_m_s)
+
+
+def test_paw_step70_lands_at_a_finer_time_step_too():
+    """paw-step70's claim: converged in the time step (0.25 ms here; 0.5 ms in the fixture)."""
+    from pawjump.simulation import Scenario
+    result = simulate_run(preset_run(BEHAVIOUR_PRESETS["paw-step70"], scenario=Scenario(timestep_s=0.00025)))
+    m = result.metrics
+    assert m["obstacle_cleared"] is True and m["landed_on_step"] is True and m["wheel_off_face_contact_s"] <= 0.01
+    _upright_and_rolling_at_the_end(result, 1.0)
+
+
+def test_bundled_paw_presets_run_on_the_bundled_paw():
+    out = runner.invoke(app, ["simulate", "--preset", "paw-step60", "--json"])
+    assert out.exit_code == 0, out.output
+    data = json.loads(out.stdout)
+    assert data["robot"] == "PAW" and data["behaviour"] == "flight-law-jump"
+    assert data["landed_on_step"] is True and data["obstacle_cleared"] is True
 
 
 def test_box_presets_roll_over_the_corner_not_up_the_face(ran):
