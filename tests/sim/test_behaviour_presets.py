@@ -201,3 +201,21 @@ def test_approach_presets_hold_when_the_step_is_halved(name):
     assert not result.failed and result.metrics["landed_on_step"] is True
     if preset.scene_kind == "stairs":
         assert result.metrics["steps_climbed"] == preset.scene_args["steps"]
+
+
+@pytest.mark.xfail(strict=True, reason="a step artefact: step80 lands on its 80 mm box at 0.5 ms (143 mm clearance) but at "
+                   "0.25 ms clears it (129 mm) without ending on the top; so under round 4's box contact too")
+def test_step80_lands_when_the_step_is_halved():
+    from pawjump.simulation import Scenario
+
+    result = simulate_run(preset_run(BEHAVIOUR_PRESETS["step80"], scenario=Scenario(timestep_s=2.5e-4)))
+    assert result.metrics["landed_on_step"] is True
+
+
+@pytest.mark.xfail(strict=True, reason="a step artefact: land150 lands on its 150 mm box at 0.5 ms but at 0.25 ms clears "
+                   "it (170 mm) without ending on the top; so under round 4's box contact too")
+def test_land150_lands_when_the_step_is_halved():
+    from pawjump.simulation import Scenario
+
+    result = simulate_run(preset_run(BEHAVIOUR_PRESETS["land150"], scenario=Scenario(timestep_s=2.5e-4)))
+    assert result.metrics["landed_on_step"] is True

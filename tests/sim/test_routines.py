@@ -261,3 +261,9 @@ def test_rolling_flight_law_jump_is_the_flight_law_jump_after_its_rolling_start(
     np.testing.assert_array_equal(a.law_on, b.law_on)
     assert a.wheel_speed_rad_s[0, 0] == pytest.approx(0.8 / ROBOT.wheel_radius_m)
     np.testing.assert_allclose(a.hip_angle_rad[0], rolling.initial_hips(Setting(v_roll, P, t, DT, ROBOT, Scene())))
+
+
+def test_the_behaviour_option_names_every_behaviour():
+    from pawjump.cli.sim import BEHAVIOUR_HELP
+
+    assert all(name in BEHAVIOUR_HELP.split(": ", 1)[1] for name in BEHAVIOURS)

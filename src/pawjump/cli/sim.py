@@ -25,6 +25,8 @@ from pawjump.tables import check_table_path, write_table
 
 console = Console()
 err_console = Console(stderr=True)
+BEHAVIOUR_HELP = ("Behaviour: jump, landing-jump, rolling-jump, flight-law-jump, rolling-flight-law-jump, stairs-jump, "
+                  "step-down (pawjump.routines; --set sets its parameters).")
 PRESET_HELP = (f"Jump parameter preset: {', '.join(PRESETS)}; or a behaviour preset with its robot and scene: "
                f"{', '.join(BEHAVIOUR_PRESETS)} (docs/capability.md).")
 ROBOT_HELP = "Robot: paw, paw-light-drive, wlq-light or a TOML file [default: paw]."
@@ -182,7 +184,7 @@ def simulate_command(
     plot: Optional[Path] = typer.Option(None, "--plot", help="Write the thesis-style figures to this folder."),
     trace: Optional[Path] = typer.Option(None, "--trace", help="Write the run's time series to this .csv or .parquet file."),
     behaviour_name: str = typer.Option("jump", "--behaviour",
-                                       help="Behaviour: jump, landing-jump, rolling-jump, step-down (--set sets its parameters)."),
+                                       help=BEHAVIOUR_HELP),
     obstacle_length: Optional[float] = typer.Option(None, "--obstacle-length", help="Length of the step's top, m [default: 3]."),
     steps: Optional[int] = typer.Option(None, "--steps", help="Stairs of this many steps (first face at --obstacle-distance)."),
     step_rise: float = typer.Option(0.15, "--step-rise", help="Rise of each stair, m."),
