@@ -77,13 +77,13 @@ BEHAVIOUR_PRESETS: dict[str, BehaviourPreset] = {p.name: p for p in (
     BehaviourPreset(
         "step80", "landing-jump", "paw-light-drive", "box", {"height_m": 0.08, "distance_m": 2.0},
         "the landing jump timed from the distance onto an 80 mm box 2 m ahead: the front wheels land on its "
-        "top, the rear tyres meet the near face 23 mm up and roll over its corner (0.04 s); it ends on the "
-        "top upright and rolls on (obstacle_cleared and landed_on_step true, about 2.2 m/s)"),
+        "top, the rear tyres roll over its corner (about 0.04 s); it ends on the top upright and rolls on "
+        "(obstacle_cleared and landed_on_step true, about 2 m/s)"),
     BehaviourPreset(
         "rolling120", "rolling-jump", "paw-light-drive", "box", {"height_m": 0.12, "distance_m": 3.0},
         "rolling at 1 m/s into the landing jump, timed onto a 120 mm box 3 m ahead: the front wheels land on "
-        "its top, the rear tyres meet the near face 42 mm up and roll over its corner (0.06 s); it ends on "
-        "the top upright and rolls on (about 2.2 m/s); the same values do so from 0, 0.25, 0.5 and 0.75 m/s "
+        "its top, the rear tyres roll over its corner (about 0.05 s); it ends on the top upright and rolls "
+        "on (about 2.2 m/s); the same values do so from 0, 0.25, 0.5 and 0.75 m/s "
         "(found by `python -m pawjump.optimize.step_search --behaviour rolling-jump --height 0.12 "
         "--distance 2.5 --start-speed 1.0 --population 10 --generations 10 --seed 1`)",
         values=_ROLLING120_VALUES, start_speed_m_s=1.0),
