@@ -64,6 +64,14 @@ PAW_STEP70 = {"delta_r1": 0.405044, "omega1": 23.649, "t_f": 0.593475, "omega2":
               "front_kd_s": -0.0783956, "rear_kp": -0.447519, "rear_kd_s": 0.0274009, "wheel_match": 0.701118}
 
 
+# The rolling jump onto a 150 mm box from a 0.5 m/s rolling start, timed by the approach, searched at a
+# 0.25 ms step (docs/capability.md, "Timing by the approach"), to 6 digits.
+APPROACH150_VALUES = {
+    "delta_r1": 0.558189, "omega1": 39.1588, "t_f": 0.574076, "omega2": 75.5658, "t_r1": 0.616006,
+    "omega3": 9.15688, "t_w": 0.729979, "t_r2": 0.784235, "roll_front_rad": -0.970442,
+    "roll_rear_rad": 0.318075, "crouch_s": 0.157762, "land_delay_s": 0.240541, "swing_s": 0.0870688,
+    "front_land_rad": -0.77456, "rear_land_rad": 0.671766, "land_speed_ratio": 0.898714, "spin_s": 0.274635}
+
 BEHAVIOUR_PRESETS: dict[str, BehaviourPreset] = {p.name: p for p in (
     BehaviourPreset(
         "stepdown150", "step-down", "paw-light-drive", "drop", {"height_m": 0.15, "distance_m": 1.5},
@@ -102,19 +110,21 @@ BEHAVIOUR_PRESETS: dict[str, BehaviourPreset] = {p.name: p for p in (
         rolls_on_m_s=0.2),
     BehaviourPreset(
         "approach150", "rolling-jump", "paw-light-drive", "box", {"height_m": 0.15, "distance_m": 2.5},
-        "rolling120's values from a rolling start at 1 m/s, approached at that speed and timed from the "
-        "distance (`--timing approach`): the same jump from every distance of 2 to 4 m onto a 150 mm box "
-        "(1.5 m is nearer than it reaches from 1 m/s); the front wheels land on its top, the rear tyres roll "
-        "over its corner (about 0.07 s), and it ends on the top upright, rolling on at about 2 m/s",
-        values=_ROLLING120_VALUES, start_speed_m_s=1.0, timing="approach", duration_s=2.5),
+        "the rolling jump from a rolling start at 0.5 m/s, approached at that speed and timed from the "
+        "distance (`--timing approach`): the same jump from every distance of 1.5 to 4 m onto a 150 mm box; "
+        "the front wheels land on its top, the rear tyres roll over its corner (about 0.06 s), and it ends "
+        "on the top upright, rolling on at about 1.8 m/s (found by `python -m pawjump.optimize.step_search "
+        "--behaviour rolling-jump --height 0.15 --distance 2.5 --start-speed 0.5 --timing approach "
+        "--duration 2.5 --timestep 0.00025 --max-face-contact 0.1 ...`, docs/capability.md)",
+        values=APPROACH150_VALUES, start_speed_m_s=0.5, timing="approach", duration_s=2.5),
     BehaviourPreset(
         "stairs150", "rolling-jump", "paw-light-drive", "stairs",
-        {"steps": 2, "rise_m": 0.15, "tread_m": 5.0, "distance_m": 2.5},
-        "approach150's jump once per step up two 150 mm steps with 5 m treads: after landing on the first "
-        "top it slows back to 1 m/s and settles (`scene_run.approach_stairs_run`), and the same jump, timed "
+        {"steps": 2, "rise_m": 0.15, "tread_m": 4.0, "distance_m": 2.5},
+        "approach150's jump once per step up two 150 mm steps with 4 m treads: after landing on the first "
+        "top it slows back to 0.5 m/s and settles (`scene_run.approach_stairs_run`), and the same jump, timed "
         "by its approach, takes it onto the second; it ends on the last top upright, rolling on at about "
-        "2 m/s (the rear tyres roll over each corner, about 0.07 s each)",
-        values=_ROLLING120_VALUES, start_speed_m_s=1.0, timing="approach", duration_s=2.5),
+        "1.8 m/s (the rear tyres roll over each corner, about 0.06 s each)",
+        values=APPROACH150_VALUES, start_speed_m_s=0.5, timing="approach", duration_s=2.5),
     # The bundled PAW (robot "paw": physical geometry, motors, amplifiers, battery and belts);
     # docs/capability.md, "On the bundled PAW".
     BehaviourPreset(

@@ -67,10 +67,10 @@ def test_rolling_preset_lands_from_any_start_speed_up_to_its_own(start_speed_m_s
     _upright_and_rolling_at_the_end(result, 1.0)
 
 
-@pytest.mark.parametrize("distance_m", [2.0, 4.0])
+@pytest.mark.parametrize("distance_m", [1.5, 4.0])
 def test_approach_preset_makes_the_same_jump_from_other_distances(distance_m):
     """approach150's claim: approached at its start speed, the jump starts from the same state whatever
-    the distance, so it lands on the 150 mm box from 2 m and from 4 m as from its own 2.5 m."""
+    the distance, so it lands on the 150 mm box from 1.5 m and from 4 m as from its own 2.5 m."""
     preset = BEHAVIOUR_PRESETS["approach150"]
     own = simulate_run(preset_run(preset)).metrics
     result = simulate_run(preset_run(preset, scene_overrides={"obstacle_distance": distance_m}))

@@ -103,7 +103,7 @@ def test_a_jump_on_a_platform_top_is_the_jump_on_the_floor():
     from pawjump.behaviour_presets import behaviour_preset
     from pawjump.scene_run import behaviour_run, simulate_run
 
-    values = dict(behaviour_preset("approach150").values)
+    values = dict(behaviour_preset("rolling120").values)
 
     def run(scene):
         return simulate_run(behaviour_run("rolling-jump", values, robot=ROBOT, scene=scene, start_speed_m_s=0.5,
