@@ -163,6 +163,15 @@ BEHAVIOUR_PRESETS: dict[str, BehaviourPreset] = {p.name: p for p in (
         "values): onto the 70 mm box 3 m ahead without touching its face or edge for more than 0.01 s, "
         "upright, rolling on at about 1.2 m/s; the same from 0 and 0.5 m/s",
         values=PAW_STEP70, jump="physical-wide", start_speed_m_s=1.0, clean_landing=True),
+    BehaviourPreset(
+        "paw-stairs60", "rolling-flight-law-jump", "paw", "stairs",
+        {"steps": 2, "rise_m": 0.06, "tread_m": 3.0, "distance_m": 2.5},
+        "paw-rolling60's jump from a rolling start at 0.5 m/s, once per step up two 60 mm steps with 3 m "
+        "treads, each timed by its approach (`--timing approach`; `scene_run.approach_stairs_run`, the "
+        "flight law re-armed on each jump's own takeoff): both steps climbed without a tyre on a face or "
+        "edge for more than about 0.005 s each, ending on the last top upright, rolling on slowly "
+        "(about 0.4-0.5 m/s)",
+        values=PAW_STEP60, jump="physical-wide", start_speed_m_s=0.5, timing="approach", rolls_on_m_s=0.2),
 )}
 
 

@@ -20,7 +20,7 @@ from pawjump.behaviour_presets import BehaviourPreset, preset_scene
 from pawjump.behaviours import JumpTiming, concat_profiles, slow_down_profile, with_approach
 from pawjump.edge_timing import MAX_ROLLING_S, solve_rolling_s
 from pawjump.control import Profile
-from pawjump.flight_law import tracking_stop_constants
+from pawjump.flight_law import REARM, tracking_stop_constants
 from pawjump.kernel import RunOutcome, plant_for, run_profile, static_crouch
 from pawjump.model import Plant
 from pawjump.parameters import PRESETS, JumpParams, ParameterError
@@ -240,6 +240,15 @@ def plan_approach_s(name: str, values: Mapping[str, float] | None, edge_x_m: flo
     return solve_rolling_s(crossing_x_at, edge_x_m, speed_guess_m_s=start_speed_m_s)
 
 
+def rearmed(profile: Profile) -> Profile:
+    """``profile`` with its flight law (if any) armed on the rear wheels' own airborne time
+    (`flight_law.REARM`): a later jump of a run, whose takeoff the stop machine (following a run's first
+    takeoff only) does not see."""
+    if profile.law_on is None:
+        return profile
+    return replace(profile, law_on=np.where(profile.law_on > 0.5, REARM, 0.0))
+
+
 TIMINGS = ("run-up", "approach")   # how a jump is timed to a step: rolling at omega1 after tau, or at the start speed before
 
 
@@ -258,15 +267,13 @@ def approach_stairs_run(name: str, values: Mapping[str, float] | None, scene: Sc
     approach: the first as `plan_approach_s`; after each landing the robot slows to the start speed in the
     rolling pose (`behaviours.slow_down_profile`: STAIRS_SLOW_S, then STAIRS_SETTLE_S of steady rolling), and
     the next approach is as long as puts the same jump's crossing point (its reach from a steady start,
-    measured on open ground) on the next face. The part before each new approach is simulated to find
+    measured on open ground) on the next face; a flight law in the later jumps arms on their own takeoff
+    (`rearmed`). The part before each new approach is simulated to find
     where the robot is (the simulation is deterministic, so the final run repeats it step for step);
     ``duration_s``: the last jump's time after its approach. ParameterError when a tread is too short."""
     common = dict(jump=jump, robot=robot, scenario=scenario, start_speed_m_s=start_speed_m_s,
                   allow_body_contact=allow_body_contact)
     faces = [b.x_min_m for b in scene.boxes_ahead]
-    if behaviour_run(name, values, **common).profile.uses_flight_law:
-        raise ParameterError(f"stairs: behaviour {name!r} uses the flight law, which counts from a run's first "
-                             "takeoff only; climb stairs by the approach with rolling-jump (or use stairs-jump)")
     first = behaviour_run(name, values, scene=scene, duration_s=STAIRS_JUMP_S,
                           approach_s=plan_approach_s(name, values, faces[0], **common), **common)
     dt, wheel = first.scenario.timestep_s, start_speed_m_s / first.robot.wheel_radius_m
@@ -275,12 +282,13 @@ def approach_stairs_run(name: str, values: Mapping[str, float] | None, scene: Sc
         raise ParameterError(f"stairs: behaviour {name!r} makes no crossing point on open ground; it cannot be timed")
     reach_m = free.metrics["crossing_x_m"] - free.trace["cg_x_m"][0]
     pose = np.asarray(first.behaviour.initial_hips(first.setting), dtype=float)
-    last = behaviour_run(name, values, duration_s=duration_s, **common).profile
-    middle = behaviour_run(name, values, duration_s=STAIRS_JUMP_S, **common).profile
+    last = rearmed(behaviour_run(name, values, duration_s=duration_s, **common).profile)
+    middle = rearmed(behaviour_run(name, values, duration_s=STAIRS_JUMP_S, **common).profile)
     profile = first.profile
     for i, face in enumerate(faces[1:], start=1):
         profile = concat_profiles(profile, slow_down_profile(profile, pose, wheel, STAIRS_SLOW_S, STAIRS_SETTLE_S, dt), dt)
-        probe = run_profile(first.plant, profile, first.qpos0, qvel0=first.qvel0, should_stop=flip_stop)
+        probe = run_profile(first.plant, profile, first.qpos0, qvel0=first.qvel0, should_stop=flip_stop,
+                            stop=run_stop(replace(first, profile=profile)))
         x_now = float(probe.trace["cg_x_m"][-1])
         approach_s = (face - x_now - reach_m) / start_speed_m_s
         if probe.diverged or probe.stop_reason == "callback" or approach_s < 0.0:

@@ -190,7 +190,7 @@ def test_unknown_preset_names_the_presets():
         behaviour_preset("nope")
 
 
-@pytest.mark.parametrize("name", ["approach150", "stairs150"])
+@pytest.mark.parametrize("name", ["approach150", "stairs150", "paw-stairs60"])
 def test_approach_presets_hold_when_the_step_is_halved(name):
     """Numerically clean: at 0.25 ms the approach presets still end on their last top, upright (measured:
     at 0.125 ms too; step80 and land150 do not, see docs/capability.md)."""

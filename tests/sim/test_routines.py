@@ -217,13 +217,16 @@ def test_simulate_cli_times_a_rolling_start_by_its_approach():
     assert data["rolling_s"] == 0.0 and data["approach_s"] > 1.0   # its own 2.5 m takes 0.82 s at 1 m/s; 0.5 m more
 
 
-def test_stairs_by_the_approach_refuse_the_flight_law():
-    from pawjump.scene import stairs_scene
-    from pawjump.scene_run import approach_stairs_run
+def test_later_jumps_of_the_approach_stairs_arm_their_flight_law_on_their_own_takeoff():
+    from pawjump.flight_law import REARM
+    from pawjump.scene_run import behaviour_run, rearmed
 
-    with pytest.raises(ParameterError, match="uses the flight law"):
-        approach_stairs_run("rolling-flight-law-jump", None, stairs_scene(2, 0.15, 5.0, 2.5), robot=ROBOT,
-                            start_speed_m_s=1.0)
+    law = behaviour_run("rolling-flight-law-jump", robot=ROBOT, start_speed_m_s=0.5).profile
+    again = rearmed(law)
+    on = law.law_on > 0.5
+    assert on.any() and np.all(again.law_on[on] == REARM) and np.all(again.law_on[~on] == 0.0)
+    plain = behaviour_run("rolling-jump", robot=ROBOT, start_speed_m_s=0.5).profile
+    assert rearmed(plain) is plain
 
 
 def test_step_search_wide_bounds_and_graded_face():
