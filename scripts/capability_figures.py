@@ -15,25 +15,36 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
+import numpy as np
+
 from pawjump.animate import animate_behaviour, snapshot_strip
 from pawjump.behaviour_presets import BEHAVIOUR_PRESETS
+from pawjump.legs import FRONT
 from pawjump.routines import front_edge_time_s
 from pawjump.scene_run import preset_run
 
 
-def still_times_s(run, metrics, duration_s=None) -> list[float]:
+def last_rear_takeoff_s(trace, after_s: float) -> float:
+    """Start (s) of the longest time both rear wheels were off the ground after ``after_s`` (the last jump's
+    flight, not a bounce)."""
+    t = trace.time_s
+    off = (trace["wheel_normal_force_n"][:, ~FRONT] <= 1.0).all(axis=1) & (t > after_s)
+    starts = np.flatnonzero(off[1:] & ~off[:-1]) + 1
+    ends = np.append(np.flatnonzero(~off[1:] & off[:-1]) + 1, len(t))
+    flights = [(t[min(b, len(t) - 1)] - t[a], a) for a in starts for b in ends[ends > a][:1]]
+    return float(t[max(flights)[1]]) if flights else float(t[-1] - 1.0)
+
+
+def still_times_s(run, metrics, trace=None) -> list[float]:
     """Four moments of the run (s): around the edge for a step-down, around the flight for a jump, the
-    first and the last jump for stairs by the approach (whose last jump runs ``duration_s`` after its
-    approach)."""
+    first and the last jump for stairs by the approach (``trace``: the run's, to find its last takeoff)."""
     if run.behaviour.name == "step-down":
         edge = front_edge_time_s(run.setting)
         return [edge - 0.3, edge + 0.1, edge + 0.3, edge + 0.8]
     takeoff, landing = metrics["takeoff_time_s"], metrics["landing_time_s"]
     landing = landing if landing is not None else takeoff + 0.3
-    if run.scene.kind == "stairs" and metrics.get("approach_s") and duration_s:   # stairs by the approach
-        end = metrics["simulated_time_s"]
-        last_takeoff = end - duration_s + (takeoff - metrics["approach_s"])
-        return [takeoff, landing + 0.4, last_takeoff, end - 0.3]
+    if run.scene.kind == "stairs" and metrics.get("approach_s") and trace is not None:   # stairs by the approach
+        return [takeoff, landing + 0.4, last_rear_takeoff_s(trace, landing + 1.0), trace.time_s[-1] - 0.3]
     return [takeoff - 0.25, takeoff, 0.5 * (takeoff + landing), landing + 0.4]
 
 
@@ -41,12 +52,13 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("names", nargs="*", default=sorted(BEHAVIOUR_PRESETS))
     ap.add_argument("--out", type=Path, default=Path("docs/figures"))
+    ap.add_argument("--fps", type=int, default=20, help="frames per simulated second of the GIFs")
     args = ap.parse_args()
     for name in args.names:
         run = preset_run(BEHAVIOUR_PRESETS[name])
-        used, result = animate_behaviour(run, args.out / f"capability_{name}.gif", fps=20, width_px=640,
+        used, result = animate_behaviour(run, args.out / f"capability_{name}.gif", fps=args.fps, width_px=640,
                                          height_px=300, progress=False)
-        times = still_times_s(run, result.metrics, BEHAVIOUR_PRESETS[name].duration_s)
+        times = still_times_s(run, result.metrics, result.trace)
         snapshot_strip(run, args.out / f"capability_{name}.png", times, width_px=640, height_px=260)
         m = result.metrics
         print(f"{name}: {used} renderer, stills at {', '.join(f'{t:.2f}' for t in times)} s; "
