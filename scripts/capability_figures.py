@@ -29,10 +29,12 @@ def last_rear_takeoff_s(trace, after_s: float) -> float:
     flight, not a bounce)."""
     t = trace.time_s
     off = (trace["wheel_normal_force_n"][:, ~FRONT] <= 1.0).all(axis=1) & (t > after_s)
-    starts = np.flatnonzero(off[1:] & ~off[:-1]) + 1
-    ends = np.append(np.flatnonzero(~off[1:] & off[:-1]) + 1, len(t))
-    flights = [(t[min(b, len(t) - 1)] - t[a], a) for a in starts for b in ends[ends > a][:1]]
-    return float(t[max(flights)[1]]) if flights else float(t[-1] - 1.0)
+    edges = np.diff(np.concatenate([[0], off.astype(int), [0]]))
+    starts, ends = np.flatnonzero(edges == 1), np.flatnonzero(edges == -1)   # runs of `off`: [start, end)
+    if not len(starts):
+        return float(t[-1] - 1.0)
+    longest = np.argmax(t[np.minimum(ends, len(t) - 1)] - t[starts])
+    return float(t[starts[longest]])
 
 
 def still_times_s(run, metrics, trace=None) -> list[float]:

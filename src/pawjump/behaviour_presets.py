@@ -11,7 +11,7 @@ without loading MuJoCo.
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import Mapping
 
 from pawjump.parameters import ParameterError
@@ -72,12 +72,14 @@ APPROACH150_VALUES = {
     "roll_rear_rad": 0.318075, "crouch_s": 0.157762, "land_delay_s": 0.240541, "swing_s": 0.0870688,
     "front_land_rad": -0.77456, "rear_land_rad": 0.671766, "land_speed_ratio": 0.898714, "spin_s": 0.274635}
 
+_STEPDOWN150 = BehaviourPreset(
+    "stepdown150", "step-down", "paw-light-drive", "drop", {"height_m": 0.15, "distance_m": 1.5},
+    "rolls off a 150 mm platform edge 1.5 m ahead at 20 rad/s, lands on the floor below upright and "
+    "rolls on (landed_on_step true, about 1 m/s)",
+    values={"roll_speed_rad_s": 20.0})
+
 BEHAVIOUR_PRESETS: dict[str, BehaviourPreset] = {p.name: p for p in (
-    BehaviourPreset(
-        "stepdown150", "step-down", "paw-light-drive", "drop", {"height_m": 0.15, "distance_m": 1.5},
-        "rolls off a 150 mm platform edge 1.5 m ahead at 20 rad/s, lands on the floor below upright and "
-        "rolls on (landed_on_step true, about 1 m/s)",
-        values={"roll_speed_rad_s": 20.0}),
+    _STEPDOWN150,
     BehaviourPreset(
         "landing139", "landing-jump", "paw-light-drive", "open", {},
         "the optimized five-phase jump (139 mm) with the landing routine at its nominal values, on open "
@@ -127,11 +129,8 @@ BEHAVIOUR_PRESETS: dict[str, BehaviourPreset] = {p.name: p for p in (
         values=APPROACH150_VALUES, start_speed_m_s=0.5, timing="approach", duration_s=2.5),
     # The bundled PAW (robot "paw": physical geometry, motors, amplifiers, battery and belts);
     # docs/capability.md, "On the bundled PAW".
-    BehaviourPreset(
-        "paw-stepdown150", "step-down", "paw", "drop", {"height_m": 0.15, "distance_m": 1.5},
-        "stepdown150's values on the bundled PAW: rolls off a 150 mm platform edge 1.5 m ahead at 20 rad/s, "
-        "lands on the floor below upright and rolls on (landed_on_step true, about 1 m/s)",
-        values={"roll_speed_rad_s": 20.0}),
+    replace(_STEPDOWN150, name="paw-stepdown150", robot="paw",
+            claim="stepdown150's values on the bundled PAW: " + _STEPDOWN150.claim),
     BehaviourPreset(
         "paw-step60", "flight-law-jump", "paw", "box", {"height_m": 0.06, "distance_m": 2.5},
         "the bundled PAW onto a 60 mm box 2.5 m ahead, timed from the distance: the flight-law jump from the "

@@ -163,12 +163,18 @@ def check_approach(b, start_speed_m_s: float, approach_s: float, second=None) ->
         raise ParameterError(f"approach_s: must be in [0, {MAX_ROLLING_S:g}] s, got {approach_s:g}")
     if approach_s == 0.0:
         return
+    check_rolls_to_approach(b, start_speed_m_s)
+    if second is not None:
+        raise ParameterError("approach: not with a second jump")
+
+
+def check_rolls_to_approach(b, start_speed_m_s: float) -> None:
+    """ParameterError unless behaviour ``b`` starts rolling and ``start_speed_m_s`` is above 0 (what an
+    approach rolls at)."""
     if not b.rolling_start or start_speed_m_s <= 0.0:
         starts = ", ".join(n for n, x in BEHAVIOURS.items() if x.rolling_start)
         raise ParameterError(f"approach: needs a start speed above 0 and a behaviour that starts rolling ({starts}); "
                              f"got {b.name!r} at {start_speed_m_s:g} m/s")
-    if second is not None:
-        raise ParameterError("approach: not with a second jump")
 
 
 def measure_behaviour(run: BehaviourRun, outcome: RunOutcome, *, keep_trace: bool = True) -> JumpResult:
@@ -229,7 +235,7 @@ def plan_approach_s(name: str, values: Mapping[str, float] | None, edge_x_m: flo
     """Steady rolling (s) at the start speed before a rolling-start behaviour so that its crossing point
     meets an edge ``edge_x_m`` ahead (measured on open ground, `pawjump.edge_timing.solve_rolling_s`): the
     jump then starts from the same state at every distance, and only the approach changes with it."""
-    check_approach(behaviour(name), start_speed_m_s, 1.0)
+    check_rolls_to_approach(behaviour(name), start_speed_m_s)
 
     def crossing_x_at(approach_s: float) -> float | None:
         run = behaviour_run(name, values, jump=jump, robot=robot, scenario=scenario, start_speed_m_s=start_speed_m_s,
@@ -291,12 +297,13 @@ def approach_stairs_run(name: str, values: Mapping[str, float] | None, scene: Sc
                             stop=run_stop(replace(first, profile=profile)))
         x_now = float(probe.trace["cg_x_m"][-1])
         approach_s = (face - x_now - reach_m) / start_speed_m_s
-        if probe.diverged or probe.stop_reason == "callback" or approach_s < 0.0:
+        if approach_s < 0.0:
             raise ParameterError(f"stairs: step {i + 1}'s face at {face:g} m is too near: after landing on step {i} "
                                  f"and slowing to {start_speed_m_s:g} m/s the robot is at {x_now:.2f} m and its jump "
-                                 f"reaches {reach_m:.2f} m (a longer tread is needed)"
-                                 if approach_s < 0.0 else f"stairs: the robot does not reach step {i + 1}'s approach "
-                                 f"upright ({probe.stop_reason})")
+                                 f"reaches {reach_m:.2f} m (a longer tread is needed)")
+        if probe.diverged or probe.stop_reason == "callback":
+            raise ParameterError(f"stairs: the robot does not reach step {i + 1}'s approach upright "
+                                 f"({probe.stop_reason})")
         jump_rows = last if i == len(faces) - 1 else middle
         profile = concat_profiles(profile, with_approach(jump_rows, int(round(approach_s / dt)), wheel, dt), dt)
     return replace(first, profile=profile)

@@ -103,9 +103,11 @@ def apply_tyre_friction(xpos, cvel, subtree_com, sensordata, xfrc, wheel_body, t
         for a in range(6):
             xfrc[b, a] = 0.0
         normal = sensordata[touch_adr[j]]
+        if normal <= 0.0:
+            continue   # in the air: no surface to look up
         ground = ground_under_m(xpos[b, 0], tc)
         above = xpos[b, 2] - r - ground   # the tyre's lowest point above the surface under its centre
-        if normal <= 0.0 or above > FLOOR_BAND_M or (ground > 0.0 and above < -FLOOR_BAND_M):
+        if above > FLOOR_BAND_M or (ground > 0.0 and above < -FLOOR_BAND_M):
             continue   # off the ground, or on a box's corner or face (MuJoCo's contact there)
         # contact point p = wheel centre - r z (on the floor or a box top); its velocity v = v_c + w x (p - c)
         px, py, pz = xpos[b, 0] - cx, xpos[b, 1] - cy, xpos[b, 2] - r - cz
