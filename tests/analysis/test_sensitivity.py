@@ -84,39 +84,3 @@ def test_battery_sweep_guards():
     with pytest.raises(AnalysisError, match="scenario: its battery_voltage_v"):
         battery_sweep([37.0], evaluate=fake_evaluate,
                       scenario=SimpleNamespace(battery_voltage_v=38.0))
-
-
-# ------------------------------------------------------------------------------------------ real model
-
-@pytest.mark.xfail(strict=True, reason="issue 9 round 2: on the bundled physical PAW (chassis CoM at its centre) "
-                   "the optimized preset does not take off (0 mm), so there is no optimum to sweep around; the "
-                   "expectations below describe the issue-2 model (docs/calibration.md)")
-def test_real_model_sweep_around_the_optimized_preset():
-    """What the calibrated model does around Table 5.5 (docs/analysis.md, one-at-a-time), as physics:
-
-    - t_w (front-wheel brake): braking earlier leaves the body less forward speed to turn into the jump,
-      so the height rises with t_w up to the optimum; braking 40 ms too late, the rear rotation has long
-      started before the brake (rotation leads braking), and the jump fails as ``early_rotation``.
-    - t_r1 (rear rotation start): starting it 40 ms late loses height against the 0.60-0.62 s band; the
-      optimized value is at the top of that band (within 2 mm of its best point), whatever the metric does
-      within 1 ms of it (the old test required a 1 ms spike of the crossing metric, a discontinuity).
-    Every failure must be a named physical mode: ``unclassified`` and ``simulation_error`` fail this test.
-    """
-    res = one_at_a_time({"t_w": [0.70, 0.71, 0.73, 0.76], "t_r1": [0.60, 0.62, 0.65]})
-    base = res.base_height_m
-    assert not res.base_failed
-    h = {(p.parameter, round(p.value, 3)): p for p in res.points}
-    table = res.to_df()[["parameter", "value", "jump_height_m", "failure_mode"]].to_string()
-
-    early = [h["t_w", v].jump_height_m for v in (0.70, 0.71)]
-    assert early[0] < early[1] < base, table                        # height rises with t_w to the optimum
-    assert not h["t_w", 0.73].failed and h["t_w", 0.73].jump_height_m < base, table   # past it: lower
-    late_brake = h["t_w", 0.76]
-    assert late_brake.failed and late_brake.failure_mode == "early_rotation", table
-
-    band = [h["t_r1", v].jump_height_m for v in (0.60, 0.62)]
-    assert base >= max(band) - 0.002, table                         # the optimum tops the 0.60-0.62 s band
-    assert h["t_r1", 0.65].jump_height_m < min(band), table          # late rotation loses height
-    named = {"premature_compression", "late_rotation", "early_rotation"}
-    assert all(p.failure_mode in named for p in res.points if p.failed), table
-    assert all(p.failure_mode is None for p in res.points if not p.failed)

@@ -35,22 +35,44 @@ def _loop(optimizer, objective):
     return records
 
 
-@pytest.mark.parametrize("objective", ["crossing", "clearance"])
-@pytest.mark.parametrize("name", OPTIMIZER_NAMES)
-def test_every_optimizer_finds_the_known_optimum_on_both_objectives(name, objective):
+def _search(name, objective, seed, budget):
+    """One run on the terraced bowl: (r2 of the best point, best crossing found / peak, told == best)."""
     function = Terraced.in_space(default_space())
-    population, generations = BUDGET[name]
-    optimizer = make_optimizer(OptimizerSettings(optimizer=name, population=population, seed=0,
+    population, generations = budget
+    optimizer = make_optimizer(OptimizerSettings(optimizer=name, population=population, seed=seed,
                                                  stop_rules=StopRules(generations=generations)), default_space())
     records = _loop(optimizer, Scored(function, objective))
-    best_params = optimizer.result.best_params
-    _, r2 = function.bowl.height(best_params)
-    assert r2 <= 0.1                                     # near the known maximum
+    _, r2 = function.bowl.height(optimizer.result.best_params)
     best_crossing = max(r.height_m for _, r in records)  # the crossing height found, whatever was optimized
-    assert best_crossing >= 0.85 * function.peak_m
-    told = optimizer.result.best_height_m
     expected = max(r.objective_value for _, r in records if not r.failed)
-    assert told == pytest.approx(expected)
+    told_is_best = optimizer.result.best_height_m == pytest.approx(expected)
+    return r2, best_crossing / function.peak_m, told_is_best
+
+
+# The sequential GP on the stepped (crossing) objective amplifies 1e-11 differences between BLAS kernels
+# into another search path, so one seed is one draw of a wide distribution (issue 24). Measured at 8 x 8,
+# seeds 0-5 with the default OpenBLAS kernel and 0-9 with OPENBLAS_CORETYPE=Prescott: r2 of the best point
+# 0.012-0.108 in 14 of 16 runs, 0.337 and 0.345 in two. A bootstrap of those 16 puts the median of 7 seeds
+# below 0.081 in 90 % and below 0.108 in 99 % of draws: the test asserts the median of 7 <= 0.12.
+GP_CROSSING_SEEDS, GP_CROSSING_BUDGET, GP_CROSSING_MEDIAN_R2 = range(7), (8, 8), 0.12
+SINGLE_SEED_CASES = [(name, objective) for name in OPTIMIZER_NAMES for objective in ("crossing", "clearance")
+                     if (name, objective) != ("optuna-gp", "crossing")]   # that one: the median test below
+
+
+@pytest.mark.parametrize(("name", "objective"), SINGLE_SEED_CASES)
+def test_every_optimizer_finds_the_known_optimum_on_both_objectives(name, objective):
+    r2, found, told_is_best = _search(name, objective, 0, BUDGET[name])
+    assert r2 <= 0.1                                     # near the known maximum
+    assert found >= 0.85
+    assert told_is_best
+
+
+def test_optuna_gp_finds_the_crossing_optimum_in_the_median():
+    runs = [_search("optuna-gp", "crossing", seed, GP_CROSSING_BUDGET) for seed in GP_CROSSING_SEEDS]
+    r2s, found, told = zip(*runs)
+    assert np.median(r2s) <= GP_CROSSING_MEDIAN_R2, r2s
+    assert np.median(found) >= 0.85, found
+    assert all(told)
 
 
 def test_scored_tells_the_clearance_and_keeps_the_crossing():

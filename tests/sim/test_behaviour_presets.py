@@ -203,7 +203,7 @@ def test_approach_presets_hold_when_the_step_is_halved(name):
         assert result.metrics["steps_climbed"] == preset.scene_args["steps"]
 
 
-@pytest.mark.xfail(strict=True, reason="a step artefact: step80 lands on its 80 mm box at 0.5 ms (143 mm clearance) but at "
+@pytest.mark.xfail(strict=True, raises=AssertionError, reason="a step artefact: step80 lands on its 80 mm box at 0.5 ms (143 mm clearance) but at "
                    "0.25 ms clears it (129 mm) without ending on the top; so under round 4's box contact too")
 def test_step80_lands_when_the_step_is_halved():
     from pawjump.simulation import Scenario
@@ -212,7 +212,7 @@ def test_step80_lands_when_the_step_is_halved():
     assert result.metrics["landed_on_step"] is True
 
 
-@pytest.mark.xfail(strict=True, reason="a step artefact: land150 lands on its 150 mm box at 0.5 ms but at 0.25 ms clears "
+@pytest.mark.xfail(strict=True, raises=AssertionError, reason="a step artefact: land150 lands on its 150 mm box at 0.5 ms but at 0.25 ms clears "
                    "it (170 mm) without ending on the top; so under round 4's box contact too")
 def test_land150_lands_when_the_step_is_halved():
     from pawjump.simulation import Scenario

@@ -104,7 +104,7 @@ def test_simulated_belt_test_on_paw_with_a_physical_rotor():
     assert ident.clamped_leg_motion_rad < 1e-3 * np.abs(ident.shaft_angle_rad).max()   # the clamps hold
 
 
-@pytest.mark.xfail(strict=True, reason="with the bundled 1.5 N m gearbox Coulomb loss on the shafts (as the "
+@pytest.mark.xfail(strict=True, raises=AssertionError, reason="with the bundled 1.5 N m gearbox Coulomb loss on the shafts (as the "
                    "thesis's real test had) the two-peak decrement reads C = 4.88 N m s/rad (zeta 0.61), 2.1x the "
                    "2.34 of Table 2.2: the Coulomb loss nearly stops the second peak (A2 0.0007 rad vs 0.014 "
                    "without); see docs/calibration.md")

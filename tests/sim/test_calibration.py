@@ -18,13 +18,13 @@ def results():
     return {name: simulate(PRESETS[name], keep_trace=False) for name in ("manual", "optimized")}
 
 
-@pytest.mark.xfail(strict=True, reason="physical PAW: the manual preset does not take off (0 mm, step_clearance "
+@pytest.mark.xfail(strict=True, raises=AssertionError, reason="physical PAW: the manual preset does not take off (0 mm, step_clearance "
                                        "0 mm), target 84-102 mm (thesis 93, robot 89); see docs/calibration.md")
 def test_manual_preset_inside_target(results):
     assert 0.084 <= results["manual"].jump_height_m <= 0.102
 
 
-@pytest.mark.xfail(strict=True, reason="physical PAW: the optimized preset does not take off (0 mm, step_clearance "
+@pytest.mark.xfail(strict=True, raises=AssertionError, reason="physical PAW: the optimized preset does not take off (0 mm, step_clearance "
                                        "0 mm), target >= 141 mm (thesis 166, robot 168); see docs/calibration.md")
 def test_optimized_preset_reaches_target(results):
     assert results["optimized"].jump_height_m >= 0.141

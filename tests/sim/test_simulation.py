@@ -101,7 +101,7 @@ def test_finer_step_gives_the_same_jump(optimized):
 LIGHT = "paw-light-drive"
 
 
-@pytest.mark.xfail(strict=True, reason="not converged on PAW-light-drive: optimized takeoff 0.9515 s at 0.5 ms, "
+@pytest.mark.xfail(strict=True, raises=AssertionError, reason="not converged on PAW-light-drive: optimized takeoff 0.9515 s at 0.5 ms, "
                    "0.9445 s at 0.25 ms, 0.94275 s at 0.125 ms (7.0 ms apart at the default step; its light "
                    "carriage on the stiff 0.05 m/s tyre grip is the step-sensitive part)")
 def test_finer_step_gives_the_same_takeoff_time_within_one_step():
@@ -111,7 +111,7 @@ def test_finer_step_gives_the_same_takeoff_time_within_one_step():
     assert fine.metrics["takeoff_time_s"] == pytest.approx(coarse.metrics["takeoff_time_s"], abs=5e-4)
 
 
-@pytest.mark.xfail(strict=True, reason="not converged on PAW-light-drive at 0.5 ms: manual preset 68.57 mm at "
+@pytest.mark.xfail(strict=True, raises=AssertionError, reason="not converged on PAW-light-drive at 0.5 ms: manual preset 68.57 mm at "
                    "0.5 ms, 71.95 mm at 0.25 ms, 72.89 mm at 0.125 ms (step_clearance 83.13 / 83.18 / 82.66 mm: "
                    "the continuous metric is converged within 0.5 mm, the crossing height is not)")
 def test_finer_step_gives_the_same_manual_jump_height():
