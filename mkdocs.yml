@@ -10,6 +10,7 @@ theme:
     - content.code.copy
 nav:
   - Home: index.md
+  - Architecture: architecture.md
   - The robot: robot.md
   - Jump profiles: profiles.md
   - Calibration: calibration.md

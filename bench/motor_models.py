@@ -21,10 +21,10 @@ import mujoco
 import numpy as np
 from mujoco import rollout
 
-from pawjump.kernel import closed_loop
+from pawjump.plant.kernel import closed_loop
 from pawjump.parameters import PRESETS
-from pawjump.robot import load_robot
-from pawjump.simulation import Scenario, jump_setup, simulate
+from pawjump.robot.spec import load_robot
+from pawjump.runs.jump import Scenario, jump_setup, simulate
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from _machine import machine  # noqa: E402

@@ -36,7 +36,7 @@ import sys
 import time
 from pathlib import Path
 
-from pawjump import store
+from pawjump.study import store
 from pawjump.optimize import OPTIMIZER_NAMES, OptimizerSettings, StopRules, default_space
 from pawjump.optimize import driver
 from pawjump.optimize.evaluators import make_evaluator
@@ -132,7 +132,7 @@ def main(argv: list[str] | None = None) -> int:
         auto.RECIPE = args.auto_recipe
     args.out.mkdir(parents=True, exist_ok=True)
     url = f"sqlite:///{(args.out / 'optimizers.db').resolve()}"
-    from pawjump.robot import load_robot
+    from pawjump.robot.spec import load_robot
 
     from pawjump.parameters import wide_bounds
 

@@ -13,9 +13,9 @@ from pathlib import Path
 import mujoco
 
 from pawjump.parameters import PRESETS, random_params
-from pawjump.kernel import run_profile
-from pawjump.simulation import Scenario, jump_setup, simulate, simulate_many
-from pawjump.robot import default_robot
+from pawjump.plant.kernel import run_profile
+from pawjump.runs.jump import Scenario, jump_setup, simulate, simulate_many
+from pawjump.robot.spec import default_robot
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from _machine import best_of, machine  # noqa: E402

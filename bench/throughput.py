@@ -36,12 +36,12 @@ import numpy as np
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from _machine import best_of, machine  # noqa: E402
 
-from pawjump import simulation as S  # noqa: E402
-from pawjump.kernel import run_profile  # noqa: E402
-from pawjump.metrics import jump_metrics  # noqa: E402
+from pawjump.runs import jump as S   # noqa: E402
+from pawjump.plant.kernel import run_profile  # noqa: E402
+from pawjump.metrics.jump import jump_metrics  # noqa: E402
 from pawjump.parameters import PRESETS, random_params  # noqa: E402
-from pawjump.robot import default_robot, load_robot  # noqa: E402
-from pawjump.trace import Trace  # noqa: E402
+from pawjump.robot.spec import default_robot, load_robot  # noqa: E402
+from pawjump.plant.trace import Trace  # noqa: E402
 
 CORES = 2
 # the numba kernels a jump calls with the GIL released (nogil=True): the closed loop, the wheel-path

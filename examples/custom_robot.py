@@ -10,7 +10,7 @@ import importlib.resources
 from pathlib import Path
 
 import pawjump
-from pawjump.robot import RobotSpecError, load_robot
+from pawjump.robot.spec import RobotSpecError, load_robot
 
 
 def main() -> None:

@@ -13,7 +13,7 @@ centre of mass, and still jumps.
 import argparse
 from pathlib import Path
 
-from pawjump import store
+from pawjump.study import store
 from pawjump.analysis import AnalysisError, fit_response_surface, load_study
 from pawjump.optimize import OptimizerSettings, default_space, make_optimizer
 from pawjump.optimize.driver import run

@@ -11,8 +11,8 @@ drive and high centre of mass, and still jumps.
 import argparse
 
 import pawjump
-from pawjump.model import Obstacle
-from pawjump.simulation import Scenario, plan_for_obstacle
+from pawjump.plant.model import Obstacle
+from pawjump.runs.jump import Scenario, plan_for_obstacle
 
 
 

@@ -17,8 +17,8 @@ from concurrent.futures import ProcessPoolExecutor
 import numpy as np
 
 from pawjump.parameters import PRESETS
-from pawjump.robot import default_robot
-from pawjump.simulation import simulate
+from pawjump.robot.spec import default_robot
+from pawjump.runs.jump import simulate
 
 # name: (low, high, log-uniform?) -- only the values that stay unknown once the physical ones are set
 # (docs/robot.md); reasons for each range in docs/calibration.md

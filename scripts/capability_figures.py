@@ -3,10 +3,10 @@
 Usage:
     PYTHONPATH=src python scripts/capability_figures.py [NAME ...] [--out docs/figures]
 
-For each behaviour preset (`pawjump.behaviour_presets`; default: all) it writes
+For each behaviour preset (`pawjump.behaviours.presets`; default: all) it writes
 ``capability_NAME.gif`` (the side view at 20 frames per simulated second, 640 x 300, the scene drawn:
-`pawjump.animate.animate_behaviour`) and ``capability_NAME.png`` (four frames stacked: before the edge
-or takeoff, at it, in the air, after the landing: `pawjump.animate.snapshot_strip`), and prints each
+`pawjump.viz.animate.animate_behaviour`) and ``capability_NAME.png`` (four frames stacked: before the edge
+or takeoff, at it, in the air, after the landing: `pawjump.viz.animate.snapshot_strip`), and prints each
 run's outcome.
 """
 
@@ -17,11 +17,11 @@ from pathlib import Path
 
 import numpy as np
 
-from pawjump.animate import animate_behaviour, snapshot_strip
-from pawjump.behaviour_presets import BEHAVIOUR_PRESETS
-from pawjump.legs import FRONT
-from pawjump.routines import front_edge_time_s
-from pawjump.scene_run import preset_run
+from pawjump.viz.animate import animate_behaviour, snapshot_strip
+from pawjump.behaviours.presets import BEHAVIOUR_PRESETS
+from pawjump.plant.legs import FRONT
+from pawjump.behaviours.registry import front_edge_time_s
+from pawjump.runs.scene import preset_run
 
 
 def last_rear_takeoff_s(trace, after_s: float) -> float:

@@ -1,9 +1,9 @@
 #!/usr/bin/env bash
-# Mutation testing of src/pawjump/metrics.py and src/pawjump/drivetrain.py with cosmic-ray.
+# Mutation testing of src/pawjump/metrics/jump.py and src/pawjump/plant/drivetrain.py with cosmic-ray.
 # Runs in a throwaway copy of the tree (the working tree is never mutated), with only the fast tests that
 # cover each module (constructed traces and the drivetrain kernels, no MuJoCo run).
 # Usage: scripts/mutation.sh [metrics|drivetrain ...]   (default: both). Needs the `mutation` extra.
-# SAMPLE=N keeps a seeded random sample of N mutants per module (SEED=0 by default): a full metrics.py
+# SAMPLE=N keeps a seeded random sample of N mutants per module (SEED=0 by default): a full metrics/jump.py
 # run is ~660 mutants at 3-15 s each depending on the machine's load.
 # Prints cr-report per module; the sessions are kept in $OUT (default: a temp folder) for cr-html.
 set -euo pipefail

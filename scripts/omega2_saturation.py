@@ -4,7 +4,7 @@ Usage:
     python scripts/omega2_saturation.py [--storage sqlite:///out/ga.db] [--study paw-ga]
                                         [--out docs/figures/optimization] [--robot paw]
 
-Reads every trial of a GA study (``pawjump.store.trials_dataframe``) and plots omega2 against the jump
+Reads every trial of a GA study (``pawjump.study.store.trials_dataframe``) and plots omega2 against the jump
 height and against the measured peak rear wheel speed (``max_rear_wheel_speed_rad_s``); then sweeps omega2
 over 70-120 rad/s with the other seven parameters at the study's best individual and at the optimized
 preset (Table 5.5). Writes ``omega2_saturation.png`` and ``omega2_sweep.csv`` to OUT and prints the sweep.
@@ -24,8 +24,8 @@ import numpy as np  # noqa: E402
 import pandas as pd  # noqa: E402
 
 from pawjump.parameters import JumpParams, preset  # noqa: E402
-from pawjump.simulation import simulate_many  # noqa: E402
-from pawjump.store import trials_dataframe  # noqa: E402
+from pawjump.runs.jump import simulate_many  # noqa: E402
+from pawjump.study.store import trials_dataframe  # noqa: E402
 
 SWEEP = (70.0, 75.0, 80.0, 82.0, 84.0, 86.0, 88.0, 90.0, 95.0, 97.2, 100.0, 105.0, 110.0, 120.0)
 

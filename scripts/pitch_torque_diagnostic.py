@@ -12,12 +12,12 @@ import sys
 
 import mujoco
 
-from pawjump import metrics as M
-from pawjump.kernel import closed_loop
+from pawjump.metrics import jump as M
+from pawjump.plant.kernel import closed_loop
 from pawjump.parameters import PRESETS
-from pawjump.robot import load_robot
-from pawjump.simulation import Scenario, jump_setup, jump_stop_rule, takeoff_deadline_s
-from pawjump.trace import Trace
+from pawjump.robot.spec import load_robot
+from pawjump.runs.jump import Scenario, jump_setup, jump_stop_rule, takeoff_deadline_s
+from pawjump.plant.trace import Trace
 
 
 def run(preset: str, torque_nm: float, t0_s: float, t1_s: float, robot) -> str:

@@ -24,15 +24,15 @@ from pathlib import Path
 
 import numpy as np
 
-from pawjump import store
+from pawjump.study import store
 from pawjump.optimize import OptimizerSettings, StopRules, default_space
 from pawjump.optimize.evaluators import make_evaluator
 from pawjump.optimize.objectives import SimulationObjective
 from pawjump.optimize.optuna_samplers import quiet_optuna
 from pawjump.optimize.plan import RunPlan, Scoring, run_study
 from pawjump.parameters import JumpParams, wide_bounds
-from pawjump.robot import load_robot
-from pawjump.simulation import Scenario, simulate
+from pawjump.robot.spec import load_robot
+from pawjump.runs.jump import Scenario, simulate
 
 
 def parse_voltages(text: str) -> list[float]:

@@ -68,7 +68,7 @@ def _x_label_of_shared(ax) -> str:
 
 def check_figure(fig) -> int:
     """Assert the figure rules (see the module docstring); returns the number of curves checked."""
-    from pawjump.captions import caption_of
+    from pawjump.viz.captions import caption_of
 
     caption = caption_of(fig)
     assert caption and "\n" not in caption, f"caption {caption!r}: needs exactly one line"

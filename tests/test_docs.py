@@ -27,7 +27,7 @@ def test_mkdocs_build_strict(tmp_path):
                          cwd=ROOT, env=_env(), capture_output=True, text=True, timeout=600)
     assert out.returncode == 0, out.stderr[-3000:]
     api = (tmp_path / "site" / "api" / "index.html").read_text()
-    assert "pawjump.simulation.simulate" in api and "pawjump.simulation.JumpResult" in api
+    assert "pawjump.runs.jump.simulate" in api and "pawjump.runs.jump.JumpResult" in api
 
 
 def _documented_members():

@@ -24,7 +24,6 @@ __all__ = ["JUMP_PARAMETERS", "PARAMETER_NAMES", "PRESETS", "JumpParams", "Param
 def __getattr__(name: str):
     # Lazy import: keep `import pawjump` light (MuJoCo and numba load only when simulating).
     if name in ("simulate", "simulate_many", "JumpResult"):
-        from pawjump import simulation as _sim
-
+        from pawjump.runs import jump as _sim
         return getattr(_sim, name)
     raise AttributeError(name)

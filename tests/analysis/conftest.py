@@ -41,8 +41,8 @@ def make_study(path: Path, name: str, X: np.ndarray, y: np.ndarray, *, failed: i
                generations: int = 1) -> str:
     """An Optuna SQLite study written by the evaluation store (one transaction): COMPLETE trials with
     value = y, then ``failed`` FAIL trials (reason "flipped") at the first rows of X."""
-    from pawjump.record import Evaluation
-    from pawjump.store import add_trials, open_study
+    from pawjump.study.record import Evaluation
+    from pawjump.study.store import add_trials, open_study
 
     url = f"sqlite:///{path}"
     b = bounds_array()

@@ -8,8 +8,8 @@ import numpy as np
 import pytest
 
 from pawjump.analysis import FailureCriteria, classify_failure, criteria_from_reference, measure_events
-from pawjump.robot import default_robot
-from pawjump.trace import COL, LOG_COLUMNS, Trace
+from pawjump.robot.spec import default_robot
+from pawjump.plant.trace import COL, LOG_COLUMNS, Trace
 
 T = np.arange(0.0, 1.0, 0.001)
 PAW = default_robot()   # half its body length, 0.247 m, turns the pitch rate into the body tips' speed

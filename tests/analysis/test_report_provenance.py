@@ -10,9 +10,9 @@ from typer.testing import CliRunner
 
 from pawjump import __version__
 from pawjump.cli import app
-from pawjump.provenance import robot_sha256
-from pawjump.robot import load_robot
-from pawjump.store import trials_dataframe
+from pawjump.study.provenance import robot_sha256
+from pawjump.robot.spec import load_robot
+from pawjump.study.store import trials_dataframe
 
 runner = CliRunner()
 EVALUATIONS = 12

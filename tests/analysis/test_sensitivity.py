@@ -9,7 +9,7 @@ import pytest
 
 from pawjump.analysis import AnalysisError, battery_sweep, one_at_a_time
 from pawjump.parameters import ParameterError, preset
-from pawjump.robot import RobotSpecError, default_robot
+from pawjump.robot.spec import RobotSpecError, default_robot
 
 from .test_failure_modes import trace
 

@@ -5,9 +5,9 @@ import json
 import pytest
 from typer.testing import CliRunner
 
-from pawjump import store
+from pawjump.study import store
 from pawjump.cli import app
-from pawjump.design import DESIGN_NAMES
+from pawjump.robot.design import DESIGN_NAMES
 from pawjump.parameters import PARAMETER_NAMES
 
 

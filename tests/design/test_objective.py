@@ -2,8 +2,8 @@
 
 import pytest
 
-from pawjump import store
-from pawjump.design import DESIGN_NAMES, DesignError, design_of
+from pawjump.study import store
+from pawjump.robot.design import DESIGN_NAMES, DesignError, design_of
 from pawjump.optimize import OptimizerSettings, StopRules, default_space, make_optimizer
 from pawjump.optimize import driver
 from pawjump.optimize.evaluators import InlineEvaluator
@@ -11,7 +11,7 @@ from pawjump.optimize.objectives import DesignObjective, SimulationObjective, Ti
 from pawjump.optimize.plan import plan_design
 from pawjump.optimize.space import OptimizeError
 from pawjump.parameters import PARAMETER_NAMES, PRESETS
-from pawjump.robot import default_robot, load_robot
+from pawjump.robot.spec import default_robot, load_robot
 
 PAW = default_robot()
 MANUAL = PRESETS["manual"].as_dict()

@@ -5,12 +5,12 @@ import math
 import numpy as np
 import pytest
 
-from pawjump.design import (DESIGN_NAMES, DesignError, design_bounds, design_of, robot_for_design,
+from pawjump.robot.design import (DESIGN_NAMES, DesignError, design_bounds, design_of, robot_for_design,
                             scaled_body_inertia)
-from pawjump.model import build_plant
+from pawjump.plant.model import build_plant
 from pawjump.parameters import PRESETS
-from pawjump.robot import default_robot, load_robot
-from pawjump.simulation import Scenario, simulate
+from pawjump.robot.spec import default_robot, load_robot
+from pawjump.runs.jump import Scenario, simulate
 
 PAW = default_robot()
 SHORT = Scenario(duration_s=0.8)

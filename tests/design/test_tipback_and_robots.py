@@ -7,13 +7,13 @@ from importlib import resources
 import numpy as np
 import pytest
 
-from pawjump.design import robot_for_design
+from pawjump.robot.design import robot_for_design
 from pawjump.optimize.objectives import TipBackPenalty, apply_tipback_penalty
 from pawjump.parameters import ACCELERATION_TIME_S, PRESETS
-from pawjump.record import Evaluation
-from pawjump.robot import FIELD_NAMES, RobotSpecError, default_robot, load_robot
-from pawjump.metrics import CLEAR_OF_GROUND_M, TIPBACK_MIN_LIFT_S, tip_back_metrics
-from pawjump.simulation import Scenario, simulate
+from pawjump.study.record import Evaluation
+from pawjump.robot.spec import FIELD_NAMES, RobotSpecError, default_robot, load_robot
+from pawjump.metrics.jump import CLEAR_OF_GROUND_M, TIPBACK_MIN_LIFT_S, tip_back_metrics
+from pawjump.runs.jump import Scenario, simulate
 
 PAW = default_robot()
 RUN_UP = Scenario(duration_s=0.6)   # tip-back happens before the thrust at 0.5 s

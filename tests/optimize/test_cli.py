@@ -11,7 +11,7 @@ import time
 import pytest
 from typer.testing import CliRunner
 
-from pawjump import store
+from pawjump.study import store
 from pawjump.cli import app
 
 SYNTH = ["optimize", "--objective", "synthetic", "--workers", "0", "--population", "10"]

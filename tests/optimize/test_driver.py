@@ -4,7 +4,7 @@ import pandas as pd
 import distributed   # a core dependency (dask[distributed]), not an optional extra
 import pytest
 
-from pawjump import store
+from pawjump.study import store
 from pawjump.optimize import OPTIMIZER_NAMES, OptimizerSettings, StopRules, default_space, make_optimizer
 from pawjump.optimize import driver
 from pawjump.optimize.evaluators import InlineEvaluator, LocalPoolEvaluator, DaskEvaluator

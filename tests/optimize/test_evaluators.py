@@ -13,7 +13,7 @@ from pawjump.optimize.evaluators import (
 from pawjump.optimize import objectives
 from pawjump.optimize.objectives import SimulationObjective
 from pawjump.optimize.space import OptimizeError
-from pawjump.record import Evaluation
+from pawjump.study.record import Evaluation
 from pawjump.optimize.synthetic import Crashing, Raising
 
 

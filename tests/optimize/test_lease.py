@@ -11,8 +11,9 @@ import optuna
 import pytest
 import sqlalchemy as sa
 
-from pawjump.record import Evaluation
-from pawjump import lease, store
+from pawjump.study.record import Evaluation
+from pawjump.study import lease
+from pawjump.study import store
 from pawjump.optimize import OptimizerSettings, StopRules, default_space, make_optimizer
 from pawjump.optimize import driver
 from pawjump.optimize.evaluators import InlineEvaluator

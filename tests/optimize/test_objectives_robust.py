@@ -7,7 +7,7 @@ import optuna
 import pytest
 from typer.testing import CliRunner
 
-from pawjump import store
+from pawjump.study import store
 from pawjump.cli import app
 from pawjump.optimize import OPTIMIZER_NAMES, OptimizerSettings, StopRules, default_space, make_optimizer
 from pawjump.optimize import driver
@@ -203,7 +203,7 @@ def test_robust_statistics():
 
 
 def test_robust_evaluates_n_conditions_per_candidate_and_stores_each(tmp_path):
-    from pawjump.robot import load_robot
+    from pawjump.robot.spec import load_robot
 
     robot = load_robot("paw-light-drive")
     n = 3

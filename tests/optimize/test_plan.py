@@ -2,13 +2,13 @@
 
 import pytest
 
-from pawjump import store
+from pawjump.study import store
 from pawjump.optimize import OptimizerSettings, StopRules, default_space
 from pawjump.optimize.evaluators import InlineEvaluator
 from pawjump.optimize.objectives import TipBackPenalty
 from pawjump.optimize.plan import RunPlan, plan_design, run_study
 from pawjump.optimize.synthetic import Bowl
-from pawjump.robot import default_robot
+from pawjump.robot.spec import default_robot
 
 
 def _settings(**kw):

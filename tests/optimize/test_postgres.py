@@ -12,8 +12,7 @@ import time
 
 import pytest
 
-from pawjump import store
-
+from pawjump.study import store
 POPULATION, GENERATIONS = 10, 30   # long enough to outlast a second writer's start-up (~10 s on a busy machine)
 TOTAL = POPULATION + (GENERATIONS - 1) * 5          # the thesis GA: the population, then 5 children a generation
 

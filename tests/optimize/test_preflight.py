@@ -12,7 +12,9 @@ from pathlib import Path
 import pytest
 from typer.testing import CliRunner
 
-from pawjump import preflight, store
+from pawjump.cli import preflight
+
+from pawjump.study import store
 from pawjump.cli import app
 
 SYNTH = ["optimize", "--objective", "synthetic", "--workers", "0", "--population", "10"]

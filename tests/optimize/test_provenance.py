@@ -2,9 +2,11 @@
 
 from __future__ import annotations
 
-from pawjump import __version__, store
-from pawjump.provenance import robot_of, robot_sha256, run_provenance
-from pawjump.robot import load_robot
+from pawjump import __version__
+
+from pawjump.study import store
+from pawjump.study.provenance import robot_of, robot_sha256, run_provenance
+from pawjump.robot.spec import load_robot
 
 
 def test_the_robot_round_trips_and_its_hash_tells_specs_apart():

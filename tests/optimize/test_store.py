@@ -7,9 +7,9 @@ import optuna
 import pandas as pd
 import pytest
 
-from pawjump import store
+from pawjump.study import store
 from pawjump.parameters import PARAMETER_NAMES, PRESETS
-from pawjump.record import Evaluation
+from pawjump.study.record import Evaluation
 
 BOUNDS = {p: (0.0, 100.0) for p in PARAMETER_NAMES}
 

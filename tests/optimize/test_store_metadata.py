@@ -6,9 +6,9 @@ import datetime as dt
 import optuna
 import pytest
 
-from pawjump import store
+from pawjump.study import store
 from pawjump.parameters import PARAMETER_NAMES, PRESETS
-from pawjump.record import Evaluation
+from pawjump.study.record import Evaluation
 
 BOUNDS = {p: (0.0, 100.0) for p in PARAMETER_NAMES}
 WALL_S = (0.25, 0.5, 0.75)

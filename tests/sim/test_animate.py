@@ -6,12 +6,12 @@ import numpy as np
 import pytest
 from PIL import Image
 
-from pawjump.animate import Framing, animate_replay, frame_the_run, rendering_model
-from pawjump.model import Obstacle, build_plant
+from pawjump.viz.animate import Framing, animate_replay, frame_the_run, rendering_model
+from pawjump.plant.model import Obstacle, build_plant
 from pawjump.parameters import preset
-from pawjump.replay import jump_replay
-from pawjump.robot import default_robot
-from pawjump.simulation import Scenario
+from pawjump.runs.replay import jump_replay
+from pawjump.robot.spec import default_robot
+from pawjump.runs.jump import Scenario
 
 FPS = 20
 DURATION_S = 0.3   # 6 frames at 20 fps
@@ -85,7 +85,7 @@ def test_bad_output_suffix_is_a_clear_error(tmp_path, replay):
 
 
 def _scene_frame(replay, scene, renderer):
-    from pawjump.animate import matplotlib_frames, mujoco_frames
+    from pawjump.viz.animate import matplotlib_frames, mujoco_frames
 
     framing = frame_the_run(replay, default_robot(), scene, 320, 180)
     frames = matplotlib_frames if renderer == "matplotlib" else mujoco_frames
@@ -97,7 +97,7 @@ def _scene_frame(replay, scene, renderer):
 def test_the_scene_is_drawn(replay, renderer, kind):
     """Each scene's boxes appear in the side view: a frame with the scene differs from one without it,
     and more where the stairs' second step stands (both within the framing: first edge 0.6 m ahead)."""
-    from pawjump.scene import Scene, box_scene, drop_scene, stairs_scene
+    from pawjump.plant.scene import Scene, box_scene, drop_scene, stairs_scene
 
     scene = {"box": box_scene(0.15, 0.6, 0.5), "stairs": stairs_scene(2, 0.1, 0.2, 0.5),
              "drop": drop_scene(0.15, 0.6)}[kind]
@@ -107,8 +107,8 @@ def test_the_scene_is_drawn(replay, renderer, kind):
 
 
 def test_rendering_model_narrows_every_box_of_a_scene():
-    from pawjump.animate import _FLOOR_HALF_WIDTH_M
-    from pawjump.scene import stairs_scene
+    from pawjump.viz.animate import _FLOOR_HALF_WIDTH_M
+    from pawjump.plant.scene import stairs_scene
 
     framing = Framing(-0.5, 2.0, -0.2, 0.6, 320, 180)
     model = rendering_model(default_robot(), stairs_scene(2, 0.15, 0.5, 1.0), framing, 5e-4)

@@ -8,13 +8,13 @@ import numpy as np
 import pytest
 from typer.testing import CliRunner
 
-from pawjump.behaviour_presets import BEHAVIOUR_PRESETS, behaviour_preset, preset_scene
+from pawjump.behaviours.presets import BEHAVIOUR_PRESETS, behaviour_preset, preset_scene
 from pawjump.cli import app
-from pawjump.metrics import UPRIGHT_MAX_TILT_RAD
+from pawjump.metrics.jump import UPRIGHT_MAX_TILT_RAD
 from pawjump.parameters import ParameterError
 from pawjump.parameters import PRESETS
-from pawjump.scene import box_scene
-from pawjump.scene_run import preset_run, simulate_run, timed_run
+from pawjump.plant.scene import box_scene
+from pawjump.runs.scene import preset_run, simulate_run, timed_run
 
 runner = CliRunner()
 DOCS = Path(__file__).resolve().parents[2] / "docs" / "capability.md"
@@ -111,7 +111,7 @@ def test_paw_step_presets_are_timed_from_other_distances(name, distance_m):
 
 def test_paw_step70_lands_at_a_finer_time_step_too():
     """paw-step70's claim: converged in the time step (0.25 ms here; 0.5 ms in the fixture)."""
-    from pawjump.simulation import Scenario
+    from pawjump.runs.jump import Scenario
     result = simulate_run(preset_run(BEHAVIOUR_PRESETS["paw-step70"], scenario=Scenario(timestep_s=0.00025)))
     m = result.metrics
     assert m["obstacle_cleared"] is True and m["landed_on_step"] is True and m["wheel_off_face_contact_s"] <= 0.01
@@ -194,7 +194,7 @@ def test_unknown_preset_names_the_presets():
 def test_approach_presets_hold_when_the_step_is_halved(name):
     """Numerically clean: at 0.25 ms the approach presets still end on their last top, upright (measured:
     at 0.125 ms too; step80 and land150 do not, see docs/capability.md)."""
-    from pawjump.simulation import Scenario
+    from pawjump.runs.jump import Scenario
 
     preset = BEHAVIOUR_PRESETS[name]
     result = simulate_run(preset_run(preset, scenario=Scenario(timestep_s=2.5e-4)))
@@ -206,7 +206,7 @@ def test_approach_presets_hold_when_the_step_is_halved(name):
 @pytest.mark.xfail(strict=True, raises=AssertionError, reason="a step artefact: step80 lands on its 80 mm box at 0.5 ms (143 mm clearance) but at "
                    "0.25 ms clears it (129 mm) without ending on the top; so under round 4's box contact too")
 def test_step80_lands_when_the_step_is_halved():
-    from pawjump.simulation import Scenario
+    from pawjump.runs.jump import Scenario
 
     result = simulate_run(preset_run(BEHAVIOUR_PRESETS["step80"], scenario=Scenario(timestep_s=2.5e-4)))
     assert result.metrics["landed_on_step"] is True
@@ -215,7 +215,7 @@ def test_step80_lands_when_the_step_is_halved():
 @pytest.mark.xfail(strict=True, raises=AssertionError, reason="a step artefact: land150 lands on its 150 mm box at 0.5 ms but at 0.25 ms clears "
                    "it (170 mm) without ending on the top; so under round 4's box contact too")
 def test_land150_lands_when_the_step_is_halved():
-    from pawjump.simulation import Scenario
+    from pawjump.runs.jump import Scenario
 
     result = simulate_run(preset_run(BEHAVIOUR_PRESETS["land150"], scenario=Scenario(timestep_s=2.5e-4)))
     assert result.metrics["landed_on_step"] is True

@@ -15,9 +15,9 @@ from typer.testing import CliRunner
 from pawjump.analysis.belt import (BeltFitError, damping_from_ratio, damping_ratio, damping_ratio_from_decrement,
                                    fit_belt_trace)
 from pawjump.analysis.belt_sim import identify_belt_in_simulation
-from pawjump.belt_test import BeltTestParams
+from pawjump.runs.belt_rig import BeltTestParams
 from pawjump.cli import app
-from pawjump.robot import default_robot
+from pawjump.robot.spec import default_robot
 
 runner = CliRunner()
 PHYSICAL_ROTOR_KG_M2 = 7.7e-6   # a ~150 W motor's rotor: reflects ~0.074 kg m^2 through PAW's 98:1 drive

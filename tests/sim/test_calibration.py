@@ -10,7 +10,7 @@ as an XPASS.
 import pytest
 
 from pawjump.parameters import PRESETS
-from pawjump.simulation import simulate
+from pawjump.runs.jump import simulate
 
 
 @pytest.fixture(scope="module")
@@ -52,7 +52,7 @@ def test_rear_wheels_saturate_near_82_rad_s(rear_wheel_peaks):
 
 @pytest.fixture(scope="module")
 def physical_wide():
-    from pawjump.simulation import Scenario
+    from pawjump.runs.jump import Scenario
 
     return {dt: simulate(PRESETS["physical-wide"], scenario=Scenario(timestep_s=dt), keep_trace=False)
             for dt in (5e-4, 2.5e-4)}

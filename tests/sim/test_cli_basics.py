@@ -9,12 +9,12 @@ import pytest
 from typer.testing import CliRunner
 
 import pawjump
-from pawjump import store
-from pawjump.record import Evaluation
+from pawjump.study import store
+from pawjump.study.record import Evaluation
 from pawjump.cli import app
 from pawjump.parameters import PARAMETER_NAMES, bounds_array, preset
-from pawjump.tables import read_table
-from pawjump.trace import LOG_COLUMNS
+from pawjump.study.tables import read_table
+from pawjump.plant.trace import LOG_COLUMNS
 
 runner = CliRunner()
 
@@ -54,7 +54,7 @@ def test_simulate_trace_round_trips_through_pandas(tmp_path, suffix):
     assert result.exit_code == 0, result.output
     frame = pd.read_csv(path) if suffix == ".csv" else pd.read_parquet(path)
     assert list(frame.columns) == list(LOG_COLUMNS)
-    from pawjump.simulation import simulate
+    from pawjump.runs.jump import simulate
 
     expected = simulate(preset("manual")).to_dataframe()
     assert len(frame) == len(expected) > 1000

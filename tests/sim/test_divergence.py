@@ -9,14 +9,14 @@ import sys
 import mujoco
 import pytest
 
-from pawjump import simulation as S
-from pawjump import store
-from pawjump.record import Evaluation
-from pawjump.metrics import finite_metrics, jump_metrics
-from pawjump.model import MUJOCO_WARNINGS, mujoco_warning
+from pawjump.runs import jump as S
+from pawjump.study import store
+from pawjump.study.record import Evaluation
+from pawjump.metrics.jump import finite_metrics, jump_metrics
+from pawjump.plant.model import MUJOCO_WARNINGS, mujoco_warning
 from pawjump.parameters import PRESETS, JumpParams, ParameterError
-from pawjump.robot import default_robot
-from pawjump.trace import Trace
+from pawjump.robot.spec import default_robot
+from pawjump.plant.trace import Trace
 
 
 def _no_nan(text):

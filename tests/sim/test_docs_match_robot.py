@@ -14,8 +14,8 @@ from pathlib import Path
 
 import pytest
 
-from pawjump.drivetrain import motor_limits
-from pawjump.robot import FIELD_NAMES, default_robot
+from pawjump.plant.drivetrain import motor_limits
+from pawjump.robot.spec import FIELD_NAMES, default_robot
 
 DOCS = sorted((Path(__file__).resolve().parents[2] / "docs").glob("*.md"))
 ROBOT = default_robot()

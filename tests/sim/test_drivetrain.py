@@ -1,10 +1,10 @@
 import numpy as np
 import pytest
 
-from pawjump.control import pid_torque, piecewise_linear
-from pawjump.drivetrain import (battery_voltage, hip_amp_motor_step, motor_limits, wheel_duty_factor,
+from pawjump.plant.control import pid_torque, piecewise_linear
+from pawjump.plant.drivetrain import (battery_voltage, hip_amp_motor_step, motor_limits, wheel_duty_factor,
                                 wheel_motor_current)
-from pawjump.robot import default_robot
+from pawjump.robot.spec import default_robot
 
 R = default_robot()
 

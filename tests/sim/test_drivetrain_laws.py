@@ -5,10 +5,10 @@ import math
 import numpy as np
 import pytest
 
-from pawjump.drivetrain import (CONSTANT_NAMES, drivetrain_constants, hip_amp_motor_step, motor_limits,
+from pawjump.plant.drivetrain import (CONSTANT_NAMES, drivetrain_constants, hip_amp_motor_step, motor_limits,
                                 transmission_regularisation_rad_s, transmitted_torque, wheel_duty_factor,
                                 wheel_motor_current)
-from pawjump.robot import default_robot
+from pawjump.robot.spec import default_robot
 
 R = default_robot()
 KP, KI, RES, L, KW, LIMIT, DT = (R.hip_amp_kp_v_a, R.hip_amp_ki_v_a_s, R.hip_resistance_ohm, R.hip_inductance_h,

@@ -4,7 +4,7 @@ import math
 
 import pytest
 
-from pawjump.edge_timing import X_TOLERANCE_M, TimingError, solve_rolling_s
+from pawjump.runs.edge_timing import X_TOLERANCE_M, TimingError, solve_rolling_s
 
 
 def _overshooting(rolling_s: float) -> float:

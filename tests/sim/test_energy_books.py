@@ -32,12 +32,12 @@ import mujoco
 import numpy as np
 import pytest
 
-from pawjump import kernel
-from pawjump import simulation as S
-from pawjump.model import build_plant
+from pawjump.plant import kernel
+from pawjump.runs import jump as S
+from pawjump.plant.model import build_plant
 from pawjump.parameters import PRESETS
-from pawjump.robot import RobotSpec, load_robot
-from pawjump.trace import Trace
+from pawjump.robot.spec import RobotSpec, load_robot
+from pawjump.plant.trace import Trace
 
 ROUNDING = 1e-9
 ROBOTS = ("paw", "paw-light-drive")

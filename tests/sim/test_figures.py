@@ -9,12 +9,12 @@ import pytest
 from typer.testing import CliRunner
 
 from pawjump.cli import app
-from pawjump.legs import LEGS
+from pawjump.plant.legs import LEGS
 from pawjump.parameters import preset
-from pawjump.plots import (JUMP_FILES, battery_currents_figure, desired_profile_figure, jump_figure_set,
+from pawjump.viz.plots import (JUMP_FILES, battery_currents_figure, desired_profile_figure, jump_figure_set,
                            rear_force_impulse_figure)
-from pawjump.robot import load_robot
-from pawjump.simulation import simulate
+from pawjump.robot.spec import load_robot
+from pawjump.runs.jump import simulate
 
 LIGHT = load_robot("paw-light-drive")   # the bundled PAW does not take off
 
@@ -53,8 +53,8 @@ def test_force_and_impulse_have_one_axis_each(jump, check_figure_rules):
 
 
 def test_profile_figure(check_figure_rules):
-    from pawjump.behaviours import running_jump_profile
-    from pawjump.simulation import time_grid
+    from pawjump.behaviours.profiles import running_jump_profile
+    from pawjump.runs.jump import time_grid
 
     t = time_grid(1.2, 5e-4)
     check_figure_rules(desired_profile_figure(running_jump_profile(preset("manual"), t, 5e-4)))

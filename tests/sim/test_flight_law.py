@@ -1,4 +1,4 @@
-"""The flight and landing feedback law (pawjump.flight_law): its output on constructed states, its arming
+"""The flight and landing feedback law (pawjump.plant.flight_law): its output on constructed states, its arming
 by the stop machine's takeoff state, and that profiles without it run exactly as before."""
 
 import math
@@ -7,13 +7,13 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
-from pawjump.control import FLIGHT_LAW_BLOCKS, PROFILE_BLOCKS, flight_hip_angle
-from pawjump.flight_law import APPLIED, FP, REARM, apply_flight_law, law_armed, tracking_stop_constants
-from pawjump.kernel import P
+from pawjump.plant.control import FLIGHT_LAW_BLOCKS, PROFILE_BLOCKS, flight_hip_angle
+from pawjump.plant.flight_law import APPLIED, FP, REARM, apply_flight_law, law_armed, tracking_stop_constants
+from pawjump.plant.kernel import P
 from pawjump.parameters import ParameterError
-from pawjump.routines import BEHAVIOURS, FLIGHT_LAW
-from pawjump.scene_run import behaviour_run, run_behaviour, simulate_run
-from pawjump.stoprule import RUNNING, SC, SS, initial_stop_state, stop_update, tracking_constants
+from pawjump.behaviours.registry import BEHAVIOURS, FLIGHT_LAW
+from pawjump.runs.scene import behaviour_run, run_behaviour, simulate_run
+from pawjump.plant.stoprule import RUNNING, SC, SS, initial_stop_state, stop_update, tracking_constants
 
 DT = 0.001
 LAND150_ROLLING_S = 0.7837   # land150 planned rolling (docs/capability.md)
@@ -96,7 +96,7 @@ def test_law_waits_for_the_takeoff_and_its_delay_then_commands_hips_and_wheels()
 def test_tracking_stop_machine_never_stops_but_follows_the_takeoff():
     sc = tracking_constants(0.0, 0.5, 0.02)
     ss = initial_stop_state()
-    from pawjump.trace import C_PITCH, C_UP, C_W_TOUCH, LOG_COLUMNS
+    from pawjump.plant.trace import C_PITCH, C_UP, C_W_TOUCH, LOG_COLUMNS
     log = np.zeros((300, len(LOG_COLUMNS)))
     log[:, 0] = np.arange(300) * DT
     log[:, C_UP] = 1.0
@@ -176,16 +176,16 @@ def test_stairs_jump_places_its_second_jump_after_the_first_landing():
     """The stairs jump: without a known landing it is the flight-law jump; timed on stairs, its second run
     is the first one (step for step) up to the crouch for the second jump, which starts jump2_roll_s -
     crouch2_s after the first landing, and its second flight's law rows are re-armed (REARM)."""
-    from pawjump.routines import second_jump_times_s
-    from pawjump.scene import stairs_scene
-    from pawjump.scene_run import second_jump_run
+    from pawjump.behaviours.registry import second_jump_times_s
+    from pawjump.plant.scene import stairs_scene
+    from pawjump.runs.scene import second_jump_run
 
     alone = behaviour_run("stairs-jump", robot="paw-light-drive")
     as_flight_law = BEHAVIOURS["flight-law-jump"].profile(alone.setting)
     for name in PROFILE_BLOCKS:
         assert np.array_equal(getattr(alone.profile, name), getattr(as_flight_law, name)), name
-    from pawjump.behaviour_presets import BEHAVIOUR_PRESETS
-    from pawjump.behaviours import JumpTiming
+    from pawjump.behaviours.presets import BEHAVIOUR_PRESETS
+    from pawjump.behaviours.profiles import JumpTiming
     values = {**BEHAVIOUR_PRESETS["land150"].values, "jump2_roll_s": 0.5}    # a first jump that lands
     first = behaviour_run("stairs-jump", values, robot="paw-light-drive", scene=stairs_scene(2, 0.15, 1.5, 2.5),
                           timing=JumpTiming(rolling_s=LAND150_ROLLING_S))

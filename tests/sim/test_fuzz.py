@@ -13,8 +13,8 @@ from typer.testing import CliRunner
 
 from pawjump.cli import app
 from pawjump.parameters import JUMP_PARAMETERS, PARAMETER_NAMES, PRESETS, VALID_RANGE_BY_UNIT, ParameterError
-from pawjump.robot import FIELD_NAMES, RobotSpec, RobotSpecError, default_robot, load_robot, robot_from_mapping
-from pawjump.simulation import Scenario, simulate
+from pawjump.robot.spec import FIELD_NAMES, RobotSpec, RobotSpecError, default_robot, load_robot, robot_from_mapping
+from pawjump.runs.jump import Scenario, simulate
 
 FUZZ = settings(max_examples=25, deadline=None, database=None, suppress_health_check=[HealthCheck.too_slow])
 SCENARIOS = st.sampled_from([Scenario(duration_s=0.8), Scenario(duration_s=1.2)])

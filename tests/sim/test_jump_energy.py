@@ -1,11 +1,11 @@
-"""The run-time energy book of a jump (pawjump.jump_energy) on PAW-light-drive's optimized jump."""
+"""The run-time energy book of a jump (pawjump.analysis.energy_books) on PAW-light-drive's optimized jump."""
 
 import pytest
 
-from pawjump.jump_energy import GRAVITY_M_S2, jump_energy_book, main
+from pawjump.analysis.energy_books import GRAVITY_M_S2, jump_energy_book, main
 from pawjump.parameters import PRESETS
-from pawjump.robot import load_robot
-from pawjump.simulation import Scenario, simulate
+from pawjump.robot.spec import load_robot
+from pawjump.runs.jump import Scenario, simulate
 
 ROBOT = load_robot("paw-light-drive")
 

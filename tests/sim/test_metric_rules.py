@@ -1,6 +1,6 @@
 """Every rule of the jump metrics on constructed traces with a known answer (no simulation).
 
-A trace is built column by column through ``pawjump.trace``'s layout: each wheel rolls forward at 1 m/s
+A trace is built column by column through ``pawjump.plant.trace``'s layout: each wheel rolls forward at 1 m/s
 and flies a parabolic arc (in time, hence also in x) of chosen start, end and apex; a wheel touches the
 ground (50 N) exactly while its arc is at zero. Two equal parabolas of width w in x whose starts are d
 apart cross at the height H (1 - (d / w)^2), halfway between their apices: that is the known answer.
@@ -11,12 +11,12 @@ import math
 import numpy as np
 import pytest
 
-from pawjump.metrics import (CLEAR_OF_GROUND_M, CONTACT_FORCE_N, MIN_FLIGHT_S, find_rear_takeoff, jump_metrics,
+from pawjump.metrics.jump import (CLEAR_OF_GROUND_M, CONTACT_FORCE_N, MIN_FLIGHT_S, find_rear_takeoff, jump_metrics,
                              obstacle_height_m, path_crossing, step_clearance_m)
-from pawjump.legs import FRONT
+from pawjump.plant.legs import FRONT
 from pawjump.parameters import ACCELERATION_TIME_S
-from pawjump.robot import default_robot
-from pawjump.trace import COL, LOG_COLUMNS, Trace
+from pawjump.robot.spec import default_robot
+from pawjump.plant.trace import COL, LOG_COLUMNS, Trace
 
 ROBOT = default_robot()
 DT = 1e-3
@@ -282,7 +282,7 @@ def test_summary_metrics_read_the_right_legs_and_extremes():
     ((0.0, 0.04), [0, 1], (False, None, 0.0)),       # start-up settling, before the window
 ])
 def test_tip_back_window_and_minimum_lift(lift, wheels, expected):
-    from pawjump.metrics import TIPBACK_MIN_LIFT_S, TIPBACK_WINDOW_S, tip_back_metrics
+    from pawjump.metrics.jump import TIPBACK_MIN_LIFT_S, TIPBACK_WINDOW_S, tip_back_metrics
 
     touch = np.full((N, 4), 50.0)
     up = (T > lift[0]) & (T < lift[1])
@@ -296,7 +296,7 @@ def test_tip_back_window_and_minimum_lift(lift, wheels, expected):
 
 
 def test_tip_back_front_clearance_is_the_lower_front_wheel_inside_the_window():
-    from pawjump.metrics import tip_back_metrics
+    from pawjump.metrics.jump import tip_back_metrics
 
     clearance = np.zeros((N, 2))
     clearance[300, 0], clearance[300, 1] = 0.03, 0.02      # lower wheel 20 mm
@@ -308,8 +308,8 @@ def test_tip_back_front_clearance_is_the_lower_front_wheel_inside_the_window():
 
 
 def test_crossing_point_and_obstacle_cleared():
-    from pawjump.metrics import crossing_and_obstacle_metrics
-    from pawjump.model import Obstacle
+    from pawjump.metrics.jump import crossing_and_obstacle_metrics
+    from pawjump.plant.model import Obstacle
 
     trace = make_trace(reference_arcs())
     x_cross = 0.76 + WIDTH / 2 - SHIFT / 2                 # halfway between the apices: 0.90 m
@@ -401,7 +401,7 @@ def test_step_clearance_maximum_can_sit_on_either_paths_samples_or_at_the_range_
 
 
 def test_flight_duration_boundary_is_min_flight_s():
-    from pawjump.metrics import find_flight
+    from pawjump.metrics.jump import find_flight
 
     for steps, counted in ((20, True), (19, False)):        # airborne samples span steps * DT
         touch = np.full((N, 4), 50.0)
@@ -428,8 +428,8 @@ def test_rear_takeoff_default_counts_from_the_start():
 
 
 def test_crossing_point_is_the_left_sides_and_the_last_sample_decides_on_top():
-    from pawjump.metrics import crossing_and_obstacle_metrics
-    from pawjump.model import Obstacle
+    from pawjump.metrics.jump import crossing_and_obstacle_metrics
+    from pawjump.plant.model import Obstacle
 
     trace = make_trace(reference_arcs(left_apex=0.2, right_apex=0.12))
     assert crossing_and_obstacle_metrics(trace, ROBOT, None, False)["crossing_x_m"] == pytest.approx(0.90, abs=1e-3)
@@ -443,7 +443,7 @@ def test_crossing_point_is_the_left_sides_and_the_last_sample_decides_on_top():
 
 
 def test_flight_of_exactly_min_flight_s_counts():
-    from pawjump.metrics import find_flight
+    from pawjump.metrics.jump import find_flight
 
     t = np.array([0.0, 0.01, 0.02, 0.03, 0.04])            # airborne from 0.0 to 0.02 s: exactly 20 ms
     touch = np.full((5, 4), 50.0)
@@ -457,7 +457,7 @@ def test_flight_of_exactly_min_flight_s_counts():
 
 
 def test_cg_velocity_is_one_sided_at_the_ends_of_the_trace():
-    from pawjump.metrics import cg_velocity
+    from pawjump.metrics.jump import cg_velocity
 
     t = np.arange(5) * 0.5
     cg = np.column_stack([t ** 2, np.zeros(5), 3 * t])
@@ -509,8 +509,8 @@ def test_rear_takeoff_default_after_s_excludes_the_first_sample():
 def test_heights_are_measured_from_each_wheels_resting_point_at_the_start():
     """Contact penetration (~1 mm at rest) is removed by measuring from the first sample, not the last:
     here every wheel rests 1 mm into the ground and ends the run 50 mm up, on top of a step."""
-    from pawjump.metrics import crossing_and_obstacle_metrics
-    from pawjump.model import Obstacle
+    from pawjump.metrics.jump import crossing_and_obstacle_metrics
+    from pawjump.plant.model import Obstacle
 
     trace = make_trace(reference_arcs())
     d = trace.data
@@ -533,7 +533,7 @@ def test_a_wheel_at_exactly_the_threshold_is_on_the_ground():
 
 
 def test_find_flight_ignores_flights_before_after_s():
-    from pawjump.metrics import find_flight
+    from pawjump.metrics.jump import find_flight
 
     touch = np.full((N, 4), 50.0)
     touch[200:300] = 0.0
@@ -550,7 +550,7 @@ def test_step_clearance_of_exactly_the_clearance_is_nothing():
 
 
 def test_tip_back_window_opens_after_its_start():
-    from pawjump.metrics import tip_back_metrics
+    from pawjump.metrics.jump import tip_back_metrics
 
     t = np.array([0.0, 0.05, 0.075, 0.1, 0.2, 0.3])         # 0.1 - 0.05 is exactly the 50 ms minimum
     touch = np.full((6, 4), 50.0)

@@ -1,7 +1,7 @@
 import numpy as np
 import pytest
 
-from pawjump.metrics import CLEAR_OF_GROUND_M, find_flight, obstacle_height_m, takeoff_velocity_and_angle
+from pawjump.metrics.jump import CLEAR_OF_GROUND_M, find_flight, obstacle_height_m, takeoff_velocity_and_angle
 
 
 def _parabola(x0, height, width, n=400):
@@ -45,7 +45,7 @@ def test_takeoff_angle_sign():
 
 
 def test_step_clearance_equals_the_crossing_and_is_continuous():
-    from pawjump.metrics import step_clearance_m
+    from pawjump.metrics.jump import step_clearance_m
 
     fx, fz = _parabola(0.0, 0.2, 0.6)
     rx, rz = _parabola(-0.3, 0.2, 0.6)

@@ -6,10 +6,10 @@ import pytest
 from typer.testing import CliRunner
 
 from pawjump.cli import app
-from pawjump.drivetrain import motor_limits
-from pawjump.mjcf_export import HOME_KEY, NO_SOURCE, export_mjcf, robot_source_text, toml_value_sources
-from pawjump.model import LEGS, Obstacle, build_plant
-from pawjump.robot import FIELD_NAMES, default_robot
+from pawjump.plant.drivetrain import motor_limits
+from pawjump.viz.mjcf_export import HOME_KEY, NO_SOURCE, export_mjcf, robot_source_text, toml_value_sources
+from pawjump.plant.model import LEGS, Obstacle, build_plant
+from pawjump.robot.spec import FIELD_NAMES, default_robot
 
 
 @pytest.fixture(scope="module")

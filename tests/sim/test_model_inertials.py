@@ -1,16 +1,16 @@
-"""Where the compiled model puts the masses that model.py gives explicitly (body and gearbox shafts).
+"""Where the compiled model puts the masses that plant/model.py gives explicitly (body and gearbox shafts).
 
 MjSpec leaves a body's ``ipos`` unset (NaN) unless told, and MuJoCo 4.0.1 then compiles the centre of mass
 at the body's ``pos`` expressed in its own frame, i.e. offset by ``pos`` once more (the chassis CoM was
-0.212 m above the chassis centre until issue 9 round 2). model.py sets ``ipos = [0, 0, 0]`` on every body
+0.212 m above the chassis centre until issue 9 round 2). plant/model.py sets ``ipos = [0, 0, 0]`` on every body
 built with an explicit mass; the bodies whose inertials come from their geoms must keep them there.
 """
 
 import mujoco
 import numpy as np
 
-from pawjump.model import build_plant, wheel_centre_depth_m
-from pawjump.robot import default_robot
+from pawjump.plant.model import build_plant, wheel_centre_depth_m
+from pawjump.robot.spec import default_robot
 
 
 def _body(m, name):
@@ -57,6 +57,6 @@ def test_chassis_centre_of_mass_follows_the_robot_offsets():
     robot = default_robot().replace(body_com_forward_m=-0.03, body_com_height_m=0.05)
     m = build_plant(robot).model
     np.testing.assert_allclose(m.body_ipos[_body(m, "body")], [-0.03, 0.0, 0.05], atol=1e-9)
-    from pawjump.robot import load_robot
+    from pawjump.robot.spec import load_robot
     light = build_plant(load_robot("paw-light-drive")).model   # the issue-2 corner keeps the old, high CoM
     np.testing.assert_allclose(light.body_ipos[_body(light, "body")], [0.0, 0.0, 0.212], atol=1e-9)

@@ -6,12 +6,12 @@ import mujoco
 import numpy as np
 import pytest
 
-from pawjump.drivetrain import (held_voltage_for_current, hip_amp_motor_step, motor_limits, mujoco_motor_constant,
+from pawjump.plant.drivetrain import (held_voltage_for_current, hip_amp_motor_step, motor_limits, mujoco_motor_constant,
                                 wheel_motor_current)
-from pawjump.model import build_plant, set_hip_drive, set_wheel_drive
+from pawjump.plant.model import build_plant, set_hip_drive, set_wheel_drive
 from pawjump.parameters import PRESETS, ParameterError
-from pawjump.robot import RobotSpecError, load_robot
-from pawjump.simulation import Scenario, simulate
+from pawjump.robot.spec import RobotSpecError, load_robot
+from pawjump.runs.jump import Scenario, simulate
 
 ROBOT = load_robot("paw-light-drive").replace(motor_model="mujoco")
 DT = 5e-4

@@ -3,12 +3,12 @@
 import numpy as np
 import pytest
 
-from pawjump.behaviours import JumpTiming, running_jump_profile
-from pawjump.edge_timing import X_TOLERANCE_M
-from pawjump.model import Obstacle
+from pawjump.behaviours.profiles import JumpTiming, running_jump_profile
+from pawjump.runs.edge_timing import X_TOLERANCE_M
+from pawjump.plant.model import Obstacle
 from pawjump.parameters import PRESETS
-from pawjump.robot import load_robot
-from pawjump.simulation import Scenario, plan_for_obstacle, simulate, time_grid
+from pawjump.robot.spec import load_robot
+from pawjump.runs.jump import Scenario, plan_for_obstacle, simulate, time_grid
 
 P = PRESETS["optimized"]
 # The physical PAW's presets clear almost nothing (docs/calibration.md); the obstacle machinery is tested

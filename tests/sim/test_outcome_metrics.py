@@ -1,14 +1,14 @@
-"""Outcome metrics in a scene (pawjump.metrics) on constructed traces: the rule, not today's model."""
+"""Outcome metrics in a scene (pawjump.metrics.jump) on constructed traces: the rule, not today's model."""
 
 import math
 
 import numpy as np
 import pytest
 
-from pawjump import metrics as M
-from pawjump.robot import load_robot
-from pawjump.scene import box_scene, drop_scene, stairs_scene
-from pawjump.trace import COL, LOG_COLUMNS, Trace
+from pawjump.metrics import jump as M
+from pawjump.robot.spec import load_robot
+from pawjump.plant.scene import box_scene, drop_scene, stairs_scene
+from pawjump.plant.trace import COL, LOG_COLUMNS, Trace
 
 ROBOT = load_robot("paw-light-drive")
 R = ROBOT.wheel_radius_m

@@ -8,16 +8,16 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from pawjump import metrics as M
-from pawjump.control import PROFILE_BLOCKS, Profile, cumulative_angle, piecewise_linear
-from pawjump.drivetrain import drivetrain_constants
-from pawjump.kernel import closed_loop, plant_addresses, plant_constants, plant_for, run_profile, _fresh_data
-from pawjump.legs import FRONT
-from pawjump.model import wheel_axle_inertia_kg_m2
+from pawjump.metrics import jump as M
+from pawjump.plant.control import PROFILE_BLOCKS, Profile, cumulative_angle, piecewise_linear
+from pawjump.plant.drivetrain import drivetrain_constants
+from pawjump.plant.kernel import closed_loop, plant_addresses, plant_constants, plant_for, run_profile, _fresh_data
+from pawjump.plant.legs import FRONT
+from pawjump.plant.model import wheel_axle_inertia_kg_m2
 from pawjump.parameters import random_params
-from pawjump.robot import load_robot
-from pawjump.simulation import Scenario, jump_setup, jump_stop_rule, simulate, simulate_many
-from pawjump.tyre import tyre_constants
+from pawjump.robot.spec import load_robot
+from pawjump.runs.jump import Scenario, jump_setup, jump_stop_rule, simulate, simulate_many
+from pawjump.plant.tyre import tyre_constants
 
 LIGHT = load_robot("paw-light-drive")
 DT = Scenario().timestep_s

@@ -1,4 +1,4 @@
-"""Perturbed conditions (pawjump.perturb) and `pawjump robustness`."""
+"""Perturbed conditions (pawjump.runs.perturb) and `pawjump robustness`."""
 
 from __future__ import annotations
 
@@ -10,9 +10,9 @@ import pytest
 from typer.testing import CliRunner
 
 from pawjump.cli import app
-from pawjump.perturb import NUMERIC_FIELDS, perturbed_conditions, uncertain_fields
-from pawjump.robot import RobotSpecError, default_robot, robot_from_mapping
-from pawjump.robot_sources import UNSPECIFIED, robot_sources
+from pawjump.runs.perturb import NUMERIC_FIELDS, perturbed_conditions, uncertain_fields
+from pawjump.robot.spec import RobotSpecError, default_robot, robot_from_mapping
+from pawjump.robot.sources import UNSPECIFIED, robot_sources
 
 runner = CliRunner()
 FIELDS = ("leg_upper_mass_fraction", "friction", "hip_rotor_inertia_kg_m2", "hip_gear_efficiency", "body_inertia_kg_m2")

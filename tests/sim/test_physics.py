@@ -6,13 +6,13 @@ import math
 import numpy as np
 import pytest
 
-from pawjump.metrics import rear_contact_chatter_fraction
-from pawjump.model import wheel_axle_inertia_kg_m2
+from pawjump.metrics.jump import rear_contact_chatter_fraction
+from pawjump.plant.model import wheel_axle_inertia_kg_m2
 from pawjump.parameters import PRESETS
-from pawjump.robot import default_robot, load_robot
-from pawjump.manoeuvres import stand_up
-from pawjump.simulation import Scenario, simulate
-from pawjump.tyre import regularised_coulomb, stable_regularisation_m_s
+from pawjump.robot.spec import default_robot, load_robot
+from pawjump.runs.manoeuvres import stand_up
+from pawjump.runs.jump import Scenario, simulate
+from pawjump.plant.tyre import regularised_coulomb, stable_regularisation_m_s
 
 ROBOT = default_robot()
 

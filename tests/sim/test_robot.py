@@ -3,7 +3,7 @@ import math
 
 import pytest
 
-from pawjump.robot import FIELD_NAMES, RobotSpecError, default_robot, load_robot, robot_from_mapping
+from pawjump.robot.spec import FIELD_NAMES, RobotSpecError, default_robot, load_robot, robot_from_mapping
 
 
 def _as_mapping(robot):

@@ -6,10 +6,10 @@ from dataclasses import fields
 
 import pytest
 
-from pawjump import tomlfile
+from pawjump.robot import tomlfile
 from pawjump.parameters import PRESETS
-from pawjump.robot import RobotSpec, RobotSpecError, default_robot, load_robot
-from pawjump.simulation import Scenario, simulate
+from pawjump.robot.spec import RobotSpec, RobotSpecError, default_robot, load_robot
+from pawjump.runs.jump import Scenario, simulate
 
 SHORT = Scenario(duration_s=0.6)   # through the acceleration phase: the model is built and stepped
 

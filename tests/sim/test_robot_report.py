@@ -12,11 +12,11 @@ import pytest
 from typer.testing import CliRunner
 
 from pawjump.cli import app
-from pawjump.drivetrain import motor_limits
-from pawjump.model import build_plant
-from pawjump.robot import BUNDLED_ROBOTS, FIELD_NAMES, default_robot
-from pawjump.robot_derived import derived_values, unsprung_mass_per_leg_kg
-from pawjump.robot_sources import UNSPECIFIED, is_thesis_value, robot_sources, source_tag, sources_from_text
+from pawjump.plant.drivetrain import motor_limits
+from pawjump.plant.model import build_plant
+from pawjump.robot.spec import BUNDLED_ROBOTS, FIELD_NAMES, default_robot
+from pawjump.plant.derived import derived_values, unsprung_mass_per_leg_kg
+from pawjump.robot.sources import UNSPECIFIED, is_thesis_value, robot_sources, source_tag, sources_from_text
 
 runner = CliRunner()
 

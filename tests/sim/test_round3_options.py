@@ -7,9 +7,9 @@ import mujoco
 import numpy as np
 import pytest
 
-from pawjump.model import build_plant, static_crouch_pose
-from pawjump.robot import RobotSpecError, default_robot
-from pawjump.tyre import slip_friction, tyre_constants, TYRE_CONSTANT_NAMES
+from pawjump.plant.model import build_plant, static_crouch_pose
+from pawjump.robot.spec import RobotSpecError, default_robot
+from pawjump.plant.tyre import slip_friction, tyre_constants, TYRE_CONSTANT_NAMES
 
 ROBOT = default_robot()
 

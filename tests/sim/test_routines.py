@@ -1,4 +1,4 @@
-"""Behaviours beyond the five phases (pawjump.routines) and runs in scenes (pawjump.scene_run)."""
+"""Behaviours beyond the five phases (pawjump.behaviours.registry) and runs in scenes (pawjump.runs.scene)."""
 
 import json
 
@@ -6,14 +6,14 @@ import numpy as np
 import pytest
 from typer.testing import CliRunner
 
-from pawjump.behaviours import running_jump_profile
+from pawjump.behaviours.profiles import running_jump_profile
 from pawjump.cli import app
 from pawjump.parameters import PRESETS, ParameterError
-from pawjump.robot import load_robot
-from pawjump.routines import BEHAVIOURS, Setting, behaviour, check_start_speed, split_values, time_to_cover_s
-from pawjump.scene import Scene, drop_scene
-from pawjump.scene_run import run_behaviour
-from pawjump.simulation import time_grid
+from pawjump.robot.spec import load_robot
+from pawjump.behaviours.registry import BEHAVIOURS, Setting, behaviour, check_start_speed, split_values, time_to_cover_s
+from pawjump.plant.scene import Scene, drop_scene
+from pawjump.runs.scene import run_behaviour
+from pawjump.runs.jump import time_grid
 
 ROBOT = load_robot("paw-light-drive")
 P = PRESETS["optimized"]
@@ -156,8 +156,8 @@ def test_step_search_refuses_a_bad_distance_list(text):
 
 
 def test_an_approach_delays_the_behaviour_behind_steady_rolling():
-    from pawjump.behaviours import with_approach
-    from pawjump.scene_run import behaviour_run
+    from pawjump.behaviours.profiles import with_approach
+    from pawjump.runs.scene import behaviour_run
 
     run = behaviour_run("rolling-jump", robot=ROBOT, start_speed_m_s=0.5)
     p, m, w = run.profile, 400, 0.5 / ROBOT.wheel_radius_m
@@ -174,7 +174,7 @@ def test_an_approach_delays_the_behaviour_behind_steady_rolling():
 def test_an_approach_moves_the_rolling_jump_on_by_its_speed_times_its_length():
     """From a rolling start the robot is in steady rolling, so an approach of T s at v moves the whole
     jump v T further on and changes nothing else of it (the basis of `--timing approach`)."""
-    from pawjump.scene_run import behaviour_run, simulate_run
+    from pawjump.runs.scene import behaviour_run, simulate_run
 
     runs = [simulate_run(behaviour_run("rolling-jump", robot=ROBOT, start_speed_m_s=0.5, approach_s=t), keep_trace=False)
             for t in (0.0, 1.0)]
@@ -190,15 +190,15 @@ def test_an_approach_moves_the_rolling_jump_on_by_its_speed_times_its_length():
     ("rolling-jump", 0.0, "needs a start speed above 0"),
 ])
 def test_an_approach_needs_a_rolling_start(name, speed, message):
-    from pawjump.scene_run import behaviour_run
+    from pawjump.runs.scene import behaviour_run
 
     with pytest.raises(ParameterError, match=message):
         behaviour_run(name, robot=ROBOT, start_speed_m_s=speed, approach_s=1.0)
 
 
 def test_timing_mode_is_checked():
-    from pawjump.scene import box_scene
-    from pawjump.scene_run import timed_run
+    from pawjump.plant.scene import box_scene
+    from pawjump.runs.scene import timed_run
 
     with pytest.raises(ParameterError, match="timing: must be one of run-up, approach"):
         timed_run("rolling-jump", None, box_scene(0.1, 2.5), robot=ROBOT, start_speed_m_s=0.5, timing_mode="early")
@@ -218,8 +218,8 @@ def test_simulate_cli_times_a_rolling_start_by_its_approach():
 
 
 def test_later_jumps_of_the_approach_stairs_arm_their_flight_law_on_their_own_takeoff():
-    from pawjump.flight_law import REARM
-    from pawjump.scene_run import behaviour_run, rearmed
+    from pawjump.plant.flight_law import REARM
+    from pawjump.runs.scene import behaviour_run, rearmed
 
     law = behaviour_run("rolling-flight-law-jump", robot=ROBOT, start_speed_m_s=0.5).profile
     again = rearmed(law)

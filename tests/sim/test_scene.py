@@ -1,12 +1,12 @@
-"""Scenes (pawjump.scene): the geometry asked for is where the compiled MjModel has it."""
+"""Scenes (pawjump.plant.scene): the geometry asked for is where the compiled MjModel has it."""
 
 import mujoco
 import numpy as np
 import pytest
 
-from pawjump.model import Obstacle, build_plant
-from pawjump.robot import load_robot
-from pawjump.scene import Box, Scene, box_scene, drop_scene, stairs_scene
+from pawjump.plant.model import Obstacle, build_plant
+from pawjump.robot.spec import load_robot
+from pawjump.plant.scene import Box, Scene, box_scene, drop_scene, stairs_scene
 
 ROBOT = load_robot("paw-light-drive")
 
@@ -70,7 +70,7 @@ def test_box_tops_are_where_the_tyre_law_acts():
     their tops are handed to the tyre law; with "mujoco" they keep MuJoCo's friction and the law none."""
     from dataclasses import replace
 
-    from pawjump.scene import tyre_tops
+    from pawjump.plant.scene import tyre_tops
 
     scene = stairs_scene(2, 0.15, 1.0, 2.0)
     model = build_plant(ROBOT, obstacle=scene).model
@@ -82,7 +82,7 @@ def test_box_tops_are_where_the_tyre_law_acts():
 
 
 def test_ground_under_a_wheel_is_the_highest_top_spanning_it():
-    from pawjump.tyre import ground_under_m, tyre_constants
+    from pawjump.plant.tyre import ground_under_m, tyre_constants
 
     tc = tyre_constants(ROBOT, 5e-4, 1e-3, np.array([(2.0, 3.0, 0.15), (3.0, 6.0, 0.30)]))
     assert [ground_under_m(x, tc) for x in (0.0, 2.5, 3.0, 4.0, 7.0)] == [0.0, 0.15, 0.30, 0.30, 0.0]
@@ -100,8 +100,8 @@ def test_a_jump_on_a_platform_top_is_the_jump_on_the_floor():
     platform (the old box contact) the same jump chatters and flips (658 mm and 96 deg apart)."""
     from dataclasses import replace
 
-    from pawjump.behaviour_presets import behaviour_preset
-    from pawjump.scene_run import behaviour_run, simulate_run
+    from pawjump.behaviours.presets import behaviour_preset
+    from pawjump.runs.scene import behaviour_run, simulate_run
 
     values = dict(behaviour_preset("rolling120").values)
 

@@ -5,16 +5,16 @@ import mujoco
 import numpy as np
 import pytest
 
-from pawjump.behaviours import running_jump_profile
-from pawjump.control import Profile
-from pawjump.kernel import plant_for, run_profile
-from pawjump.legs import FRONT
-from pawjump.manoeuvres import stand_up, standing_jump
-from pawjump.model import build_plant, static_crouch_pose
+from pawjump.behaviours.profiles import running_jump_profile
+from pawjump.plant.control import Profile
+from pawjump.plant.kernel import plant_for, run_profile
+from pawjump.plant.legs import FRONT
+from pawjump.runs.manoeuvres import stand_up, standing_jump
+from pawjump.plant.model import build_plant, static_crouch_pose
 from pawjump.parameters import PRESETS, JumpParams, ParameterError
-from pawjump.robot import default_robot
-from pawjump.simulation import Scenario, simulate, simulate_many, time_grid
-from pawjump.trace import COL
+from pawjump.robot.spec import default_robot
+from pawjump.runs.jump import Scenario, simulate, simulate_many, time_grid
+from pawjump.plant.trace import COL
 
 ROBOT = default_robot()
 

@@ -8,8 +8,12 @@ import sys
 import warnings
 from pathlib import Path
 
-from pawjump import kernel, metrics, stoprule
-from pawjump.jit import package_stamp
+from pawjump.plant import kernel
+
+from pawjump.metrics import jump as metrics
+
+from pawjump.plant import stoprule
+from pawjump.plant.jit import package_stamp
 
 SRC = Path(__file__).resolve().parents[2] / "src"
 
@@ -25,7 +29,7 @@ def test_the_time_loop_can_be_cached():
     """_run_chunk calls MuJoCo as numba external functions, not ctypes pointers (which numba refuses to
     cache: 'Cannot cache compiled function ... dynamic globals')."""
     from pawjump.parameters import PRESETS
-    from pawjump.simulation import Scenario, simulate
+    from pawjump.runs.jump import Scenario, simulate
 
     with warnings.catch_warnings():
         warnings.simplefilter("error")   # a NumbaWarning about caching fails the test
@@ -45,7 +49,7 @@ def test_a_read_only_install_caches_in_the_user_cache(tmp_path):
     env.update(PYTHONPATH=str(site), HOME=str(tmp_path / "home"), XDG_CACHE_HOME="")
     code = ("import os; real = os.access; os.access = lambda p, m, **k: False if str(p).startswith("
             f"{str(site)!r}) else real(p, m, **k);"
-            "import pawjump; from pawjump.simulation import simulate, Scenario;"
+            "import pawjump; from pawjump.runs.jump import simulate, Scenario;"
             "simulate(pawjump.PRESETS['manual'], scenario=Scenario(duration_s=0.2)); print(os.environ['NUMBA_CACHE_DIR'])")
     out = subprocess.run([sys.executable, "-W", "error::UserWarning", "-c", code], env=env, capture_output=True,
                          text=True, check=True)

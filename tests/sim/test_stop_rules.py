@@ -5,13 +5,13 @@ run covers the whole manoeuvre through the landing."""
 import numpy as np
 import pytest
 
-from pawjump import simulation as S
-from pawjump.kernel import run_profile
-from pawjump.metrics import TAKEOFF_WINDOW_S, CONTACT_FORCE_N, find_rear_takeoff, jump_metrics
-from pawjump.legs import FRONT
+from pawjump.runs import jump as S
+from pawjump.plant.kernel import run_profile
+from pawjump.metrics.jump import TAKEOFF_WINDOW_S, CONTACT_FORCE_N, find_rear_takeoff, jump_metrics
+from pawjump.plant.legs import FRONT
 from pawjump.parameters import ACCELERATION_TIME_S, PRESETS, random_params
-from pawjump.robot import load_robot
-from pawjump.trace import Trace
+from pawjump.robot.spec import load_robot
+from pawjump.plant.trace import Trace
 
 LIGHT = load_robot("paw-light-drive")   # a robot that jumps and lands (issue 10 tests use it)
 

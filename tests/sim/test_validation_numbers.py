@@ -14,7 +14,7 @@ import numpy as np
 import pytest
 
 from pawjump.simple.validation import validate_against_full_model
-from pawjump.manoeuvres import standing_jump
+from pawjump.runs.manoeuvres import standing_jump
 
 DOC = Path(__file__).resolve().parents[2] / "docs" / "simple_model.md"
 REGENERATE = "regenerate docs/simple_model.md with `PYTHONPATH=src python -m pawjump.simple.validation`"

@@ -8,9 +8,9 @@ import numpy as np
 import pytest
 
 from pawjump.parameters import preset
-from pawjump.replay import jump_replay, standup_replay, steps_per_frame
-from pawjump.robot import default_robot
-from pawjump.simulation import Scenario
+from pawjump.runs.replay import jump_replay, standup_replay, steps_per_frame
+from pawjump.robot.spec import default_robot
+from pawjump.runs.jump import Scenario
 
 
 def test_view_without_a_display_says_so_in_one_line_and_fails():

@@ -5,7 +5,7 @@ from dataclasses import dataclass, field
 
 import pytest
 
-from pawjump.robot import load_robot
+from pawjump.robot.spec import load_robot
 from pawjump.simple import TABLE_4_2, TABLE_4_3, solve_stance
 from pawjump.simple.validation import (
     simple_params_from_robot,

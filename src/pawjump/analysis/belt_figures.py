@@ -8,7 +8,7 @@ from pathlib import Path
 import numpy as np
 
 from pawjump.analysis.belt import STRETCH_WINDOW, BeltIdentification, switch_off_indices
-from pawjump.captions import WrittenFile, new_figure, save_figure, set_caption
+from pawjump.viz.captions import WrittenFile, new_figure, save_figure, set_caption
 
 STRETCH_FILE = "belt_stretch_fig2_7.png"
 RING_DOWN_FILE = "belt_ring_down_fig2_8.png"

@@ -3,11 +3,11 @@
 from __future__ import annotations
 
 from pawjump.analysis.belt import BeltFitError, BeltIdentification, damping_ratio, fit_belt_trace
-from pawjump.belt_test import BeltTestParams, run_belt_test
-from pawjump.legs import LEGS
-from pawjump.model import build_plant
-from pawjump.robot import RobotSpec
-from pawjump.robot_derived import belt_inertia_kg_m2
+from pawjump.runs.belt_rig import BeltTestParams, run_belt_test
+from pawjump.plant.legs import LEGS
+from pawjump.plant.model import build_plant
+from pawjump.robot.spec import RobotSpec
+from pawjump.plant.derived import belt_inertia_kg_m2
 
 
 def robot_belt(robot: RobotSpec) -> dict[str, float]:

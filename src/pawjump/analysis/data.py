@@ -1,4 +1,4 @@
-"""Reading a study into plain arrays, through ``pawjump.store.trials_dataframe`` (docs/CONTRACTS.md).
+"""Reading a study into plain arrays, through ``pawjump.study.store.trials_dataframe`` (docs/CONTRACTS.md).
 
 Before the store is asked, the study name is checked against the storage (so an unknown study gets an
 error listing the studies there) and an SQLite file that does not exist is refused (Optuna would
@@ -16,11 +16,11 @@ import pandas as pd
 
 from pawjump.analysis.errors import AnalysisError, UnknownParameterError, UnknownStudyError
 from pawjump.parameters import PARAMETER_NAMES
-from pawjump.store import StoreError, storage_url
-from pawjump.store import trials_dataframe as store_trials_dataframe
+from pawjump.study.store import StoreError, storage_url
+from pawjump.study.store import trials_dataframe as store_trials_dataframe
 
 HEIGHT_COLUMN = "jump_height_m"
-# ``--objective``: which stored value an analysis fits (both are stored for every trial, pawjump.store)
+# ``--objective``: which stored value an analysis fits (both are stored for every trial, pawjump.study.store)
 RESPONSE_COLUMNS = {"crossing": "jump_height_m", "clearance": "step_clearance_m"}
 
 

@@ -1,7 +1,7 @@
 """Failure mode of a jump read from its trace (thesis section 6.2.2, Figures 6.6-6.8), not from parameters.
 
 Read from the simulation's ``Trace`` by its named columns (the rear quantities are the mean of the two
-rear legs, ``pawjump.legs.FRONT``): ``time_s``; ``body_pitch_rad`` (nose up positive; the pitch rate is
+rear legs, ``pawjump.plant.legs.FRONT``): ``time_s``; ``body_pitch_rad`` (nose up positive; the pitch rate is
 its time derivative); ``leg_compression_m`` (rear spring compression, positive compressed);
 ``hip_angle_rad`` (rear hip angle relative to the body, Figure 5.3); ``cg_z_m`` (the CG's vertical
 velocity is its derivative); ``wheel_speed_rad_s`` (rear wheel speed). Half the robot's body length
@@ -45,10 +45,10 @@ from typing import Any
 
 import numpy as np
 
-from pawjump.legs import FRONT
+from pawjump.plant.legs import FRONT
 from pawjump.parameters import ACCELERATION_TIME_S
-from pawjump.robot import RobotSpec
-from pawjump.trace import Trace
+from pawjump.robot.spec import RobotSpec
+from pawjump.plant.trace import Trace
 
 MODES = ("premature_compression", "late_rotation", "early_rotation", "unclassified", "simulation_error",
          "trace_incomplete")

@@ -1,7 +1,7 @@
 """Matplotlib figures of the analyses (heights drawn in mm as in the thesis), each with its caption.
 
 Every function returns a ``matplotlib.figure.Figure`` (no pyplot state) whose caption
-(``pawjump.captions.caption_of``) is one line; write one with ``pawjump.captions.save_figure``.
+(``pawjump.viz.captions.caption_of``) is one line; write one with ``pawjump.viz.captions.save_figure``.
 Axis labels end with their unit in parentheses, ``(–)`` for dimensionless quantities.
 """
 
@@ -13,8 +13,8 @@ from typing import TYPE_CHECKING, Sequence
 import numpy as np
 import pandas as pd
 
-from pawjump.captions import set_caption
-from pawjump.design import DESIGN_VARIABLES
+from pawjump.viz.captions import set_caption
+from pawjump.robot.design import DESIGN_VARIABLES
 from pawjump.parameters import PARAMETERS_BY_NAME
 
 if TYPE_CHECKING:

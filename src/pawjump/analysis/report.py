@@ -28,13 +28,13 @@ from pawjump.analysis.response_surface import fit_response_surface
 from pawjump.analysis.sensitivity import Evaluate, one_at_a_time, simulate_with_traces
 from pawjump.analysis.study import surrogate_sensitivity
 from pawjump.analysis.surrogates import GP_MAX_POINTS, predictions_at
-from pawjump.captions import WrittenFile, caption_of, png_base64
-from pawjump.design import DESIGN_NAMES, DESIGN_VARIABLES, robot_for_design
+from pawjump.viz.captions import WrittenFile, caption_of, png_base64
+from pawjump.robot.design import DESIGN_NAMES, DESIGN_VARIABLES, robot_for_design
 from pawjump.parameters import PARAMETER_NAMES, PARAMETERS_BY_NAME, JumpParams, ParameterError
-from pawjump.plots import hip_angles_figure, wheel_paths_figure, wheel_speeds_figure
-from pawjump.provenance import robot_of, robot_sha256
-from pawjump.robot import RobotSpec, RobotSpecError, default_robot
-from pawjump.store import study_metadata
+from pawjump.viz.plots import hip_angles_figure, wheel_paths_figure, wheel_speeds_figure
+from pawjump.study.provenance import robot_of, robot_sha256
+from pawjump.robot.spec import RobotSpec, RobotSpecError, default_robot
+from pawjump.study.store import study_metadata
 
 MM = 1000.0
 ANIMATION_FILE = "best_jump.gif"
@@ -62,7 +62,7 @@ Simulate = Callable[..., Any]
 
 
 def _simulate(params: JumpParams, *, robot: RobotSpec, timestep_s: float | None):
-    from pawjump.simulation import Scenario, simulate   # lazy: MuJoCo and numba only when the best jump is run
+    from pawjump.runs.jump import Scenario, simulate   # lazy: MuJoCo and numba only when the best jump is run
 
     scenario = Scenario() if timestep_s is None else Scenario(timestep_s=timestep_s)
     return simulate(params, robot=robot, scenario=scenario, keep_trace=True)
@@ -79,7 +79,7 @@ def build_report(
 
     ``robot``: the robot the best jump is re-simulated on when the study did not record one (else the
     recorded one is used and a different ``robot`` is noted); ``best_jump``/``animation``: re-simulate the best
-    trial and embed its figures / its animation (``renderer`` as in ``pawjump.animate``).
+    trial and embed its figures / its animation (``renderer`` as in ``pawjump.viz.animate``).
     """
     out_dir = Path(out_dir)
     trials = trials_dataframe(storage, study)
@@ -295,8 +295,8 @@ def _best_jump(page: _Page, trials: pd.DataFrame, data: StudyData, provenance: M
 
 
 def _animation(page: _Page, params: JumpParams, robot: RobotSpec, step: float | None, renderer: str) -> None:
-    from pawjump.animate import animate_jump   # lazy: the renderer only when an animation is asked for
-    from pawjump.simulation import Scenario
+    from pawjump.viz.animate import animate_jump   # lazy: the renderer only when an animation is asked for
+    from pawjump.runs.jump import Scenario
 
     path = page.out_dir / ANIMATION_FILE
     scenario = Scenario() if step is None else Scenario(timestep_s=step)

@@ -1,6 +1,6 @@
 """Robustness of a jump to the robot's uncertain values (issue 9, item 6).
 
-Perturb every uncertain robot value (``pawjump.perturb``) and the battery, run the same jump under each
+Perturb every uncertain robot value (``pawjump.runs.perturb``) and the battery, run the same jump under each
 condition, and summarise the jump height and the step clearance. Statistics are over the jumps that did not
 fail; failures are counted (with their reasons) apart, since a failed jump has no height.
 """
@@ -14,9 +14,9 @@ from typing import Sequence
 import numpy as np
 
 from pawjump.parameters import JumpParams
-from pawjump.perturb import BATTERY_RANGE_V, perturbed_conditions, simulate_conditions
-from pawjump.robot import RobotSpec
-from pawjump.simulation import Scenario
+from pawjump.runs.perturb import BATTERY_RANGE_V, perturbed_conditions, simulate_conditions
+from pawjump.robot.spec import RobotSpec
+from pawjump.runs.jump import Scenario
 
 METRICS = ("jump_height_m", "step_clearance_m")
 

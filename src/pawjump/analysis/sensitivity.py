@@ -18,8 +18,8 @@ import pandas as pd
 from pawjump.analysis.errors import AnalysisError
 from pawjump.analysis.failure_modes import FailureCriteria, classify_failure, criteria_from_reference
 from pawjump.parameters import PARAMETERS_BY_NAME, JumpParams, ParameterError, preset
-from pawjump.robot import RobotSpec, load_robot
-from pawjump.simulation import JumpResult, simulate_many
+from pawjump.robot.spec import RobotSpec, load_robot
+from pawjump.runs.jump import JumpResult, simulate_many
 
 Evaluate = Callable[..., Sequence[Any]]
 BATTERY_FIELD = "battery_voltage_v"

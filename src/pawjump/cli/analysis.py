@@ -21,9 +21,8 @@ from pawjump.cli.output import print_written
 
 
 def _preflight():
-    """pawjump.preflight, imported on use (it loads Optuna, SQLAlchemy and pandas: start-up cost)."""
-    from pawjump import preflight
-
+    """pawjump.cli.preflight, imported on use (it loads Optuna, SQLAlchemy and pandas: start-up cost)."""
+    from pawjump.cli import preflight
     return preflight
 
 StorageOpt = Annotated[str, typer.Option("--storage", help="Optuna storage URL (sqlite:///file.db) or SQLite file")]
@@ -107,7 +106,7 @@ def rsm(storage: StorageOpt, study: StudyOpt, params: ParamsOpt = None, folds: F
     """Full quadratic response surface with t ratios (thesis section 6.1)."""
     _preflight().output_dir(plot, "--plot")
     from pawjump.analysis import figures
-    from pawjump.captions import save_figure
+    from pawjump.viz.captions import save_figure
     from pawjump.analysis.study import study_response_surface
 
     from pawjump.analysis.data import response_column
@@ -133,7 +132,7 @@ def surrogate(storage: StorageOpt, study: StudyOpt, params: ParamsOpt = None, fo
     """Surrogates compared by CV R²; Sobol indices of the best beside the t-ratio ranking."""
     _preflight().output_dir(plot, "--plot")
     from pawjump.analysis import figures
-    from pawjump.captions import save_figure
+    from pawjump.viz.captions import save_figure
     from pawjump.analysis.data import load_study, response_column
     from pawjump.analysis.study import surrogate_sensitivity
 
@@ -156,7 +155,7 @@ def sensitivity(vary: VaryOpt = None,
     """One-at-a-time sensitivity on the co-simulation (thesis section 6.2.2, Table 6.2)."""
     _preflight().output_dir(plot, "--plot")
     from pawjump.analysis import figures
-    from pawjump.captions import save_figure
+    from pawjump.viz.captions import save_figure
     from pawjump.analysis.sensitivity import one_at_a_time
 
     res = one_at_a_time(parse_vary(vary or []), base=base)
@@ -180,7 +179,7 @@ def battery(voltages: Annotated[str, typer.Option(help="comma-separated battery 
     """Height of a preset for each battery voltage (the 36-39 V the physical trials drifted through)."""
     _preflight().output_dir(plot, "--plot")
     from pawjump.analysis import figures
-    from pawjump.captions import save_figure
+    from pawjump.viz.captions import save_figure
     from pawjump.analysis.errors import AnalysisError
     from pawjump.analysis.sensitivity import battery_sweep
 
@@ -213,7 +212,7 @@ def report(storage: StorageOpt, study: StudyOpt,
     """One HTML page with every table and figure of the study, its provenance and the best jump."""
     _preflight().output_dir(out, "--out")
     from pawjump.analysis.report import build_report
-    from pawjump.robot import load_robot
+    from pawjump.robot.spec import load_robot
 
     if renderer not in ("auto", "mujoco", "matplotlib"):
         raise ValueError(f"--renderer: must be auto, mujoco or matplotlib, got {renderer!r}")

@@ -9,7 +9,7 @@ from typing import Optional
 import typer
 
 from pawjump.parameters import PRESETS, ParameterError
-from pawjump.robot import RobotSpecError
+from pawjump.robot.spec import RobotSpecError
 
 
 def fail(message: str, code: int = 2) -> None:
@@ -28,9 +28,9 @@ def export_mjcf_command(
                                                    "on-board PID) [default: the robot file's motor_model]."),
 ) -> None:
     """Write the robot as a MuJoCo Menagerie-style folder (open it with python -m mujoco.viewer --mjcf DIR/scene.xml)."""
-    from pawjump.mjcf_export import export_mjcf, robot_source_text
-    from pawjump.model import Obstacle
-    from pawjump.robot import load_robot
+    from pawjump.viz.mjcf_export import export_mjcf, robot_source_text
+    from pawjump.plant.model import Obstacle
+    from pawjump.robot.spec import load_robot
 
     try:
         spec = load_robot(robot)
@@ -54,9 +54,9 @@ def view_command(
     """Replay a simulated jump (or the stand-up) in MuJoCo's viewer, in real time; close the window to quit."""
     from pawjump.cli.sim import parse_assignments
     from pawjump.parameters import preset
-    from pawjump.replay import jump_replay, standup_replay
-    from pawjump.robot import load_robot
-    from pawjump.viewer import NoDisplayError, check_display, play
+    from pawjump.runs.replay import jump_replay, standup_replay
+    from pawjump.robot.spec import load_robot
+    from pawjump.viz.viewer import NoDisplayError, check_display, play
 
     try:
         check_display()
@@ -81,8 +81,8 @@ def export_trials_command(
     out: Path = typer.Option(..., "--out", help="Table to write: .csv or .parquet."),
 ) -> None:
     """Write every trial of a study (parameters, height, state, failure reason, all metrics) as one table."""
-    from pawjump.store import StoreError, trials_dataframe
-    from pawjump.tables import check_table_path, write_table
+    from pawjump.study.store import StoreError, trials_dataframe
+    from pawjump.study.tables import check_table_path, write_table
 
     try:
         check_table_path(out)

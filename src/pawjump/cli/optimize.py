@@ -15,7 +15,7 @@ from typing import Any, List, Optional
 
 import typer
 
-from pawjump import preflight
+from pawjump.cli import preflight
 from pawjump.cli.output import print_written
 
 OBJECTIVE_HELP = "simulation (default) or synthetic[:DELAY_S] (a bowl with a known maximum, for tests)"
@@ -95,9 +95,9 @@ def _plan(opts: dict[str, Any]):
     from pawjump.optimize.registry import check_optimizer_name
     from pawjump.optimize.space import OptimizeError, parse_bound
     from pawjump.optimize.synthetic import Bowl
-    from pawjump.robot import default_robot
-    from pawjump.simulation import DEFAULT_TIMESTEP_S
-    from pawjump.store import storage_url
+    from pawjump.robot.spec import default_robot
+    from pawjump.runs.jump import DEFAULT_TIMESTEP_S
+    from pawjump.study.store import storage_url
 
     check_optimizer_name(opts["optimizer"])
     if opts["evaluations"] is not None and opts["evaluations"] < 1:
@@ -141,11 +141,11 @@ def _plan(opts: dict[str, Any]):
 
 def _design_plan(opts: dict[str, Any], overrides: dict[str, tuple[float, float]], wide: bool = False):
     """The design run's plan, or None for a plain jump run (no --design, --robot, held variable or penalty)."""
-    from pawjump.design import DESIGN_NAMES, DesignError
+    from pawjump.robot.design import DESIGN_NAMES, DesignError
     from pawjump.optimize import default_space
     from pawjump.optimize.objectives import TipBackPenalty
     from pawjump.optimize.plan import parse_design_names, plan_design, split_bounds
-    from pawjump.robot import load_robot
+    from pawjump.robot.spec import load_robot
 
     names = parse_design_names(opts["design"])
     if opts["tipback_factor"] != 0.0 and not opts["penalize_tipback"]:
@@ -199,7 +199,7 @@ def optimize(
     from rich.console import Console
     from rich.markup import escape
 
-    from pawjump.store import StoreError
+    from pawjump.study.store import StoreError
 
     err = Console(stderr=True, soft_wrap=True)
     try:
@@ -232,7 +232,7 @@ def optimize(
 
 def _prepare(opts: dict[str, Any]):
     """Check what can be checked before any work: options, the storage, the Dask address."""
-    from pawjump import store
+    from pawjump.study import store
     from pawjump.optimize.evaluators import make_evaluator
 
     plan = _plan(opts)

@@ -17,7 +17,7 @@ from rich.table import Table
 
 from pawjump.cli.output import print_written
 from pawjump.parameters import PRESETS, ParameterError, preset
-from pawjump.robot import RobotSpecError
+from pawjump.robot.spec import RobotSpecError
 
 console = Console()
 
@@ -51,9 +51,9 @@ def robot_command(
 ) -> None:
     """Every value of the robot spec with its unit, allowed range and source, and the derived quantities
     (reflected hip inertia, unsprung mass, friction, motor limits at the nominal battery, belt zeta)."""
-    from pawjump.robot import load_robot
-    from pawjump.robot_derived import derived_values
-    from pawjump.robot_sources import spec_values
+    from pawjump.robot.spec import load_robot
+    from pawjump.plant.derived import derived_values
+    from pawjump.robot.sources import spec_values
 
     try:
         spec = load_robot(robot)
@@ -107,8 +107,8 @@ def identify_belt_command(
     """
     from pawjump.analysis.belt import BeltFitError, identify_from_trace, read_trace_csv, write_trace_csv
     from pawjump.analysis.belt_sim import identify_belt_in_simulation, robot_belt
-    from pawjump.belt_test import BeltTestError, BeltTestParams
-    from pawjump.robot import load_robot
+    from pawjump.runs.belt_rig import BeltTestError, BeltTestParams
+    from pawjump.robot.spec import load_robot
 
     try:
         spec = load_robot(robot)
@@ -167,9 +167,9 @@ def robustness_command(
     step_clearance_m over the jumps that did not fail."""
     from pawjump.analysis.robustness import METRICS, robustness
     from pawjump.cli.sim import parse_assignments
-    from pawjump.perturb import uncertain_fields
-    from pawjump.robot import load_robot
-    from pawjump.robot_sources import robot_sources
+    from pawjump.runs.perturb import uncertain_fields
+    from pawjump.robot.spec import load_robot
+    from pawjump.robot.sources import robot_sources
 
     try:
         params = preset(preset_name).replace(**parse_assignments(set_))

@@ -16,17 +16,17 @@ from rich.console import Console
 from rich.markup import escape
 from rich.table import Table
 
-from pawjump import preflight
+from pawjump.cli import preflight
 from pawjump.cli.output import print_written
-from pawjump.behaviour_presets import BEHAVIOUR_PRESETS
+from pawjump.behaviours.presets import BEHAVIOUR_PRESETS
 from pawjump.parameters import PARAMETER_NAMES, PRESETS, ParameterError, preset
-from pawjump.robot import RobotSpecError, load_robot
-from pawjump.tables import check_table_path, write_table
+from pawjump.robot.spec import RobotSpecError, load_robot
+from pawjump.study.tables import check_table_path, write_table
 
 console = Console()
 err_console = Console(stderr=True)
 BEHAVIOUR_HELP = ("Behaviour: jump, landing-jump, rolling-jump, flight-law-jump, rolling-flight-law-jump, stairs-jump, "
-                  "step-down (pawjump.routines; --set sets its parameters).")
+                  "step-down (pawjump.behaviours.registry; --set sets its parameters).")
 PRESET_HELP = (f"Jump parameter preset: {', '.join(PRESETS)}; or a behaviour preset with its robot and scene: "
                f"{', '.join(BEHAVIOUR_PRESETS)} (docs/capability.md).")
 ROBOT_HELP = "Robot: paw, paw-light-drive, wlq-light or a TOML file [default: paw]."
@@ -80,9 +80,9 @@ def _print_metrics(title: str, metrics: dict[str, Any]) -> None:
 
 def scenario_from_options(params, spec, battery_v, obstacle_height, obstacle_distance, time_to_obstacle):
     """The Scenario the simulate/animate options describe (an obstacle run lasts 1.6 s plus the rolling)."""
-    from pawjump.behaviours import JumpTiming
-    from pawjump.model import Obstacle
-    from pawjump.simulation import Scenario, plan_for_obstacle
+    from pawjump.behaviours.profiles import JumpTiming
+    from pawjump.plant.model import Obstacle
+    from pawjump.runs.jump import Scenario, plan_for_obstacle
 
     scenario = Scenario(battery_voltage_v=battery_v)
     if obstacle_height is None:
@@ -96,14 +96,14 @@ def scenario_from_options(params, spec, battery_v, obstacle_height, obstacle_dis
 
 def uses_scene_run(*, behaviour_name, obstacle_length, steps, step_rise, step_tread, drop, start_speed,
                    allow_body_contact, duration, timing="run-up") -> bool:
-    """Whether the options need `pawjump.scene_run` (a behaviour or scene beyond the thesis jump at one step)."""
+    """Whether the options need `pawjump.runs.scene` (a behaviour or scene beyond the thesis jump at one step)."""
     return (behaviour_name != "jump" or obstacle_length is not None or steps is not None or drop is not None
             or start_speed != 0.0 or allow_body_contact != "none" or duration is not None or timing != "run-up")
 
 
 def scene_from_options(obstacle_height, obstacle_distance, obstacle_length, steps, step_rise, step_tread, drop):
     """The Scene the options describe (one of --obstacle-height, --steps, --drop, or open ground)."""
-    from pawjump.scene import Scene, box_scene, drop_scene, stairs_scene
+    from pawjump.plant.scene import Scene, box_scene, drop_scene, stairs_scene
 
     chosen = [name for name, v in (("--obstacle-height", obstacle_height), ("--steps", steps), ("--drop", drop))
               if v is not None]
@@ -123,10 +123,10 @@ def scene_from_options(obstacle_height, obstacle_distance, obstacle_length, step
 def scene_run_from_options(params, values, spec, battery_v, obstacle_height, obstacle_distance, time_to_obstacle, *,
                            keep_trace, behaviour_name, obstacle_length, steps, step_rise, step_tread, drop,
                            start_speed, allow_body_contact, duration, timing="run-up"):
-    """`pawjump.scene_run.run_behaviour` for the simulate options; a jump towards a step or stairs is timed
+    """`pawjump.runs.scene.run_behaviour` for the simulate options; a jump towards a step or stairs is timed
     from the distance to the first face (steady rolling at omega1), and the thesis jump rolls on after."""
-    from pawjump.scene_run import simulate_run, timed_run
-    from pawjump.simulation import Scenario
+    from pawjump.runs.scene import simulate_run, timed_run
+    from pawjump.runs.jump import Scenario
 
     scene = scene_from_options(obstacle_height, obstacle_distance, obstacle_length, steps, step_rise, step_tread, drop)
     run = timed_run(behaviour_name, values, scene, jump=params, robot=spec, scenario=Scenario(battery_voltage_v=battery_v),
@@ -137,12 +137,12 @@ def scene_run_from_options(params, values, spec, battery_v, obstacle_height, obs
 
 def behaviour_preset_run(preset_name, set_, robot, battery_v, duration, *, behaviour_given=False,
                          scene_overrides=None, start_speed=None, timing=None):
-    """The `BehaviourRun` of behaviour preset ``preset_name`` (`pawjump.behaviour_presets`) with the --set
+    """The `BehaviourRun` of behaviour preset ``preset_name`` (`pawjump.behaviours.presets`) with the --set
     overrides and --robot; ``scene_overrides`` (the scene options given on the command line) and
     ``start_speed`` (m/s) replace its scene's values; --behaviour is refused (the preset is its behaviour)."""
-    from pawjump.behaviour_presets import behaviour_preset
-    from pawjump.scene_run import preset_run
-    from pawjump.simulation import Scenario
+    from pawjump.behaviours.presets import behaviour_preset
+    from pawjump.runs.scene import preset_run
+    from pawjump.runs.jump import Scenario
 
     if behaviour_given:
         raise ParameterError(f"--preset {preset_name}: is a behaviour preset; drop --behaviour")
@@ -163,8 +163,8 @@ def with_outcome(result, spec, obstacle_height, obstacle_distance):
     """``result`` (a thesis jump from `simulate`, with its trace) with the outcome metrics of its scene added."""
     from dataclasses import replace
 
-    from pawjump.scene_run import outcome_for
-    from pawjump.scene import Scene, box_scene
+    from pawjump.runs.scene import outcome_for
+    from pawjump.plant.scene import Scene, box_scene
 
     scene = Scene() if obstacle_height is None else box_scene(obstacle_height, obstacle_distance)
     return replace(result, metrics={**result.metrics, **outcome_for(result, spec, scene)})
@@ -205,7 +205,7 @@ def simulate_command(
     the jump is timed from the distance to it and the wheels roll on after landing. The metrics include
     the outcome: obstacle_cleared, landed_on_step, steps_climbed, final_speed_m_s, max_landing_impact_n.
     """
-    from pawjump.simulation import simulate
+    from pawjump.runs.jump import simulate
 
     scene_options = dict(behaviour_name=behaviour_name, obstacle_length=obstacle_length, steps=steps,
                          step_rise=step_rise, step_tread=step_tread, drop=drop, start_speed=start_speed,
@@ -216,7 +216,7 @@ def simulate_command(
             check_table_path(trace, "--trace")
         keep = plot is not None or trace is not None
         if preset_name in BEHAVIOUR_PRESETS:
-            from pawjump.scene_run import simulate_run
+            from pawjump.runs.scene import simulate_run
 
             overrides = scene_options_given(ctx, obstacle_height=obstacle_height, obstacle_distance=obstacle_distance,
                                             obstacle_length=obstacle_length, steps=steps, step_rise=step_rise,
@@ -249,7 +249,7 @@ def simulate_command(
         payload["trace"] = str(write_table(result.to_dataframe(), trace, "--trace"))
     written = []
     if plot is not None:
-        from pawjump.plots import jump_figures
+        from pawjump.viz.plots import jump_figures
 
         written = jump_figures(result, plot, spec)
         payload["figures"] = [str(w.path) for w in written]
@@ -269,7 +269,7 @@ def standup_command(
     plot: Optional[Path] = typer.Option(None, "--plot", help="Write the hip angle and torque figures here."),
 ) -> None:
     """Stand up from lying on the belly (thesis section 2.6)."""
-    from pawjump.manoeuvres import stand_up
+    from pawjump.runs.manoeuvres import stand_up
 
     try:
         preflight.output_dir(plot, "--plot")
@@ -280,7 +280,7 @@ def standup_command(
     payload = result.metrics()
     written = []
     if plot is not None:
-        from pawjump.plots import standup_figures
+        from pawjump.viz.plots import standup_figures
 
         written = standup_figures(result, plot)
         payload["figures"] = [str(w.path) for w in written]
@@ -297,7 +297,7 @@ def standing_jump_command(
     as_json: bool = typer.Option(False, "--json", help="Print one JSON object."),
 ) -> None:
     """Standing jump without run-up (thesis section 4.3): CG velocity when the rear wheels leave the ground."""
-    from pawjump.manoeuvres import standing_jump
+    from pawjump.runs.manoeuvres import standing_jump
 
     spec = _robot_or_fail(robot)
     result = standing_jump(robot=spec)
@@ -321,7 +321,7 @@ def animate_command(
                                           help="Roll at omega1 until the jump's crossing point meets the edge."),
 ) -> None:
     """Side-view animation of the jump: MuJoCo offscreen rendering where GL works, else a matplotlib side view."""
-    from pawjump.animate import animate_behaviour, animate_jump
+    from pawjump.viz.animate import animate_behaviour, animate_jump
 
     if renderer not in ("auto", "mujoco", "matplotlib"):
         _fail(f"--renderer: must be auto, mujoco or matplotlib, got {renderer!r}")

@@ -1,6 +1,6 @@
 """Jump optimization: the thesis GA, CMA-ES, Optuna's TPE and a GP optimizer behind one ask/tell
 interface; a driver that asks, evaluates a batch (in-process, local processes or Dask), stores it in the
-Optuna evaluation store (``pawjump.store``) and tells, resuming from the store.
+Optuna evaluation store (``pawjump.study.store``) and tells, resuming from the store.
 
 Modules: ``space`` (search space: (name, lower, upper) list), ``base`` (interface, stop rules), ``ga``,
 ``cmaes``, ``optuna_samplers``, ``gp``, ``registry`` (names, settings), ``evaluators``, ``synthetic``

@@ -18,11 +18,13 @@ from typing import Any, Callable, Mapping, Sequence
 import numpy as np
 import optuna
 
-from pawjump import lease, store
+from pawjump.study import lease
+
+from pawjump.study import store
 from pawjump.optimize.base import Optimizer
 from pawjump.optimize.evaluators import Evaluator
 from pawjump.optimize.space import OptimizeError
-from pawjump.record import Evaluation
+from pawjump.study.record import Evaluation
 
 
 class ResumeError(RuntimeError):
@@ -112,7 +114,7 @@ def run(
     """
     if budget is not None and (int(budget) != budget or budget < 1):
         raise OptimizeError(f"evaluations: must be a positive integer, got {budget}")
-    with lease.hold(study) as held:   # one writer per study (pawjump.lease)
+    with lease.hold(study) as held:   # one writer per study (pawjump.study.lease)
         return _run(optimizer, evaluator, study, held, budget=budget, on_generation=on_generation,
                     on_evaluations=on_evaluations)
 

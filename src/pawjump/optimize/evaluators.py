@@ -31,7 +31,7 @@ from dataclasses import replace
 from typing import Callable, Mapping, Protocol, Sequence
 
 from pawjump.optimize.space import OptimizeError
-from pawjump.record import Evaluation
+from pawjump.study.record import Evaluation
 from pawjump.optimize.worker_guard import exit_with_parent
 
 ChunkCallback = Callable[[list[int], list[Evaluation]], None]

@@ -14,17 +14,17 @@ from __future__ import annotations
 from dataclasses import dataclass, field, replace
 from typing import Any, Mapping, Sequence
 
-from pawjump.design import ALL_NAMES, DESIGN_NAMES, DesignError, design_of, robot_for_design
-from pawjump.record import Evaluation, measures
+from pawjump.robot.design import ALL_NAMES, DESIGN_NAMES, DesignError, design_of, robot_for_design
+from pawjump.study.record import Evaluation, measures
 from pawjump.optimize.space import OptimizeError
 from pawjump.parameters import PARAMETER_NAMES, JumpParams, ParameterError
-from pawjump.robot import RobotSpec, RobotSpecError, default_robot
-from pawjump.simulation import jump_only, simulate, simulate_many
+from pawjump.robot.spec import RobotSpec, RobotSpecError, default_robot
+from pawjump.runs.jump import jump_only, simulate, simulate_many
 
 
 @dataclass(frozen=True)
 class SimulationObjective:
-    """The co-simulation (``pawjump.simulation.simulate_many``).
+    """The co-simulation (``pawjump.runs.jump.simulate_many``).
 
     Parameter sets that do not form a valid jump (``ParameterError``) are failed evaluations with the
     message as reason; each chunk is simulated serially in its worker (``workers=1``).

@@ -11,17 +11,17 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Any, Iterable, Mapping
 
-from pawjump import store
-from pawjump.design import ALL_NAMES, DESIGN_NAMES, DesignError, design_bounds, design_of, robot_for_design
+from pawjump.study import store
+from pawjump.robot.design import ALL_NAMES, DESIGN_NAMES, DesignError, design_bounds, design_of, robot_for_design
 from pawjump.optimize import driver
 from pawjump.optimize.evaluators import Evaluator, Objective
 from pawjump.optimize.objectives import DesignObjective, TipBackPenalty
 from pawjump.optimize.registry import OptimizerSettings, make_optimizer
 from pawjump.optimize.space import OptimizeError, SearchSpace
-from pawjump.provenance import run_provenance
+from pawjump.study.provenance import run_provenance
 from pawjump.optimize.scoring import (ROBUST_REL, RobustObjective, Scored, check_objective, check_robust,
                                      metric_name)
-from pawjump.robot import RobotSpec, default_robot
+from pawjump.robot.spec import RobotSpec, default_robot
 
 
 @dataclass(frozen=True)
@@ -121,7 +121,7 @@ class RunPlan:
         return (self.scoring or Scoring()).metric_name
 
     def provenance(self) -> dict[str, Any]:
-        """What the study records about this run (``pawjump.provenance.run_provenance``)."""
+        """What the study records about this run (``pawjump.study.provenance.run_provenance``)."""
         return run_provenance(self.robot, timestep_s=self.timestep_s)
 
 

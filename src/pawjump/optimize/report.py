@@ -6,8 +6,8 @@ import csv
 from pathlib import Path
 from typing import Any, Mapping, Sequence
 
-from pawjump.captions import WrittenFile, new_figure, save_figure, set_caption
-from pawjump.design import DESIGN_VARIABLES, DESIGN_NAMES, design_of
+from pawjump.viz.captions import WrittenFile, new_figure, save_figure, set_caption
+from pawjump.robot.design import DESIGN_VARIABLES, DESIGN_NAMES, design_of
 from pawjump.optimize.driver import GenerationSummary, RunResult
 from pawjump.optimize.objectives import DesignObjective
 from pawjump.parameters import PARAMETERS_BY_NAME

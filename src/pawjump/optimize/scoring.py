@@ -10,7 +10,7 @@ Every record keeps both values whatever is optimized (``height_m`` is the crossi
 optimized value when it is not the height.
 
 :class:`Scored` wraps any objective and sets the told value; :class:`RobustObjective` evaluates each
-candidate under the same N conditions (``pawjump.perturb.perturbed_conditions``, the sampler of
+candidate under the same N conditions (``pawjump.runs.perturb.perturbed_conditions``, the sampler of
 ``pawjump robustness``: battery U(36.5, 38.5) V, the robot's uncertain values x U(0.99, 1.01)) and
 stores each condition's evaluation in the record's ``robust_conditions`` metric (a list of N entries).
 """
@@ -24,7 +24,7 @@ from typing import Any, Mapping, Sequence
 import numpy as np
 
 from pawjump.optimize.space import OptimizeError
-from pawjump.record import Evaluation
+from pawjump.study.record import Evaluation
 
 OBJECTIVE_KEYS: dict[str, str] = {"crossing": "jump_height_m", "clearance": "step_clearance_m"}
 OBJECTIVES: tuple[str, ...] = tuple(OBJECTIVE_KEYS)
@@ -120,7 +120,7 @@ class RobustObjective:
     def for_robot(cls, robot: Any, n: int, *, seed: int, objective: str = "crossing", stat: str = "mean",
                   scenario: Any = None, rel: float = ROBUST_REL) -> "RobustObjective":
         """N conditions of ``robot`` drawn as ``pawjump robustness`` draws them (its uncertain fields)."""
-        from pawjump.perturb import perturbed_conditions, uncertain_fields
+        from pawjump.runs.perturb import perturbed_conditions, uncertain_fields
 
         check_robust(n, stat)
         conditions = perturbed_conditions(robot, int(n), rel, seed, fields=uncertain_fields(robot_value_sources(robot)))
@@ -137,7 +137,7 @@ class RobustObjective:
     def _evaluate(self, values: Mapping[str, float]) -> Evaluation:
         from pawjump.optimize.objectives import record_from_result
         from pawjump.parameters import JumpParams, ParameterError
-        from pawjump.perturb import simulate_conditions
+        from pawjump.runs.perturb import simulate_conditions
 
         try:
             params = JumpParams.from_mapping(values)
@@ -153,8 +153,8 @@ def robot_value_sources(robot: Any) -> dict[str, str]:
     for any other robot the bundled PAW's (the same fields are measured or calibrated there)."""
     from importlib import resources
 
-    from pawjump.robot import BUNDLED_ROBOTS
-    from pawjump.robot_sources import robot_sources, sources_from_text
+    from pawjump.robot.spec import BUNDLED_ROBOTS
+    from pawjump.robot.sources import robot_sources, sources_from_text
 
     file = BUNDLED_ROBOTS.get(getattr(robot, "name", ""))
     if file is None:

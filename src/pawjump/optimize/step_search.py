@@ -1,7 +1,7 @@
 """A small search for a behaviour that lands on a step: CMA-ES (`pawjump.optimize.cmaes`) over the eight
 jump parameters (Table 5.4 bounds; ``--bounds wide``: `parameters.WIDE_BOUNDS`, from ``--jump PRESET``)
 and the behaviour's own registry, each candidate timed to the step from its distance
-(`pawjump.scene_run.timed_run`) and run in the scene, from standstill or (``--start-speed``) rolling.
+(`pawjump.runs.scene.timed_run`) and run in the scene, from standstill or (``--start-speed``) rolling.
 
 Score (maximized): min(step clearance, H) / H + 1 if obstacle_cleared + 1 if landed_on_step (0 to 3); a
 failed run or one that cannot be timed scores 0. With ``max_face_contact_s`` (default 0.01 s) the two
@@ -26,10 +26,10 @@ from typing import Mapping
 from pawjump.optimize.cmaes import CMAES
 from pawjump.optimize.space import SearchSpace
 from pawjump.parameters import JUMP_PARAMETERS, PRESETS, ParameterError, wide_bounds
-from pawjump.routines import behaviour
-from pawjump.scene import box_scene, stairs_scene
-from pawjump.scene_run import simulate_run, timed_run
-from pawjump.simulation import Scenario
+from pawjump.behaviours.registry import behaviour
+from pawjump.plant.scene import box_scene, stairs_scene
+from pawjump.runs.scene import simulate_run, timed_run
+from pawjump.runs.jump import Scenario
 
 
 def search_space(name: str, frozen: tuple[str, ...] = (), *, wide: bool = False) -> SearchSpace:
@@ -56,7 +56,7 @@ def step_score(name: str, values: Mapping[str, float], height_m: float, distance
     parameters not in ``values`` are the ``jump`` preset's; ``graded_face``: the bonuses are weighted by
     min(1, max_face_contact_s / wheel_off_face_contact_s) instead of counting only within the limit (a
     search then sees a landing with less face contact as better; 3 still only within the limit);
-    ``timestep_s``: the simulation step (None: the default, `pawjump.simulation.Scenario`)."""
+    ``timestep_s``: the simulation step (None: the default, `pawjump.runs.jump.Scenario`)."""
     try:
         scenario = Scenario() if timestep_s is None else Scenario(timestep_s=timestep_s)
         run = timed_run(name, values, box_scene(height_m, distance_m), jump=PRESETS[jump], robot=robot,

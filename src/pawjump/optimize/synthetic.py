@@ -14,7 +14,7 @@ from typing import Mapping
 
 import numpy as np
 
-from pawjump.record import Evaluation
+from pawjump.study.record import Evaluation
 from pawjump.optimize.space import SearchSpace
 
 

@@ -15,7 +15,7 @@ from pathlib import Path
 
 import pandas as pd
 
-from pawjump.captions import WrittenFile, new_figure, save_figure, set_caption
+from pawjump.viz.captions import WrittenFile, new_figure, save_figure, set_caption
 from pawjump.simple.pi_groups import PI_GROUP_LABELS
 from pawjump.simple.sweep import TABLE_4_7
 from pawjump.simple.trends import SWEEP_COLUMNS, category_mask

@@ -1,6 +1,6 @@
 """Validation of the simple model against the full model's standing jump (thesis section 4.3).
 
-The full model (``pawjump.manoeuvres.standing_jump``, see docs/CONTRACTS.md) is run once; its rear-leg
+The full model (``pawjump.runs.manoeuvres.standing_jump``, see docs/CONTRACTS.md) is run once; its rear-leg
 state when the front legs leave the ground becomes the simple model's initial conditions, and the two
 models' takeoff velocity and angle are compared. The simple model is also run from the thesis's own
 Table 4.3 initial conditions for reference.
@@ -12,7 +12,7 @@ import math
 from dataclasses import dataclass
 from typing import Callable
 
-from pawjump.robot import load_robot
+from pawjump.robot.spec import load_robot
 from pawjump.simple.params import TABLE_4_3, InitialConditions, SimpleParams
 from pawjump.simple.solve import SolveOptions, StanceResult, solve_stance
 
@@ -43,7 +43,7 @@ class ValidationResult:
 
 
 def simple_params_from_robot(robot: object) -> SimpleParams:
-    """Table 4.2 from a robot spec (``pawjump.robot.RobotSpec``), as section 4.3 derives it from Table 2.2.
+    """Table 4.2 from a robot spec (``pawjump.robot.spec.RobotSpec``), as section 4.3 derives it from Table 2.2.
 
     l: front-rear hip separation; m: body mass (legs massless in the simple model); k: twice the
     per-leg spring constant (both rear legs in the sagittal plane); d_e: leg length fully extended;
@@ -65,8 +65,8 @@ def _params_for(robot: object | None) -> SimpleParams:
 
 
 def _full_model_standing_jump() -> Callable[..., object]:
-    """``pawjump.manoeuvres.standing_jump``, imported lazily: MuJoCo loads only when the full model runs."""
-    from pawjump.manoeuvres import standing_jump   # lazy import (start-up cost of MuJoCo and numba)
+    """``pawjump.runs.manoeuvres.standing_jump``, imported lazily: MuJoCo loads only when the full model runs."""
+    from pawjump.runs.manoeuvres import standing_jump   # lazy import (start-up cost of MuJoCo and numba)
 
     return standing_jump
 
@@ -82,7 +82,7 @@ def validate_against_full_model(
 
     params: the simple model's mechanical parameters (default: :func:`simple_params_from_robot` of the
     same robot, which for the bundled PAW is Table 4.2). robot is passed to the full model unchanged.
-    standing_jump replaces ``pawjump.manoeuvres.standing_jump`` (tests; other full models).
+    standing_jump replaces ``pawjump.runs.manoeuvres.standing_jump`` (tests; other full models).
     """
     standing_jump = standing_jump or _full_model_standing_jump()
     params = params if params is not None else _params_for(robot)

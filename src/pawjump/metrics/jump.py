@@ -1,0 +1,620 @@
+"""Metrics: pure functions from a trace to the jump's measures (section 5.3) and failure reasons."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+from pawjump.plant.jit import njit
+
+from pawjump.plant.legs import FRONT
+from pawjump.parameters import ACCELERATION_TIME_S
+from pawjump.plant.stoprule import CONTACT_FORCE_N, MIN_FLIGHT_S
+from pawjump.robot.spec import RobotSpec
+from pawjump.plant.trace import C_W_POS, Trace
+
+if TYPE_CHECKING:   # only a type: the metrics need no MuJoCo
+    from pawjump.plant.model import Obstacle
+    from pawjump.plant.scene import Scene
+
+CLEAR_OF_GROUND_M = 0.002    # wheel paths count only above this height (contact penetration is ~1 mm)
+TAKEOFF_WINDOW_S = 0.45     # the jump's takeoff starts at most this long after the rear legs stop (t_r2):
+                            # a later lift is the rolling robot bouncing (the 1.2 s run of old ended there)
+JUMP_END_AFTER_LANDING_S = 0.05   # the jump's part of a run ends this long after the landing (once every
+                                  # wheel is down again): its wheel paths and peaks are measured there
+CHATTER_GAP_M = 0.001        # a tyre whose lowest point is this close to the ground should be touching it
+
+
+@njit(cache=True, nogil=True)
+def _airborne_segments(h, clear):
+    """Indices i of the segments (i, i+1) of a path whose two ends are both above ``clear``."""
+    out = np.empty(max(len(h) - 1, 0), dtype=np.int64)
+    n = 0
+    for i in range(len(h) - 1):
+        if h[i] > clear and h[i + 1] > clear:
+            out[n] = i
+            n += 1
+    return out[:n]
+
+
+@njit(cache=True, nogil=True)
+def _crossings(px, ph, qx, qh, clear):
+    """Points (k, 2) where the polylines (px, ph) and (qx, qh) cross, using only segments whose two ends
+    are both above ``clear`` (so a path is never bridged across a touchdown). Bounding boxes first.
+    Points come in the order of (segment of p, segment of q)."""
+    out = []
+    q_air = _airborne_segments(qh, clear)
+    # bounding boxes of the airborne q segments, computed once
+    qx0 = np.empty(len(q_air))
+    qx1 = np.empty(len(q_air))
+    qy0 = np.empty(len(q_air))
+    qy1 = np.empty(len(q_air))
+    for n in range(len(q_air)):
+        j = q_air[n]
+        qx0[n], qx1[n] = min(qx[j], qx[j + 1]), max(qx[j], qx[j + 1])
+        qy0[n], qy1[n] = min(qh[j], qh[j + 1]), max(qh[j], qh[j + 1])
+    for i in _airborne_segments(ph, clear):
+        ax0, ax1 = min(px[i], px[i + 1]), max(px[i], px[i + 1])
+        ay0, ay1 = min(ph[i], ph[i + 1]), max(ph[i], ph[i + 1])
+        rx, ry = px[i + 1] - px[i], ph[i + 1] - ph[i]
+        for n in range(len(q_air)):
+            if qx1[n] < ax0 or qx0[n] > ax1 or qy1[n] < ay0 or qy0[n] > ay1:
+                continue
+            j = q_air[n]
+            sx, sy = qx[j + 1] - qx[j], qh[j + 1] - qh[j]
+            cross = rx * sy - ry * sx
+            if abs(cross) <= 1e-15:
+                continue
+            dx, dy = qx[j] - px[i], qh[j] - ph[i]
+            t = (dx * sy - dy * sx) / cross
+            u = (dx * ry - dy * rx) / cross
+            if 0.0 <= t <= 1.0 and 0.0 <= u <= 1.0:
+                out.append((px[i] + t * rx, ph[i] + t * ry))
+    result = np.empty((len(out), 2))
+    for k in range(len(out)):
+        result[k, 0], result[k, 1] = out[k]
+    return result
+
+
+def obstacle_height_m(front_x: np.ndarray, front_h: np.ndarray, rear_x: np.ndarray, rear_h: np.ndarray) -> float:
+    """Height of the obstacle a jump clears, from one side's wheel lowest-point paths (side view).
+
+    The front and rear paths, each where the wheel is clear of the ground, are intersected; the highest
+    intersection is the tallest step edge both wheels pass over. No intersection (no flight, or the rear
+    wheel never rises to the front wheel's path) gives 0.
+    """
+    return path_crossing(front_x, front_h, rear_x, rear_h)[1]
+
+
+def path_crossing(front_x: np.ndarray, front_h: np.ndarray, rear_x: np.ndarray, rear_h: np.ndarray) -> tuple[float | None, float]:
+    """(x, height) of the highest crossing of the two wheel paths above the ground; (None, 0) if none."""
+    f = [np.ascontiguousarray(a, dtype=np.float64) for a in (front_x, front_h, rear_x, rear_h)]
+    points = _crossings(*f, CLEAR_OF_GROUND_M)
+    if not len(points):
+        return None, 0.0
+    best = int(np.argmax(points[:, 1]))
+    return float(points[best, 0]), float(points[best, 1])
+
+
+def _first_arrival(x: np.ndarray, h: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The path's height when it first reaches each x: the samples where x sets a new running maximum."""
+    new_max = np.concatenate([[True], x[1:] > np.maximum.accumulate(x)[:-1]])
+    return x[new_max], h[new_max]
+
+
+def step_clearance_m(front_x: np.ndarray, front_h: np.ndarray, rear_x: np.ndarray, rear_h: np.ndarray) -> float:
+    """Tallest step (near edge anywhere ahead) that both wheels pass over: max over x of the lower of the
+    two wheels' heights when each first reaches x.
+
+    Where the paths cross this equals the crossing height; unlike the crossing it varies continuously
+    with the paths (a near-tangent touch cannot add or remove a crossing), and it is non-zero when the
+    rear path stays below the front one (the rear apex is then the edge height).
+    """
+    fx, fh = _first_arrival(front_x, front_h)
+    rx, rh = _first_arrival(rear_x, rear_h)
+    lo, hi = max(fx[0], rx[0]), min(fx[-1], rx[-1])
+    if hi <= lo:
+        return 0.0
+    # the grid is the union of both paths' samples in [lo, hi]: each path at its own samples is its
+    # sample (np.interp returns fp there exactly), and the max needs neither order nor uniqueness
+    f_in, r_in = (fx >= lo) & (fx <= hi), (rx >= lo) & (rx <= hi)
+    lower = np.concatenate([np.minimum(fh[f_in], np.interp(fx[f_in], rx, rh)),
+                            np.minimum(np.interp(rx[r_in], fx, fh), rh[r_in])])
+    best = float(lower.max()) if lower.size else 0.0
+    return best if best > CLEAR_OF_GROUND_M else 0.0
+
+
+def _runs(mask: np.ndarray) -> list[tuple[int, int]]:
+    """(start, stop) index pairs of the True runs of a boolean array."""
+    padded = np.concatenate([[False], mask, [False]])
+    edges = np.flatnonzero(np.diff(padded.astype(np.int8)))
+    return list(zip(edges[::2], edges[1::2]))
+
+
+def wheels_off_ground(wheel_touch_n: np.ndarray, legs: np.ndarray) -> np.ndarray:
+    """(n,) True where every wheel of ``legs`` (a LEGS-order boolean mask) reads a normal force below
+    CONTACT_FORCE_N: ``np.all(wheel_touch_n[:, legs] < CONTACT_FORCE_N, axis=1)`` column by column,
+    without the (n, k) copies."""
+    cols = np.flatnonzero(legs)
+    off = np.ones(len(wheel_touch_n), dtype=bool)
+    for c in cols:
+        off &= wheel_touch_n[:, c] < CONTACT_FORCE_N
+    return off
+
+
+@dataclass(frozen=True)
+class FlightPhase:
+    takeoff_index: int | None
+    landing_index: int | None
+
+
+def find_flight(time_s: np.ndarray, wheel_touch_n: np.ndarray, after_s: float = 0.0) -> FlightPhase:
+    """First interval (after ``after_s``) with no wheel on the ground lasting at least MIN_FLIGHT_S."""
+    airborne = np.all(wheel_touch_n < CONTACT_FORCE_N, axis=1) & (time_s > after_s)
+    for start, stop in _runs(airborne):
+        if time_s[stop - 1] - time_s[start] >= MIN_FLIGHT_S:
+            landing = stop if stop < len(time_s) else None
+            return FlightPhase(int(start), None if landing is None else int(landing))
+    return FlightPhase(None, None)
+
+
+def find_rear_takeoff(time_s: np.ndarray, wheel_touch_n: np.ndarray, front: np.ndarray,
+                      after_s: float = 0.0, before_s: float | None = None) -> FlightPhase:
+    """Takeoff of a running jump: the rear wheels leave the ground (for at least MIN_FLIGHT_S) after the
+    front wheels have already left it once since ``after_s``. Landing: the rear wheels' next touch.
+
+    The front wheels may be down again by then (a bound): stepping onto an obstacle needs each wheel
+    path to pass over its edge, not all four wheels in the air at once. ``before_s``: the takeoff
+    starts at the latest then (None: any time).
+    """
+    front = np.asarray(front, dtype=bool)
+    touch = np.asarray(wheel_touch_n, dtype=np.float64)
+    if touch.ndim != 2 or front.shape != (touch.shape[1],):
+        raise ValueError(f"front: must be a boolean mask of the {touch.shape[-1]} wheel columns, got shape {front.shape}")
+    start, stop = _rear_takeoff(np.asarray(time_s, dtype=np.float64), touch, front, float(after_s),
+                                0.0 if before_s is None else float(before_s), before_s is not None,
+                                MIN_FLIGHT_S, CONTACT_FORCE_N)
+    if start < 0:
+        return FlightPhase(None, None)
+    return FlightPhase(int(start), int(stop) if stop < len(touch) else None)
+
+
+@njit(cache=True, nogil=True)
+def _legs_off(touch, i, legs, contact_n):
+    """Every wheel of ``legs`` below ``contact_n`` at row i."""
+    for j in range(touch.shape[1]):
+        if legs[j] and not touch[i, j] < contact_n:
+            return False
+    return True
+
+
+@njit(cache=True, nogil=True)
+def _rear_takeoff(time_s, touch, front, after_s, before_s, has_before, min_flight_s, contact_n):
+    """(start, stop) of `find_rear_takeoff`'s rear flight in one pass over the rows ((-1, -1): none): from
+    the first row after ``after_s`` with the front wheels off, the first run of rows with the rear
+    wheels off lasting min_flight_s, none starting after ``before_s``."""
+    n = len(time_s)
+    rear = ~front
+    i = 0
+    while i < n and not (time_s[i] > after_s and _legs_off(touch, i, front, contact_n)):
+        i += 1
+    while i < n:
+        if not (time_s[i] > after_s and _legs_off(touch, i, rear, contact_n)):
+            i += 1
+            continue
+        start = i
+        while i < n and time_s[i] > after_s and _legs_off(touch, i, rear, contact_n):
+            i += 1
+        if has_before and time_s[start] > before_s:
+            return -1, -1
+        if time_s[i - 1] - time_s[start] >= min_flight_s:
+            return start, i
+    return -1, -1
+
+
+def jump_window_end(time_s: np.ndarray, wheel_touch_n: np.ndarray, flight: FlightPhase) -> int:
+    """End (exclusive index) of the jump's part of a run: through the landing, until every wheel has
+    touched the ground since it and JUMP_END_AFTER_LANDING_S has passed (the old run's stop rule); the
+    whole trace without a landing. What comes later (rolling on, rocking, bouncing) is not the jump:
+    its wheel paths could cross again and its peaks are the suspension's, not the jump's."""
+    n = len(time_s)
+    if flight.landing_index is None:
+        return n
+    land = flight.landing_index
+    hit = wheel_touch_n[land:] >= CONTACT_FORCE_N
+    if not hit.any(axis=0).all():   # some wheel never touches again
+        return n
+    all_down = land + int(hit.argmax(axis=0).max())   # the last wheel's first touch
+    linger = land + int(np.searchsorted(time_s[land:] - time_s[land], JUMP_END_AFTER_LANDING_S, side="right"))
+    return min(max(all_down, linger) + 1, n)
+
+
+def first_sustained(mask: np.ndarray, time_s: np.ndarray, after_s: float, hold_s: float = MIN_FLIGHT_S) -> int | None:
+    """Index of the first True run of ``mask`` after ``after_s`` (s) lasting at least ``hold_s`` (s); None if none."""
+    for start, stop in _runs(mask & (time_s > after_s)):
+        if time_s[stop - 1] - time_s[start] >= hold_s:
+            return int(start)
+    return None
+
+
+def simple_model_state(trace: Trace, i: int, robot: RobotSpec) -> dict[str, float]:
+    """Rear-leg state at sample ``i`` in the simple model's coordinates (theta = pi/2 + hip angle, gamma =
+    nose-up pitch, d = leg length; rad, rad/s, m, m/s)."""
+    t = trace.time_s
+    rear_hip = trace["hip_angle_rad"][:, ~FRONT].mean(axis=1)
+    rear_len = robot.leg_length_m - trace["leg_compression_m"][:, ~FRONT].mean(axis=1)
+    pitch = trace["body_pitch_rad"]
+
+    def rate(x: np.ndarray) -> float:
+        return float(np.gradient(x, t)[i])
+
+    return {"theta0": float(math.pi / 2 + rear_hip[i]), "thetadot0": rate(rear_hip), "gamma0": float(pitch[i]),
+            "gammadot0": rate(pitch), "d0": float(rear_len[i]), "d0dot": rate(rear_len)}
+
+
+def cg_velocity(time_s: np.ndarray, cg_m: np.ndarray, index: int) -> np.ndarray:
+    """CG velocity (3,) at a sample, by central difference of the logged CG position."""
+    lo, hi = max(index - 1, 0), min(index + 1, len(time_s) - 1)
+    return (cg_m[hi] - cg_m[lo]) / (time_s[hi] - time_s[lo])
+
+
+def takeoff_velocity_and_angle(v: np.ndarray) -> tuple[float, float]:
+    """Speed in the sagittal plane and its direction atan2(vz, vx) (negative: descending)."""
+    return float(math.hypot(v[0], v[2])), float(math.atan2(v[2], v[0]))
+
+
+# ---------------------------------------------------------------------------------------------------
+# Metrics of a running jump from its trace
+
+def failure_reason(trace: Trace, flight: FlightPhase, diverged: str | None,
+                   allowed_body_contact: np.ndarray | None = None) -> str | None:
+    """Why the run failed, or None. ``allowed_body_contact`` (n,) marks the samples where a body contact is
+    allowed (`body_contact_allowed`); None: every body contact before the landing is a strike."""
+    if diverged:
+        return diverged
+    pitch, up = trace["body_pitch_rad"], trace["body_up_z"]
+    flipped = np.flatnonzero((np.abs(pitch) > math.pi / 2) | (up < 0.0))
+    if flipped.size:
+        return f"flipped: body pitched past 90 deg at t={trace.time_s[flipped[0]]:.3f} s"
+    end = flight.landing_index if flight.landing_index is not None else len(trace.time_s)
+    touching = trace["body_normal_force_n"] > CONTACT_FORCE_N
+    if allowed_body_contact is not None:
+        touching &= ~allowed_body_contact
+    strike = np.flatnonzero(touching[:end])
+    if strike.size:
+        return f"body struck the ground at t={trace.time_s[strike[0]]:.3f} s"
+    return None
+
+
+TIPBACK_WINDOW_S = (0.05, ACCELERATION_TIME_S)   # after the start-up settling, before the front thrust (tau)
+TIPBACK_MIN_LIFT_S = 0.05   # contact chatter lifts the front wheels for a few ms; a tip-back holds them up
+
+
+def tip_back_metrics(time_s: np.ndarray, wheel_touch_n: np.ndarray, front_clearance_m: np.ndarray) -> dict[str, Any]:
+    """Tip-back (thesis section 6.3): the front wheels leave the ground during the acceleration phase,
+    before the front legs thrust, so the thrust kicks the air.
+
+    ``tipped_back`` is True when both front wheels are off the ground (normal force below
+    CONTACT_FORCE_N) without a break for at least TIPBACK_MIN_LIFT_S inside TIPBACK_WINDOW_S. Shorter
+    lifts are the tyres chattering on a lightly loaded front axle (PAW's own jumps show 2-6 ms ones).
+    ``front_clearance_m`` (n, 2): the front wheels' lowest points above their start height.
+    ``front_wheels_lift_before_thrust`` is the same flag under its earlier name.
+    """
+    t0, t1 = TIPBACK_WINDOW_S
+    window = (time_s > t0) & (time_s <= t1)
+    lifted = wheels_off_ground(wheel_touch_n, FRONT) & window
+    runs = [(int(a), int(b)) for a, b in _runs(lifted)]
+    durations = [float(time_s[b - 1] - time_s[a]) for a, b in runs]
+    longest = max(durations, default=0.0)
+    start = next((time_s[a] for (a, _), dur in zip(runs, durations) if dur >= TIPBACK_MIN_LIFT_S), None)
+    clearance = float(np.min(front_clearance_m, axis=1)[window].max()) if window.any() else 0.0
+    tipped = start is not None
+    return {"tipped_back": tipped, "tip_back_time_s": None if start is None else float(start),
+            "front_lift_longest_s": longest, "front_clearance_max_m": max(clearance, 0.0),
+            "front_wheels_lift_before_thrust": tipped}
+
+
+def rear_contact_chatter_fraction(time_s: np.ndarray, wheel_touch_n: np.ndarray, wheel_low_m: np.ndarray,
+                                  start_s: float, takeoff_index: int | None) -> float | None:
+    """Fraction of the steps from ``start_s`` (t_w: the rear wheels start braking) to the rear takeoff in
+    which a rear tyre whose lowest point is within CHATTER_GAP_M of the ground reads zero normal force
+    (below CONTACT_FORCE_N): a tyre that should be pressed on the floor but is not (numerical chatter).
+
+    ``wheel_low_m`` (n, 4): each wheel's lowest point above the floor (centre z minus radius). Without a
+    takeoff (``takeoff_index`` None) the braked tyres roll or skid on to the end of the arrays given (the
+    jump's window), and the window runs there. None when no step is in the window.
+    """
+    window = np.zeros(len(time_s), dtype=bool)
+    window[:len(time_s) if takeoff_index is None else takeoff_index] = True
+    window &= time_s >= start_s
+    if not window.any():
+        return None
+    rear = ~FRONT
+    near = wheel_low_m[:, rear] <= CHATTER_GAP_M
+    unloaded = wheel_touch_n[:, rear] < CONTACT_FORCE_N
+    chatter = np.any(near & unloaded, axis=1) & window
+    return float(chatter.sum() / window.sum())
+
+
+def jump_metrics(trace: Trace, robot: RobotSpec, energy_j: float, diverged: str | None,
+                 brake_start_s: float | None = None, takeoff_by_s: float | None = None, *,
+                 allowed_body_contact: np.ndarray | None = None) -> tuple[float, str | None, dict]:
+    """All metrics of a running jump from its trace; returns (height, failure reason, metrics).
+
+    ``brake_start_s``: when the rear wheels switch to omega3 (t_w, plus any rolling time); it starts the
+    window of ``rear_contact_chatter_fraction`` (None: not measured). ``takeoff_by_s``: the latest start
+    of the takeoff (t_r2 plus any rolling time plus TAKEOFF_WINDOW_S; None: any time).
+    ``allowed_body_contact``: as `failure_reason`.
+    """
+    t = trace.time_s
+    touch = trace["wheel_normal_force_n"]
+    flight = find_rear_takeoff(t, touch, FRONT, after_s=ACCELERATION_TIME_S, before_s=takeoff_by_s)
+    reason = failure_reason(trace, flight, diverged, allowed_body_contact)
+    rear = ~FRONT
+    r = robot.wheel_radius_m
+    end = jump_window_end(t, touch, flight)
+    whole, trace = trace, Trace(trace.data[:end])   # paths and peaks: the jump's part of the run
+    wx, wz = trace.data[:, C_W_POS::3][:, :4], trace.data[:, C_W_POS + 2::3][:, :4]
+    low = wz - r
+    chatter = (None if brake_start_s is None else
+               rear_contact_chatter_fraction(t[:end], touch[:end], low, brake_start_s, flight.takeoff_index))
+    low = low - low[0]
+    height = 0.0
+    clearance = 0.0
+    if reason is None and flight.takeoff_index is not None:
+        sides = [obstacle_height_m(wx[:, f], low[:, f], wx[:, b], low[:, b]) for f, b in ((0, 2), (1, 3))]
+        height = float(min(sides))
+        clearance = min(step_clearance_m(wx[:, f], low[:, f], wx[:, b], low[:, b]) for f, b in ((0, 2), (1, 3)))
+    metrics: dict[str, Any] = {
+        "jump_height_m": height,
+        "step_clearance_m": float(clearance),
+        "takeoff_time_s": None, "takeoff_velocity_m_s": None, "takeoff_angle_rad": None,
+        "landing_time_s": None, "flight_time_s": None,
+        "max_rear_leg_compression_m": float(trace["leg_compression_m"][:, rear].max()),
+        "max_front_leg_compression_m": float(trace["leg_compression_m"][:, FRONT].max()),
+        "max_rear_wheel_speed_rad_s": float(trace["wheel_speed_rad_s"][:, rear].max()),
+        "min_rear_wheel_speed_rad_s": float(trace["wheel_speed_rad_s"][:, rear].min()),   # signed: braking spins them back
+        "peak_hip_torque_nm": float(np.abs(trace["hip_torque_nm"]).max()),
+        "peak_hip_current_a": float(np.abs(trace["hip_current_a"]).max()),
+        "peak_wheel_current_a": float(np.abs(trace["wheel_current_a"]).max()),
+        "min_battery_voltage_v": float(trace["battery_voltage_v"].min()),
+        "energy_drawn_j": energy_j,
+        "max_body_pitch_rad": float(trace["body_pitch_rad"].max()),
+        "min_body_pitch_rad": float(trace["body_pitch_rad"].min()),
+        "rear_contact_chatter_fraction": chatter,
+        **tip_back_metrics(t[:end], touch[:end], low[:, FRONT]),
+        "jump_end_time_s": float(t[end - 1]),
+        "simulated_time_s": float(whole.time_s[-1]),
+        "failed": reason is not None,
+        "failure_reason": reason,
+    }
+    if flight.takeoff_index is not None:
+        i = flight.takeoff_index
+        v = cg_velocity(t[:end], np.column_stack([trace["cg_x_m"], trace["cg_y_m"], trace["cg_z_m"]]), i)
+        speed, angle = takeoff_velocity_and_angle(v)
+        metrics.update(takeoff_time_s=float(t[i]), takeoff_velocity_m_s=speed, takeoff_angle_rad=angle)
+        if flight.landing_index is not None:
+            metrics.update(landing_time_s=float(t[flight.landing_index]),
+                           flight_time_s=float(t[flight.landing_index] - t[i]))
+    if reason is None and flight.takeoff_index is None:
+        metrics["note"] = "no takeoff: the rear wheels never left the ground after the front wheels did"
+    return height, reason, metrics
+
+
+def crossing_and_obstacle_metrics(trace: Trace, robot: RobotSpec, obstacle: Obstacle | None,
+                                  failed: bool, jump_end_s: float | None = None) -> dict[str, Any]:
+    """Where the wheel paths cross (the edge of the tallest step the jump clears; paths up to
+    ``jump_end_s``, the ``jump_end_time_s`` metric, None: the whole trace) and, with an obstacle in the
+    scene, whether the robot ended up on top of it (all four wheels past its edge, on its top, at the
+    end of the run)."""
+    data = trace.data
+    end = len(data) if jump_end_s is None else int(np.searchsorted(trace.time_s, jump_end_s, side="right"))
+    r = robot.wheel_radius_m
+    start_low = data[0, C_W_POS + 2::3][:4] - r
+    # the two wheels' paths up to the jump's end only (each sample's arithmetic as on the whole trace)
+    x, _ = path_crossing(data[:end, C_W_POS], (data[:end, C_W_POS + 2] - r) - start_low[0],
+                         data[:end, C_W_POS + 6], (data[:end, C_W_POS + 8] - r) - start_low[2])
+    out: dict[str, Any] = {"crossing_x_m": x}
+    if obstacle is not None:
+        wx_end, low_end = data[-1, C_W_POS::3][:4], (data[-1, C_W_POS + 2::3][:4] - r) - start_low
+        on_top = (wx_end > obstacle.distance_m) & (low_end > obstacle.height_m - 0.01)
+        out.update(obstacle_height_m=obstacle.height_m, obstacle_distance_m=obstacle.distance_m,
+                   obstacle_cleared=bool(on_top.all() and not failed))
+    return out
+
+
+def finite_metrics(metrics: dict[str, Any]) -> tuple[dict[str, Any], list[str]]:
+    """``metrics`` with every non-finite float (NaN, inf) replaced by None, and the names replaced.
+
+    No NaN leaves the simulation: a result, its JSON and the store see None ("not measured") instead.
+    """
+    bad = [k for k, v in metrics.items() if isinstance(v, float) and not math.isfinite(v)]
+    return {k: (None if k in bad else v) for k, v in metrics.items()}, bad
+
+
+# Outcome metrics in a scene (pawjump.plant.scene): pure functions of the trace, the robot's geometry and the scene.
+
+BODY_CONTACT_RULES = ("none", "rear")   # --allow-body-contact: none (any body contact is a strike) or rear
+BODY_CONTACT_BAND_M = 0.005   # the chassis touches where its underside is this close to its lowest point
+ON_FACE_BAND_M = 0.005        # a wheel stands on a face when its lowest point is this close to the face
+UPRIGHT_MAX_TILT_RAD = math.radians(30.0)   # upright: the body's z axis within this of vertical
+FINAL_SPEED_WINDOW_S = 0.1    # final speed: mean forward CG speed over the run's last 0.1 s
+LANDED_WINDOW_S = 0.1         # landed_on_step: the wheels rest on the face through the run's last 0.1 s
+CHASSIS_SAMPLES = 41          # points along the chassis underside tested for contact
+
+
+def chassis_underside_m(trace: Trace, robot: RobotSpec) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(s, x, z): points along the chassis's bottom edge in the side view, ``s`` (m, CHASSIS_SAMPLES,) from
+    the body centre along the body (negative: rear), ``x`` and ``z`` (n, CHASSIS_SAMPLES) in the world;
+    from the logged body centre and pitch and the robot's body length and height."""
+    s = np.linspace(-robot.body_length_m / 2, robot.body_length_m / 2, CHASSIS_SAMPLES)
+    pitch = trace["body_pitch_rad"][:, None]
+    half_h = robot.body_height_m / 2
+    x = trace["body_x_m"][:, None] + s * np.cos(pitch) + half_h * np.sin(pitch)
+    z = trace["body_z_m"][:, None] + s * np.sin(pitch) - half_h * np.cos(pitch)
+    return s, x, z
+
+
+def body_contact_allowed(trace: Trace, robot: RobotSpec, rule: str, scene: "Scene | None" = None) -> np.ndarray:
+    """(n,) True where the body's contact is allowed under ``rule``.
+
+    "none": never (the thesis's rule: any body contact is a strike). "rear": the thesis's Figure 6.9
+    behaviour, resting on the rear of the body while the front kicks: allowed where the part of the
+    underside touching the ground (within BODY_CONTACT_BAND_M of its lowest clearance above the ground
+    under it, the scene's boxes included) lies wholly in the rear half of the chassis.
+    """
+    if rule not in BODY_CONTACT_RULES:
+        raise ValueError(f"allow_body_contact: must be one of {', '.join(BODY_CONTACT_RULES)}, got {rule!r}")
+    n = len(trace.time_s)
+    if rule == "none":
+        return np.zeros(n, dtype=bool)
+    s, x, z = chassis_underside_m(trace, robot)
+    ground = scene.ground_height_m(x) if scene is not None else np.zeros_like(x)
+    clearance = z - ground
+    touching = clearance <= clearance.min(axis=1, keepdims=True) + BODY_CONTACT_BAND_M
+    return ~np.any(touching & (s >= 0.0), axis=1)
+
+
+def _wheel_low_points(trace: Trace, robot: RobotSpec) -> tuple[np.ndarray, np.ndarray]:
+    """(x, z) of each wheel's centre x and lowest point z, (n, 4) in LEGS order, world frame (m)."""
+    wx, wz = trace.data[:, C_W_POS::3][:, :4], trace.data[:, C_W_POS + 2::3][:, :4]
+    return wx, wz - robot.wheel_radius_m
+
+
+def on_face(wheel_x: np.ndarray, wheel_low: np.ndarray, x_min_m: float, x_max_m: float, top_m: float) -> np.ndarray:
+    """Where each wheel stands on a horizontal face from x_min_m to x_max_m at height top_m (m): its centre
+    above the face and its lowest point within ON_FACE_BAND_M of it."""
+    return (wheel_x >= x_min_m) & (wheel_x <= x_max_m) & (np.abs(wheel_low - top_m) <= ON_FACE_BAND_M)
+
+
+def upright(trace: Trace, index: int = -1) -> bool:
+    """The body's z axis within UPRIGHT_MAX_TILT_RAD of vertical at sample ``index``."""
+    return bool(trace["body_up_z"][index] >= math.cos(UPRIGHT_MAX_TILT_RAD))
+
+
+def target_face(scene: "Scene") -> tuple[float, float, float] | None:
+    """(x_min, x_max, top) of the face a run in ``scene`` is meant to end on: the top of the box or of the
+    last stair, or the floor past a drop's platform; None on open ground."""
+    if scene.kind in ("box", "stairs"):
+        top = max(scene.boxes_ahead, key=lambda b: b.top_m)
+        return top.x_min_m, top.x_max_m, top.top_m
+    if scene.kind == "drop":
+        return scene.boxes[0].x_max_m, math.inf, 0.0
+    return None
+
+
+def landed_on_step(trace: Trace, robot: RobotSpec, scene: "Scene") -> bool | None:
+    """All four wheels on the scene's target face (`target_face`) and the body upright at the end of the
+    run; None on open ground.
+
+    On the face: through the run's last LANDED_WINDOW_S every wheel's centre is over the face and its
+    lowest point never below the face (less ON_FACE_BAND_M), and each wheel touches the face (lowest point
+    within ON_FACE_BAND_M of it) at some sample of that window (a tyre bouncing on the top is on it).
+    """
+    face = target_face(scene)
+    if face is None:
+        return None
+    x_min, x_max, top = face
+    wx, low = _wheel_low_points(trace, robot)
+    t = trace.time_s
+    k = min(int(np.searchsorted(t, t[-1] - LANDED_WINDOW_S)), len(t) - 1)
+    wx, low = wx[k:], low[k:]
+    over = np.all((wx >= x_min) & (wx <= x_max) & (low >= top - ON_FACE_BAND_M), axis=0)
+    touched = np.any(on_face(wx, low, x_min, x_max, top), axis=0)
+    return bool(over.all() and touched.all() and upright(trace))
+
+
+def obstacle_cleared(trace: Trace, robot: RobotSpec, scene: "Scene", failed: bool) -> bool | None:
+    """The run got past the scene's first edge without failing: at the end every wheel is beyond the first
+    step's near face and at or above its top (less 1 cm), or, for a drop, beyond the platform's edge;
+    None on open ground."""
+    edge = scene.first_edge_m
+    if edge is None:
+        return None
+    wx, low = _wheel_low_points(trace, robot)
+    past = wx[-1] > edge
+    if scene.kind != "drop":
+        past &= low[-1] > scene.boxes_ahead[0].top_m - 0.01
+    return bool(past.all() and not failed)
+
+
+def steps_climbed(trace: Trace, robot: RobotSpec, scene: "Scene") -> int:
+    """How many of the scene's steps ahead all four wheels stood on (or above) at once at some sample: the
+    count of steps k for which, at some sample, every wheel is on a face at least as high as step k."""
+    wx, low = _wheel_low_points(trace, robot)
+    ground = scene.ground_height_m(wx)
+    standing = np.abs(low - ground) <= ON_FACE_BAND_M
+    count = 0
+    for step in scene.boxes_ahead:
+        on_or_above = standing & (wx >= step.x_min_m) & (ground >= step.top_m - 1e-9)
+        if not np.any(on_or_above.all(axis=1)):
+            break
+        count += 1
+    return count
+
+
+def wheel_off_face_contact_s(trace: Trace, robot: RobotSpec, scene: "Scene") -> float:
+    """Time (s) some wheel touches the ground (normal force at least CONTACT_FORCE_N) with its lowest point
+    off every horizontal face under it (more than ON_FACE_BAND_M from the ground height at its centre's x):
+    a tyre against a box's vertical face or on its edge (e.g. climbing the face by friction), not over it."""
+    wx, low = _wheel_low_points(trace, robot)
+    touching = trace["wheel_normal_force_n"] >= CONTACT_FORCE_N
+    off_face = np.abs(low - scene.ground_height_m(wx)) > ON_FACE_BAND_M
+    dt = float(np.median(np.diff(trace.time_s))) if len(trace.time_s) > 1 else 0.0
+    return float(np.any(touching & off_face, axis=1).sum() * dt)
+
+
+def final_speed_m_s(trace: Trace) -> float:
+    """Mean forward (x) CG speed over the run's last FINAL_SPEED_WINDOW_S (m/s)."""
+    t, x = trace.time_s, trace["cg_x_m"]
+    k = int(np.searchsorted(t, t[-1] - FINAL_SPEED_WINDOW_S))
+    k = min(k, len(t) - 2)
+    return float((x[-1] - x[k]) / (t[-1] - t[k]))
+
+
+def touchdown_index(wheel_touch_n: np.ndarray, airborne_index: int) -> int | None:
+    """First sample at or after ``airborne_index`` at which a wheel that was in the air there touches
+    down (normal force at least CONTACT_FORCE_N); None if none does."""
+    in_air = wheel_touch_n[airborne_index] < CONTACT_FORCE_N
+    if not in_air.any():
+        return None
+    down = np.flatnonzero(np.any(wheel_touch_n[airborne_index:, in_air] >= CONTACT_FORCE_N, axis=1))
+    return int(airborne_index + down[0]) if down.size else None
+
+
+def max_landing_impact_n(wheel_touch_n: np.ndarray, airborne_index: int | None) -> float | None:
+    """Peak normal wheel force (N, any wheel; vertical on the horizontal faces of a scene) from the
+    touchdown after ``airborne_index`` (e.g. the takeoff) to the end; None without a touchdown."""
+    if airborne_index is None:
+        return None
+    k = touchdown_index(wheel_touch_n, airborne_index)
+    return None if k is None else float(wheel_touch_n[k:].max())
+
+
+def first_flight_index(time_s: np.ndarray, wheel_touch_n: np.ndarray, after_s: float = 0.0) -> int | None:
+    """First sample after ``after_s`` (s) where the front or the rear wheel pair leaves the ground for at
+    least MIN_FLIGHT_S (a takeoff, or rolling off a drop's edge)."""
+    pairs = [first_sustained(np.all(wheel_touch_n[:, side] < CONTACT_FORCE_N, axis=1), time_s, after_s)
+             for side in (FRONT, ~FRONT)]
+    found = [k for k in pairs if k is not None]
+    return min(found) if found else None
+
+
+def outcome_metrics(trace: Trace, robot: RobotSpec, scene: "Scene", failed: bool,
+                    airborne_index: int | None) -> dict[str, Any]:
+    """The outcome of a run in a scene: obstacle_cleared, landed_on_step, steps_climbed (box and stairs),
+    final_speed_m_s and max_landing_impact_n (after the touchdown that follows ``airborne_index``)."""
+    out: dict[str, Any] = {
+        "scene": scene.kind,
+        "obstacle_cleared": obstacle_cleared(trace, robot, scene, failed),
+        "landed_on_step": landed_on_step(trace, robot, scene),
+        "final_speed_m_s": final_speed_m_s(trace),
+        "max_landing_impact_n": max_landing_impact_n(trace["wheel_normal_force_n"], airborne_index),
+        "upright_at_end": upright(trace),
+        "wheel_off_face_contact_s": wheel_off_face_contact_s(trace, robot, scene),
+    }
+    if scene.kind in ("box", "stairs"):
+        out["steps_climbed"] = steps_climbed(trace, robot, scene)
+    return out
