@@ -43,6 +43,20 @@ def _creatable(path: Path, option: str) -> None:
         raise PreflightError(f"{option}: cannot create {str(path)!r}: {str(parent)!r} is not a folder")
     if not os.access(parent, os.W_OK | os.X_OK):
         raise PreflightError(f"{option}: cannot create {str(path)!r}: folder {str(parent)!r} is not writable")
+    _probe(parent, path, option)
+
+
+def _probe(parent: Path, path: Path, option: str) -> None:
+    """Create and remove a folder in ``parent``: ``os.access`` says yes to root everywhere, also where
+    nothing can be created (``/proc``, a read-only mount)."""
+    import tempfile
+
+    try:
+        os.rmdir(tempfile.mkdtemp(prefix=".pawjump-probe-", dir=parent))
+    except OSError as exc:
+        reason = exc.strerror or type(exc).__name__
+        raise PreflightError(f"{option}: cannot create {str(path)!r} in {str(parent)!r}: {reason}; "
+                             "give a folder you can write") from None
 
 
 def output_dir(path: Path | str | None, option: str) -> None:

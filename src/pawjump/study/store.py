@@ -430,7 +430,10 @@ _FIRST_COLUMNS = ("number", "state", "jump_height_m", "failure_reason", "generat
 def trials_dataframe(storage: str | optuna.storages.BaseStorage | None, study_name: str) -> "pd.DataFrame":
     """One row per trial: number, state, jump_height_m (0.0 for failed), failure_reason, generation,
     individual, optimizer, wall_time_s, the parameter columns (study order), then every other metric, among
-    them objective_value (the trial's value: the optimized value; None for failed) and step_clearance_m."""
+    them objective_value (the trial's value: the optimized value; None for failed) and step_clearance_m.
+    A reader: a missing SQLite file is refused (``storage_url(must_exist=True)``), never created."""
+    if not isinstance(storage, optuna.storages.BaseStorage):
+        storage = storage_url(storage, must_exist=True)
     storage = _as_storage(storage)
     try:
         study = optuna.load_study(study_name=study_name, storage=storage)
