@@ -37,3 +37,30 @@ def test_too_close_names_the_distance():
 def test_no_crossing_point_is_a_clear_error():
     with pytest.raises(TimingError, match="no crossing point"):
         solve_rolling_s(lambda r: None, 2.0, speed_guess_m_s=1.9)
+
+
+@pytest.mark.parametrize("edge_m", [1.5, 2.0, 3.0, 4.0, 6.0])
+def test_a_straight_crossing_curve_is_solved_by_the_first_secant(edge_m):
+    """Issue 24: a crossing point that moves on linearly (1.9 m/s) with a low slope guess (1.6 m/s): run 1
+    at no rolling, run 2 overshoots (the guess is too slow) and brackets the root, and the secant through
+    the bracket of a straight line is the root itself, so run 3 is timed. A secant pointing the wrong way
+    falls back to bisection and needs 9-13 runs."""
+    calls = []
+
+    def f(r):
+        calls.append(r)
+        return 1.15 + 1.9 * r
+
+    rolling = solve_rolling_s(f, edge_m, speed_guess_m_s=1.6)
+    assert rolling == pytest.approx((edge_m - 1.15) / 1.9, abs=1e-9)
+    assert len(calls) == 3
+
+
+@pytest.mark.parametrize("edge_m, runs", [(1.5, 8), (2.0, 8), (2.5, 4), (3.0, 8), (4.0, 7)])
+def test_the_oscillating_run_up_needs_few_runs(edge_m, runs):
+    """The run counts of the secant solve on the oscillating curve (measured 2026-12-22: 8, 8, 4, 8, 7; the
+    bracket's secant converges superlinearly); bisection alone needs more. The bound is the measured
+    count: the solver is deterministic and the curve is a closed form, so any change is a real change."""
+    calls = []
+    solve_rolling_s(lambda r: calls.append(r) or _overshooting(r), edge_m, speed_guess_m_s=1.6)
+    assert len(calls) <= runs

@@ -237,3 +237,24 @@ def test_after_the_landing_the_law_blends_to_its_ground_gains():
     ss[SS.takeoff], ss[SS.landing] = 10, 41
     apply_flight_law(41, prof, qvel, xmat, 0, sc, ss, DT)          # landed: half way to the ground gains
     assert prof[41, FP.hip_angle_rad] == pytest.approx(0.2 + 1.5 * 0.1 + 0.05 * 1.0)
+
+
+def test_a_second_in_flight_row_keeps_the_flight_gains():
+    """Issue 24: the ground blend follows the landing (``down``), not the law having been applied on the
+    previous row (``was``): the second row in flight is still the flight law, 0.1 + 1 * 0.1 + 0.1 * 1 =
+    0.30 rad (blended half way it would be 0.2 + 1.5 * 0.1 + 0.05 * 1 = 0.40 rad)."""
+    sc = tracking_constants(0.5, 0.5, 0.02)
+    ss = initial_stop_state()
+    prof = _law_profile(100, delay_s=0.0)
+    prof[:, FP.law_ground_blend:FP.law_ground_blend + 4] = 0.5
+    prof[:, FP.law_ground_angle_rad:FP.law_ground_angle_rad + 4] = 0.3
+    prof[:, FP.law_ground_kp:FP.law_ground_kp + 4] = 2.0
+    prof[:, FP.law_ground_kd_s:FP.law_ground_kd_s + 4] = 0.0
+    qvel, xmat = _pitched_state(0.1, 1.0, 1.0)
+    ss[SS.rear_start] = 10
+    for k in (40, 41, 42):                                          # no landing yet
+        apply_flight_law(k, prof, qvel, xmat, 0, sc, ss, DT)
+        assert prof[k, FP.law_on] == APPLIED
+        assert prof[k, FP.hip_angle_rad] == pytest.approx(0.1 + 0.1 + 0.1), k
+    # and the wheels still follow the body's speed (1 m/s * 10 /m), not the roll-on ramp
+    np.testing.assert_allclose(prof[41:43, FP.wheel_speed_rad_s], 10.0)
