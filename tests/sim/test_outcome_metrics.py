@@ -136,3 +136,41 @@ def test_a_wheel_pressed_on_the_near_face_is_off_face_contact():
     assert M.wheel_off_face_contact_s(_trace(x, low), ROBOT, BOX) == pytest.approx(n * DT)
     low[:, 2:] = 0.0                                        # rear on the floor: every wheel on a face
     assert M.wheel_off_face_contact_s(_trace(x, low), ROBOT, BOX) == 0.0
+
+
+STAIRS = stairs_scene(3, 0.15, 0.5, 2.0)   # steps at x 2.0, 2.5, 3.0 (tops 0.15, 0.30, 0.45)
+
+
+def test_all_four_wheels_on_the_first_stair_have_cleared_the_obstacle():
+    """Issue 24: obstacle_cleared reads the first step ahead (its near face and its top), not the last
+    one: a run ending with every wheel on stair 1 (tops 0.15 m; the last stair is at 0.45 m) got past the
+    first edge. Rear wheels still on the floor have not."""
+    on_stair_1 = _trace([[2.45, 2.45, 2.1, 2.1]], [[0.15] * 4])
+    assert M.obstacle_cleared(on_stair_1, ROBOT, STAIRS, failed=False) is True
+    assert M.obstacle_cleared(on_stair_1, ROBOT, STAIRS, failed=True) is False
+    assert M.landed_on_step(on_stair_1, ROBOT, STAIRS) is False          # the target is the top stair
+    rear_on_floor = _trace([[2.3, 2.3, 1.95, 1.95]], [[0.15, 0.15, 0.0, 0.0]])
+    assert M.obstacle_cleared(rear_on_floor, ROBOT, STAIRS, failed=False) is False
+
+
+def test_a_jump_from_the_floor_straight_onto_a_higher_stair_climbs_every_step_below_it():
+    """Issue 24: a step counts when all four wheels stood on a face at least as high as its top (not
+    exactly at it): floor straight onto stair 2 is 2 steps climbed, straight onto stair 3 is 3."""
+    floor = ([1.5, 1.5, 1.2, 1.2], [0.0] * 4)
+    stair_2 = ([2.95, 2.95, 2.6, 2.6], [0.30] * 4)
+    stair_3 = ([3.5, 3.5, 3.1, 3.1], [0.45] * 4)
+    assert M.steps_climbed(_trace([floor[0], stair_2[0]], [floor[1], stair_2[1]]), ROBOT, STAIRS) == 2
+    assert M.steps_climbed(_trace([floor[0], stair_3[0]], [floor[1], stair_3[1]]), ROBOT, STAIRS) == 3
+    assert M.steps_climbed(_trace([floor[0]], [floor[1]]), ROBOT, STAIRS) == 0
+
+
+def test_a_body_upside_down_on_the_top_has_not_landed():
+    """Issue 24: upright reads the body's z axis with its sign (up_z = cos of the tilt): upside down
+    (up_z = -1) is a tilt of 180 deg, not upright, though every wheel's low point is at the face height."""
+    upside_down = _trace([ON_TOP_X], [[0.15] * 4], up_z=-1.0)
+    assert M.upright(upside_down) is False
+    assert M.landed_on_step(upside_down, ROBOT, BOX) is False
+    assert M.outcome_metrics(upside_down, ROBOT, BOX, False, None)["upright_at_end"] is False
+    tilted_29 = _trace([ON_TOP_X], [[0.15] * 4], up_z=math.cos(math.radians(29.0)))
+    tilted_151 = _trace([ON_TOP_X], [[0.15] * 4], up_z=math.cos(math.radians(151.0)))
+    assert M.upright(tilted_29) is True and M.upright(tilted_151) is False
