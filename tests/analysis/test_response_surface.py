@@ -155,3 +155,37 @@ def test_linear_coefficients_are_slopes_at_the_data_mean_as_in_jmp():
     np.testing.assert_allclose(res.coef[1:4], slopes, rtol=1e-8)
     df = res.to_df().set_index("term")
     assert df.loc["a*c", "coef"] == pytest.approx(3.0) and df.loc["b^2", "coef"] == pytest.approx(-0.001)
+
+
+def test_parameter_t_ranking_takes_the_largest_absolute_t_of_the_terms_with_the_parameter():
+    """Issue 24: y = 0.5 a - 8 b^2 (+ noise) on [-1, 1]^8: b acts mostly through its square, whose t is
+    large and negative (the linear term, the slope at the sample mean, is smaller), so b's largest |t| is
+    its square's (hundreds); ranked by signed t it would be an interaction's (~1). a has its linear term.
+    Every row is checked against the fit's own t column."""
+    rng = np.random.default_rng(4)
+    X = rng.uniform(-1.0, 1.0, size=(120, len(NAMES)))
+    y = 0.5 * X[:, 0] - 8.0 * X[:, 1] ** 2 + rng.normal(0.0, 0.05, len(X))
+    res = fit_response_surface(X, y, NAMES)
+    ranking = res.parameter_t_ranking().set_index("parameter")
+    a, b = NAMES[0], NAMES[1]
+    df = res.to_df()
+    assert ranking.loc[b, "max_t_term"] == f"{b}^2"
+    assert ranking.loc[b, "max_abs_t"] == pytest.approx(-float(df.loc[df["term"] == f"{b}^2", "t"].iloc[0]))
+    assert ranking.loc[b, "max_abs_t"] > 100 and abs(ranking.loc[b, "t_linear"]) < ranking.loc[b, "max_abs_t"]
+    assert ranking.loc[a, "max_t_term"] == a and ranking.loc[a, "max_abs_t"] > 20
+    assert list(ranking["t_rank"].loc[[b, a]]) == [1, 2]
+    for name in NAMES:
+        involved = [i for i, term in enumerate(res.terms) if name in term.factors]
+        assert ranking.loc[name, "max_abs_t"] == pytest.approx(np.abs(res.t[involved]).max())
+        assert ranking.loc[name, "t_linear"] == pytest.approx(res.t[res.terms.index(next(
+            t for t in res.terms if t.factors == (name,)))])
+
+
+@pytest.mark.parametrize("n, method", [(57, "leave-one-out"), (58, "5-fold")])
+def test_k_fold_only_when_its_largest_test_fold_leaves_enough_training_rows(n, method):
+    """Issue 24: 5 folds of 57 rows are 12, 12, 11, 11, 11, so the training set beside a 12-row fold has
+    45 rows for 45 terms, one short of terms + 1: leave-one-out. At 58 (12, 12, 12, 11, 11) every training
+    set has 46 rows: 5-fold. The choice reads the largest fold, not the smallest."""
+    X, y, _ = synthetic_quadratic(n, noise=0.05, seed=8)
+    res = fit_response_surface(X, y, NAMES, folds=5)
+    assert res.cv_method == method

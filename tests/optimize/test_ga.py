@@ -110,6 +110,21 @@ def test_fewer_than_two_survivors_refill_uniformly():
     assert len(ga.ask()) == 9
 
 
+def test_exactly_two_survivors_breed():
+    """Issue 24: two survivors are enough to breed (the <2 rule refills only below two). With a huge k
+    every child is the mean of its two parents, so all eight children are the midpoint of the two; a
+    uniform refill would put them anywhere in the bounds."""
+    space = default_space()
+    ga = _ga(population=10, k=1e12)
+    first = ga.ask()
+    ga.tell(first, [0.0, 0.05] + [0.0] * 7 + [0.02])      # exactly two non-zero heights
+    second = ga.ask()
+    assert len(second) == 8
+    midpoint = 0.5 * (space.vector(first[1]) + space.vector(first[9]))
+    np.testing.assert_allclose(np.array([space.vector(p) for p in second]), np.tile(midpoint, (8, 1)),
+                               rtol=1e-9)
+
+
 def test_children_not_clipped_by_default_clipped_on_request():
     space = default_space()
     outside = {"default": 0, "clip": 0}
