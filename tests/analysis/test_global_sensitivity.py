@@ -59,3 +59,46 @@ def test_sensitivity_table_sets_sobol_beside_t_ranking():
     assert list(table["t_rank"]) == [2, 1, 3]
     empty = sensitivity_table(pd.DataFrame(), sob)
     assert empty["max_abs_t"].isna().all()
+
+
+def test_confidence_columns_are_reproducible_for_seed_zero():
+    """Issue 24: SALib 1.6 seeds its bootstrap only ``if seed:``; pawjump hands it seed + 1, so two runs
+    with the default seed 0 give identical ``*_conf`` columns (they were 0.073, 0.080, 0.077 on three
+    runs), and another seed gives other ones."""
+    from pawjump.analysis.global_sensitivity import bootstrap_seed
+
+    first = sobol_indices(ishigami, ("x1", "x2", "x3"), BOUNDS, n=256, seed=0).to_df()
+    second = sobol_indices(ishigami, ("x1", "x2", "x3"), BOUNDS, n=256, seed=0).to_df()
+    pd.testing.assert_frame_equal(first, second, check_exact=True)
+    other = sobol_indices(ishigami, ("x1", "x2", "x3"), BOUNDS, n=256, seed=1).to_df()
+    assert not np.array_equal(first["S1_conf"], other["S1_conf"])
+    assert [bootstrap_seed(s) for s in (0, 1, 41)] == [1, 2, 42]
+    with pytest.raises(AnalysisError, match="seed: must be a non-negative integer"):
+        sobol_indices(ishigami, ("x1", "x2", "x3"), BOUNDS, n=64, seed=-1)
+
+
+def test_confidence_half_widths_match_a_bootstrap_of_the_saltelli_estimators():
+    """The ``*_conf`` columns are 1.96 standard deviations of each index's estimator over bootstrap
+    resamples of the N base rows, rebuilt here from the estimators of Saltelli et al. (2010):
+    S1 = mean(B (AB_j - A)) / V, ST = mean((A - AB_j)^2) / (2 V), on the output standardized by SALib,
+    with 4000 resamples. SALib uses 100, so its half-widths scatter by 1 / sqrt(2 * 99) = 7 % (one standard
+    deviation) about these: 25 % is more than 3 of them. x3 separates the two columns (S1 = 0, ST = 0.24:
+    half-widths 0.086 and 0.039)."""
+    from SALib.sample import sobol as sobol_sample
+
+    names = ("x1", "x2", "x3")
+    res = sobol_indices(ishigami, names, BOUNDS, n=512, seed=0)
+    problem = {"num_vars": 3, "names": list(names), "bounds": BOUNDS.tolist()}
+    y = ishigami(sobol_sample.sample(problem, 512, calc_second_order=False, seed=0))
+    y = (y - y.mean()) / y.std()
+    step = len(names) + 2                      # rows A, AB_1 .. AB_p, B per base point
+    a, b = y[0::step], y[step - 1::step]
+    rows = np.random.default_rng(123).integers(len(a), size=(len(a), 4000))
+    ar, br = a[rows], b[rows]
+    var = np.var(np.r_[ar, br], axis=0)
+    for j in range(len(names)):
+        abr = y[j + 1::step][rows]
+        s1 = np.mean(br * (abr - ar), axis=0) / var
+        st = 0.5 * np.mean((ar - abr) ** 2, axis=0) / var
+        assert res.S1_conf[j] == pytest.approx(1.959964 * s1.std(ddof=1), rel=0.25), names[j]
+        assert res.ST_conf[j] == pytest.approx(1.959964 * st.std(ddof=1), rel=0.25), names[j]

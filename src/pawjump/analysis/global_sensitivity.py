@@ -40,12 +40,15 @@ def sobol_indices(
     """Sobol indices of ``func`` (maps (m, p) -> (m,)) with inputs uniform on ``bounds`` (p, 2).
 
     Evaluates ``func`` on n * (p + 2) points; ``n`` should be a power of two (Sobol sequence balance).
+    ``seed`` seeds the Sobol sample and, as `bootstrap_seed` (seed + 1), the bootstrap of the ``*_conf``
+    half-widths, so the same seed gives the same result, confidence columns included, for seed 0 too.
     """
     from SALib.analyze import sobol as sobol_analyze
     from SALib.sample import sobol as sobol_sample
 
     names = tuple(names)
     bounds = _check_bounds(bounds, names)
+    boot_seed = bootstrap_seed(seed)
     if n < 16 or n & (n - 1):
         raise AnalysisError(f"n: Sobol base sample must be a power of two >= 16, got {n}")
     problem = {"num_vars": len(names), "names": list(names), "bounds": bounds.tolist()}
@@ -55,9 +58,18 @@ def sobol_indices(
         raise AnalysisError(f"func: must return {len(X)} finite values, got shape {Y.shape}")
     if np.ptp(Y) == 0.0:
         raise AnalysisError("func: constant over the bounds, Sobol indices are undefined")
-    res = sobol_analyze.analyze(problem, Y, calc_second_order=False, seed=seed)
+    res = sobol_analyze.analyze(problem, Y, calc_second_order=False, seed=boot_seed)
     return SobolResult(names=names, bounds=bounds, S1=np.asarray(res["S1"]), S1_conf=np.asarray(res["S1_conf"]),
                        ST=np.asarray(res["ST"]), ST_conf=np.asarray(res["ST_conf"]), n=n)
+
+
+def bootstrap_seed(seed: int) -> int:
+    """The seed handed to SALib's analysis for its confidence bootstrap: ``seed + 1``, never zero for a
+    valid (non-negative) seed. SALib 1.6 seeds its bootstrap only ``if seed:``, so a seed of 0 would
+    leave the ``*_conf`` columns to an unseeded generator (0.073, 0.080, 0.077 on three runs, issue 24)."""
+    if isinstance(seed, bool) or int(seed) != seed or seed < 0:
+        raise AnalysisError(f"seed: must be a non-negative integer, got {seed!r}")
+    return int(seed) + 1
 
 
 def data_bounds(X: np.ndarray) -> np.ndarray:
