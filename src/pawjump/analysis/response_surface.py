@@ -8,6 +8,7 @@ coefficient the slope at the data mean and keeps the columns far less collinear.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from typing import Sequence
 
@@ -221,3 +222,16 @@ def _check_xy(X, y, names) -> tuple[np.ndarray, np.ndarray, tuple[str, ...]]:
     if not (np.all(np.isfinite(X)) and np.all(np.isfinite(y))):
         raise AnalysisError("X, y: must be finite (drop failed trials first)")
     return X, y, names
+
+
+MIN_CV_R2 = 0.3   # under this cross-validated R^2 the surface predicts too little for its t ratios to mean much
+
+
+def fit_warnings(res: ResponseSurfaceResult) -> list[str]:
+    """Warnings to print above a response surface's coefficient table: its cross-validated R^2 under
+    MIN_CV_R2 (or not finite), where the |t| > 2 terms describe noise as readily as the response."""
+    if not math.isfinite(res.r2_cv) or res.r2_cv < MIN_CV_R2:
+        return [f"the cross-validated R^2 is {res.r2_cv:.3f} ({res.cv_method}, n = {res.n}), under {MIN_CV_R2}: the "
+                "quadratic surface predicts new trials poorly, so its t ratios and |t| > 2 terms are not "
+                "evidence of what matters; run more trials (or a narrower space), or compare `analyze surrogate`"]
+    return []

@@ -9,7 +9,7 @@ from __future__ import annotations
 
 from collections import Counter
 from dataclasses import dataclass, field
-from typing import Sequence
+from typing import Any, Callable, Sequence
 
 import numpy as np
 
@@ -56,12 +56,37 @@ class RobustnessResult:
 
 def robustness(params: JumpParams, robot: RobotSpec, *, fields: Sequence[str], samples: int = 30,
                perturb: float = 0.01, seed: int = 0, scenario: Scenario | None = None,
-               workers: int | None = None, battery_range_v: tuple[float, float] = BATTERY_RANGE_V) -> RobustnessResult:
-    """Run ``params`` on ``samples`` perturbed copies of ``robot`` and collect the two heights."""
+               workers: int | None = None, battery_range_v: tuple[float, float] = BATTERY_RANGE_V,
+               run: Callable[[RobotSpec, float], Any] | None = None) -> RobustnessResult:
+    """Run ``params`` on ``samples`` perturbed copies of ``robot`` and collect the two heights.
+
+    ``run(robot, battery_v)``, when given, replaces the thesis jump: it returns the `BehaviourRun` to
+    simulate under each condition (a behaviour preset in its scene: `pawjump.runs.scene.preset_run`)."""
     conditions = perturbed_conditions(robot, samples, perturb, seed, fields=fields, battery_range_v=battery_range_v)
-    results = simulate_conditions(params, conditions, scenario=scenario, workers=workers)
+    if run is None:
+        results = simulate_conditions(params, conditions, scenario=scenario, workers=workers)
+    else:
+        results = _simulate_runs(run, conditions, workers)
     values = {m: [None if r.failed else r.metrics.get(m) for r in results] for m in METRICS}
     reasons = Counter(r.failure_reason for r in results if r.failed)
     return RobustnessResult(samples=samples, seed=seed, perturb=perturb, fields=tuple(fields),
                             battery_range_v=tuple(battery_range_v), values=values, battery_v=[v for _, v in conditions],
                             failures=sum(reasons.values()), failure_reasons=dict(reasons))
+
+
+def _simulate_runs(run: Callable[[RobotSpec, float], Any], conditions: Sequence[tuple[RobotSpec, float]],
+                   workers: int | None) -> list:
+    """``run(robot, battery_v)`` simulated under each condition, in order, on ``workers`` threads."""
+    import os
+    from concurrent.futures import ThreadPoolExecutor
+
+    from pawjump.runs.scene import simulate_run
+
+    def one(condition):
+        return simulate_run(run(*condition), keep_trace=False)
+
+    workers = (os.cpu_count() or 1) if workers is None else workers
+    if workers <= 1 or len(conditions) <= 1:
+        return [one(c) for c in conditions]
+    with ThreadPoolExecutor(max_workers=min(workers, len(conditions))) as pool:
+        return list(pool.map(one, conditions))

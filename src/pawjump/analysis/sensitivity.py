@@ -17,7 +17,8 @@ import pandas as pd
 
 from pawjump.analysis.errors import AnalysisError
 from pawjump.analysis.failure_modes import FailureCriteria, classify_failure, criteria_from_reference
-from pawjump.parameters import PARAMETERS_BY_NAME, JumpParams, ParameterError, preset
+from pawjump.behaviours.presets import BehaviourPreset, jump_preset
+from pawjump.parameters import PARAMETERS_BY_NAME, JumpParams, ParameterError
 from pawjump.robot.spec import RobotSpec, load_robot
 from pawjump.runs.jump import JumpResult, simulate_many
 
@@ -31,11 +32,54 @@ def simulate_with_traces(param_sets: Sequence[JumpParams], *, robot: RobotSpec, 
 
 
 def resolve_base(base: str | JumpParams | Mapping[str, float]) -> JumpParams:
+    """The eight jump parameters of ``base``: a JumpParams, a mapping of them, or the name of any preset
+    (`pawjump.PRESETS`: a behaviour preset's are its jump preset with its own overrides)."""
     if isinstance(base, JumpParams):
         return base
     if isinstance(base, str):
-        return preset(base)
+        return jump_preset(base)
     return JumpParams.from_mapping(base)
+
+
+def preset_evaluator(preset: BehaviourPreset | str, base: JumpParams | None = None, *,
+                     workers: int | None = None) -> Evaluate:
+    """An evaluator that runs each parameter set as behaviour preset ``preset`` in its scene
+    (`pawjump.runs.scene.preset_run`), on ``workers`` threads, traces kept: the one-at-a-time study of a
+    behaviour preset. ``base`` (default: the preset's own eight jump parameters) is timed to the preset's
+    step as the preset is; every other set keeps the base's timing (its rolling before the jump, its
+    approach), as it keeps the base's other parameters, so a variation that jumps early or late meets the
+    step early or late instead of being timed again. (Approach-timed stairs are timed again per set: their
+    run is assembled from the approach of each step.)"""
+    import os
+    from concurrent.futures import ThreadPoolExecutor
+
+    from pawjump.behaviours.presets import behaviour_preset
+    from pawjump.runs.scene import behaviour_run, preset_run, simulate_run
+
+    preset = behaviour_preset(preset) if isinstance(preset, str) else preset
+    base = jump_preset(preset.name) if base is None else base
+
+    def evaluate(param_sets: Sequence[JumpParams], *, robot: RobotSpec, scenario: Any = None) -> list[JumpResult]:
+        timed = preset_run(preset, values=base.as_dict(), robot=robot, scenario=scenario)
+        retime = timed.scene.kind == "stairs" and preset.timing == "approach" or preset.behaviour == "stairs-jump"
+
+        def one(p: JumpParams) -> JumpResult:
+            if p == base:
+                return simulate_run(timed)
+            if retime:
+                return simulate_run(preset_run(preset, values=p.as_dict(), robot=robot, scenario=scenario))
+            s = timed.setting
+            return simulate_run(behaviour_run(
+                timed.behaviour.name, dict(s.values), jump=p, robot=timed.robot, scene=timed.scene,
+                scenario=timed.scenario, start_speed_m_s=s.start_speed_m_s, allow_body_contact=timed.allow_body_contact,
+                timing=s.timing, duration_s=preset.duration_s, approach_s=timed.approach_s))
+
+        n = min((os.cpu_count() or 1) if workers is None else workers, len(param_sets))
+        if n <= 1:
+            return [one(p) for p in param_sets]
+        with ThreadPoolExecutor(max_workers=n) as pool:
+            return list(pool.map(one, param_sets))
+    return evaluate
 
 
 def is_failed(result: Any) -> bool:

@@ -14,7 +14,8 @@ from __future__ import annotations
 from dataclasses import dataclass, field, replace
 from typing import Mapping
 
-from pawjump.parameters import ParameterError
+from pawjump.parameters import PARAMETER_NAMES, JumpParams, ParameterError
+from pawjump.parameters import PRESETS as JUMP_PRESETS
 
 
 @dataclass(frozen=True)
@@ -210,8 +211,129 @@ def preset_scene(preset: BehaviourPreset, overrides: Mapping[str, float]) -> tup
 
 
 def behaviour_preset(name: str) -> BehaviourPreset:
-    """The preset ``name``; ParameterError listing the behaviour presets for any other name."""
+    """The behaviour preset ``name``; ParameterError listing every preset (`unknown_preset`) for any other
+    name, and saying so where ``name`` is a jump-parameter preset."""
     try:
         return BEHAVIOUR_PRESETS[name]
     except KeyError:
-        raise ParameterError(f"preset: unknown {name!r}; behaviour presets: {', '.join(BEHAVIOUR_PRESETS)}") from None
+        if name in JUMP_PRESETS:
+            raise ParameterError(f"preset: {name!r} is a jump-parameter preset, not a behaviour preset; "
+                                 f"behaviour presets: {', '.join(BEHAVIOUR_PRESETS)}") from None
+        raise unknown_preset(name) from None
+
+
+# ------------------------------------------------------------------------------- the one preset namespace
+
+# What the thesis's jump-parameter presets (`pawjump.parameters.PRESETS`) carry: the robot and scene they
+# are run on by default (any robot and scene may use them) and what they do there (docs/calibration.md).
+JUMP_PRESET_CLAIMS: dict[str, str] = {
+    "manual": "Table 5.3's hand-tuned jump on open ground; on the bundled PAW it does not take off (0 mm; "
+              "thesis 93 mm): try physical-wide, or --robot paw-light-drive",
+    "optimized": "Table 5.5's optimized jump on open ground; on the bundled PAW it does not take off (0 mm; "
+                 "thesis 166 mm): try physical-wide, or --robot paw-light-drive",
+    "optimized-deg": "Table 5.5 with delta_r1 read as 53.6 degrees, on open ground",
+    "physical-wide": "the bundled PAW's best jump with timing outside Table 5.4's bounds, on open ground: "
+                     "it takes off and crosses about 66 mm",
+}
+
+
+@dataclass(frozen=True)
+class Preset:
+    """One entry of the preset namespace (`PRESETS`): a ``kind`` "jump" preset (the eight parameters
+    ``params``) or "behaviour" preset (``behaviour``), each with the robot and scene it runs on by
+    default and what it does there (``claim``). ``params`` is the eight jump parameters it runs: for a
+    behaviour preset its ``jump`` preset with its own overrides of them."""
+
+    name: str
+    kind: str
+    robot: str
+    scene_kind: str
+    scene_args: Mapping[str, float]
+    claim: str
+    params: JumpParams
+    behaviour: BehaviourPreset | None = None
+
+    @property
+    def command(self) -> str:
+        return f"pawjump simulate --preset {self.name} --json"
+
+
+def _jump_values(p: BehaviourPreset) -> JumpParams:
+    return JUMP_PRESETS[p.jump].replace(**{k: v for k, v in p.values.items() if k in PARAMETER_NAMES})
+
+
+def _entries() -> dict[str, Preset]:
+    out = {name: Preset(name, "jump", "paw", "open", {}, JUMP_PRESET_CLAIMS.get(name, ""), params)
+           for name, params in JUMP_PRESETS.items()}
+    out.update({name: Preset(name, "behaviour", p.robot, p.scene_kind, dict(p.scene_args), p.claim,
+                             _jump_values(p), p) for name, p in BEHAVIOUR_PRESETS.items()})
+    return out
+
+
+def unknown_preset(name: str) -> ParameterError:
+    """The error for a name that is no preset: it lists them all, jump-parameter and behaviour presets."""
+    return ParameterError(f"preset: unknown {name!r}; jump presets: {', '.join(JUMP_PRESETS)}; "
+                          f"behaviour presets (with their robot and scene): {', '.join(BEHAVIOUR_PRESETS)}")
+
+
+class PresetNamespace(Mapping):
+    """Every preset under one name: ``PRESETS["manual"]`` is the `JumpParams` of a jump-parameter preset
+    (so ``pawjump.simulate(PRESETS["manual"])`` runs it), ``PRESETS["paw-step70"]`` the `BehaviourPreset`
+    (run it with `pawjump.runs.scene.preset_run`); ``PRESETS.entry(name)`` is the `Preset` record of
+    either, with its robot, scene and claim. ``PRESETS.jump`` and ``PRESETS.behaviours`` are the two
+    tables. An unknown name raises a KeyError (and `entry` a ParameterError) that lists every preset."""
+
+    def __init__(self) -> None:
+        self._entries = _entries()
+        self.jump: Mapping[str, JumpParams] = JUMP_PRESETS
+        self.behaviours: Mapping[str, BehaviourPreset] = BEHAVIOUR_PRESETS
+
+    def __getitem__(self, name: str) -> JumpParams | BehaviourPreset:
+        if name in JUMP_PRESETS:
+            return JUMP_PRESETS[name]
+        if name in BEHAVIOUR_PRESETS:
+            return BEHAVIOUR_PRESETS[name]
+        raise KeyError(str(unknown_preset(name)))
+
+    def __iter__(self):
+        return iter(self._entries)
+
+    def __len__(self) -> int:
+        return len(self._entries)
+
+    def __repr__(self) -> str:
+        return f"PresetNamespace({', '.join(self._entries)})"
+
+    def entry(self, name: str) -> Preset:
+        try:
+            return self._entries[name]
+        except KeyError:
+            raise unknown_preset(name) from None
+
+    def jump_params(self, name: str) -> JumpParams:
+        """The eight jump parameters preset ``name`` runs (a behaviour preset's with its overrides)."""
+        return self.entry(name).params
+
+    def is_behaviour(self, name: str) -> bool:
+        return name in BEHAVIOUR_PRESETS
+
+
+PRESETS = PresetNamespace()
+PRESET_NAMES: tuple[str, ...] = tuple(PRESETS)
+
+
+def preset_entry(name: str) -> Preset:
+    """The `Preset` record of any preset ``name``; ParameterError listing every preset for another name."""
+    return PRESETS.entry(name)
+
+
+def jump_preset(name: str) -> JumpParams:
+    """The eight jump parameters of any preset ``name`` (a behaviour preset's: its jump preset with its
+    own overrides); ParameterError listing every preset for another name."""
+    return PRESETS.jump_params(name)
+
+
+def presets_help() -> str:
+    """The help text of every ``--preset`` option: both kinds of preset, by name."""
+    return (f"Preset: a jump-parameter preset ({', '.join(JUMP_PRESETS)}) or a behaviour preset with its robot "
+            f"and scene ({', '.join(BEHAVIOUR_PRESETS)}; docs/capability.md).")

@@ -7,7 +7,7 @@ from typing import Any, Mapping
 
 from pawjump.optimize.base import Optimizer, StopRules, check_population
 from pawjump.optimize.space import OptimizeError, SearchSpace
-from pawjump.parameters import PRESETS
+from pawjump.behaviours.presets import PRESETS
 
 OPTIMIZER_NAMES: tuple[str, ...] = ("ga", "cmaes", "tpe", "gp", "optuna-gp", "cmaes-ipop", "auto", "lq-cmaes")
 
@@ -20,7 +20,8 @@ def check_optimizer_name(name: str) -> str:
 
 def start_preset(name: str | None, space: SearchSpace,
                  overrides: Mapping[str, float] | None = None) -> dict[str, float] | None:
-    """The seed individual: a preset of the registry ('manual', Table 5.3, the default) or None ('none').
+    """The seed individual: any preset's eight jump parameters ('manual', Table 5.3, the default; a behaviour
+    preset's are its jump preset with its own overrides) or None ('none').
 
     Extra (design) variables of the space, absent from the presets, take ``overrides`` (e.g. the base
     robot's d, l, k, m) or else start at the middle of their bounds.
@@ -28,8 +29,10 @@ def start_preset(name: str | None, space: SearchSpace,
     if name is None or name == "none":
         return None
     if name not in PRESETS:
-        raise OptimizeError(f"start: unknown preset {name!r}; allowed: {', '.join([*PRESETS, 'none'])}")
-    values = PRESETS[name].as_dict()
+        raise OptimizeError(f"start: unknown preset {name!r}; allowed: none, jump presets: "
+                            f"{', '.join(PRESETS.jump)}; behaviour presets (their eight jump parameters): "
+                            f"{', '.join(PRESETS.behaviours)}")
+    values = PRESETS.jump_params(name).as_dict()   # a behaviour preset: its jump preset with its own overrides
     start = {n: values[n] for n in space.names if n in values}
     for v in space.variables:
         if v.name not in values:

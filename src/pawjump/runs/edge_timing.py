@@ -42,7 +42,9 @@ def solve_rolling_s(crossing_x_at: Callable[[float], float | None], edge_x_m: fl
         x = crossing_x_at(rolling_s)
         if x is None:
             raise TimingError(f"cannot time this jump to an obstacle: rolling {rolling_s:.3f} s before it, "
-                              "on open ground it makes no crossing point (no takeoff, or the wheel paths never cross)")
+                              "on open ground it makes no crossing point (no takeoff, or the wheel paths never cross); "
+                              "time a jump that takes off on this robot: on the bundled PAW --preset physical-wide "
+                              "(or the behaviour preset paw-step70 for a 70 mm box), or --robot paw-light-drive")
         return x - edge_x_m
 
     lo, f_lo = 0.0, f(0.0)

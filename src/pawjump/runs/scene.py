@@ -16,7 +16,7 @@ from typing import Mapping
 import numpy as np
 
 from pawjump.metrics import jump as M
-from pawjump.behaviours.presets import BehaviourPreset, preset_scene
+from pawjump.behaviours.presets import BehaviourPreset, preset_entry, preset_scene
 from pawjump.behaviours.profiles import JumpTiming, concat_profiles, slow_down_profile, with_approach
 from pawjump.runs.edge_timing import MAX_ROLLING_S, solve_rolling_s
 from pawjump.plant.control import Profile
@@ -358,7 +358,7 @@ def second_jump_run(run: BehaviourRun, duration_s: float | None = None) -> Behav
                          second=second)
 
 
-def preset_run(preset: BehaviourPreset, *, values: Mapping[str, float] | None = None,
+def preset_run(preset: BehaviourPreset | str, *, values: Mapping[str, float] | None = None,
                robot: RobotSpec | str | None = None, scenario: Scenario | None = None,
                duration_s: float | None = None, start_speed_m_s: float | None = None,
                scene_overrides: Mapping[str, float] | None = None, timing_mode: str | None = None) -> BehaviourRun:
@@ -366,7 +366,13 @@ def preset_run(preset: BehaviourPreset, *, values: Mapping[str, float] | None = 
     ``values`` override the preset's, ``robot`` (default: the preset's), ``start_speed_m_s`` (m/s),
     ``duration_s`` and ``timing_mode`` (default: the preset's) replace its own, and ``scene_overrides``
     (`behaviour_presets.preset_scene`) its scene's values: the preset's behaviour run elsewhere (its
-    claim is about its own scene)."""
+    claim is about its own scene). ``preset`` is a `BehaviourPreset` or the name of any preset
+    (`pawjump.PRESETS`): a jump-parameter preset's name runs the thesis jump ("jump") with it, on
+    the bundled PAW in open ground unless ``robot`` and ``scene_overrides`` say otherwise."""
+    if isinstance(preset, str):
+        entry = preset_entry(preset)
+        preset = entry.behaviour or BehaviourPreset(entry.name, "jump", entry.robot, entry.scene_kind,
+                                                    entry.scene_args, entry.claim, jump=entry.name)
     kind, args = preset_scene(preset, scene_overrides or {})
     scene = SCENES[kind](**args)
     return timed_run(preset.behaviour, {**preset.values, **(values or {})}, scene, jump=PRESETS[preset.jump],
