@@ -111,16 +111,24 @@ def rsm(storage: StorageOpt, study: StudyOpt, params: ParamsOpt = None, folds: F
 
     from pawjump.analysis.data import response_column
 
+    from pawjump.analysis.response_surface import fit_warnings
+
     data, res = study_response_surface(storage, study, _names(params), folds=folds, seed=seed,
                                        response=response_column(objective))
+    warnings = fit_warnings(res)
     written = [save_figure(figures.actual_vs_predicted(res), plot / "rsm_actual_vs_predicted.png")] if plot else []
     if json_out:
-        _print_json({"response": data.response, **res.to_json_dict()})
+        _print_json({"response": data.response, **res.to_json_dict(), "warnings": warnings})
+        for w in warnings:
+            typer.echo(f"warning: {w}", err=True)
         print_written(written, as_json=True)
         return
     typer.echo(f"{data.response}: n = {res.n}  R² = {res.r2:.3f}  adjusted R² = {res.r2_adj:.3f}  "
                f"CV R² ({res.cv_method}) = {res.r2_cv:.3f}")
-    _table("terms with |t| > 2 (Table 6.1)", res.significant(), ["label", "coef", "std_err", "t", "p"])
+    for w in warnings:
+        typer.echo(f"warning: {w}")
+    _table("terms with |t| > 2 (Table 6.1)" + (" (under the warning above)" if warnings else ""), res.significant(),
+           ["label", "coef", "std_err", "t", "p"])
     print_written(written, as_json=False)
 
 
@@ -150,21 +158,35 @@ def surrogate(storage: StorageOpt, study: StudyOpt, params: ParamsOpt = None, fo
 
 
 def sensitivity(vary: VaryOpt = None,
-                base: Annotated[str, typer.Option(help="base preset: manual, optimized, optimized-deg")] = "optimized",
+                preset: Annotated[Optional[str], typer.Option(
+                    "--preset", help="the base: any preset (pawjump.PRESETS; a behaviour preset runs in its scene "
+                                     "on its robot) [default: optimized]")] = None,
+                base: Annotated[Optional[str], typer.Option("--base", help="the same as --preset (its older name)")] = None,
+                robot: Annotated[Optional[str], typer.Option(
+                    "--robot", help="robot: paw, paw-light-drive, wlq-light or a TOML file [default: the preset's, "
+                                    "else paw]")] = None,
                 json_out: JsonOpt = False, plot: PlotOpt = None) -> None:
     """One-at-a-time sensitivity on the co-simulation (thesis section 6.2.2, Table 6.2)."""
     _preflight().output_dir(plot, "--plot")
     from pawjump.analysis import figures
+    from pawjump.analysis.sensitivity import one_at_a_time, preset_evaluator, simulate_with_traces
+    from pawjump.behaviours.presets import preset_entry
+    from pawjump.robot.spec import load_robot
     from pawjump.viz.captions import save_figure
-    from pawjump.analysis.sensitivity import one_at_a_time
 
-    res = one_at_a_time(parse_vary(vary or []), base=base)
+    if preset is not None and base is not None and preset != base:
+        raise ValueError(f"--preset {preset} and --base {base}: give one (--base is --preset's older name)")
+    name = preset or base or "optimized"
+    entry = preset_entry(name)
+    spec = load_robot(robot or (entry.robot if entry.kind == "behaviour" else None))
+    evaluate = preset_evaluator(entry.behaviour, entry.params) if entry.kind == "behaviour" else simulate_with_traces
+    res = one_at_a_time(parse_vary(vary or []), base=entry.params, robot=spec, evaluate=evaluate)
     written = [save_figure(figures.one_at_a_time(res), plot / "one_at_a_time.png")] if plot else []
     if json_out:
-        _print_json(res.to_json_dict())
+        _print_json({**res.to_json_dict(), "preset": name, "robot": spec.name})
         print_written(written, as_json=True)
         return
-    typer.echo(f"base {base}: {res.base_height_m * 1000:.1f} mm")
+    typer.echo(f"base {name} on {spec.name}: {res.base_height_m * 1000:.1f} mm")
     df = res.to_df()
     df["height_mm"] = df["jump_height_m"] * 1000
     df["failure_mode"] = df["failure_mode"].fillna("").astype(str)

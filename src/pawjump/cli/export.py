@@ -8,7 +8,8 @@ from typing import Optional
 
 import typer
 
-from pawjump.parameters import PRESETS, ParameterError
+from pawjump.behaviours.presets import presets_help
+from pawjump.parameters import ParameterError
 from pawjump.robot.spec import RobotSpecError
 
 
@@ -45,26 +46,30 @@ def export_mjcf_command(
 
 
 def view_command(
-    preset_name: str = typer.Option("optimized", "--preset", help=f"Parameter preset: {', '.join(PRESETS)}."),
+    preset_name: str = typer.Option("optimized", "--preset", help=presets_help()),
     set_: Optional[list[str]] = typer.Option(None, "--set", help="Override a parameter, NAME=VALUE (SI, radians)."),
     standup: bool = typer.Option(False, "--standup", help="Replay the stand-up (thesis section 2.6) instead of the jump."),
     robot: Optional[Path] = typer.Option(None, "--robot", help="Robot description TOML (default: bundled PAW)."),
     fps: float = typer.Option(60.0, "--fps", help="Frames per second of simulated time shown."),
 ) -> None:
     """Replay a simulated jump (or the stand-up) in MuJoCo's viewer, in real time; close the window to quit."""
-    from pawjump.cli.sim import parse_assignments
-    from pawjump.parameters import preset
-    from pawjump.runs.replay import jump_replay, standup_replay
+    from pawjump.behaviours.presets import preset_entry
+    from pawjump.cli.sim import behaviour_preset_run, parse_assignments
+    from pawjump.runs.replay import behaviour_replay, jump_replay, standup_replay
     from pawjump.robot.spec import load_robot
     from pawjump.viz.viewer import NoDisplayError, check_display, play
 
     try:
+        entry = preset_entry(preset_name)   # an unknown preset is named (with every preset) before the display
         check_display()
         spec = load_robot(robot)
         if standup:
             replay = standup_replay(spec, fps=fps)
+        elif entry.kind == "behaviour":     # a behaviour preset: its robot (or --robot) in its scene
+            run = behaviour_preset_run(preset_name, set_, None if robot is None else str(robot), None, None)
+            replay, _ = behaviour_replay(run, fps=fps)
         else:
-            replay = jump_replay(preset(preset_name).replace(**parse_assignments(set_)), spec, fps=fps)
+            replay = jump_replay(entry.params.replace(**parse_assignments(set_)), spec, fps=fps)
     except NoDisplayError as exc:
         fail(str(exc), code=1)
     except (ParameterError, RobotSpecError, ValueError) as exc:

@@ -184,7 +184,7 @@ def optimize(
     robot: Optional[str] = typer.Option(None, "--robot", help="Base robot: paw, wlq-light or a TOML file (its drivetrain is held fixed); default paw."),
     penalize_tipback: bool = typer.Option(False, "--penalize-tipback", help="Multiply the height of a jump that tips back by --tipback-factor."),
     tipback_factor: float = typer.Option(0.0, "--tipback-factor", help="Height factor for a tipped-back jump under --penalize-tipback, in [0, 1)."),
-    start: str = typer.Option("manual", "--start", help="Seed individual: manual (Table 5.3), optimized (Table 5.5) or none."),
+    start: str = typer.Option("manual", "--start", help="Seed individual: the eight jump parameters of any preset (manual: Table 5.3, optimized: Table 5.5, physical-wide, or a behaviour preset such as paw-step70) or none."),
     k: List[str] = typer.Option([], "--k", help="GA spread: parents' distance from the mean in sigmas; K or NAME=K (repeatable)."),
     clip: bool = typer.Option(False, "--clip", help="GA: clip children to the bounds (the thesis did not)."),
     reevaluate_survivors: bool = typer.Option(False, "--reevaluate-survivors", help="GA: evaluate the whole population each generation."),
@@ -315,6 +315,7 @@ def _report(plan, result, *, json_out: bool, plot: Path | None) -> str | None:
             summary.update(_design_json(plan.design, result.best_params))
         if files:
             summary["plot"] = [str(f.path) for f in files]
+        summary["warnings"] = flat_scores_warnings(result)
         typer.echo(json.dumps(summary, indent=2, default=str))
         print_written(files, as_json=True)
         return plot_error
@@ -344,8 +345,25 @@ def _report(plan, result, *, json_out: bool, plot: Path | None) -> str | None:
         highlight=False,
     )
     out.print("Table 5.5 prints delta_r1 as 53.6 deg; the registry reads it as 0.536 rad.", style="dim", highlight=False)
+    for w in flat_scores_warnings(result):
+        out.print(f"warning: {w}", highlight=False, markup=False)
     print_written(files, as_json=False)
     return plot_error
+
+
+def flat_scores_warnings(result) -> list[str]:
+    """A warning when every evaluation of the run scored the same (each generation's mean is the best so
+    far, and the best never moved): the search saw a flat landscape and its "best" is only the first."""
+    history = result.history
+    if not history or result.evaluations < 2:
+        return []
+    best = history[0].best_height_m
+    if all(h.best_height_m == best and h.mean_height_m == best for h in history):
+        return [f"all {result.evaluations} evaluations scored the same ({1e3 * best:.1f} mm): the search "
+                "had no slope to follow, so its best is just the first point tried; on the bundled PAW the "
+                "thesis's jump does not take off: try --bounds wide, --start physical-wide, or --robot "
+                "paw-light-drive"]
+    return []
 
 
 def _design_json(design, best_params) -> dict[str, Any]:

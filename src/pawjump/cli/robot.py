@@ -16,7 +16,8 @@ from rich.markup import escape
 from rich.table import Table
 
 from pawjump.cli.output import print_written
-from pawjump.parameters import PRESETS, ParameterError, preset
+from pawjump.behaviours.presets import preset_entry, presets_help
+from pawjump.parameters import PARAMETER_NAMES, ParameterError
 from pawjump.robot.spec import RobotSpecError
 
 console = Console()
@@ -152,7 +153,7 @@ def identify_belt_command(
 
 
 def robustness_command(
-    preset_name: str = typer.Option("optimized", "--preset", help=f"Parameter preset: {', '.join(PRESETS)}."),
+    preset_name: str = typer.Option("optimized", "--preset", help=presets_help()),
     set_: Optional[list[str]] = typer.Option(None, "--set", help="Override a jump parameter, NAME=VALUE."),
     perturb: float = typer.Option(0.01, "--perturb", help="Relative perturbation: each value times 1 + U(-p, p)."),
     samples: int = typer.Option(30, "--samples", help="Number of perturbed robots."),
@@ -172,12 +173,25 @@ def robustness_command(
     from pawjump.robot.sources import robot_sources
 
     try:
-        params = preset(preset_name).replace(**parse_assignments(set_))
+        entry = preset_entry(preset_name)
+        values = parse_assignments(set_)
+        params = entry.params.replace(**{k: v for k, v in values.items() if k in PARAMETER_NAMES}
+                                      if entry.kind == "behaviour" else values)
+        if entry.kind == "behaviour" and robot is None:
+            robot = entry.robot          # a behaviour preset carries its robot
         spec = load_robot(robot)
         fields = tuple(field) if field else uncertain_fields(robot_sources(robot))
         if not (1 <= samples <= 100_000):
             raise ParameterError(f"--samples: must be in [1, 100000], got {samples}")
-        result = robustness(params, spec, fields=fields, samples=samples, perturb=perturb, seed=seed)
+        run = None
+        if entry.kind == "behaviour":    # the behaviour preset in its scene, on each perturbed robot
+            from pawjump.runs.jump import Scenario
+            from pawjump.runs.scene import preset_run
+
+            def run(perturbed, battery_v):
+                return preset_run(entry.behaviour, values=values, robot=perturbed,
+                                  scenario=Scenario(battery_voltage_v=battery_v))
+        result = robustness(params, spec, fields=fields, samples=samples, perturb=perturb, seed=seed, run=run)
     except (ParameterError, RobotSpecError, ValueError) as exc:
         _fail(str(exc))
     payload = {**result.as_dict(), "preset": preset_name, "params": params.as_dict(), "robot": spec.name}

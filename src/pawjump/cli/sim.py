@@ -30,6 +30,8 @@ BEHAVIOUR_HELP = ("Behaviour: jump, landing-jump, rolling-jump, flight-law-jump,
 PRESET_HELP = (f"Jump parameter preset: {', '.join(PRESETS)}; or a behaviour preset with its robot and scene: "
                f"{', '.join(BEHAVIOUR_PRESETS)} (docs/capability.md).")
 ROBOT_HELP = "Robot: paw, paw-light-drive, wlq-light or a TOML file [default: paw]."
+ENGINE_HELP = ("Physics engine: mujoco (the numba kernel around MuJoCo) or drake (the same controller and "
+               "drivetrain on Drake's MultibodyPlant, open ground only; pip install pawjump[drake]; docs/validation.md).")
 
 
 def parse_assignments(items: list[str] | None) -> dict[str, float]:
@@ -198,6 +200,7 @@ def simulate_command(
                                help="How a jump is timed to a step: run-up (roll at omega1 after the acceleration "
                                     "phase) or approach (roll at --start-speed before a rolling-start behaviour: "
                                     "the same jump from every distance)."),
+    engine: str = typer.Option("mujoco", "--engine", help=ENGINE_HELP),
 ) -> None:
     """Simulate the five-phase running jump (thesis section 5.1), or another --behaviour, and print its metrics.
 
@@ -205,6 +208,7 @@ def simulate_command(
     the jump is timed from the distance to it and the wheels roll on after landing. The metrics include
     the outcome: obstacle_cleared, landed_on_step, steps_climbed, final_speed_m_s, max_landing_impact_n.
     """
+    from pawjump.plant.drake_engine import check_engine
     from pawjump.runs.jump import simulate
 
     scene_options = dict(behaviour_name=behaviour_name, obstacle_length=obstacle_length, steps=steps,
@@ -215,6 +219,9 @@ def simulate_command(
         if trace is not None:
             check_table_path(trace, "--trace")
         keep = plot is not None or trace is not None
+        check_engine(engine, obstacle=obstacle_height)
+        if engine != "mujoco" and (preset_name in BEHAVIOUR_PRESETS or uses_scene_run(**scene_options)):
+            raise ValueError(f"--engine {engine}: runs the thesis jump only (a jump preset, --behaviour jump)")
         if preset_name in BEHAVIOUR_PRESETS:
             from pawjump.runs.scene import simulate_run
 
@@ -239,7 +246,8 @@ def simulate_command(
             else:
                 scenario = scenario_from_options(params, spec, battery_v, obstacle_height, obstacle_distance,
                                                  time_to_obstacle)
-                result = with_outcome(simulate(params, robot=spec, scenario=scenario, keep_trace=True), spec,
+                result = with_outcome(simulate(params, robot=spec, scenario=scenario, keep_trace=True,
+                                               engine=engine), spec,
                                       obstacle_height, obstacle_distance)
     except (ParameterError, RobotSpecError, ValueError) as exc:
         _fail(str(exc))
@@ -267,16 +275,22 @@ def standup_command(
     robot: Optional[str] = typer.Option(None, "--robot", help=ROBOT_HELP),
     as_json: bool = typer.Option(False, "--json", help="Print one JSON object."),
     plot: Optional[Path] = typer.Option(None, "--plot", help="Write the hip angle and torque figures here."),
+    engine: str = typer.Option("mujoco", "--engine", help=ENGINE_HELP),
 ) -> None:
     """Stand up from lying on the belly (thesis section 2.6)."""
+    from pawjump.plant.drake_engine import check_engine
     from pawjump.runs.manoeuvres import stand_up
 
     try:
         preflight.output_dir(plot, "--plot")
+        check_engine(engine)
     except ValueError as exc:
         _fail(str(exc))
     spec = _robot_or_fail(robot)
-    result = stand_up(robot=spec)
+    try:
+        result = stand_up(robot=spec, engine=engine)
+    except ValueError as exc:   # a robot the engine does not run (Drake: torque motors only)
+        _fail(str(exc))
     payload = result.metrics()
     written = []
     if plot is not None:

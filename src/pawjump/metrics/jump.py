@@ -400,7 +400,33 @@ def jump_metrics(trace: Trace, robot: RobotSpec, energy_j: float, diverged: str 
                            flight_time_s=float(t[flight.landing_index] - t[i]))
     if reason is None and flight.takeoff_index is None:
         metrics["note"] = "no takeoff: the rear wheels never left the ground after the front wheels did"
+    metrics["zero_height_reason"] = zero_height_reason(height, reason, flight.takeoff_index, wx, low)
     return height, reason, metrics
+
+
+def zero_height_reason(height: float, reason: str | None, takeoff_index: int | None, wheel_x: np.ndarray,
+                       low: np.ndarray) -> str | None:
+    """Why a jump scores ``jump_height_m`` 0 (None when it does not): it failed (``reason``), it never took
+    off, or it took off but a side's front and rear wheel paths (``wheel_x``, ``low``: (n, 4) in LEGS
+    order, heights above the ground) make no crossing that counts: they cross only within
+    CLEAR_OF_GROUND_M of the ground, or not at all."""
+    if height > 0.0:
+        return None
+    if reason is not None:
+        return f"failed: {reason}"
+    if takeoff_index is None:
+        return "no takeoff: the rear wheels never left the ground after the front wheels did"
+    words = []
+    for side, (f, b) in (("left", (0, 2)), ("right", (1, 3))):
+        paths = [np.ascontiguousarray(a, dtype=np.float64) for a in (wheel_x[:, f], low[:, f], wheel_x[:, b], low[:, b])]
+        if len(_crossings(*paths, CLEAR_OF_GROUND_M)):
+            continue
+        if len(_crossings(*paths, -np.inf)):
+            words.append(f"the {side} front and rear wheel paths cross only within {CLEAR_OF_GROUND_M * 1e3:g} mm "
+                         "of the ground (in contact, not in flight)")
+        else:
+            words.append(f"the {side} rear wheel path never meets the front wheel path above the ground")
+    return ("took off, but " + "; ".join(words)) if words else "took off, but no crossing above the ground"
 
 
 def crossing_and_obstacle_metrics(trace: Trace, robot: RobotSpec, obstacle: Obstacle | None,

@@ -20,6 +20,7 @@ from pawjump.metrics import jump as M
 from pawjump.behaviours.profiles import JumpTiming, initial_hip_angles, running_jump_profile
 from pawjump.plant.control import Profile
 from pawjump.runs.edge_timing import solve_rolling_s
+from pawjump.plant.drake_engine import check_engine, run_profile_drake
 from pawjump.plant.kernel import plant_for, run_profile, static_crouch
 from pawjump.metrics.jump import crossing_and_obstacle_metrics, jump_metrics
 from pawjump.plant.model import DEFAULT_TIMESTEP_S, Obstacle, Plant
@@ -153,7 +154,7 @@ def jump_setup(params: JumpParams, robot: RobotSpec, scenario: Scenario) -> tupl
 
 
 def simulate(params: JumpParams | Mapping[str, float], *, robot: RobotSpec | str | None = None,
-             scenario: Scenario | None = None, keep_trace: bool = True) -> JumpResult:
+             scenario: Scenario | None = None, keep_trace: bool = True, engine: str = "mujoco") -> JumpResult:
     """Simulate PAW's five-phase running jump (thesis section 5.1) and measure it.
 
     The robot accelerates from a crouch to wheel speed omega1 during the first 0.5 s (tau), then the front
@@ -183,6 +184,9 @@ def simulate(params: JumpParams | Mapping[str, float], *, robot: RobotSpec | str
         scenario: Duration, time step, battery voltage, an optional obstacle and the rolling before and
             after the jump (`Scenario`); None gives the defaults.
         keep_trace: Keep the full time series in the result (set False in large batches to save memory).
+        engine: "mujoco" (the numba kernel around MuJoCo) or "drake" (`pawjump.plant.drake_engine`: the same
+            controller, drivetrain, profile, metrics and stop rules on Drake's MultibodyPlant, open ground
+            only; needs the ``drake`` extra).
 
     Returns:
         The `JumpResult`. A failed or diverging jump is not an exception: it returns
@@ -194,10 +198,12 @@ def simulate(params: JumpParams | Mapping[str, float], *, robot: RobotSpec | str
     """
     p = _coerce_params(params)
     scenario = scenario or Scenario()
+    check_engine(engine, obstacle=scenario.obstacle)
     spec = robot_for_scenario(robot, scenario)
     plant, profile, qpos0 = jump_setup(p, spec, scenario)
+    run = run_profile if engine == "mujoco" else run_profile_drake
     try:
-        outcome = run_profile(plant, profile, qpos0, stop=jump_stop_rule(p, scenario))
+        outcome = run(plant, profile, qpos0, stop=jump_stop_rule(p, scenario))
     except mujoco.FatalError as exc:   # pragma: no cover - MuJoCo aborts only on corrupt models
         return JumpResult(p, 0.0, True, f"simulation diverged: {exc}", {"failed": True, "failure_reason": str(exc)})
     trace = outcome.trace
@@ -209,6 +215,8 @@ def simulate(params: JumpParams | Mapping[str, float], *, robot: RobotSpec | str
     metrics.update(crossing_and_obstacle_metrics(trace, spec, scenario.obstacle, reason is not None,
                                                  metrics["jump_end_time_s"]))
     metrics["stop_reason"] = outcome.stop_reason
+    if engine != "mujoco":
+        metrics["engine"] = engine
     if scenario.timing is not None:
         metrics["rolling_s"] = scenario.timing.rolling_s
     metrics, not_finite = M.finite_metrics(metrics)

@@ -13,6 +13,7 @@ import numpy as np
 
 from pawjump.metrics import jump as M
 from pawjump.behaviours.profiles import StandingJumpParams, StandUpParams, stand_up_profile, standing_jump_profile
+from pawjump.plant.drake_engine import check_engine, run_profile_drake
 from pawjump.plant.kernel import plant_for, run_profile, static_crouch
 from pawjump.plant.legs import FRONT
 from pawjump.plant.model import Plant
@@ -60,14 +61,18 @@ def _belly_pose(plant: Plant, hip_angles_rad: np.ndarray) -> np.ndarray:
 
 
 def stand_up(*, robot: RobotSpec | str | None = None, params: StandUpParams | None = None,
-             scenario: Scenario | None = None, qpos_every: int = 0) -> StandUpResult:
+             scenario: Scenario | None = None, qpos_every: int = 0, engine: str = "mujoco") -> StandUpResult:
     """Lying on the belly with the legs parallel to the ground, command the legs to vertical.
 
-    ``qpos_every > 0`` also keeps the full qpos every that many steps (for replay and rendering)."""
+    ``qpos_every > 0`` also keeps the full qpos every that many steps (for replay and rendering).
+    ``engine``: "mujoco" (the kernel) or "drake" (`pawjump.plant.drake_engine`: the same controller and
+    drivetrain on Drake's MultibodyPlant; needs the ``drake`` extra)."""
+    check_engine(engine)
     sp = params or StandUpParams()
     spec, plant, t = _setup(robot, scenario, sp.total_s)
     start = np.where(FRONT, sp.front_start_rad, sp.rear_start_rad)
-    outcome = run_profile(plant, stand_up_profile(sp, t), _belly_pose(plant, start), qpos_every=qpos_every)
+    run = run_profile if engine == "mujoco" else run_profile_drake
+    outcome = run(plant, stand_up_profile(sp, t), _belly_pose(plant, start), qpos_every=qpos_every)
     trace = outcome.trace
     error = np.abs(trace["hip_angle_rad"] - trace["hip_desired_rad"]).max()
     reason = outcome.diverged
