@@ -109,6 +109,36 @@ def test_of_two_racing_for_a_stale_lease_one_wins(engine):
         [held.release() for held in leases]
 
 
+def test_a_holder_renewing_between_the_read_and_the_take_over_keeps_its_lease(engine, monkeypatch):
+    """Issue 24: taking a stale lease is a compare-and-swap on (holder, heartbeat). The reader sees a
+    heartbeat 60 s old; before its update the holder (a run that was only slow) renews it. The update must
+    find no row with the heartbeat it read, so the reader is refused and the live holder keeps the lease;
+    a swap on the holder alone would steal it."""
+    _put(engine, "s", host="elsewhere", pid=1, age_s=60.0)
+    reader = lease.StudyLease(engine, "s")
+    read = lease.StudyLease.holder
+    renewed = []
+
+    def read_then_holder_renews(self):
+        seen = read(self)
+        if seen is not None and seen.holder == "other" and not renewed:
+            with engine.begin() as conn:
+                conn.execute(sa.update(lease._LEASES).where(lease._LEASES.c.study_name == "s")
+                             .values(heartbeat_at=time.time()))
+            renewed.append(True)
+        return seen
+
+    monkeypatch.setattr(lease.StudyLease, "holder", read_then_holder_renews)
+    try:
+        with pytest.raises(lease.StudyLockedError, match="was just taken by another run"):
+            reader.acquire()
+    finally:
+        monkeypatch.undo()
+        reader.release()   # stops a stolen lease's heartbeat; never deletes another holder's row
+    assert renewed and reader.holder().holder == "other"
+    assert time.time() - reader.holder().heartbeat_at < 5.0
+
+
 def test_heartbeat_renews_and_a_lost_lease_stops_writes(engine):
     held = lease.StudyLease(engine, "s", heartbeat_s=0.05, expiry_s=1.0)
     held.acquire()
