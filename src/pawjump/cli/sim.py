@@ -18,8 +18,8 @@ from rich.table import Table
 
 from pawjump.cli import preflight
 from pawjump.cli.output import print_written
-from pawjump.behaviours.presets import BEHAVIOUR_PRESETS
-from pawjump.parameters import PARAMETER_NAMES, PRESETS, ParameterError, preset
+from pawjump.behaviours.presets import BEHAVIOUR_PRESETS, jump_preset, presets_help
+from pawjump.parameters import PARAMETER_NAMES, ParameterError
 from pawjump.robot.spec import RobotSpecError, load_robot
 from pawjump.study.tables import check_table_path, write_table
 
@@ -27,8 +27,7 @@ console = Console()
 err_console = Console(stderr=True)
 BEHAVIOUR_HELP = ("Behaviour: jump, landing-jump, rolling-jump, flight-law-jump, rolling-flight-law-jump, stairs-jump, "
                   "step-down (pawjump.behaviours.registry; --set sets its parameters).")
-PRESET_HELP = (f"Jump parameter preset: {', '.join(PRESETS)}; or a behaviour preset with its robot and scene: "
-               f"{', '.join(BEHAVIOUR_PRESETS)} (docs/capability.md).")
+PRESET_HELP = presets_help()
 ROBOT_HELP = "Robot: paw, paw-light-drive, wlq-light or a TOML file [default: paw]."
 ENGINE_HELP = ("Physics engine: mujoco (the numba kernel around MuJoCo) or drake (the same controller and "
                "drivetrain on Drake's MultibodyPlant, open ground only; pip install pawjump[drake]; docs/validation.md).")
@@ -237,7 +236,7 @@ def simulate_command(
             values = parse_assignments(set_)
             scene_run = uses_scene_run(**scene_options)
             # with a behaviour, --set mixes the eight jump parameters and the behaviour's own (run_behaviour checks those)
-            params = preset(preset_name).replace(**({k: v for k, v in values.items() if k in PARAMETER_NAMES}
+            params = jump_preset(preset_name).replace(**({k: v for k, v in values.items() if k in PARAMETER_NAMES}
                                                     if scene_run else values))
             spec = load_robot(robot)
             if scene_run:
@@ -348,7 +347,7 @@ def animate_command(
             console.print(f"wrote {out}: side-view animation of the {preset_name} behaviour with its scene, {fps} "
                           f"frames per simulated second ({used} renderer)", highlight=False)
             return
-        params = preset(preset_name).replace(**parse_assignments(set_))
+        params = jump_preset(preset_name).replace(**parse_assignments(set_))
         spec = load_robot(robot)
         scenario = scenario_from_options(params, spec, None, obstacle_height, obstacle_distance, time_to_obstacle)
         used = animate_jump(params, spec, out, fps=fps, renderer=renderer, scenario=scenario)
