@@ -100,3 +100,17 @@ def test_heavier_body_needs_a_stiffer_spring():
     robot_for_design(PAW, m=40.0)   # buildable with PAW's spring
     with pytest.raises(DesignError, match="k: 1000 N/m lets the springs bottom out"):
         robot_for_design(PAW, m=40.0, k=1000.0)
+
+
+def test_the_spring_carries_the_body_and_all_four_legs():
+    """Issue 24: the static sag is the weight on one spring, (body + 4 legs) g / 4, over k; PAW (15.7 kg
+    body, 1.3 kg legs, 67.68 mm travel) bottoms out below k = 20.9 * 9.81 / 4 / 0.06768 = 757.3 N/m. A
+    design between that and the figure for the body and one leg (17.0 kg: 616 N/m) is refused: at 700 N/m
+    the springs sag 73.2 mm on 67.7 mm of travel. 5 % above the threshold is built."""
+    k_min = (PAW.body_mass_kg + 4 * PAW.leg_mass_kg) * 9.81 / 4 / PAW.leg_travel_m
+    assert k_min == pytest.approx(757.3, abs=0.05)
+    with pytest.raises(DesignError, match=r"k: 700 N/m lets the springs bottom out .* needs k > 757\.3 N/m"):
+        robot_for_design(PAW, k=700.0)
+    with pytest.raises(DesignError, match="bottom out"):
+        robot_for_design(PAW, k=0.999 * k_min)
+    assert robot_for_design(PAW, k=1.05 * k_min).leg_stiffness_n_m == pytest.approx(1.05 * k_min)

@@ -6,12 +6,13 @@ import dataclasses
 import json
 import math
 
+import numpy as np
 import pytest
 from typer.testing import CliRunner
 
 from pawjump.cli import app
 from pawjump.runs.perturb import NUMERIC_FIELDS, perturbed_conditions, uncertain_fields
-from pawjump.robot.spec import RobotSpecError, default_robot, robot_from_mapping
+from pawjump.robot.spec import RobotSpecError, default_robot, max_upper_mass_fraction, robot_from_mapping
 from pawjump.robot.sources import UNSPECIFIED, robot_sources
 
 runner = CliRunner()
@@ -45,9 +46,28 @@ def test_only_the_chosen_fields_move_within_the_amount_and_battery_range():
         assert spec.battery_voltage_v == robot.battery_voltage_v   # the battery is the scenario's, apart
 
 
+def test_each_inertia_component_gets_its_own_factor():
+    """Issue 24: a tuple-valued field is scaled component by component with independent factors
+    1 + U(-rel, rel): the roll, pitch and yaw ratios differ in every sample, and over 400 samples each
+    pair is uncorrelated (|r| < 0.2: the sample correlation of independent draws has a standard deviation of
+    1 / sqrt(400) = 0.05) while each ratio spreads like U(-rel, rel) (standard deviation rel / sqrt(3))."""
+    robot = default_robot()
+    rel = 0.05   # within the rigid-body limit (yaw <= roll + pitch: 15 % margin on PAW)
+    base = np.array(robot.body_inertia_kg_m2)
+    ratios = np.array([np.array(spec.body_inertia_kg_m2) / base
+                       for spec, _ in perturbed_conditions(robot, 400, rel, 5, fields=("body_inertia_kg_m2",))])
+    assert np.all(np.abs(ratios - 1.0) <= rel * (1 + 1e-12))
+    for i, j in ((0, 1), (0, 2), (1, 2)):
+        assert np.all(ratios[:, i] != ratios[:, j])
+        assert abs(np.corrcoef(ratios[:, i], ratios[:, j])[0, 1]) < 0.2
+    np.testing.assert_allclose(ratios.std(axis=0), rel / math.sqrt(3), rtol=0.15)
+
+
 def test_perturbed_robots_stay_inside_every_validated_range():
-    # values at the edges of their ranges: a fraction of 1, an efficiency of 1
-    robot = default_robot().replace(leg_upper_mass_fraction=1.0, hip_gear_efficiency=1.0)
+    # values at the edges of their ranges: the largest fraction the leg's mass leaves room for, an efficiency of 1
+    base = default_robot()
+    robot = base.replace(leg_upper_mass_fraction=max_upper_mass_fraction(base.leg_mass_kg, base.wheel_mass_kg),
+                         hip_gear_efficiency=1.0)
     for spec, _ in perturbed_conditions(robot, 50, 0.05, 1, fields=FIELDS):
         robot_from_mapping({f.name: getattr(spec, f.name) for f in dataclasses.fields(spec)})   # re-validates
         for name in FIELDS:
