@@ -86,7 +86,7 @@ def test_corrupt_store_is_one_line(tmp_path):
 
 def test_output_checks_name_the_option(tmp_path):
     (tmp_path / "file").write_text("x")
-    with pytest.raises(preflight.PreflightError, match=r"^--plot: cannot create .*: '.*file' is not a folder$"):
+    with pytest.raises(preflight.PreflightError, match=r"^--plot: cannot write '.*file/sub': Not a directory; give a folder you can write$"):
         preflight.output_dir(tmp_path / "file" / "sub", "--plot")
     with pytest.raises(preflight.PreflightError, match=r"^--out: '.*x.png' must end in .gif or .mp4$"):
         preflight.output_file(tmp_path / "x.png", "--out", suffixes=(".gif", ".mp4"))

@@ -12,7 +12,7 @@ from typer.testing import CliRunner
 
 from pawjump.cli import app
 from pawjump.runs.perturb import NUMERIC_FIELDS, perturbed_conditions, uncertain_fields
-from pawjump.robot.spec import RobotSpecError, default_robot, robot_from_mapping
+from pawjump.robot.spec import RobotSpecError, default_robot, max_upper_mass_fraction, robot_from_mapping
 from pawjump.robot.sources import UNSPECIFIED, robot_sources
 
 runner = CliRunner()
@@ -64,8 +64,10 @@ def test_each_inertia_component_gets_its_own_factor():
 
 
 def test_perturbed_robots_stay_inside_every_validated_range():
-    # values at the edges of their ranges: a fraction of 1, an efficiency of 1
-    robot = default_robot().replace(leg_upper_mass_fraction=1.0, hip_gear_efficiency=1.0)
+    # values at the edges of their ranges: the largest fraction the leg's mass leaves room for, an efficiency of 1
+    base = default_robot()
+    robot = base.replace(leg_upper_mass_fraction=max_upper_mass_fraction(base.leg_mass_kg, base.wheel_mass_kg),
+                         hip_gear_efficiency=1.0)
     for spec, _ in perturbed_conditions(robot, 50, 0.05, 1, fields=FIELDS):
         robot_from_mapping({f.name: getattr(spec, f.name) for f in dataclasses.fields(spec)})   # re-validates
         for name in FIELDS:

@@ -18,6 +18,7 @@ from pawjump.analysis.errors import AnalysisError, UnknownParameterError, Unknow
 from pawjump.parameters import PARAMETER_NAMES
 from pawjump.study.store import StoreError, storage_url
 from pawjump.study.store import trials_dataframe as store_trials_dataframe
+from pawjump.study.urls import mask_url
 
 HEIGHT_COLUMN = "jump_height_m"
 # ``--objective``: which stored value an analysis fits (both are stored for every trial, pawjump.study.store)
@@ -63,7 +64,7 @@ def study_names(storage: str) -> list[str]:
         raise
     except Exception as exc:  # SQLAlchemy/Optuna raise many types for a bad URL
         first = (str(exc).strip().splitlines() or [""])[0]   # one line: SQLAlchemy appends the SQL and a link
-        raise UnknownStudyError(f"storage: cannot open {storage!r}: {first or type(exc).__name__}") from exc
+        raise UnknownStudyError(mask_url(f"storage: cannot open {storage!r}: {first or type(exc).__name__}")) from None
 
 
 def trials_dataframe(storage: str, study_name: str) -> pd.DataFrame:
@@ -71,7 +72,7 @@ def trials_dataframe(storage: str, study_name: str) -> pd.DataFrame:
     names = study_names(storage)
     if study_name not in names:
         listed = ", ".join(repr(n) for n in names) or "none"
-        raise UnknownStudyError(f"study: no study {study_name!r} in {storage!r}; studies there: {listed}")
+        raise UnknownStudyError(mask_url(f"study: no study {study_name!r} in {storage!r}; studies there: {listed}"))
     try:
         return store_trials_dataframe(reader_url(storage), study_name)
     except StoreError as exc:

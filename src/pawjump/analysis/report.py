@@ -35,6 +35,7 @@ from pawjump.viz.plots import hip_angles_figure, wheel_paths_figure, wheel_speed
 from pawjump.study.provenance import robot_of, robot_sha256
 from pawjump.robot.spec import RobotSpec, RobotSpecError, default_robot
 from pawjump.study.store import study_metadata
+from pawjump.study.urls import mask_url
 
 MM = 1000.0
 ANIMATION_FILE = "best_jump.gif"
@@ -190,7 +191,7 @@ def _provenance(page: _Page, storage: str, study: str, trials: pd.DataFrame, dat
         ("successful evaluations", len(data.y)),
         ("simulation step (ms)", f"{step * 1000:g}" if step is not None else NOT_RECORDED),
         ("study", study),
-        ("study storage", storage),
+        ("study storage", mask_url(storage)),
     ]
     page.table(pd.DataFrame(rows, columns=["quantity", "value"]).astype(str),
                "Where these numbers come from: the software, the robot (a hash of its whole spec), the optimizer "

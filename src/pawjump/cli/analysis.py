@@ -17,7 +17,7 @@ from typing import Annotated, Any, Callable, Optional
 
 import typer
 
-from pawjump.cli.output import print_written
+from pawjump.cli.output import error_message, print_written
 
 
 def _preflight():
@@ -44,7 +44,7 @@ def _fails_cleanly(func: Callable) -> Callable:
         try:
             return func(*args, **kwargs)
         except ValueError as exc:  # AnalysisError, ParameterError
-            typer.echo(f"error: {exc}", err=True)
+            typer.echo(f"error: {error_message(exc)}", err=True)
             raise typer.Exit(2) from None
     return wrapper
 

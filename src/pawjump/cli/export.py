@@ -8,6 +8,7 @@ from typing import Optional
 
 import typer
 
+from pawjump.cli.output import error_message
 from pawjump.behaviours.presets import presets_help
 from pawjump.parameters import ParameterError
 from pawjump.robot.spec import RobotSpecError
@@ -15,25 +16,29 @@ from pawjump.robot.spec import RobotSpecError
 
 def fail(message: str, code: int = 2) -> None:
     """Print ``error: message`` on stderr and exit with ``code`` (2: bad input)."""
-    print(f"error: {message}", file=sys.stderr)
+    print(f"error: {error_message(message)}", file=sys.stderr)
     raise typer.Exit(code=code)
 
 
 def export_mjcf_command(
-    out: Path = typer.Option(..., "--out", help="Folder to write paw.xml, scene.xml and README.md into."),
+    out: str = typer.Option(..., "--out", help="Folder to write paw.xml, scene.xml and README.md into (new or empty; --force for another)."),
     robot: Optional[Path] = typer.Option(None, "--robot", help="Robot description TOML (default: bundled PAW)."),
     obstacle_height: Optional[float] = typer.Option(None, "--obstacle-height", help="Put a step of this height (m) in the scene."),
     obstacle_distance: float = typer.Option(2.5, "--obstacle-distance", help="Its near edge, m ahead of the start."),
     motor_model: Optional[str] = typer.Option(None, "--motor-model",
                                               help="kernel (torque servos) or mujoco (MuJoCo dcmotors with their "
                                                    "on-board PID) [default: the robot file's motor_model]."),
+    force: bool = typer.Option(False, "--force", help="Write into an existing folder that is not empty (its paw.xml, "
+                                                      "scene.xml and README.md are replaced)."),
 ) -> None:
     """Write the robot as a MuJoCo Menagerie-style folder (open it with python -m mujoco.viewer --mjcf DIR/scene.xml)."""
+    from pawjump.cli import preflight
     from pawjump.viz.mjcf_export import export_mjcf, robot_source_text
     from pawjump.plant.model import Obstacle
     from pawjump.robot.spec import load_robot
 
     try:
+        preflight.output_folder(out, "--out", force=force)
         spec = load_robot(robot)
         if motor_model is not None:
             spec = spec.replace(motor_model=motor_model)
@@ -89,12 +94,18 @@ def export_trials_command(
     from pawjump.study.store import StoreError, trials_dataframe
     from pawjump.study.tables import check_table_path, write_table
 
+    from pawjump.cli import preflight
+
     try:
         check_table_path(out)
-        frame = trials_dataframe(storage, study)
+        preflight.output_file(out, "--out")
+        with preflight.store_errors(storage):
+            frame = trials_dataframe(storage, study)
         path = write_table(frame, out)
-    except (StoreError, ValueError, OSError) as exc:
+    except (StoreError, ValueError) as exc:
         fail(str(exc))
+    except OSError as exc:
+        fail(f"--out: cannot write {str(out)!r}: {exc.strerror or exc}")
     print(f"wrote {path} ({len(frame)} trials)")
 
 

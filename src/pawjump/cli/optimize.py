@@ -16,7 +16,8 @@ from typing import Any, List, Optional
 import typer
 
 from pawjump.cli import preflight
-from pawjump.cli.output import print_written
+from pawjump.cli.output import print_error, print_written
+from pawjump.study.urls import mask_url
 
 OBJECTIVE_HELP = "simulation (default) or synthetic[:DELAY_S] (a bowl with a known maximum, for tests)"
 FUNCTIONS = ("simulation", "synthetic")
@@ -197,7 +198,6 @@ def optimize(
     """Optimize the running jump (thesis section 5.3): the thesis GA by default, on the default PAW."""
     opts = dict(locals())
     from rich.console import Console
-    from rich.markup import escape
 
     from pawjump.study.store import StoreError
 
@@ -207,26 +207,26 @@ def optimize(
         with preflight.store_errors(opts["storage"] or "the default store"):
             plan, evaluator = _prepare(opts)
     except (ValueError, RuntimeError) as exc:
-        err.print(f"[bold red]error:[/] {escape(str(exc))}", highlight=False)
+        print_error(exc, console=err)
         raise typer.Exit(2) from None
     try:
         with preflight.store_errors(plan.storage_url):
             result = _run(plan, evaluator, err, resume=opts["resume"], quiet=json_out)
     except KeyboardInterrupt:
         err.print(f"interrupted; stored evaluations are kept. Continue with the same command and --resume "
-                  f"(study {plan.study_name!r} in {plan.storage_url}).", highlight=False)
+                  f"(study {plan.study_name!r} in {mask_url(plan.storage_url)}).", highlight=False, markup=False)
         raise typer.Exit(130) from None
     except StoreError as exc:   # the study cannot be opened as asked: a setting error, before any work
-        err.print(f"[bold red]error:[/] {exc}", highlight=False)
+        print_error(exc, console=err)
         raise typer.Exit(2) from None
     except RuntimeError as exc:
-        err.print(f"[bold red]error:[/] {escape(str(exc))}", highlight=False)
+        print_error(exc, console=err)
         raise typer.Exit(1) from None
     finally:
         evaluator.close()
     plot_error = _report(plan, result, json_out=json_out, plot=plot)
     if plot_error:   # the run's result is printed and stored; only the figure is missing
-        err.print(f"[bold red]error:[/] {plot_error}", highlight=False)
+        print_error(plot_error, console=err)
         raise typer.Exit(1)
 
 
@@ -341,8 +341,8 @@ def _report(plan, result, *, json_out: bool, plot: Path | None) -> str | None:
         f"{plan.settings.optimizer}: {result.generations} generations, {result.evaluations} evaluations "
         f"({result.replayed_evaluations} from the store), {result.timings.total_s:.1f} s; "
         f"stopped by {', '.join(f'{k}={v}' for k, v in result.stop_reasons.items())}; "
-        f"study {plan.study_name!r} in {plan.storage_url}",
-        highlight=False,
+        f"study {plan.study_name!r} in {mask_url(plan.storage_url)}",
+        highlight=False, markup=False,
     )
     out.print("Table 5.5 prints delta_r1 as 53.6 deg; the registry reads it as 0.536 rad.", style="dim", highlight=False)
     for w in flat_scores_warnings(result):

@@ -3,7 +3,9 @@
 Each check is one call from a command and raises :class:`PreflightError` (a ``ValueError``, so the
 commands print it as their one-line ``error:``) naming the option and what is wrong:
 
-- :func:`output_dir` / :func:`output_file`: ``--plot``, ``--out`` can be created and written;
+- :func:`output_dir` / :func:`output_file` / :func:`output_folder`: ``--plot``, ``--out``, ``--trace`` can be
+  created and written, found by creating, writing and removing a probe (not ``os.access``, which says yes
+  to root on ``/proc``); ENAMETOOLONG, ENOSPC, EROFS, EACCES, EISDIR, ENOTDIR are one line naming the path;
 - :func:`storage_url`: the store keeps what is written (``sqlite://`` is an in-memory database);
 - :func:`writable_store`: a write into the store succeeds (a read-only or locked store is found
   before the first evaluation, not after it);
@@ -19,6 +21,8 @@ import sqlite3
 from pathlib import Path
 from typing import TYPE_CHECKING, Iterator
 
+from pawjump.study.urls import mask_url
+
 if TYPE_CHECKING:   # the store stack (Optuna, SQLAlchemy) loads only when a check needs it: start-up cost
     import optuna
 
@@ -32,61 +36,120 @@ def _first_line(exc: BaseException) -> str:
     return text.splitlines()[0] if text else type(exc).__name__
 
 
-def _creatable(path: Path, option: str) -> None:
-    """The nearest existing ancestor of ``path`` is a writable folder."""
-    parent = path.parent
-    while not parent.exists():
-        if parent == parent.parent:
-            break
-        parent = parent.parent
-    if not parent.is_dir():
-        raise PreflightError(f"{option}: cannot create {str(path)!r}: {str(parent)!r} is not a folder")
-    if not os.access(parent, os.W_OK | os.X_OK):
-        raise PreflightError(f"{option}: cannot create {str(path)!r}: folder {str(parent)!r} is not writable")
-    _probe(parent, path, option)
-
-
-def _probe(parent: Path, path: Path, option: str) -> None:
-    """Create and remove a folder in ``parent``: ``os.access`` says yes to root everywhere, also where
-    nothing can be created (``/proc``, a read-only mount)."""
-    import tempfile
-
-    try:
-        os.rmdir(tempfile.mkdtemp(prefix=".pawjump-probe-", dir=parent))
-    except OSError as exc:
-        reason = exc.strerror or type(exc).__name__
-        raise PreflightError(f"{option}: cannot create {str(path)!r} in {str(parent)!r}: {reason}; "
-                             "give a folder you can write") from None
-
-
 def output_dir(path: Path | str | None, option: str) -> None:
-    """``path`` is a writable folder or can be created as one (None: the option was not given)."""
+    """``path`` is a writable folder or can be created as one (None: the option was not given): found by
+    trying, not by ``os.access`` (which says yes to root on ``/proc`` or a read-only mount)."""
     if path is None:
         return
+    _empty_name(path, option)
     path = Path(path)
-    if path.exists():
-        if not path.is_dir():
-            raise PreflightError(f"{option}: {str(path)!r} exists and is not a folder")
-        if not os.access(path, os.W_OK | os.X_OK):
-            raise PreflightError(f"{option}: folder {str(path)!r} is not writable")
-        return
-    _creatable(path, option)
+    try:
+        if path.exists():
+            if not path.is_dir():
+                raise PreflightError(f"{option}: {_shown(path)!r} exists and is not a folder; give a folder name")
+            _probe_file_in(path, path, option, what="folder")
+            return
+        _try_create(path, option, folder=True)
+    except OSError as exc:
+        raise _cannot(path, option, exc, what="folder") from None
 
 
 def output_file(path: Path | str | None, option: str, *, suffixes: tuple[str, ...] = ()) -> None:
-    """``path`` can be written as a file (its folder exists or can be created), with one of ``suffixes``."""
+    """``path`` can be written as a file (its folder exists or can be created), with one of ``suffixes``:
+    a file is created and removed there (an existing file is opened, not changed)."""
     if path is None:
         return
+    _empty_name(path, option)
     path = Path(path)
     if suffixes and path.suffix.lower() not in suffixes:
-        raise PreflightError(f"{option}: {str(path)!r} must end in {' or '.join(suffixes)}")
-    if path.is_dir():
-        raise PreflightError(f"{option}: {str(path)!r} is a folder; give a file name")
-    if path.exists():
-        if not os.access(path, os.W_OK):
-            raise PreflightError(f"{option}: {str(path)!r} is not writable")
+        raise PreflightError(f"{option}: {_shown(path)!r} must end in {' or '.join(suffixes)}")
+    try:
+        if path.is_dir():
+            raise PreflightError(f"{option}: {_shown(path)!r} is a folder; give a file name")
+        if path.exists():
+            _probe_file_in(path.parent, path, option, what="file")   # written beside it, then renamed
+            os.close(os.open(path, os.O_WRONLY))                      # opened, not truncated
+            return
+        _try_create(path, option, folder=False)
+    except OSError as exc:
+        raise _cannot(path, option, exc, what="file") from None
+
+
+def output_folder(path: Path | str | None, option: str, *, force: bool = False) -> None:
+    """A folder a command fills with several files: not an empty name (that would be the current folder),
+    and new or empty unless ``force`` (files there of the same names would be replaced)."""
+    if path is None:
         return
-    _creatable(path, option)
+    _empty_name(path, option)
+    output_dir(path, option)
+    folder = Path(path)
+    if not force and folder.is_dir() and any(folder.iterdir()):
+        raise PreflightError(f"{option}: folder {_shown(folder)!r} is not empty; give a new or empty folder, "
+                             "or pass --force to replace the files it writes there")
+
+
+_PROBE_BYTES = b"\0" * 4096   # a write, not just a name: a full disk fails here (ENOSPC), not after the work
+
+
+def _empty_name(path: Path | str, option: str) -> None:
+    if str(path).strip() == "":
+        raise PreflightError(f"{option}: an empty name; give a path (an empty name would mean the current folder)")
+
+
+def _shown(path: Path | str, limit: int = 120) -> str:
+    """The path as the message names it (a name too long for the file system is cut, with its length)."""
+    text = str(path)
+    return text if len(text) <= limit else f"{text[:limit]}... ({len(text)} characters)"
+
+
+def _cannot(path: Path, option: str, exc: OSError, *, what: str) -> PreflightError:
+    reason = exc.strerror or type(exc).__name__
+    where = f" ({_shown(exc.filename)!r})" if exc.filename and str(exc.filename) != str(path) \
+        and not str(exc.filename).rpartition("/")[2].startswith(".pawjump-probe-") else ""
+    return PreflightError(f"{option}: cannot write {_shown(path)!r}: {reason}{where}; give a {what} you can write")
+
+
+def _probe_file_in(folder: Path, path: Path, option: str, *, what: str) -> None:
+    """Create, write and remove a probe file in ``folder``."""
+    import tempfile
+
+    handle, name = tempfile.mkstemp(prefix=".pawjump-probe-", dir=folder)
+    try:
+        os.write(handle, _PROBE_BYTES)
+    finally:
+        os.close(handle)
+        with contextlib.suppress(OSError):
+            os.unlink(name)
+
+
+def _try_create(path: Path, option: str, *, folder: bool) -> None:
+    """Create ``path`` (a folder, or a file with a few bytes) and its missing folders, then remove them all."""
+    missing = []
+    parent = path.parent
+    while not parent.exists() and parent != parent.parent:
+        missing.append(parent)
+        parent = parent.parent
+    created: list[Path] = []
+    try:
+        for d in reversed(missing):
+            os.mkdir(d)
+            created.append(d)
+        if folder:
+            os.mkdir(path)
+            created.append(path)
+            _probe_file_in(path, path, option, what="folder")
+        else:
+            handle = os.open(path, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o666)
+            try:
+                os.write(handle, _PROBE_BYTES)
+            finally:
+                os.close(handle)
+                with contextlib.suppress(OSError):
+                    os.unlink(path)
+    finally:
+        for d in reversed(created):
+            with contextlib.suppress(OSError):
+                os.rmdir(d)
 
 
 def storage_url(url: str) -> None:
@@ -94,7 +157,7 @@ def storage_url(url: str) -> None:
     processes or a resume could never see them)."""
     lowered = url.lower()
     if lowered in ("sqlite://", "sqlite:///:memory:") or "mode=memory" in lowered or lowered.startswith("sqlite:///:memory:"):
-        raise PreflightError(f"storage: {url!r} is an in-memory database, so nothing would be kept; "
+        raise PreflightError(f"storage: {mask_url(url)!r} is an in-memory database, so nothing would be kept; "
                              "give a file (--storage run.db) or a database server URL")
 
 
@@ -124,20 +187,22 @@ def writable_store(storage: optuna.storages.RDBStorage) -> None:
 
 def _shown_url(storage: optuna.storages.RDBStorage) -> str:
     """The storage URL as given, without its password."""
-    url = str(getattr(storage, "url", storage.engine.url))
-    password = storage.engine.url.password
-    return url.replace(f":{password}@", ":***@") if password else url
+    return mask_url(getattr(storage, "url", storage.engine.url))
 
 
 @contextlib.contextmanager
 def store_errors(url: str) -> Iterator[None]:
     """Database errors inside the block become one StoreError line naming the store."""
+    from optuna.exceptions import StorageInternalError
     from sqlalchemy.exc import SQLAlchemyError
 
     from pawjump.study.store import StoreError
 
     try:
         yield
-    except (SQLAlchemyError, sqlite3.Error) as exc:
+    except (SQLAlchemyError, sqlite3.Error, StorageInternalError) as exc:
         orig = getattr(exc, "orig", None) or exc
-        raise StoreError(f"storage: {url!r} failed: {type(orig).__name__}: {_first_line(orig)}") from None
+        if isinstance(exc, StorageInternalError) and exc.__context__ is not None:   # optuna wraps the driver's error
+            orig = getattr(exc.__context__, "orig", None) or exc.__context__
+        raise StoreError(mask_url(f"storage: {url!r} failed: {type(orig).__name__}: {_first_line(orig)}; "
+                                  "check the store (a damaged file: restore it or give another --storage)")) from None

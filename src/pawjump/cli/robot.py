@@ -5,6 +5,7 @@ The library imports sit inside the commands (lazy, for start-up cost: `pawjump -
 
 from __future__ import annotations
 
+import csv
 import json
 import math
 from pathlib import Path
@@ -15,7 +16,7 @@ from rich.console import Console
 from rich.markup import escape
 from rich.table import Table
 
-from pawjump.cli.output import print_written
+from pawjump.cli.output import print_error, print_written
 from pawjump.behaviours.presets import preset_entry, presets_help
 from pawjump.parameters import PARAMETER_NAMES, ParameterError
 from pawjump.robot.spec import RobotSpecError
@@ -24,7 +25,7 @@ console = Console()
 
 
 def _fail(message: str) -> None:
-    console.print(f"[red]error:[/red] {message}", highlight=False, soft_wrap=True)
+    print_error(message)   # on stderr, plain text (no markup), one line
     raise typer.Exit(code=2)
 
 
@@ -111,19 +112,34 @@ def identify_belt_command(
     from pawjump.runs.belt_rig import BeltTestError, BeltTestParams
     from pawjump.robot.spec import load_robot
 
+    from pawjump.cli import preflight
+
     try:
+        preflight.output_dir(plot, "--plot")
+        preflight.output_file(save_trace, "--save-trace")
+        if inertia is not None and not (math.isfinite(inertia) and inertia > 0):
+            _fail(f"--inertia: must be a positive number of kg m^2, got {inertia}")
+        if inertia is not None and trace is None:
+            _fail("--inertia: only used with --trace (the simulated test takes I_belt from the robot)")
+        if save_trace is not None and trace is not None:
+            _fail("--save-trace: only used without --trace (it writes the simulated test's trace)")
         spec = load_robot(robot)
         if trace is not None:
-            if inertia is not None and not (math.isfinite(inertia) and inertia > 0):
-                _fail(f"--inertia: must be a positive number of kg m^2, got {inertia}")
             i_belt = inertia if inertia is not None else robot_belt(spec)["i_belt_kg_m2"]
-            ident = identify_from_trace(*read_trace_csv(trace), i_belt, source=str(trace))
+            try:
+                columns = read_trace_csv(trace)
+            except (UnicodeDecodeError, OSError, csv.Error) as exc:
+                _fail(f"--trace: cannot read {str(trace)!r} as a CSV text file ({type(exc).__name__}); "
+                      "give a CSV with columns time_s, torque_nm, shaft_angle_rad")
+            ident = identify_from_trace(*columns, i_belt, source=str(trace))
         else:
             ident = identify_belt_in_simulation(spec, BeltTestParams(threshold_nm=threshold, gearbox_loss=gearbox_loss))
             if save_trace is not None:
                 write_trace_csv(save_trace, ident.time_s, ident.torque_nm[:, 0], ident.shaft_angle_rad[:, 0])
-    except (RobotSpecError, BeltFitError, BeltTestError) as exc:
+    except (RobotSpecError, BeltFitError, BeltTestError, ValueError) as exc:
         _fail(str(exc))
+    except OSError as exc:
+        _fail(f"--save-trace: cannot write {str(save_trace)!r}: {exc.strerror or exc}")
     payload = ident.as_dict()
     written = []
     if plot is not None:

@@ -13,11 +13,10 @@ from typing import Any, Optional
 
 import typer
 from rich.console import Console
-from rich.markup import escape
 from rich.table import Table
 
 from pawjump.cli import preflight
-from pawjump.cli.output import print_written
+from pawjump.cli.output import print_error, print_written
 from pawjump.behaviours.presets import BEHAVIOUR_PRESETS, jump_preset, presets_help
 from pawjump.parameters import PARAMETER_NAMES, ParameterError
 from pawjump.robot.spec import RobotSpecError, load_robot
@@ -52,7 +51,7 @@ def parse_assignments(items: list[str] | None) -> dict[str, float]:
 
 
 def _fail(message: str) -> None:
-    err_console.print(f"[red]error:[/red] {escape(message)}", highlight=False, soft_wrap=True)
+    print_error(message, console=err_console)
     raise typer.Exit(code=2)
 
 
@@ -217,6 +216,7 @@ def simulate_command(
         preflight.output_dir(plot, "--plot")
         if trace is not None:
             check_table_path(trace, "--trace")
+            preflight.output_file(trace, "--trace")
         keep = plot is not None or trace is not None
         check_engine(engine, obstacle=obstacle_height)
         if engine != "mujoco" and (preset_name in BEHAVIOUR_PRESETS or uses_scene_run(**scene_options)):
@@ -252,14 +252,17 @@ def simulate_command(
         _fail(str(exc))
     payload = {**result.metrics, "params": result.params.as_dict() if result.params is not None else None,
                "preset": preset_name, "robot": spec.name}
-    if trace is not None:
-        payload["trace"] = str(write_table(result.to_dataframe(), trace, "--trace"))
     written = []
-    if plot is not None:
-        from pawjump.viz.plots import jump_figures
+    try:   # checked before the run; a disk that fills meanwhile is still one line (the old file or none is left)
+        if trace is not None:
+            payload["trace"] = str(write_table(result.to_dataframe(), trace, "--trace"))
+        if plot is not None:
+            from pawjump.viz.plots import jump_figures
 
-        written = jump_figures(result, plot, spec)
-        payload["figures"] = [str(w.path) for w in written]
+            written = jump_figures(result, plot, spec)
+            payload["figures"] = [str(w.path) for w in written]
+    except OSError as exc:
+        _fail(f"cannot write {getattr(exc, 'filename', None) or trace or plot!s}: {exc.strerror or exc}")
     if as_json:
         print(json.dumps(_jsonable(payload)))
         print_written(written, as_json=True)

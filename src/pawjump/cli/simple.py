@@ -20,16 +20,24 @@ SET_HELP = (
 )
 
 
+def _fail(message: str, code: int = 2) -> None:
+    """``error: MESSAGE``, one line on stderr, and exit status ``code`` (2: bad input)."""
+    from pawjump.cli.output import print_error
+
+    print_error(message)
+    raise typer.Exit(code)
+
+
 def _parse_sets(items: list[str]) -> dict[str, float]:
     values: dict[str, float] = {}
     for item in items:
         name, sep, text = item.partition("=")
         if not sep or not name.strip():
-            raise typer.BadParameter(f"expected NAME=VALUE, got {item!r}", param_hint="--set")
+            _fail(f"--set: expected NAME=VALUE, got {item!r}")
         try:
             values[name.strip()] = float(text)
         except ValueError:
-            raise typer.BadParameter(f"{name.strip()}: expected a number, got {text!r}", param_hint="--set") from None
+            _fail(f"--set {name.strip()}: expected a number, got {text!r}")
     return values
 
 
@@ -44,13 +52,14 @@ def simple(
 ) -> None:
     """Solve the simple 2-DOF model's stance to takeoff (exit status 1 when it never takes off)."""
     from pawjump.simple import SimpleModelError, SolveOptions, pi_groups_of, solve_stance, split_inputs
+    from pawjump.simple.params import INPUT_NAMES
 
     try:
         params, initial = split_inputs(_parse_sets(set_))
         options = SolveOptions(method=method, rtol=rtol, atol=atol, t_max_s=t_max, max_step_s=max_step)
         result = solve_stance(params, initial, options=options)
     except SimpleModelError as exc:
-        raise typer.BadParameter(str(exc), param_hint="--set") from None
+        _fail(f"--set {exc}" if str(exc).split(":")[0] in INPUT_NAMES else str(exc))
     summary = {**result.to_dict(), "pi_groups": pi_groups_of(result).as_dict()}
     if as_json:
         typer.echo(json.dumps({k: _json_safe(v) for k, v in summary.items()}, indent=2))
@@ -112,34 +121,41 @@ def pi_sweep(
     from pawjump.simple.sweep import build_grid, parse_vary, run_sweep, write_runs
     from pawjump.simple.trends import trends_markdown, trends_table
 
+    from pawjump.cli import preflight
+
     if fmt not in ("csv", "parquet"):
-        raise typer.BadParameter(f"format: must be csv or parquet, got {fmt!r}", param_hint="--format")
+        _fail(f"--format: must be csv or parquet, got {fmt!r}")
     try:
         points = build_grid(parse_vary(vary), grid)
-    except SimpleModelError as exc:
-        raise typer.BadParameter(str(exc)) from None
-    out.mkdir(parents=True, exist_ok=True)
+        preflight.output_dir(out, "--out")
+    except (SimpleModelError, preflight.PreflightError) as exc:
+        _fail(str(exc))
+    if workers is not None and not 1 <= workers <= 1024:
+        _fail(f"--workers: must be in [1, 1024], got {workers}")
     start = time.perf_counter()
     with Progress(transient=True) as bar:
         task = bar.add_task(f"{len(points)} runs", total=len(points))
         try:
             runs = run_sweep(points, workers=workers, progress=lambda n: bar.advance(task, n))
         except SimpleModelError as exc:
-            raise typer.BadParameter(str(exc)) from None
+            _fail(str(exc))
     wall_s = time.perf_counter() - start
     runs_path = out / f"runs.{fmt}"
-    try:
+    try:   # checked before the sweep; a disk that fills meanwhile is one line, not a traceback
+        out.mkdir(parents=True, exist_ok=True)
         write_runs(runs, runs_path)
-    except SimpleModelError as exc:
-        raise typer.BadParameter(str(exc), param_hint="--format") from None
-    table = trends_table(runs)
-    table.to_csv(out / "trends.csv", index=False)
-    (out / "trends.md").write_text(trends_markdown(table))
-    written = []
-    if figures:
-        from pawjump.simple.figures import write_figures
+        table = trends_table(runs)
+        table.to_csv(out / "trends.csv", index=False)
+        (out / "trends.md").write_text(trends_markdown(table))
+        written = []
+        if figures:
+            from pawjump.simple.figures import write_figures
 
-        written = write_figures(runs, out)
+            written = write_figures(runs, out)
+    except SimpleModelError as exc:
+        _fail(f"--format: {exc}")
+    except OSError as exc:
+        _fail(f"--out: cannot write {str(exc.filename or out)!r}: {exc.strerror or exc}", code=1)
     summary = {
         "runs": len(runs),
         "took_off": int(runs["took_off"].sum()),

@@ -11,6 +11,7 @@ from pawjump.robot.design import DESIGN_VARIABLES, DESIGN_NAMES, design_of
 from pawjump.optimize.driver import GenerationSummary, RunResult
 from pawjump.optimize.objectives import DesignObjective
 from pawjump.parameters import PARAMETERS_BY_NAME
+from pawjump.study.urls import mask_url
 
 THESIS_BEST_HEIGHT_M = 0.166   # section 5.4, simulated
 THESIS_MANUAL_HEIGHT_M = 0.093  # section 5.1, simulated
@@ -57,7 +58,7 @@ def summary_json(result: RunResult, *, optimizer: str, study: str, storage: str,
         "stop_reasons": result.stop_reasons,
         "optimizer": optimizer,
         "study": study,
-        "storage": storage,
+        "storage": mask_url(storage),
     }
 
 

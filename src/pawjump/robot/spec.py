@@ -129,6 +129,17 @@ class RobotSpec:
                                  "(the largest must not exceed the sum of the other two)")
         if self.hip_separation_m > self.body_length_m:
             raise RobotSpecError(f"hip_separation_m: must not exceed body_length_m = {self.body_length_m} m, got {self.hip_separation_m}")
+        lower = lower_leg_mass_kg(self.leg_mass_kg, self.wheel_mass_kg, self.leg_upper_mass_fraction)
+        if lower < MIN_PART_MASS_KG - 1e-12:   # the plant would clamp the part: the robot would not weigh what the file says
+            top_fraction = max_upper_mass_fraction(self.leg_mass_kg, self.wheel_mass_kg)
+            top_wheel = self.leg_mass_kg * (1.0 - self.leg_upper_mass_fraction) - MIN_PART_MASS_KG
+            ways = [f"leg_upper_mass_fraction at most {top_fraction:.4g}" if top_fraction > 0.01 else "",
+                    f"wheel_mass_kg at most {top_wheel:.4g} kg" if top_wheel > 0.005 else "",
+                    "a larger leg_mass_kg (it includes the wheel)"]
+            raise RobotSpecError(
+                f"wheel_mass_kg, leg_upper_mass_fraction: the leg's parts outweigh leg_mass_kg = {self.leg_mass_kg} kg "
+                f"(lower leg = leg_mass_kg - wheel_mass_kg - leg_upper_mass_fraction * leg_mass_kg = {lower:.4g} kg, "
+                f"must be at least {MIN_PART_MASS_KG} kg); give " + " or ".join(w for w in ways if w))
 
     # Derived drivetrain constants (eqs. 2.8 and 2.11)
     @property
@@ -163,6 +174,21 @@ class RobotSpec:
 
 
 FIELD_NAMES: tuple[str, ...] = tuple(f.name for f in fields(RobotSpec))
+# The lightest part the plant builds: a lower leg (spring carriage less its wheel) lighter than this is
+# refused here, so that the plant's own floor on it (plant/model._add_leg) never changes the robot's mass.
+MIN_PART_MASS_KG = 1e-3
+
+
+def lower_leg_mass_kg(leg_mass_kg: float, wheel_mass_kg: float, upper_fraction: float) -> float:
+    """The leg's mass below the spring less the wheel: leg - wheel - fraction * leg (plant/model._add_leg)."""
+    return (leg_mass_kg - wheel_mass_kg) - upper_fraction * leg_mass_kg
+
+
+def max_upper_mass_fraction(leg_mass_kg: float, wheel_mass_kg: float) -> float:
+    """The largest ``leg_upper_mass_fraction`` that leaves the lower leg :data:`MIN_PART_MASS_KG`."""
+    return (leg_mass_kg - wheel_mass_kg - MIN_PART_MASS_KG) / leg_mass_kg
+
+
 OPTIONAL_FIELDS: frozenset[str] = frozenset(f.name for f in fields(RobotSpec) if f.default is not MISSING)
 
 

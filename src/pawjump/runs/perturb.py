@@ -21,7 +21,7 @@ from typing import Mapping, Sequence
 import numpy as np
 
 from pawjump.parameters import JumpParams
-from pawjump.robot.spec import FIELD_NAMES, RobotSpec, RobotSpecError
+from pawjump.robot.spec import FIELD_NAMES, RobotSpec, RobotSpecError, max_upper_mass_fraction
 from pawjump.robot.sources import is_thesis_value
 from pawjump.runs.jump import JumpResult, Scenario, simulate
 
@@ -58,6 +58,18 @@ def _clamp(name: str, value: float) -> float:
     return value
 
 
+def _inside_the_leg(changes: dict, robot: RobotSpec) -> dict:
+    """A perturbed upper-leg fraction moved down to what the (perturbed) leg and wheel masses leave room for
+    (RobotSpec refuses a lower leg under MIN_PART_MASS_KG), like a value at its range's edge."""
+    name = "leg_upper_mass_fraction"
+    if name in changes:
+        top = max_upper_mass_fraction(changes.get("leg_mass_kg", robot.leg_mass_kg),
+                                      changes.get("wheel_mass_kg", robot.wheel_mass_kg))
+        if changes[name] > top:
+            changes[name] = top
+    return changes
+
+
 def _scaled(robot: RobotSpec, name: str, factors: np.ndarray):
     value = getattr(robot, name)
     if isinstance(value, tuple):
@@ -84,7 +96,8 @@ def perturbed_conditions(robot: RobotSpec, n: int, rel: float, seed: int, *, fie
     edges = np.cumsum([0, *widths])
     out = []
     for i in range(n):
-        changes = {f: _scaled(robot, f, factors[i, edges[j]:edges[j + 1]]) for j, f in enumerate(names)}
+        changes = _inside_the_leg({f: _scaled(robot, f, factors[i, edges[j]:edges[j + 1]]) for j, f in enumerate(names)},
+                                  robot)
         try:
             out.append((robot.replace(**changes), float(battery[i])))
         except RobotSpecError as exc:

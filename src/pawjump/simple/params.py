@@ -32,6 +32,26 @@ def _coerce_fields(record: object) -> None:
         object.__setattr__(record, f.name, _as_finite_float(f.name, getattr(record, f.name)))
 
 
+# Allowed range of every input [SI], generous around the thesis robot (Tables 4.2, 4.3, 4.7 and their
+# dimensional scalings) but closed: outside them the stance is not a model of a legged robot, and
+# values such as l = 1e308 or thetadot0 = 1e200 overflow the dynamics and stall the integrator.
+INPUT_RANGES: dict[str, tuple[float, float, str]] = {
+    "l": (1e-3, 10.0, "m"), "m": (1e-2, 1e4, "kg"), "k": (1.0, 1e7, "N/m"), "I": (1e-6, 1e4, "kg m^2"),
+    "d_e": (1e-3, 10.0, "m"), "g": (0.1, 100.0, "m/s^2"),
+    "theta0": (-2.0 * math.pi, 2.0 * math.pi, "rad"), "thetadot0": (-1e3, 1e3, "rad/s"),
+    "gamma0": (-math.pi, math.pi, "rad"), "gammadot0": (-1e3, 1e3, "rad/s"),
+    "d0": (0.0, 10.0, "m"), "d0dot": (-100.0, 100.0, "m/s"),
+}
+
+
+def _check_ranges(record: object) -> None:
+    for f in fields(record):  # type: ignore[arg-type]
+        low, high, unit = INPUT_RANGES[f.name]
+        value = getattr(record, f.name)
+        if not low <= value <= high:
+            raise SimpleModelError(f"{f.name}: {value:g} {unit} is outside the allowed range [{low:g}, {high:g}] {unit}")
+
+
 @dataclass(frozen=True)
 class SimpleParams:
     """Mechanical parameters of the simple model (thesis Table 4.2).
@@ -54,6 +74,7 @@ class SimpleParams:
             value = getattr(self, name)
             if value <= 0.0:
                 raise SimpleModelError(f"{name}: must be > 0, got {value}")
+        _check_ranges(self)
 
     def as_dict(self) -> dict[str, float]:
         return asdict(self)
@@ -82,6 +103,7 @@ class InitialConditions:
         _coerce_fields(self)
         if self.d0 <= 0.0:
             raise SimpleModelError(f"d0: must be > 0, got {self.d0}")
+        _check_ranges(self)
 
     def as_dict(self) -> dict[str, float]:
         return asdict(self)

@@ -12,6 +12,7 @@ The state is (gamma, gamma', d, d', W): body angle [rad], its rate [rad/s], leg 
 from __future__ import annotations
 
 import math
+import time
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -38,6 +39,7 @@ EVENT_NAMES = ("leg_extended", "normal_force_zero", "hip_strike", "front_strike"
 DEFAULT_RTOL = 1e-6
 DEFAULT_ATOL = 1e-9
 DEFAULT_T_MAX_S = 1.0
+DEFAULT_WALL_LIMIT_S = 20.0   # wall-clock seconds one stance may take (the thesis stance: ~10 ms)
 # |Fx/N| grows without bound as N -> 0 at a normal-force takeoff; the peak is taken while the toe
 # carries at least this fraction of the weight.
 FRICTION_LOAD_FRACTION = 0.05
@@ -48,18 +50,20 @@ ALLOWED_METHODS = ("RK45", "RK23", "DOP853", "Radau", "BDF", "LSODA")
 class SolveOptions:
     """Integrator settings: method (a solve_ivp method), rtol, atol, t_max_s (stance time limit [s]),
     max_step_s (largest step [s]; events are found from sign changes between steps, so a smaller step
-    catches an event function that dips below zero and back within one step)."""
+    catches an event function that dips below zero and back within one step), wall_limit_s (wall-clock
+    seconds the solver may take before the stance is refused with a SimpleModelError)."""
 
     method: str = "RK45"
     rtol: float = DEFAULT_RTOL
     atol: float = DEFAULT_ATOL
     t_max_s: float = DEFAULT_T_MAX_S
     max_step_s: float = math.inf
+    wall_limit_s: float = DEFAULT_WALL_LIMIT_S
 
     def __post_init__(self) -> None:
         if self.method not in ALLOWED_METHODS:
             raise SimpleModelError(f"method: must be one of {', '.join(ALLOWED_METHODS)}, got {self.method!r}")
-        for name in ("rtol", "atol", "t_max_s"):
+        for name in ("rtol", "atol", "t_max_s", "wall_limit_s"):
             value = getattr(self, name)
             if not (isinstance(value, (int, float)) and math.isfinite(value) and value > 0.0):
                 raise SimpleModelError(f"{name}: must be a finite number > 0, got {value!r}")
@@ -174,6 +178,30 @@ def _make_problem(params: SimpleParams, initial: InitialConditions):
     return rhs, events
 
 
+class _WallClockLimit(Exception):
+    def __init__(self, t_s: float) -> None:
+        super().__init__(t_s)
+        self.t_s = t_s
+
+
+_GUARD_EVERY = 256   # right-hand-side calls between two looks at the clock (a look costs ~50 ns)
+
+
+def _guarded(rhs, limit_s: float):
+    """``rhs`` that raises _WallClockLimit once ``limit_s`` of wall-clock time have passed: no input can
+    hang the integrator (its step shrinking without end, or a stiff stance taking millions of steps)."""
+    deadline = time.monotonic() + limit_s
+    calls = [0]
+
+    def guarded(t, y):
+        calls[0] += 1
+        if calls[0] % _GUARD_EVERY == 0 and time.monotonic() > deadline:
+            raise _WallClockLimit(float(t))
+        return rhs(t, y)
+
+    return guarded
+
+
 def _initial_event(params: SimpleParams, initial: InitialConditions, y0: np.ndarray) -> str | None:
     """The stance can be over at t = 0; body below ground is an input error."""
     hip, front = body_heights_m(0.0, initial.gamma0, initial.d0, initial.theta0, initial.thetadot0, params, math)
@@ -209,10 +237,16 @@ def solve_stance(
     if immediate is not None:
         return _result(params, initial, options, immediate, np.array([0.0]), y0[:, None])
     rhs, events = _make_problem(params, initial)
-    sol = solve_ivp(
-        rhs, (0.0, options.t_max_s), y0, method=options.method, rtol=options.rtol, atol=options.atol,
-        max_step=options.max_step_s, events=events,
-    )
+    try:
+        sol = solve_ivp(
+            _guarded(rhs, options.wall_limit_s), (0.0, options.t_max_s), y0, method=options.method,
+            rtol=options.rtol, atol=options.atol, max_step=options.max_step_s, events=events,
+        )
+    except _WallClockLimit as exc:
+        raise SimpleModelError(
+            f"stance: the {options.method} solver ran past its wall-clock limit of {options.wall_limit_s:g} s at "
+            f"t = {exc.t_s:.4g} s of {options.t_max_s:g} s (a stiff or runaway stance); give inputs nearer the thesis "
+            "robot (Tables 4.2, 4.3), a stiff method (--method Radau) or a larger wall_limit_s") from None
     if sol.status == -1:
         return _result(params, initial, options, f"solver_failure: {sol.message}", sol.t, sol.y)
     event = "time_limit"

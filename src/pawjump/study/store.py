@@ -37,6 +37,7 @@ from optuna.distributions import FloatDistribution, distribution_to_json
 from optuna.trial import TrialState
 
 from pawjump.study.record import Evaluation, measures
+from pawjump.study.urls import mask_url
 
 if TYPE_CHECKING:
     import pandas as pd
@@ -73,7 +74,7 @@ def storage_url(value: str | None, *, must_exist: bool = False) -> str:
     if must_exist:
         path = _sqlite_path(url)
         if path is not None and not path.is_file():
-            raise StoreError(f"storage: no SQLite file at {path} (from {value!r})")
+            raise StoreError(mask_url(f"storage: no SQLite file at {path} (from {value!r})"))
     return url
 
 
@@ -97,7 +98,7 @@ def open_storage(url: str | None) -> optuna.storages.RDBStorage:
     try:
         storage = optuna.storages.RDBStorage(url, engine_kwargs=engine_kwargs)
     except Exception as exc:  # sqlalchemy errors, missing DB drivers, bad URLs, refused connections
-        raise StoreError(f"storage: cannot open {url!r}: {type(exc).__name__}: {_first_line(exc)}") from exc
+        raise StoreError(mask_url(f"storage: cannot open {url!r}: {type(exc).__name__}: {_first_line(exc)}")) from None
     if url.startswith("sqlite") and ":memory:" not in url and url != "sqlite://":
         _use_wal(storage)
     return storage

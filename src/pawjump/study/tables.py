@@ -2,7 +2,10 @@
 
 from __future__ import annotations
 
+import contextlib
 import json
+import os
+import uuid
 from pathlib import Path
 from typing import TYPE_CHECKING
 
@@ -24,10 +27,18 @@ def write_table(frame: pd.DataFrame, path: str | Path, option: str = "--out") ->
     """Write ``frame`` to ``path`` (.csv without the index; .parquet through pyarrow); returns the path."""
     p = check_table_path(path, option)
     p.parent.mkdir(parents=True, exist_ok=True)
-    if p.suffix.lower() == ".csv":
-        frame.to_csv(p, index=False)
-    else:
-        _flat(frame).to_parquet(p, index=False, engine="pyarrow")
+    # written beside it and renamed into place: a full disk or a kill leaves the old file or none, never half a table
+    tmp = p.parent / f".{p.name}.{uuid.uuid4().hex[:12]}.tmp"   # created by the writer: the usual permissions
+    try:
+        if p.suffix.lower() == ".csv":
+            frame.to_csv(tmp, index=False)
+        else:
+            _flat(frame).to_parquet(tmp, index=False, engine="pyarrow")
+        os.replace(tmp, p)
+    except BaseException:
+        with contextlib.suppress(OSError):
+            os.unlink(tmp)
+        raise
     return p
 
 

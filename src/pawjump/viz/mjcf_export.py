@@ -20,10 +20,14 @@ opens it.
 
 from __future__ import annotations
 
+import contextlib
+import os
 import re
+import uuid
 from dataclasses import dataclass, fields
 from importlib import resources
 from pathlib import Path
+from xml.sax.saxutils import quoteattr
 
 import mujoco
 import numpy as np
@@ -161,7 +165,7 @@ def scene_xml(robot: RobotSpec, obstacle: Obstacle | None = None) -> str:
         half = (obstacle.depth_m / 2, 1.5, obstacle.height_m / 2)
         obstacle_geom = (f'\n    <geom name="obstacle" type="box" size="{half[0]:.6g} {half[1]:.6g} {half[2]:.6g}" '
                          f'pos="{obstacle.distance_m + half[0]:.6g} 0 {half[2]:.6g}" {contact} material="step"/>')
-    return f"""<mujoco model="{robot.name} scene">
+    return f"""<mujoco model={quoteattr(f"{robot.name} scene")}>
   <include file="{ROBOT_FILE}"/>
 
   <statistic center="0.3 0 0.15" extent="1.2"/>
@@ -303,12 +307,29 @@ def robot_source_text(path: str | Path | None) -> str:
 
 def export_mjcf(out_dir: str | Path, robot: RobotSpec, *, robot_toml_text: str,
                 obstacle: Obstacle | None = None) -> ExportedFolder:
-    """Write paw.xml, scene.xml and README.md into ``out_dir`` (created if missing)."""
+    """Write paw.xml, scene.xml and README.md into ``out_dir`` (created if missing). Every text is built
+    first, then each file is written to a temporary file beside it and renamed into place: a failure
+    (a full disk, a kill) leaves the old file or none, never a truncated one."""
+    if str(out_dir).strip() == "":
+        raise ValueError("--out: an empty folder name; give the folder to write into (e.g. --out paw_mjcf)")
     out = Path(out_dir)
-    out.mkdir(parents=True, exist_ok=True)
     spec = robot_spec_for_export(robot)
     folder = ExportedFolder(out / ROBOT_FILE, out / SCENE_FILE, out / README_FILE)
-    folder.robot_xml.write_text(spec.to_xml())
-    folder.scene_xml.write_text(scene_xml(robot, obstacle))
-    folder.readme.write_text(readme_text(robot, robot_toml_text, motor_limits(robot), obstacle))
+    texts = (spec.to_xml(), scene_xml(robot, obstacle), readme_text(robot, robot_toml_text, motor_limits(robot), obstacle))
+    out.mkdir(parents=True, exist_ok=True)
+    for path, text in zip(folder.files, texts):
+        _write_atomic(path, text)
     return folder
+
+
+def _write_atomic(path: Path, text: str) -> None:
+    """``text`` into ``path`` through a temporary file in the same folder and a rename."""
+    tmp = path.parent / f".{path.name}.{uuid.uuid4().hex[:12]}.tmp"
+    try:
+        with open(tmp, "x", encoding="utf-8") as stream:
+            stream.write(text)
+        os.replace(tmp, path)
+    except BaseException:
+        with contextlib.suppress(OSError):
+            os.unlink(tmp)
+        raise
