@@ -24,21 +24,43 @@ def test_defaults_are_tables_4_2_and_4_3():
                                    "d0": 0.199, "d0dot": 0.0}
 
 
+def _takeoff(r):
+    return np.array([r.takeoff_time_s, r.takeoff_velocity_m_s, r.takeoff_angle_rad])
+
+
 def test_default_takeoff():
+    """The default stance's takeoff against an independent reference, not one run's digits.
+
+    Reference: the same stance with two other integrators at tight tolerances, DOP853 (explicit
+    Runge-Kutta, order 8) at rtol 1e-12 and LSODA (Adams / BDF) at rtol 1e-11. They agree to 1e-10
+    (measured 2026-12-22: 0.2293028115 s, 1.509474411 m/s, -0.777847801 rad on both), so the reference's
+    uncertainty is taken as 10 times their difference plus 1e-12. The numbers docs/simple_model.md and the
+    CLI test print (0.229303 s, 1.509474 m/s, -0.777848 rad) are the reference rounded: each lies within
+    half a unit of its last digit (5e-7) of it. The default solve (RK45, rtol 1e-6, atol 1e-9) lies within
+    the sum of its steps' error budgets, n_steps (rtol |y| + atol), of the reference (the global error of a
+    stance whose errors are not amplified; measured 4.6e-8 s, 3.1e-7 m/s, 1.7e-6 rad against budgets
+    of 7e-6, 4.7e-5, 2.4e-5)."""
     r = solve_stance()
     assert r.takeoff_event == "leg_extended" and r.took_off
-    # converged values (rtol 1e-10): 0.229303 s, 1.509474 m/s, -0.777848 rad (descending)
-    assert r.takeoff_time_s == pytest.approx(0.229303, abs=2e-5)
-    assert r.takeoff_velocity_m_s == pytest.approx(1.509474, rel=1e-4)
-    assert r.takeoff_angle_rad == pytest.approx(-0.777848, abs=1e-4)
-    assert not r.upward
+    dop = solve_stance(options=SolveOptions(method="DOP853", rtol=1e-12, atol=1e-14))
+    lsoda = solve_stance(options=SolveOptions(method="LSODA", rtol=1e-11, atol=1e-14))
+    assert dop.takeoff_event == lsoda.takeoff_event == "leg_extended"
+    reference, spread = _takeoff(dop), np.abs(_takeoff(dop) - _takeoff(lsoda))
+    assert np.all(spread < 1e-8)
+    uncertainty = 10 * spread + 1e-12
+    printed = np.array([0.229303, 1.509474, -0.777848])
+    assert np.all(np.abs(printed - reference) <= 5e-7 + uncertainty)
+    budget = r.n_steps * (r.options.rtol * np.abs(reference) + r.options.atol) + uncertainty
+    assert np.all(np.abs(_takeoff(r) - reference) <= budget), (_takeoff(r) - reference, budget)
+    # physical: a descending takeoff (the body vaults over the toe) well inside the stance time limit
+    assert not r.upward and r.takeoff_angle_rad < 0.0
+    assert 0.0 < r.takeoff_time_s < r.options.t_max_s
     s = r.end_state
     assert s["d_m"] == pytest.approx(TABLE_4_2.d_e, abs=1e-12) and s["ddot_m_s"] > 0.0
     assert r.takeoff_angle_rad == math.atan2(s["vy_m_s"], s["vx_m_s"])
     assert r.takeoff_velocity_m_s == pytest.approx(math.hypot(r.takeoff_vx_m_s, r.takeoff_vy_m_s))
     assert 0.0 < r.min_normal_force_n < TABLE_4_2.m * TABLE_4_2.g * 1.0
     assert r.peak_friction_ratio > 0.0 and r.peak_hip_torque_nm > 0.0
-
 
 CASES = [
     ("default", {}),
