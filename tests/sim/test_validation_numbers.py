@@ -18,7 +18,10 @@ from pawjump.runs.manoeuvres import standing_jump
 
 DOC = Path(__file__).resolve().parents[2] / "docs" / "simple_model.md"
 REGENERATE = "regenerate docs/simple_model.md with `PYTHONPATH=src python -m pawjump.simple.validation`"
-PRINTED = 0.0005 + 1e-9   # the doc prints three decimals: the computed value must round to it
+PRINTED = 0.0005   # the doc prints three decimals: half a unit of the last one
+PERTURBED_FIELDS = ("body_mass_kg", "leg_stiffness_n_m", "hip_separation_m", "leg_length_m", "body_inertia_kg_m2",
+                    "wheel_radius_m", "leg_mass_kg")
+PERTURBATIONS = 12     # robots with every PERTURBED_FIELDS value scaled by 1 + U(-1e-9, 1e-9)
 
 
 def _doc_row(label: str) -> tuple[float, float]:
@@ -42,22 +45,59 @@ def validation():
     return result, runs[0]
 
 
-def test_full_model_takeoff_matches_the_doc(validation):
+def _compared(result) -> np.ndarray:
+    """The numbers these tests compare with the doc, in the order of `drift`'s columns."""
+    return np.array([result.full_takeoff_velocity_m_s, result.full_takeoff_angle_rad,
+                     result.simple.takeoff_velocity_m_s, result.simple.takeoff_angle_rad,
+                     100 * result.velocity_relative_difference, result.angle_difference_rad])
+
+
+@pytest.fixture(scope="module")
+def drift(validation):
+    """How far each compared number can move for reasons other than the model: twice the largest change
+    over PERTURBATIONS reruns with the robot's inputs perturbed by 1e-9 relative (far above a CPU's or a
+    BLAS kernel's rounding, ~1e-16 per operation). The standing jump is not smooth at that scale: in about
+    half of the perturbed runs a contact event falls on another step and the full model's takeoff moves by
+    2-4e-4 (measured 2026-12-22: at most 2.0e-4 m/s, 2.8e-4 rad; simple 3.8e-4 m/s, 2.2e-5 rad; 0.0024
+    percentage points, 2.6e-4 rad of disagreement), so a printed third decimal is not stable to one unit
+    on every machine; the tolerance is half a printed unit plus this drift. Each rerun takes ~0.2 s."""
+    from pawjump.robot.spec import default_robot
+
+    result, _ = validation
+    robot = default_robot()
+    rng = np.random.default_rng(24)
+    changes = []
+    for _ in range(PERTURBATIONS):
+        scaled = {}
+        for name in PERTURBED_FIELDS:
+            value = getattr(robot, name)
+            scaled[name] = (tuple(v * (1 + 1e-9 * rng.uniform(-1, 1)) for v in value) if isinstance(value, tuple)
+                            else value * (1 + 1e-9 * rng.uniform(-1, 1)))
+        changes.append(np.abs(_compared(validate_against_full_model(robot=robot.replace(**scaled))) - _compared(result)))
+    return 2.0 * np.max(changes, axis=0)
+
+
+def test_full_model_takeoff_matches_the_doc(validation, drift):
     result, _ = validation
     speed, angle = _doc_row("full (MuJoCo standing jump) | -")
-    assert result.full_takeoff_velocity_m_s == pytest.approx(speed, abs=PRINTED), REGENERATE
-    assert result.full_takeoff_angle_rad == pytest.approx(angle, abs=PRINTED), REGENERATE
+    assert result.full_takeoff_velocity_m_s == pytest.approx(speed, abs=PRINTED + drift[0]), REGENERATE
+    assert result.full_takeoff_angle_rad == pytest.approx(angle, abs=PRINTED + drift[1]), REGENERATE
 
 
-def test_simple_model_from_the_full_liftoff_state_matches_the_doc(validation):
+def test_simple_model_from_the_full_liftoff_state_matches_the_doc(validation, drift):
     result, _ = validation
     speed, angle = _doc_row("simple | full model at front liftoff")
     assert result.simple.took_off
-    assert result.simple.takeoff_velocity_m_s == pytest.approx(speed, abs=PRINTED), REGENERATE
-    assert result.simple.takeoff_angle_rad == pytest.approx(angle, abs=PRINTED), REGENERATE
+    assert result.simple.takeoff_velocity_m_s == pytest.approx(speed, abs=PRINTED + drift[2]), REGENERATE
+    assert result.simple.takeoff_angle_rad == pytest.approx(angle, abs=PRINTED + drift[3]), REGENERATE
 
 
-def test_the_doc_states_the_disagreement_the_models_show(validation):
+def test_the_tolerance_is_a_fraction_of_a_printed_unit(drift):
+    """The drift is real but small: a wrong number in the doc (off by two printed units) still fails."""
+    assert np.all(drift[[0, 1, 2, 3, 5]] < 0.0015) and drift[4] < 0.05
+
+
+def test_the_doc_states_the_disagreement_the_models_show(validation, drift):
     """The prose ('N % faster and X rad flatter/steeper') agrees with the computed comparison, and the
     comparison is a disagreement: the simple model (constant hip rate, unlimited torque, massless legs) is
     faster than the back-emf-limited full model, and leaves at an angle more than 0.3 rad off (flatter on
@@ -65,9 +105,9 @@ def test_the_doc_states_the_disagreement_the_models_show(validation):
     result, _ = validation
     m = re.search(r"simple model is ([\d.]+) % faster and ([\d.]+) rad\s+(flatter|steeper)", DOC.read_text())
     assert m, "docs/simple_model.md: the sentence stating the disagreement is missing"
-    assert 100 * result.velocity_relative_difference == pytest.approx(float(m.group(1)), abs=0.05 + 1e-9), REGENERATE
+    assert 100 * result.velocity_relative_difference == pytest.approx(float(m.group(1)), abs=0.05 + drift[4]), REGENERATE
     sign = -1.0 if m.group(3) == "flatter" else 1.0
-    assert sign * result.angle_difference_rad == pytest.approx(float(m.group(2)), abs=0.0005 + 1e-9), REGENERATE
+    assert sign * result.angle_difference_rad == pytest.approx(float(m.group(2)), abs=PRINTED + drift[5]), REGENERATE
     assert result.velocity_relative_difference > 0.2      # disagreement, not the thesis's 'fairly good'
     assert abs(result.angle_difference_rad) > 0.3
 
