@@ -4,7 +4,8 @@
 # optuna-dashboard) and out/quickstart/convergence.png. Run it again to resume or re-show the result.
 set -euo pipefail
 cd "$(dirname "$0")/.."
-[ -x .venv/bin/pawjump ] || bash scripts/setup.sh
+# The main job needs the package alone (no test, gp or docs extras: scripts/test.sh installs those).
+[ -x .venv/bin/pawjump ] || bash scripts/setup.sh main
 export MPLBACKEND=Agg
 mkdir -p out
 args=(--storage sqlite:///out/quickstart.db --study paw-ga --plot out/quickstart)
