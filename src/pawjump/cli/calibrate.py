@@ -88,10 +88,11 @@ def _print(result) -> None:
     from rich.console import Console
     from rich.table import Table
 
-    console = Console()
+    console = Console(markup=False, emoji=False,   # target and study names, paths show as written
+                      width=max(Console().width, 110))   # the field names stay whole when piped
     table = Table(title=f"achieved against target ({result.targets.name}; at the calibrated values)")
-    for column in ("target", "value", "achieved", "mean of the perturbed copies", "unit"):
-        table.add_column(column, justify="left" if column in ("target", "unit") else "right")
+    for column in ("target", "value", "achieved", "perturbed mean", "unit"):
+        table.add_column(column, justify="left" if column in ("target", "unit") else "right", no_wrap=column == "target")
     for row in result.rows:
         target, unit = _shown(row.target, row.unit)
         achieved, _ = _shown(row.achieved, row.unit)
@@ -100,7 +101,7 @@ def _print(result) -> None:
     console.print(table)
     values = Table(title="calibrated values")
     for column in ("field", "start", "calibrated", "range", "at a bound"):
-        values.add_column(column, justify="left" if column == "field" else "right")
+        values.add_column(column, justify="left" if column == "field" else "right", no_wrap=column in ("field", "range"))
     for d in result.dims:
         values.add_row(d.name, f"{result.start_values[d.name]:.4g}", f"{result.values[d.name]:.4g}",
                        f"{d.lower:.4g} .. {d.upper:.4g} {d.unit}" + (" (log)" if d.log else ""),
@@ -111,7 +112,7 @@ def _print(result) -> None:
     for note in result.notes:
         console.print(f"note: {note}", highlight=False)
     console.print(f"loss {result.loss:.4g} (mean over the perturbed copies; {result.nominal_loss:.4g} at the calibrated "
-                  f"values" + (f"; start {result.start_loss:.4g}" if result.start_loss is not None else "")
+                  f"values" + (f"; {result.start_loss:.4g} for the robot as given" if result.start_loss is not None else "")
                   + f"); {result.evaluations} evaluations ({result.replayed_evaluations} from the store), "
                   f"{result.wall_time_s:.0f} s; study {result.study!r} in {result.storage}", highlight=False)
     console.print(f"wrote {result.robot_file}", highlight=False)

@@ -57,6 +57,7 @@ from pawjump.robot.sources import is_thesis_value, robot_sources, sources_from_t
 from pawjump.robot.spec import BUNDLED_ROBOTS, FIELD_NAMES, RobotSpec, RobotSpecError, load_robot
 from pawjump.runs.perturb import NUMERIC_FIELDS, perturbed_conditions, uncertain_fields
 from pawjump.study.record import Evaluation
+from pawjump.study.urls import mask_url   # the result (JSON, table, TOML header) shows the store without its password
 
 BUNDLED_TARGETS: dict[str, str] = {"thesis": "thesis.toml", "robot": "robot.toml"}   # name -> robots/targets/
 CONVENTIONS = ("tyre", "hub")
@@ -804,7 +805,7 @@ class CalibrationResult:
     engine: str
     wall_time_s: float
     notes: tuple[str, ...] = ()
-    start_loss: float | None = None
+    start_loss: float | None = None       # the robot as given (values clipped into the ranges), nominal
 
     def as_dict(self) -> dict[str, Any]:
         return {
@@ -816,7 +817,7 @@ class CalibrationResult:
             "ranges": {d.name: [d.lower, d.upper] for d in self.dims},
             "log_scaled": [d.name for d in self.dims if d.log],
             "storage": self.storage, "study": self.study, "seed": self.seed, "engine": self.engine,
-            "wall_time_s": self.wall_time_s, "notes": list(self.notes),
+            "start_loss": self.start_loss, "wall_time_s": self.wall_time_s, "notes": list(self.notes),
         }
 
 
@@ -904,8 +905,11 @@ def calibrate(
     best = max(records, key=lambda r: r.objective_value)
     values = {d.name: float(best.params[d.name]) for d in dims}
     loss = -float(best.objective_value)
-    start_loss = next((-r.objective_value for r in records if r.generation == 0 and r.individual == 0), None)
     nominal = measure(objective.robot(values), tg, engine=engine, timestep_s=timestep_s)
+    try:   # the robot as given (its values clipped into the ranges), at its nominal values
+        start_loss = measure(objective.robot(start), tg, engine=engine, timestep_s=timestep_s).loss
+    except RobotSpecError:
+        start_loss = None
     perturbed_mean = {k: float(v) for k, v in best.metrics.items() if k.startswith("achieved: ")}
     rows = tuple(TargetRow(name, target, nominal.achieved[name], unit, perturbed_mean.get(f"achieved: {name}", math.nan))
                  for name, target, unit in tg.rows())
@@ -920,7 +924,7 @@ def calibrate(
     result = CalibrationResult(
         targets=tg, robot_file=str(out), values=values, start_values=start, held=held, dims=tuple(dims), loss=loss,
         nominal_loss=nominal.loss, rows=rows, at_bounds=bounds, evaluations=len(records),
-        new_evaluations=run.new_evaluations, replayed_evaluations=run.replayed_evaluations, storage=url,
+        new_evaluations=run.new_evaluations, replayed_evaluations=run.replayed_evaluations, storage=mask_url(url),
         study=study_name, seed=seed, engine=engine, wall_time_s=time.perf_counter() - started, notes=tuple(notes),
         start_loss=start_loss)
     write_robot(result, base, robot, sources, stamp)
@@ -934,7 +938,8 @@ def provenance_header(result: CalibrationResult, base: RobotSpec, stamp: str) ->
              f"targets: {result.targets.name} ({result.targets.path}, sha256 {result.targets.sha256})"
              + (f": {' '.join(result.targets.description.split())}" if result.targets.description else ""),
              f"loss {result.loss:.4g} (mean over the candidate and its perturbed copies), {result.nominal_loss:.4g} at "
-             f"these values; {result.evaluations} evaluations (CMA-ES, seed {result.seed}, engine {result.engine}); "
+             f"these values" + (f", {result.start_loss:.4g} for the robot as given" if result.start_loss is not None else "")
+             + f"; {result.evaluations} evaluations (CMA-ES, seed {result.seed}, engine {result.engine}); "
              f"study {result.study!r} in {result.storage}",
              "achieved against target (at these values):"]
     for r in result.rows:
