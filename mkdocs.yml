@@ -3,6 +3,8 @@ site_description: Simulate, optimize and explain jumps of wheeled-leg quadruped 
 docs_dir: docs
 site_dir: site
 strict: true
+hooks:
+  - scripts/mkdocs_cli_reference.py   # adds cli.md, generated from the Typer app
 theme:
   name: material
   features:
@@ -10,6 +12,7 @@ theme:
     - content.code.copy
 nav:
   - Home: index.md
+  - Getting started: getting-started.md
   - Architecture: architecture.md
   - The robot: robot.md
   - Jump profiles: profiles.md
@@ -24,6 +27,7 @@ nav:
   - Data contracts: CONTRACTS.md
   - Testing: testing.md
   - Examples: examples.md
+  - Command line reference: cli.md
   - API reference: api.md
   - Changelog: changelog.md
 plugins:

@@ -20,7 +20,8 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--height", type=float, default=0.08, help="step height, m")
     parser.add_argument("--distance", type=float, default=2.0, help="its near edge ahead of the start, m")
-    parser.add_argument("--preset", default="optimized", choices=sorted(pawjump.PRESETS), help="jump parameters")
+    parser.add_argument("--preset", default="optimized", choices=sorted(pawjump.PRESETS.jump),
+                        help="jump-parameter preset (the behaviour presets carry their own scene: pawjump simulate --preset)")
     parser.add_argument("--robot", default="paw-light-drive",
                         help="bundled robot or TOML file (default paw-light-drive: the physical PAW does not jump)")
     args = parser.parse_args()

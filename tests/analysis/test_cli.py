@@ -5,6 +5,7 @@ from __future__ import annotations
 import json
 from types import SimpleNamespace
 
+import numpy as np
 import pytest
 from typer.testing import CliRunner
 
@@ -152,3 +153,57 @@ def test_study_without_successful_trials(tmp_path):
     assert r.exit_code == 0, r.output
     page = (tmp_path / "rep" / "index.html").read_text()
     assert "have 0, need at least 46" in page and "flipped" in page
+
+
+def test_rsm_of_noise_prints_its_table_under_a_warning(tmp_path):
+    """A surface fitted to noise predicts nothing (CV R^2 < 0.3): the table comes under a warning line and
+    --json carries it in ``warnings``; a good fit has none."""
+    X, _, _ = synthetic_quadratic(80, seed=2)
+    y = np.random.default_rng(3).normal(0.05, 0.01, len(X))
+    url = make_study(tmp_path / "noise.db", "noise", X, y)
+    r = run("analyze", "rsm", "--storage", url, "--study", "noise", "--json")
+    assert r.exit_code == 0, r.output
+    js = json.loads(r.stdout)
+    assert js["r2_cv"] < 0.3 and len(js["warnings"]) == 1 and "under 0.3" in js["warnings"][0]
+    r = run("analyze", "rsm", "--storage", url, "--study", "noise")
+    lines = r.stdout.splitlines()
+    warning = next(i for i, line in enumerate(lines) if line.startswith("warning: the cross-validated R^2"))
+    table = next(i for i, line in enumerate(lines) if "(Table 6.1)" in line)
+    assert warning < table
+
+
+def test_rsm_of_a_good_fit_has_no_warning(quadratic_study):
+    url, name, *_ = quadratic_study
+    r = run("analyze", "rsm", "--storage", url, "--study", name, "--json")
+    assert json.loads(r.stdout)["warnings"] == []
+
+
+def test_sensitivity_takes_any_preset_and_a_robot(monkeypatch):
+    """--preset takes the one namespace (a behaviour preset runs through its own evaluator, in its scene
+    on its robot), --base is its older name, --robot picks the robot, and an unknown name lists them all."""
+    from pawjump.analysis import sensitivity
+
+    monkeypatch.setattr(sensitivity, "simulate_many", fake_simulate_many)
+    seen = {}
+
+    def fake_preset_evaluator(preset, base=None, **_):
+        seen["preset"], seen["base"] = preset.name, base
+
+        def evaluate(param_sets, *, robot, scenario=None):
+            seen["robot"] = robot.name
+            return fake_evaluate(param_sets, robot=robot, scenario=scenario)
+        return evaluate
+
+    monkeypatch.setattr(sensitivity, "preset_evaluator", fake_preset_evaluator)
+    r = run("sensitivity", "--preset", "paw-step70", "--vary", "t_w=0.79,0.80", "--json")
+    assert r.exit_code == 0, r.output
+    js = json.loads(r.stdout)
+    assert js["preset"] == "paw-step70" and js["robot"] == "PAW" and seen["preset"] == "paw-step70"
+    assert js["base"]["t_w"] == pytest.approx(0.798666)   # the preset's own jump parameters
+    r = run("sensitivity", "--preset", "step80", "--robot", "paw", "--vary", "t_w=0.72", "--json")
+    assert r.exit_code == 0 and seen["robot"] == "PAW" and json.loads(r.stdout)["robot"] == "PAW"
+    r = run("sensitivity", "--base", "manual", "--robot", "paw-light-drive", "--vary", "t_w=0.68,0.70", "--json")
+    assert r.exit_code == 0, r.output
+    assert json.loads(r.stdout)["preset"] == "manual" and json.loads(r.stdout)["robot"] == "PAW-light-drive"
+    r = run("sensitivity", "--preset", "nope", "--vary", "t_w=0.7")
+    assert r.exit_code == 2 and "physical-wide" in r.stderr and "paw-step70" in r.stderr

@@ -219,3 +219,49 @@ def test_land150_lands_when_the_step_is_halved():
 
     result = simulate_run(preset_run(BEHAVIOUR_PRESETS["land150"], scenario=Scenario(timestep_s=2.5e-4)))
     assert result.metrics["landed_on_step"] is True
+
+
+# ------------------------------------------------------------------------------- the one preset namespace
+
+def test_one_namespace_holds_every_preset_and_keeps_jump_presets_as_jump_params():
+    import pawjump
+    from pawjump.parameters import JumpParams
+
+    assert list(pawjump.PRESETS) == [*PRESETS, *BEHAVIOUR_PRESETS]
+    assert isinstance(pawjump.PRESETS["manual"], JumpParams) and pawjump.PRESETS["manual"] == PRESETS["manual"]
+    assert pawjump.PRESETS["paw-step70"] is BEHAVIOUR_PRESETS["paw-step70"]
+    assert pawjump.JUMP_PRESETS is PRESETS
+    for name in pawjump.PRESETS:   # each carries its robot and scene
+        entry = pawjump.PRESETS.entry(name)
+        assert entry.robot in ("paw", "paw-light-drive") and entry.scene_kind in ("open", "box", "stairs", "drop")
+        assert isinstance(entry.params, JumpParams) and entry.claim
+    step70 = pawjump.PRESETS.entry("paw-step70")
+    assert (step70.kind, step70.robot, step70.scene_kind) == ("behaviour", "paw", "box")
+    assert step70.params.t_w == BEHAVIOUR_PRESETS["paw-step70"].values["t_w"]   # its own jump parameters
+    with pytest.raises(KeyError, match="physical-wide.*paw-step70"):
+        pawjump.PRESETS["nope"]
+    with pytest.raises(ParameterError, match="jump presets: manual.*behaviour presets: .*paw-step70"):
+        pawjump.PRESETS.entry("nope")
+    with pytest.raises(ParameterError, match="'manual' is a jump-parameter preset"):
+        behaviour_preset("manual")
+
+
+def test_preset_run_takes_a_name():
+    by_name = preset_run("landing139")   # open ground: nothing to time, so nothing simulated here
+    by_preset = preset_run(BEHAVIOUR_PRESETS["landing139"])
+    assert by_name.behaviour.name == by_preset.behaviour.name == "landing-jump"
+    assert by_name.robot.name == by_preset.robot.name and by_name.scene.kind == "open"
+    assert np.array_equal(by_name.profile.time_s, by_preset.profile.time_s)
+    thesis = preset_run("manual")   # a jump-parameter preset: the thesis jump on its robot, in open ground
+    assert thesis.behaviour.name == "jump" and thesis.setting.jump == PRESETS["manual"] and thesis.robot.name == "PAW"
+    with pytest.raises(ParameterError, match="preset: unknown 'nope'"):
+        preset_run("nope")
+
+
+@pytest.mark.parametrize("command", [["simulate"], ["animate", "--out", "x.gif"], ["view"], ["robustness"],
+                                     ["sensitivity", "--vary", "t_w=0.7"]])
+def test_every_preset_option_lists_every_preset(command):
+    result = runner.invoke(app, [*command, "--preset", "nope"])
+    assert result.exit_code == 2
+    assert "preset: unknown 'nope'" in result.stderr and "physical-wide" in result.stderr
+    assert "paw-step70" in result.stderr and len(result.stderr.strip().splitlines()) == 1

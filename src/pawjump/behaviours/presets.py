@@ -273,7 +273,7 @@ def _entries() -> dict[str, Preset]:
 def unknown_preset(name: str) -> ParameterError:
     """The error for a name that is no preset: it lists them all, jump-parameter and behaviour presets."""
     return ParameterError(f"preset: unknown {name!r}; jump presets: {', '.join(JUMP_PRESETS)}; "
-                          f"behaviour presets (with their robot and scene): {', '.join(BEHAVIOUR_PRESETS)}")
+                          f"behaviour presets: {', '.join(BEHAVIOUR_PRESETS)} (each with its robot and scene)")
 
 
 class PresetNamespace(Mapping):

@@ -1,0 +1,107 @@
+"""The README as a new user reads it: every `pawjump` line of its bash blocks runs (exit 0, no traceback;
+`view` needs a display and is skipped) in a fresh folder, in order (the analyses read the store that the
+`optimize` line writes), and where a line shows a jump, the jump takes off (an obstacle shown is cleared);
+its first python snippet prints a jump height above 0. The blocks are parsed from README.md, not copied.
+
+One test, about 3 minutes on an idle 2-core machine with warm numba caches: it is marked ``readme`` (run
+it alone with ``pytest -m readme``, leave it out with ``-m "not readme"``) and has a timeout.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import re
+import shlex
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[1]
+README = ROOT / "README.md"
+BIN = Path(sys.executable).parent
+
+
+def blocks(text: str) -> list[tuple[str, str]]:
+    """(language, body) of every ```bash / ```python block."""
+    return re.findall(r"```(bash|python)\n(.*?)```", text, re.S)
+
+
+def pawjump_lines(text: str) -> list[str]:
+    """Every `pawjump` command of the bash blocks, in order, comments dropped, `;` split, `.venv/bin/`
+    dropped, `view` left out."""
+    out = []
+    for lang, body in blocks(text):
+        if lang != "bash":
+            continue
+        for line in body.splitlines():
+            cmd = line.split("#")[0].strip()
+            for part in (c.strip() for c in cmd.split(";")):
+                part = re.sub(r"^\.venv/bin/pawjump\b", "pawjump", part)
+                if re.match(r"pawjump\b", part) and not re.match(r"pawjump view\b", part):
+                    out.append(part)
+    return out
+
+
+def _env() -> dict[str, str]:
+    return {**os.environ, "MPLBACKEND": "Agg", "PATH": f"{BIN}{os.pathsep}{os.environ.get('PATH', '')}"}
+
+
+def _json(stdout: str) -> dict | None:
+    try:
+        payload = json.loads(stdout.strip().splitlines()[0]) if stdout.strip() else None
+    except (json.JSONDecodeError, IndexError):
+        return None
+    return payload if isinstance(payload, dict) else None
+
+
+def check_outcome(cmd: str, stdout: str) -> str | None:
+    """What is wrong with a line's result where it shows a jump (None: nothing): a `simulate --json`
+    takes off (and clears any obstacle it names); a `sensitivity --json` base jump and a `robustness --json`
+    mean height are above 0."""
+    args = shlex.split(cmd)
+    if "--json" not in args:
+        return None
+    payload = _json(stdout)
+    if args[1] == "simulate":
+        if payload is None:
+            return "no JSON object on stdout"
+        if payload.get("takeoff_time_s") is None:
+            return f"no takeoff ({payload.get('zero_height_reason') or payload.get('failure_reason')})"
+        if "--obstacle-height" in args and payload.get("obstacle_cleared") is False:
+            return "the obstacle is not cleared"
+    if args[1] == "sensitivity" and not (payload and payload["base_jump_height_m"] > 0.0):
+        return "the base jump does not take off"
+    if args[1] == "robustness" and not (payload and (payload["jump_height_m"]["mean"] or 0.0) > 0.0):
+        return "no perturbed jump takes off"
+    return None
+
+
+def test_readme_is_parsed():
+    lines = pawjump_lines(README.read_text(encoding="utf-8"))
+    assert len(lines) >= 20 and any(c.startswith("pawjump simulate") for c in lines)
+    assert [lang for lang, _ in blocks(README.read_text(encoding="utf-8"))].count("python") >= 1
+
+
+@pytest.mark.readme
+@pytest.mark.timeout(420)
+def test_every_readme_line_runs_and_every_jump_shown_takes_off(tmp_path):
+    text = README.read_text(encoding="utf-8")
+    bad = []
+    for cmd in pawjump_lines(text):
+        p = subprocess.run(cmd, shell=True, cwd=tmp_path, env=_env(), capture_output=True, text=True, timeout=300)
+        if p.returncode != 0 or "Traceback" in p.stdout + p.stderr:
+            bad.append(f"`{cmd}`: exit {p.returncode}: {(p.stderr.strip().splitlines() or [''])[-1][:200]}")
+            continue
+        wrong = check_outcome(cmd, p.stdout)
+        if wrong:
+            bad.append(f"`{cmd}`: {wrong}")
+    snippet = next(body for lang, body in blocks(text) if lang == "python")
+    p = subprocess.run([sys.executable, "-c", snippet], cwd=tmp_path, env=_env(), capture_output=True, text=True,
+                       timeout=300)
+    first = (p.stdout.split() or ["none"])[0]
+    if p.returncode != 0 or not re.fullmatch(r"[0-9.e+-]+", first) or not float(first) > 0.0:
+        bad.append(f"python snippet: exit {p.returncode}, printed {p.stdout.strip()[:60]!r} {p.stderr[-200:]}")
+    assert not bad, "\n".join(bad)
