@@ -207,3 +207,16 @@ def test_sensitivity_takes_any_preset_and_a_robot(monkeypatch):
     assert json.loads(r.stdout)["preset"] == "manual" and json.loads(r.stdout)["robot"] == "PAW-light-drive"
     r = run("sensitivity", "--preset", "nope", "--vary", "t_w=0.7")
     assert r.exit_code == 2 and "physical-wide" in r.stderr and "paw-step70" in r.stderr
+
+
+def test_a_search_whose_evaluations_all_scored_the_same_says_so():
+    from pawjump.cli.optimize import flat_scores_warnings
+
+    def gen(best, mean):
+        return SimpleNamespace(best_height_m=best, mean_height_m=mean)
+
+    flat = SimpleNamespace(evaluations=60, history=(gen(0.0, 0.0), gen(0.0, 0.0)))
+    (warning,) = flat_scores_warnings(flat)
+    assert "all 60 evaluations scored the same (0.0 mm)" in warning and "--bounds wide" in warning
+    moving = SimpleNamespace(evaluations=60, history=(gen(0.0, 0.0), gen(0.01, 0.002)))
+    assert flat_scores_warnings(moving) == []

@@ -265,3 +265,16 @@ def test_every_preset_option_lists_every_preset(command):
     assert result.exit_code == 2
     assert "preset: unknown 'nope'" in result.stderr and "physical-wide" in result.stderr
     assert "paw-step70" in result.stderr and len(result.stderr.strip().splitlines()) == 1
+
+
+def test_optimize_start_takes_any_preset():
+    """optimize --start seeds with any preset's eight jump parameters: a behaviour preset's are its own."""
+    from pawjump.optimize.registry import start_preset
+    from pawjump.optimize.space import OptimizeError, default_space
+
+    space = default_space()
+    assert start_preset("physical-wide", space) == PRESETS["physical-wide"].as_dict()
+    seed = start_preset("paw-step70", space)
+    assert seed["t_w"] == BEHAVIOUR_PRESETS["paw-step70"].values["t_w"] and set(seed) == set(space.names)
+    with pytest.raises(OptimizeError, match="start: unknown preset 'nope'.*paw-step70"):
+        start_preset("nope", space)
