@@ -64,3 +64,25 @@ def test_the_oscillating_run_up_needs_few_runs(edge_m, runs):
     calls = []
     solve_rolling_s(lambda r: calls.append(r) or _overshooting(r), edge_m, speed_guess_m_s=1.6)
     assert len(calls) <= runs
+
+
+def test_a_too_fast_guess_steps_on_with_the_measured_slope():
+    """A crossing point moving on at 1.0 m/s with a guess of 1.9 m/s: run 2 falls short (no bracket yet),
+    and the next step uses the slope measured through runs 1 and 2 (1.0 m/s, exact for a line), so run 3
+    is timed; stepping on with the guess again would fall short again."""
+    calls = []
+    rolling = solve_rolling_s(lambda r: calls.append(r) or 1.15 + 1.0 * r, 3.0, speed_guess_m_s=1.9)
+    assert rolling == pytest.approx(1.85, abs=1e-9) and len(calls) == 3
+
+
+def test_rolling_up_to_the_twenty_second_limit_and_no_further():
+    """MAX_ROLLING_S (20 s, JumpTiming's limit) bounds the search: an edge 19.5 s of rolling away is
+    timed, one 25 s away is refused naming the tolerance, the edge and the runs."""
+    def line(r):
+        return 1.15 + 1.9 * r
+
+    assert solve_rolling_s(line, line(19.5), speed_guess_m_s=1.9) == pytest.approx(19.5, abs=1e-9)
+    with pytest.raises(TimingError, match=r"within 3 mm of the edge at 48.65 m in 16 runs"):
+        solve_rolling_s(line, line(25.0), speed_guess_m_s=1.9)
+    with pytest.raises(TimingError, match=r"within 1000 mm of the edge at 48.65 m in 16 runs"):
+        solve_rolling_s(line, line(25.0), speed_guess_m_s=1.9, tolerance_m=1.0)
