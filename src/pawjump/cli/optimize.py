@@ -42,7 +42,8 @@ def _scoring(opts: dict[str, Any], objective: str, design):
 
     if opts["robust"] is not None and design is not None and design.objective.design_names:
         raise OptimizeError("robust: not available with --design (the conditions perturb one robot)")
-    return Scoring(objective, opts["robust"], opts["robust_stat"], robust_seed=opts["seed"])
+    return Scoring(objective, opts["robust"], opts["robust_stat"], robust_seed=opts["seed"],
+                   height_reference=opts["height_reference"])
 
 
 def _bounds(texts: List[str]) -> tuple[dict[str, tuple[float, float]], bool]:
@@ -127,6 +128,8 @@ def _plan(opts: dict[str, Any]):
         objective = Bowl.in_space(space, delay_s=objective[1])
         if scoring.robust_n is not None:
             raise OptimizeError("robust: needs the simulation (the conditions perturb the robot)")
+        if scoring.height_reference != "tyre":
+            raise OptimizeError("height-reference: hub needs the simulation (the synthetic bowl has no wheel paths)")
         objective = scoring.wrap(objective)
     else:
         robot = design.objective.base_robot if design is not None else None
@@ -193,6 +196,7 @@ def optimize(
     objective: Optional[str] = typer.Option(None, "--objective", help="crossing (jump_height_m, the thesis metric; the default) or clearance (step_clearance_m, continuous; the default of auto); both are stored for every trial."),
     robust: Optional[int] = typer.Option(None, "--robust", help="Evaluate each candidate under N perturbed conditions (battery 36.5-38.5 V, uncertain robot values +-1 %) and optimize --robust-stat of them."),
     robust_stat: str = typer.Option("mean", "--robust-stat", help="Statistic over the --robust conditions: mean or q10 (10 % quantile)."),
+    height_reference: str = typer.Option("tyre", "--height-reference", help="Height convention the objective reads: tyre (the wheels' lowest points: jump_height_m, step_clearance_m) or hub (the wheel centres: jump_height_hub_m, step_clearance_hub_m); stored with the study (docs/calibration.md)."),
     function: str = typer.Option("simulation", "--function", hidden=True, help=OBJECTIVE_HELP),
 ) -> None:
     """Optimize the running jump (thesis section 5.3): the thesis GA by default, on the default PAW."""
@@ -311,6 +315,7 @@ def _report(plan, result, *, json_out: bool, plot: Path | None) -> str | None:
     if json_out:
         summary = report.summary_json(result, optimizer=plan.settings.optimizer, study=plan.study_name,
                                       storage=plan.storage_url, bounds=plan.space.bounds, objective=plan.objective_name)
+        summary["height_reference"] = plan.scoring.height_reference if plan.scoring is not None else "tyre"
         if plan.design is not None:
             summary.update(_design_json(plan.design, result.best_params))
         if files:

@@ -78,6 +78,15 @@ def _print_metrics(title: str, metrics: dict[str, Any]) -> None:
     console.print(table)
 
 
+def headlined(metrics: dict[str, Any], height_reference: str) -> dict[str, Any]:
+    """``metrics`` with the crossing height and step clearance of convention ``height_reference`` (tyre,
+    hub) first: the rows a table headlines (`pawjump.metrics.conventions`)."""
+    from pawjump.metrics.conventions import HEIGHT_KEYS
+
+    first = [k for k in HEIGHT_KEYS[height_reference] if k in metrics]
+    return {**{k: metrics[k] for k in first}, **{k: v for k, v in metrics.items() if k not in first}}
+
+
 def scenario_from_options(params, spec, battery_v, obstacle_height, obstacle_distance, time_to_obstacle):
     """The Scenario the simulate/animate options describe (an obstacle run lasts 1.6 s plus the rolling)."""
     from pawjump.behaviours.profiles import JumpTiming
@@ -199,6 +208,10 @@ def simulate_command(
                                     "phase) or approach (roll at --start-speed before a rolling-start behaviour: "
                                     "the same jump from every distance)."),
     engine: str = typer.Option("mujoco", "--engine", help=ENGINE_HELP),
+    height_reference: str = typer.Option("tyre", "--height-reference",
+                                         help="Height convention the table headlines: tyre (the wheels' lowest "
+                                              "points, jump_height_m) or hub (the wheel centres, jump_height_hub_m); "
+                                              "both are in the metrics (docs/calibration.md)."),
 ) -> None:
     """Simulate the five-phase running jump (thesis section 5.1), or another --behaviour, and print its metrics.
 
@@ -206,6 +219,7 @@ def simulate_command(
     the jump is timed from the distance to it and the wheels roll on after landing. The metrics include
     the outcome: obstacle_cleared, landed_on_step, steps_climbed, final_speed_m_s, max_landing_impact_n.
     """
+    from pawjump.metrics.conventions import check_height_reference
     from pawjump.plant.drake_engine import check_engine
     from pawjump.runs.jump import simulate
 
@@ -213,6 +227,7 @@ def simulate_command(
                          step_rise=step_rise, step_tread=step_tread, drop=drop, start_speed=start_speed,
                          allow_body_contact=allow_body_contact, duration=duration, timing=timing)
     try:
+        check_height_reference(height_reference)
         preflight.output_dir(plot, "--plot")
         if trace is not None:
             check_table_path(trace, "--trace")
@@ -251,7 +266,7 @@ def simulate_command(
     except (ParameterError, RobotSpecError, ValueError) as exc:
         _fail(str(exc))
     payload = {**result.metrics, "params": result.params.as_dict() if result.params is not None else None,
-               "preset": preset_name, "robot": spec.name}
+               "preset": preset_name, "robot": spec.name, "height_reference": height_reference}
     written = []
     try:   # checked before the run; a disk that fills meanwhile is still one line (the old file or none is left)
         if trace is not None:
@@ -267,7 +282,8 @@ def simulate_command(
         print(json.dumps(_jsonable(payload)))
         print_written(written, as_json=True)
         return
-    _print_metrics(f"{spec.name} running jump, preset {preset_name}", result.metrics)
+    _print_metrics(f"{spec.name} running jump, preset {preset_name} (heights: {height_reference} convention)",
+                   headlined(result.metrics, height_reference))
     if trace is not None:
         console.print(f"wrote {payload['trace']}", highlight=False)
     print_written(written, as_json=False)

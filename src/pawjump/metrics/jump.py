@@ -43,7 +43,8 @@ def _airborne_segments(h, clear):
 def _crossings(px, ph, qx, qh, clear):
     """Points (k, 2) where the polylines (px, ph) and (qx, qh) cross, using only segments whose two ends
     are both above ``clear`` (so a path is never bridged across a touchdown). Bounding boxes first.
-    Points come in the order of (segment of p, segment of q)."""
+    Points come in the order of (segment of p, segment of q). Each row is (x, height, i, t): the point
+    lies on p's segment (i, i + 1), a fraction t along it."""
     out = []
     q_air = _airborne_segments(qh, clear)
     # bounding boxes of the airborne q segments, computed once
@@ -71,10 +72,10 @@ def _crossings(px, ph, qx, qh, clear):
             t = (dx * sy - dy * sx) / cross
             u = (dx * ry - dy * rx) / cross
             if 0.0 <= t <= 1.0 and 0.0 <= u <= 1.0:
-                out.append((px[i] + t * rx, ph[i] + t * ry))
-    result = np.empty((len(out), 2))
+                out.append((px[i] + t * rx, ph[i] + t * ry, float(i), t))
+    result = np.empty((len(out), 4))
     for k in range(len(out)):
-        result[k, 0], result[k, 1] = out[k]
+        result[k, 0], result[k, 1], result[k, 2], result[k, 3] = out[k]
     return result
 
 
@@ -90,12 +91,37 @@ def obstacle_height_m(front_x: np.ndarray, front_h: np.ndarray, rear_x: np.ndarr
 
 def path_crossing(front_x: np.ndarray, front_h: np.ndarray, rear_x: np.ndarray, rear_h: np.ndarray) -> tuple[float | None, float]:
     """(x, height) of the highest crossing of the two wheel paths above the ground; (None, 0) if none."""
+    best = _highest_crossing(front_x, front_h, rear_x, rear_h)
+    if best is None:
+        return None, 0.0
+    return float(best[0]), float(best[1])
+
+
+def _highest_crossing(front_x: np.ndarray, front_h: np.ndarray, rear_x: np.ndarray, rear_h: np.ndarray) -> np.ndarray | None:
+    """The row (x, height, i, t) of `_crossings` of the highest crossing of the two paths; None if none."""
     f = [np.ascontiguousarray(a, dtype=np.float64) for a in (front_x, front_h, rear_x, rear_h)]
     points = _crossings(*f, CLEAR_OF_GROUND_M)
     if not len(points):
-        return None, 0.0
-    best = int(np.argmax(points[:, 1]))
-    return float(points[best, 0]), float(points[best, 1])
+        return None
+    return points[int(np.argmax(points[:, 1]))]
+
+
+def obstacle_height_hub_m(front_x: np.ndarray, front_low_m: np.ndarray, rear_x: np.ndarray, rear_low_m: np.ndarray,
+                          wheel_radius_m: float) -> float:
+    """`obstacle_height_m` in the hub convention: the highest crossing of the two hub (wheel-centre) paths,
+    measured from the ground, from one side's tyre paths ``*_low_m`` (lowest points above the ground).
+
+    A hub path is its tyre path raised by ``wheel_radius_m``: the two hub paths cross where the tyre paths
+    cross (the same segments, the same fraction along them), under the same airborne rule (each tyre more
+    than CLEAR_OF_GROUND_M above the ground). The height is read on the front hub path there, so it is the
+    tyre crossing plus the radius (to rounding), and 0 where the tyre paths do not cross.
+    """
+    best = _highest_crossing(front_x, front_low_m, rear_x, rear_low_m)
+    if best is None:
+        return 0.0
+    i, t = int(best[2]), float(best[3])
+    hub_m = np.asarray(front_low_m[i:i + 2], dtype=np.float64) + wheel_radius_m
+    return float(hub_m[0] + t * (hub_m[1] - hub_m[0]))
 
 
 def _first_arrival(x: np.ndarray, h: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -112,6 +138,25 @@ def step_clearance_m(front_x: np.ndarray, front_h: np.ndarray, rear_x: np.ndarra
     with the paths (a near-tangent touch cannot add or remove a crossing), and it is non-zero when the
     rear path stays below the front one (the rear apex is then the edge height).
     """
+    best = _lower_path_peak_m(front_x, front_h, rear_x, rear_h)
+    return best if best > CLEAR_OF_GROUND_M else 0.0
+
+
+def step_clearance_hub_m(front_x: np.ndarray, front_low_m: np.ndarray, rear_x: np.ndarray, rear_low_m: np.ndarray,
+                         wheel_radius_m: float) -> float:
+    """`step_clearance_m` in the hub convention: the same max over x of the lower wheel's height on the hub
+    (wheel-centre) paths, the tyre paths ``*_low_m`` raised by ``wheel_radius_m``, measured from the ground;
+    0 where the tyre clearance is 0 (the same ground rule: the lower tyre must clear CLEAR_OF_GROUND_M)."""
+    if step_clearance_m(front_x, front_low_m, rear_x, rear_low_m) == 0.0:
+        return 0.0
+    front_hub_m = np.asarray(front_low_m, dtype=np.float64) + wheel_radius_m
+    rear_hub_m = np.asarray(rear_low_m, dtype=np.float64) + wheel_radius_m
+    return _lower_path_peak_m(front_x, front_hub_m, rear_x, rear_hub_m)
+
+
+def _lower_path_peak_m(front_x: np.ndarray, front_h: np.ndarray, rear_x: np.ndarray, rear_h: np.ndarray) -> float:
+    """Max over x of the lower of the two paths' heights when each first reaches x (0 without a common x
+    range): `step_clearance_m` before its ground rule."""
     fx, fh = _first_arrival(front_x, front_h)
     rx, rh = _first_arrival(rear_x, rear_h)
     lo, hi = max(fx[0], rx[0]), min(fx[-1], rx[-1])
@@ -122,8 +167,7 @@ def step_clearance_m(front_x: np.ndarray, front_h: np.ndarray, rear_x: np.ndarra
     f_in, r_in = (fx >= lo) & (fx <= hi), (rx >= lo) & (rx <= hi)
     lower = np.concatenate([np.minimum(fh[f_in], np.interp(fx[f_in], rx, rh)),
                             np.minimum(np.interp(rx[r_in], fx, fh), rh[r_in])])
-    best = float(lower.max()) if lower.size else 0.0
-    return best if best > CLEAR_OF_GROUND_M else 0.0
+    return float(lower.max()) if lower.size else 0.0
 
 
 def _runs(mask: np.ndarray) -> list[tuple[int, int]]:
@@ -338,6 +382,19 @@ def rear_contact_chatter_fraction(time_s: np.ndarray, wheel_touch_n: np.ndarray,
     return float(chatter.sum() / window.sum())
 
 
+SIDES = ((0, 2), (1, 3))   # (front, rear) wheel columns of the left and the right side, LEGS order
+
+
+def hub_heights_m(wheel_x: np.ndarray, tyre_low_m: np.ndarray, wheel_radius_m: float) -> tuple[float, float]:
+    """(jump_height_hub_m, step_clearance_hub_m) of a jump: the lower side's hub crossing
+    (`obstacle_height_hub_m`) and the lower side's hub step clearance (`step_clearance_hub_m`), from the
+    wheels' x and tyre lowest points above the ground, (n, 4) in LEGS order."""
+    x, low = wheel_x, tyre_low_m
+    height = min(obstacle_height_hub_m(x[:, f], low[:, f], x[:, b], low[:, b], wheel_radius_m) for f, b in SIDES)
+    clearance = min(step_clearance_hub_m(x[:, f], low[:, f], x[:, b], low[:, b], wheel_radius_m) for f, b in SIDES)
+    return float(height), float(clearance)
+
+
 def jump_metrics(trace: Trace, robot: RobotSpec, energy_j: float, diverged: str | None,
                  brake_start_s: float | None = None, takeoff_by_s: float | None = None, *,
                  allowed_body_contact: np.ndarray | None = None) -> tuple[float, str | None, dict]:
@@ -347,6 +404,10 @@ def jump_metrics(trace: Trace, robot: RobotSpec, energy_j: float, diverged: str 
     window of ``rear_contact_chatter_fraction`` (None: not measured). ``takeoff_by_s``: the latest start
     of the takeoff (t_r2 plus any rolling time plus TAKEOFF_WINDOW_S; None: any time).
     ``allowed_body_contact``: as `failure_reason`.
+
+    The height (``jump_height_m``) and ``step_clearance_m`` are the tyre convention (the wheels' lowest
+    points); ``jump_height_hub_m`` and ``step_clearance_hub_m`` the hub convention (the wheel centres),
+    both from the same ground and 0 together (`pawjump.metrics.conventions`).
     """
     t = trace.time_s
     touch = trace["wheel_normal_force_n"]
@@ -363,13 +424,17 @@ def jump_metrics(trace: Trace, robot: RobotSpec, energy_j: float, diverged: str 
     low = low - low[0]
     height = 0.0
     clearance = 0.0
+    height_hub, clearance_hub = 0.0, 0.0
     if reason is None and flight.takeoff_index is not None:
         sides = [obstacle_height_m(wx[:, f], low[:, f], wx[:, b], low[:, b]) for f, b in ((0, 2), (1, 3))]
         height = float(min(sides))
         clearance = min(step_clearance_m(wx[:, f], low[:, f], wx[:, b], low[:, b]) for f, b in ((0, 2), (1, 3)))
+        height_hub, clearance_hub = hub_heights_m(wx, low, r)
     metrics: dict[str, Any] = {
         "jump_height_m": height,
+        "jump_height_hub_m": height_hub,
         "step_clearance_m": float(clearance),
+        "step_clearance_hub_m": clearance_hub,
         "takeoff_time_s": None, "takeoff_velocity_m_s": None, "takeoff_angle_rad": None,
         "landing_time_s": None, "flight_time_s": None,
         "max_rear_leg_compression_m": float(trace["leg_compression_m"][:, rear].max()),

@@ -4,7 +4,8 @@
 - :class:`DesignObjective`: jump parameters plus design variables (thesis section 6.3, Table 6.3), with
   an optional :class:`TipBackPenalty`. A design that cannot be built is a failed evaluation whose reason
   starts ``unbuildable design:``; with a tip-back penalty a tipped-back jump's height is multiplied by
-  the penalty factor (0 by default) and the raw height kept as ``unpenalized_jump_height_m``.
+  the penalty factor (0 by default) and the raw height kept as ``unpenalized_jump_height_m`` (the hub
+  convention's ``jump_height_hub_m`` alike, raw as ``unpenalized_jump_height_hub_m``).
 
 The synthetic objectives with known maxima are in ``pawjump.optimize.synthetic``.
 """
@@ -163,4 +164,7 @@ def apply_tipback_penalty(record: Evaluation, penalty: TipBackPenalty | None) ->
     tipped = bool(record.metrics.get("tipped_back"))
     height = record.height_m * penalty.factor if tipped else record.height_m
     metrics = {**record.metrics, "unpenalized_jump_height_m": record.height_m, "tipback_penalized": tipped}
+    hub = record.metrics.get("jump_height_hub_m")
+    if tipped and isinstance(hub, float):   # the hub convention's height is penalized alike
+        metrics.update(jump_height_hub_m=hub * penalty.factor, unpenalized_jump_height_hub_m=hub)
     return replace(record, height_m=height, metrics=metrics)

@@ -19,8 +19,8 @@ from pawjump.optimize.objectives import DesignObjective, TipBackPenalty
 from pawjump.optimize.registry import OptimizerSettings, make_optimizer
 from pawjump.optimize.space import OptimizeError, SearchSpace
 from pawjump.study.provenance import run_provenance
-from pawjump.optimize.scoring import (ROBUST_REL, RobustObjective, Scored, check_objective, check_robust,
-                                     metric_name)
+from pawjump.optimize.scoring import (DEFAULT_HEIGHT_REFERENCE, ROBUST_REL, RobustObjective, Scored,
+                                     check_height_reference, check_objective, check_robust, metric_name)
 from pawjump.robot.spec import RobotSpec, default_robot
 
 
@@ -127,31 +127,38 @@ class RunPlan:
 
 @dataclass(frozen=True)
 class Scoring:
-    """What a run optimizes: ``objective`` (crossing, clearance) and, with ``robust_n``, ``robust_stat`` of
-    it over that many perturbed conditions drawn with ``robust_seed`` (``pawjump.optimize.scoring``)."""
+    """What a run optimizes: ``objective`` (crossing, clearance) in the ``height_reference`` convention
+    (tyre, hub) and, with ``robust_n``, ``robust_stat`` of it over that many perturbed conditions drawn with
+    ``robust_seed`` (``pawjump.optimize.scoring``). A hub reference is stored in the study's config
+    (``scoring.height_reference``); a study without one was scored on the tyre paths."""
 
     objective: str = "crossing"
     robust_n: int | None = None
     robust_stat: str = "mean"
     robust_seed: int = 0
+    height_reference: str = DEFAULT_HEIGHT_REFERENCE
 
     def __post_init__(self) -> None:
         check_objective(self.objective)
         check_robust(self.robust_n, self.robust_stat)
+        check_height_reference(self.height_reference)
 
     @property
     def is_default(self) -> bool:
-        return self.objective == "crossing" and self.robust_n is None
+        return (self.objective == "crossing" and self.robust_n is None
+                and self.height_reference == DEFAULT_HEIGHT_REFERENCE)
 
     @property
     def metric_name(self) -> str:
-        return metric_name(self.objective, self.robust_n, self.robust_stat)
+        return metric_name(self.objective, self.robust_n, self.robust_stat, self.height_reference)
 
     def config(self) -> dict[str, Any]:
         out: dict[str, Any] = {"objective": self.objective}
         if self.robust_n is not None:
             out.update(robust_n=int(self.robust_n), robust_stat=self.robust_stat, robust_seed=int(self.robust_seed),
                        robust_rel=ROBUST_REL)
+        if self.height_reference != DEFAULT_HEIGHT_REFERENCE:
+            out["height_reference"] = self.height_reference
         return out
 
     def wrap(self, objective: Any, *, robot: Any = None, scenario: Any = None) -> Any:
@@ -160,8 +167,10 @@ class Scoring:
         if self.robust_n is not None:
             return RobustObjective.for_robot(robot if robot is not None else default_robot(), self.robust_n,
                                              seed=self.robust_seed, objective=self.objective,
-                                             stat=self.robust_stat, scenario=scenario)
-        return objective if self.objective == "crossing" else Scored(objective, self.objective)
+                                             stat=self.robust_stat, scenario=scenario,
+                                             height_reference=self.height_reference)
+        plain = self.objective == "crossing" and self.height_reference == DEFAULT_HEIGHT_REFERENCE
+        return objective if plain else Scored(objective, self.objective, self.height_reference)
 
 
 def run_study(plan: RunPlan, evaluator: Evaluator, *, resume: bool,

@@ -9,6 +9,11 @@ Every record keeps both values whatever is optimized (``height_m`` is the crossi
 ``step_clearance_m`` the clearance; the store writes both as user attrs); ``Evaluation.value`` holds the
 optimized value when it is not the height.
 
+``height_reference`` (``pawjump.metrics.conventions``) picks the convention of either value: ``tyre``
+(the default: ``jump_height_m``, ``step_clearance_m``) or ``hub`` (``jump_height_hub_m``,
+``step_clearance_hub_m``, the wheel centres' paths). The record's ``height_m`` stays the tyre crossing;
+under ``hub`` the told value is the hub one and each record's metrics say ``height_reference: hub``.
+
 :class:`Scored` wraps any objective and sets the told value; :class:`RobustObjective` evaluates each
 candidate under the same N conditions (``pawjump.runs.perturb.perturbed_conditions``, the sampler of
 ``pawjump robustness``: battery U(36.5, 38.5) V, the robot's uncertain values x U(0.99, 1.01)) and
@@ -23,6 +28,8 @@ from typing import Any, Mapping, Sequence
 
 import numpy as np
 
+from pawjump.metrics.conventions import (DEFAULT_HEIGHT_REFERENCE, HEIGHT_KEYS, HeightReferenceError,
+                                         check_height_reference as _check_reference)
 from pawjump.optimize.space import OptimizeError
 from pawjump.study.record import Evaluation
 
@@ -39,6 +46,21 @@ def check_objective(name: str) -> str:
     return name
 
 
+def check_height_reference(name: str) -> str:
+    """``name`` if it is a height convention (tyre, hub), else OptimizeError naming the allowed ones."""
+    try:
+        return _check_reference(name)
+    except HeightReferenceError as exc:
+        raise OptimizeError(str(exc)) from None
+
+
+def objective_key(objective: str, reference: str = DEFAULT_HEIGHT_REFERENCE) -> str:
+    """The metrics key of ``objective`` in convention ``reference``: jump_height_m, step_clearance_m,
+    jump_height_hub_m or step_clearance_hub_m."""
+    crossing, clearance = HEIGHT_KEYS[check_height_reference(reference)]
+    return crossing if check_objective(objective) == "crossing" else clearance
+
+
 def check_robust(n: int | None, stat: str) -> None:
     if n is not None and (isinstance(n, bool) or int(n) != n or not 1 <= n <= MAX_ROBUST_N):
         raise OptimizeError(f"robust: must be an integer number of conditions in [1, {MAX_ROBUST_N}], got {n!r}")
@@ -46,18 +68,21 @@ def check_robust(n: int | None, stat: str) -> None:
         raise OptimizeError(f"robust-stat: unknown {stat!r}; allowed: {', '.join(ROBUST_STATS)}")
 
 
-def metric_name(objective: str, robust_n: int | None = None, stat: str = "mean") -> str:
-    """The study's objective name (optuna-dashboard): ``jump_height_m``, ``step_clearance_m`` or e.g.
-    ``q10(step_clearance_m) over 8 conditions``."""
-    key = OBJECTIVE_KEYS[check_objective(objective)]
+def metric_name(objective: str, robust_n: int | None = None, stat: str = "mean",
+                reference: str = DEFAULT_HEIGHT_REFERENCE) -> str:
+    """The study's objective name (optuna-dashboard): ``jump_height_m``, ``step_clearance_m`` (their
+    ``_hub_`` names under the hub reference) or e.g. ``q10(step_clearance_m) over 8 conditions``."""
+    key = objective_key(objective, reference)
     return key if robust_n is None else f"{stat}({key}) over {robust_n} conditions"
 
 
-def record_value(record: Evaluation, objective: str) -> float:
-    """The record's value of ``objective`` (m); 0.0 for a failed one or a missing/non-finite value."""
+def record_value(record: Evaluation, objective: str, reference: str = DEFAULT_HEIGHT_REFERENCE) -> float:
+    """The record's value of ``objective`` in convention ``reference`` (m); 0.0 for a failed one or a
+    missing/non-finite value."""
     if record.failed:
         return 0.0
-    value = record.height_m if objective == "crossing" else record.metrics.get(OBJECTIVE_KEYS[objective])
+    tyre_crossing = objective == "crossing" and reference == DEFAULT_HEIGHT_REFERENCE
+    value = record.height_m if tyre_crossing else record.metrics.get(objective_key(objective, reference))
     try:
         value = float(value)
     except (TypeError, ValueError):
@@ -75,15 +100,26 @@ def statistic(values: Sequence[float], stat: str) -> float:
     raise OptimizeError(f"robust-stat: unknown {stat!r}; allowed: {', '.join(ROBUST_STATS)}")
 
 
+def with_reference(record: Evaluation, reference: str) -> Evaluation:
+    """``record`` with ``height_reference`` in its metrics (a user attr of its stored trial) when it is
+    not the default convention (a study without it was scored on the tyre paths)."""
+    if reference == DEFAULT_HEIGHT_REFERENCE:
+        return record
+    return replace(record, metrics={**record.metrics, "height_reference": reference})
+
+
 @dataclass(frozen=True)
 class Scored:
-    """``inner``'s records with the value of ``objective`` as the optimized value (picklable)."""
+    """``inner``'s records with the value of ``objective`` in convention ``height_reference`` as the
+    optimized value (picklable)."""
 
     inner: Any
     objective: str = "crossing"
+    height_reference: str = DEFAULT_HEIGHT_REFERENCE
 
     def __post_init__(self) -> None:
         check_objective(self.objective)
+        check_height_reference(self.height_reference)
 
     def check_names(self, names: Sequence[str]) -> None:
         check = getattr(self.inner, "check_names", None)
@@ -92,9 +128,10 @@ class Scored:
 
     def __call__(self, param_sets: list[dict[str, float]]) -> list[Evaluation]:
         records = self.inner(param_sets)
-        if self.objective == "crossing":
+        if self.objective == "crossing" and self.height_reference == DEFAULT_HEIGHT_REFERENCE:
             return records
-        return [r if r.failed else replace(r, value=record_value(r, self.objective)) for r in records]
+        return [with_reference(r if r.failed else replace(r, value=record_value(r, self.objective, self.height_reference)),
+                               self.height_reference) for r in records]
 
 
 @dataclass(frozen=True)
@@ -111,20 +148,23 @@ class RobustObjective:
     objective: str = "crossing"
     stat: str = "mean"
     scenario: Any = None
+    height_reference: str = DEFAULT_HEIGHT_REFERENCE
 
     def __post_init__(self) -> None:
         check_objective(self.objective)
         check_robust(len(self.conditions), self.stat)
+        check_height_reference(self.height_reference)
 
     @classmethod
     def for_robot(cls, robot: Any, n: int, *, seed: int, objective: str = "crossing", stat: str = "mean",
-                  scenario: Any = None, rel: float = ROBUST_REL) -> "RobustObjective":
+                  scenario: Any = None, rel: float = ROBUST_REL,
+                  height_reference: str = DEFAULT_HEIGHT_REFERENCE) -> "RobustObjective":
         """N conditions of ``robot`` drawn as ``pawjump robustness`` draws them (its uncertain fields)."""
         from pawjump.runs.perturb import perturbed_conditions, uncertain_fields
 
         check_robust(n, stat)
         conditions = perturbed_conditions(robot, int(n), rel, seed, fields=uncertain_fields(robot_value_sources(robot)))
-        return cls(tuple(conditions), objective, stat, scenario)
+        return cls(tuple(conditions), objective, stat, scenario, height_reference)
 
     def check_names(self, names: Sequence[str]) -> None:
         from pawjump.optimize.objectives import SimulationObjective
@@ -145,7 +185,7 @@ class RobustObjective:
             return Evaluation.failure(f"invalid parameters: {exc}")
         results = simulate_conditions(params, self.conditions, scenario=self.scenario, workers=1)
         records = [record_from_result(r) for r in results]
-        return robust_record(records, [v for _, v in self.conditions], self.objective, self.stat)
+        return robust_record(records, [v for _, v in self.conditions], self.objective, self.stat, self.height_reference)
 
 
 def robot_value_sources(robot: Any) -> dict[str, str]:
@@ -162,18 +202,32 @@ def robot_value_sources(robot: Any) -> dict[str, str]:
     return sources_from_text(resources.files("pawjump.robots").joinpath(file).read_text())
 
 
-def robust_record(records: Sequence[Evaluation], voltages_v: Sequence[float], objective: str, stat: str) -> Evaluation:
-    """One candidate's record from its conditions' records (see :class:`RobustObjective`)."""
-    entries = [{"battery_voltage_v": float(v), "jump_height_m": record_value(r, "crossing"),
-                "step_clearance_m": record_value(r, "clearance"), "failed": bool(r.failed)}
-               for r, v in zip(records, voltages_v, strict=True)]
+def robust_record(records: Sequence[Evaluation], voltages_v: Sequence[float], objective: str, stat: str,
+                  reference: str = DEFAULT_HEIGHT_REFERENCE) -> Evaluation:
+    """One candidate's record from its conditions' records (see :class:`RobustObjective`); under the hub
+    ``reference`` each condition also lists its hub values, the metrics hold their statistics, and the
+    value is ``stat`` of the hub objective."""
+    entries = [_condition_entry(r, v, reference) for r, v in zip(records, voltages_v, strict=True)]
     if all(r.failed for r in records):
         failure = Evaluation.failure(f"every one of {len(records)} conditions failed: {records[0].failure_reason}")
-        return replace(failure, metrics={"robust_conditions": entries})
+        return with_reference(replace(failure, metrics={"robust_conditions": entries}), reference)
     heights = [e["jump_height_m"] for e in entries]
     clearances = [e["step_clearance_m"] for e in entries]
     metrics = {"step_clearance_m": statistic(clearances, stat), "robust_stat": stat, "robust_n": len(entries),
                "robust_min_jump_height_m": float(min(heights)), "robust_failed": sum(e["failed"] for e in entries),
                "robust_conditions": entries}
-    values = heights if objective == "crossing" else clearances
-    return Evaluation(statistic(heights, stat), False, None, metrics, value=statistic(values, stat))
+    if reference != DEFAULT_HEIGHT_REFERENCE:
+        metrics.update({key: statistic([e[key] for e in entries], stat) for key in HEIGHT_KEYS[reference]})
+    values = [e[objective_key(objective, reference)] for e in entries]
+    return with_reference(Evaluation(statistic(heights, stat), False, None, metrics, value=statistic(values, stat)),
+                          reference)
+
+
+def _condition_entry(record: Evaluation, voltage_v: float, reference: str) -> dict[str, Any]:
+    """One condition of a robust record: its battery voltage, tyre values, failed flag (and hub values)."""
+    entry = {"battery_voltage_v": float(voltage_v), "jump_height_m": record_value(record, "crossing"),
+             "step_clearance_m": record_value(record, "clearance"), "failed": bool(record.failed)}
+    if reference != DEFAULT_HEIGHT_REFERENCE:
+        entry.update({key: record_value(record, objective, reference)
+                      for objective, key in zip(("crossing", "clearance"), HEIGHT_KEYS[reference])})
+    return entry

@@ -91,7 +91,9 @@ class JumpResult:
     Attributes:
         params: The eight jump parameters simulated.
         jump_height_m: The obstacle height the jump clears, in m (thesis section 5.2): the height of the
-            crossing point of the front and rear wheel paths; 0.0 when the jump failed.
+            crossing point of the front and rear wheel paths; 0.0 when the jump failed. The paths are
+            the tyres' lowest points (the tyre convention); ``metrics["jump_height_hub_m"]`` is the same
+            crossing on the wheel centres' paths (the hub convention, docs/calibration.md).
         failed: True when the jump failed (tipped over or back, diverged, never took off, ...).
         failure_reason: One line saying why, or None.
         metrics: Every measurement by name (``takeoff_time_s``, ``takeoff_velocity_m_s``,
@@ -222,7 +224,7 @@ def simulate(params: JumpParams | Mapping[str, float], *, robot: RobotSpec | str
     metrics, not_finite = M.finite_metrics(metrics)
     if not_finite and reason is None:
         height, reason = 0.0, f"non-finite metric(s): {', '.join(not_finite)}"
-        metrics.update(jump_height_m=0.0, failed=True, failure_reason=reason)
+        metrics.update(jump_height_m=0.0, jump_height_hub_m=0.0, failed=True, failure_reason=reason)
     return JumpResult(p, height, reason is not None, reason, metrics, trace if keep_trace else None)
 
 

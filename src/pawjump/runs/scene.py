@@ -201,6 +201,8 @@ def measure_behaviour(run: BehaviourRun, outcome: RunOutcome, *, keep_trace: boo
     if not_finite and reason is None:
         height, reason = 0.0, f"non-finite metric(s): {', '.join(not_finite)}"
     metrics.update(jump_height_m=height, failed=reason is not None, failure_reason=reason)
+    if height == 0.0:   # a height zeroed here (non-finite) is zero in the hub convention too
+        metrics["jump_height_hub_m"] = 0.0
     return JumpResult(setting.jump, height, reason is not None, reason, metrics, trace if keep_trace else None)
 
 
