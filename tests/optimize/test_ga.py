@@ -56,6 +56,19 @@ def test_per_chromosome_k():
         GAConfig(k=0.0).k_vector(space)
 
 
+def test_config_is_frozen_and_names_the_first_unknown_parameter():
+    """GAConfig is a frozen (hashable, immutable) value, and of several unknown k names the error names
+    the first in sorted order."""
+    import dataclasses
+
+    config = GAConfig(k={"zz": 2.0, "aa": 2.0})
+    with pytest.raises(dataclasses.FrozenInstanceError):
+        config.population = 3
+    assert hash(GAConfig()) == hash(GAConfig())
+    with pytest.raises(OptimizeError, match="k: unknown parameter 'aa'; allowed: delta_r1"):
+        config.k_vector(default_space())
+
+
 def _ga(**kw):
     config = GAConfig(population=kw.pop("population", 10), **{k: kw.pop(k) for k in list(kw) if k in ("clip", "reevaluate_survivors", "k")})
     return ThesisGA(default_space(), config=config, seed=kw.pop("seed", 0), start=kw.pop("start", PRESETS["manual"].as_dict()),

@@ -174,3 +174,16 @@ def test_a_body_upside_down_on_the_top_has_not_landed():
     tilted_29 = _trace([ON_TOP_X], [[0.15] * 4], up_z=math.cos(math.radians(29.0)))
     tilted_151 = _trace([ON_TOP_X], [[0.15] * 4], up_z=math.cos(math.radians(151.0)))
     assert M.upright(tilted_29) is True and M.upright(tilted_151) is False
+
+
+def test_first_flight_index_is_the_first_pair_airborne_for_the_minimum_flight():
+    """first_flight_index: the first sample after ``after_s`` where the front or the rear pair has been off
+    the ground (below CONTACT_FORCE_N) for at least MIN_FLIGHT_S; a shorter hop does not count."""
+    touch = np.full((200, 4), 40.0)
+    touch[10:15, :2] = 0.0          # a 5 ms front hop: too short
+    touch[60:120, 2:] = 0.0         # the rear pair up for 60 ms
+    touch[80:150, :2] = 0.0         # the fronts later
+    t = np.arange(200) * DT
+    assert M.first_flight_index(t, touch) == 60
+    assert M.first_flight_index(t, touch, after_s=0.065) == 66       # the rear run's part after 65 ms
+    assert M.first_flight_index(t, np.full((200, 4), 40.0)) is None
