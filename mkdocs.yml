@@ -17,6 +17,7 @@ nav:
   - The robot: robot.md
   - Jump profiles: profiles.md
   - Calibration: calibration.md
+  - Validation (two engines): validation.md
   - Belt identification: identification.md
   - Simple model: simple_model.md
   - Optimization: optimization.md

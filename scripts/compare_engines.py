@@ -1,11 +1,14 @@
 """Compare the two engines (issue 20 item 2; docs/validation.md): the stand-up, the manual and optimized
 presets and physical-wide on MuJoCo and on Drake, with the agreement checks.
 
-    python scripts/compare_engines.py [--json FILE]
+    python scripts/compare_engines.py [--variants] [--json FILE]
 
 Prints the agreement figures (stand-up final hip height, hip-angle RMS over the manual preset's first
 0.5 s) and a Markdown table per run: jump heights (tyre and hub conventions), takeoff time, rear normal
-force at t_w, max rear compression, CG rise, max pitch. Needs the drake extra (pip install pawjump[drake]).
+force at t_w, max rear compression, CG rise, max pitch. ``--variants`` adds the two runs that separate the
+engines' modelling differences: Drake with the MuJoCo plant's explicit tyre law in place of SAP's Coulomb
+friction, and MuJoCo with stiff travel stops (2 ms, against the 20 ms default; Drake's are SAP's near-rigid
+limits). Needs the drake extra (pip install pawjump[drake]).
 """
 
 from __future__ import annotations
@@ -35,10 +38,35 @@ def rear_force_at(trace, t_s: float, window_s: float = 0.005) -> float:
     return float(trace["wheel_normal_force_n"][near][:, ~FRONT].sum(axis=1).mean())
 
 
+def drake_tyre_law(params):
+    """The thesis jump on Drake with the MuJoCo plant's tyre law (a diagnostic: `run_profile_drake`'s friction)."""
+    from types import SimpleNamespace
+
+    from pawjump.metrics.jump import jump_metrics
+    from pawjump.plant.drake_engine import run_profile_drake
+    from pawjump.runs.jump import Scenario, jump_setup, jump_stop_rule, robot_for_scenario, takeoff_deadline_s
+
+    scenario = Scenario()
+    spec = robot_for_scenario(None, scenario)
+    plant, profile, qpos0 = jump_setup(params, spec, scenario)
+    outcome = run_profile_drake(plant, profile, qpos0, stop=jump_stop_rule(params, scenario), friction="tyre-law")
+    height, reason, metrics = jump_metrics(outcome.trace, spec, outcome.energy_j, outcome.diverged, params.t_w,
+                                           takeoff_deadline_s(params, scenario))
+    metrics["stop_reason"] = outcome.stop_reason
+    return SimpleNamespace(jump_height_m=height, failure_reason=reason, metrics=metrics, trace=outcome.trace)
+
+
 def jump_row(name: str, engine: str) -> tuple[dict, object]:
     params = PRESETS[name]
     started = time.perf_counter()
-    result = simulate(params, engine=engine)
+    if engine == "drake + tyre law":
+        result = drake_tyre_law(params)
+    elif engine == "mujoco, 2 ms stops":
+        from pawjump.robot.spec import load_robot
+
+        result = simulate(params, robot=load_robot(None).replace(leg_stop_timeconst_s=0.002))
+    else:
+        result = simulate(params, engine=engine)
     wall = time.perf_counter() - started
     trace, m = result.trace, result.metrics
     cg_z = trace["cg_z_m"]
@@ -83,9 +111,12 @@ def fmt(value, scale=1.0, digits=1) -> str:
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--json", help="also write every row to this JSON file")
+    parser.add_argument("--variants", action="store_true",
+                        help="add Drake with the tyre law and MuJoCo with 2 ms travel stops")
     args = parser.parse_args(argv)
     stand = [standup_row(e) for e in ENGINES]
-    done = {(name, e): jump_row(name, e) for name in JUMPS for e in ENGINES}
+    kinds = (*ENGINES, "drake + tyre law", "mujoco, 2 ms stops") if args.variants else ENGINES
+    done = {(name, e): jump_row(name, e) for name in JUMPS for e in kinds}
     rows = [row for row, _ in done.values()]
     rms = hip_rms_first([done[("manual", e)][1] for e in ENGINES])
     dh = abs(stand[0]["final_hip_height_m"] - stand[1]["final_hip_height_m"])

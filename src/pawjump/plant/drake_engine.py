@@ -45,11 +45,13 @@ from pawjump.plant.control import Profile
 from pawjump.plant.kernel import IX, S, RunOutcome, _control_step, initial_state, plant_constants
 from pawjump.plant.legs import LEGS
 from pawjump.plant.model import Plant, build_spec
+from pawjump.plant.tyre import apply_tyre_friction
 from pawjump.plant.stoprule import OUTCOME_NAMES, SS, initial_stop_state, never_stop, stop_update
 from pawjump.plant.trace import LOG_COLUMNS
 from pawjump.robot.spec import RobotSpec
 
 ENGINES: tuple[str, ...] = ("mujoco", "drake")
+FRICTION_MODELS: tuple[str, ...] = ("coulomb", "tyre-law")   # Drake's tyre friction (`drake_rig`)
 DRAKE_VERSION = "1.51.1"
 DRAKE_MISSING = "--engine drake needs Drake, an optional extra: pip install pawjump[drake]"
 COULOMB_STABILITY = 1.2   # w_reg >= this x dt F / I: one explicit step of the loss never reverses the shaft
@@ -162,9 +164,13 @@ def _drake_joint_maps(plant, model: mujoco.MjModel):
 
 
 @lru_cache(maxsize=8)
-def drake_rig(robot: RobotSpec, timestep_s: float) -> DrakeRig:
-    """Build (once per robot and step) the Drake diagram: the parsed MJCF, the force elements and actuators
-    the parser drops, the floor (module docstring)."""
+def drake_rig(robot: RobotSpec, timestep_s: float, friction: str = "coulomb") -> DrakeRig:
+    """Build (once per robot, step and friction model) the Drake diagram: the parsed MJCF, the force
+    elements and actuators the parser drops, the floor (module docstring). ``friction``: "coulomb" (SAP's
+    Coulomb friction at the tyres, the engine's own) or "tyre-law" (frictionless contacts and pawjump's
+    explicit tyre law, as the MuJoCo plant: a diagnostic that isolates the friction model)."""
+    if friction not in FRICTION_MODELS:
+        raise EngineUnavailable(f"friction: must be one of {', '.join(FRICTION_MODELS)}, got {friction!r}")
     if robot.motor_model != "kernel":
         raise EngineUnavailable(f"--engine drake: runs motor_model = \"kernel\" (torque motors) only, "
                                 f"robot {robot.name!r} has {robot.motor_model!r}")
@@ -204,7 +210,8 @@ def drake_rig(robot: RobotSpec, timestep_s: float) -> DrakeRig:
             actuated.append(joint)
     stiffness, dissipation = contact_parameters(robot)
     floor = ProximityProperties()
-    floor.AddProperty("material", "coulomb_friction", CoulombFriction(robot.friction, robot.friction))
+    mu = robot.friction if friction == "coulomb" else 0.0
+    floor.AddProperty("material", "coulomb_friction", CoulombFriction(mu, mu))
     floor.AddProperty("material", "point_contact_stiffness", stiffness)
     floor.AddProperty("material", "relaxation_time", dissipation)
     floor_id = plant.RegisterCollisionGeometry(plant.world_body(), RigidTransform(), HalfSpace(), "floor", floor)
@@ -216,7 +223,7 @@ def drake_rig(robot: RobotSpec, timestep_s: float) -> DrakeRig:
             continue
         robot_geoms.append(gid)
         props = ProximityProperties(inspector.GetProximityProperties(gid))
-        for name, value in (("coulomb_friction", CoulombFriction(robot.friction, robot.friction)),
+        for name, value in (("coulomb_friction", CoulombFriction(mu, mu)),
                             ("point_contact_stiffness", stiffness), ("relaxation_time", dissipation)):
             if props.HasProperty("material", name):
                 props.UpdateProperty("material", name, value)
@@ -250,17 +257,44 @@ def _to_drake(rig: DrakeRig, qpos: np.ndarray, qvel: np.ndarray | None) -> tuple
     return q, v
 
 
+def _apply_tyre_law(rig, pc, port, xpos, cvel, com, sens, xfrc, wheel_bodies, touch, root_id, tyre) -> None:
+    """pawjump's tyre law (`pawjump.plant.tyre.apply_tyre_friction`, the MuJoCo plant's) on Drake's state:
+    MuJoCo-layout wheel velocities in, the forces at the wheel centres applied as external spatial forces."""
+    from pydrake.common.value import AbstractValue
+    from pydrake.multibody.math import SpatialForce
+    from pydrake.multibody.plant import ExternallyAppliedSpatialForce
+
+    c = com[root_id]
+    for j, body in enumerate(rig.wheels):
+        velocity = rig.plant.EvalBodySpatialVelocityInWorld(pc, body)
+        w, v = velocity.rotational(), velocity.translational()
+        b = wheel_bodies[j]
+        cvel[b, 0:3] = w
+        cvel[b, 3:6] = v + np.cross(w, c - xpos[b])   # the body-fixed point at the robot's CG, as mj_comVel
+    apply_tyre_friction(xpos, cvel, com, sens, xfrc, wheel_bodies, touch, root_id, tyre)
+    forces = []
+    for j, body in enumerate(rig.wheels):
+        f = ExternallyAppliedSpatialForce()
+        f.body_index = body.index()
+        f.p_BoBq_B = np.zeros(3)
+        row = xfrc[wheel_bodies[j]]
+        f.F_Bq_W = SpatialForce(row[3:6], row[0:3])
+        forces.append(f)
+    port.FixValue(pc, AbstractValue.Make(forces))
+
+
 def run_profile_drake(plant: Plant, profile: Profile, qpos0: np.ndarray, *, qvel0: np.ndarray | None = None,
-                      stop: np.ndarray | None = None, qpos_every: int = 0) -> RunOutcome:
+                      stop: np.ndarray | None = None, qpos_every: int = 0, friction: str = "coulomb") -> RunOutcome:
     """`pawjump.plant.kernel.run_profile` on Drake: the closed loop of ``plant``'s robot along ``profile`` from
     the MuJoCo-layout ``qpos0`` (and ``qvel0``), with the same controller, drivetrain, flight law and stop
     machine, stepped at the plant's step; returns the same `RunOutcome` (trace layout, energy, stop reason;
-    ``qpos_frames`` in MuJoCo's qpos layout)."""
+    ``qpos_frames`` in MuJoCo's qpos layout). ``friction="tyre-law"``: the MuJoCo plant's explicit tyre law
+    in place of SAP's Coulomb friction (`drake_rig`; a diagnostic, docs/validation.md)."""
     if not drake_available():
         raise EngineUnavailable(DRAKE_MISSING)
     model, robot = plant.model, plant.robot
     dt = float(model.opt.timestep)
-    rig = drake_rig(robot, dt)
+    rig = drake_rig(robot, dt, friction)
     dp = rig.plant
     context = rig.diagram.CreateDefaultContext()
     pc = dp.GetMyMutableContextFromRoot(context)
@@ -272,7 +306,13 @@ def run_profile_drake(plant: Plant, profile: Profile, qpos0: np.ndarray, *, qvel
 
     n = len(profile.time_s)
     prof = profile.packed()
-    consts, ix, _ = (a.copy() for a in plant_constants(plant, dt))
+    consts, ix, tyre = (a.copy() for a in plant_constants(plant, dt))
+    tyre_law = friction == "tyre-law"
+    cvel = np.zeros((model.nbody, 6))
+    xfrc = np.zeros((model.nbody, 6))
+    force_port = dp.get_applied_spatial_force_input_port()
+    wheel_bodies = np.array([int(b) for b in plant.index.wheel_body], dtype=np.int64)
+    touch = np.array(ix[IX.wheel_touch_adr:IX.wheel_touch_adr + 4], dtype=np.int64)
     state = initial_state()
     log = np.empty((n, len(LOG_COLUMNS)))
     every = int(qpos_every)
@@ -339,6 +379,8 @@ def run_profile_drake(plant: Plant, profile: Profile, qpos0: np.ndarray, *, qvel
             break
         u[:4] = ctrl[hip_act] + hip_coulomb_torque(v[hip_v], friction, armature, dt)
         u[4:] = ctrl[wheel_act]
+        if tyre_law:
+            _apply_tyre_law(rig, pc, force_port, xpos, cvel, com, sens, xfrc, wheel_bodies, touch, root_id, tyre)
         actuation.GetMutableData().get_mutable_value().SetFromVector(u)
         rig.diagram.ExecuteForcedEvents(context, publish=False)
         if not np.all(np.isfinite(dp.GetVelocities(pc))):
