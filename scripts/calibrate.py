@@ -1,5 +1,8 @@
 """Calibrate the robot values that stay unknown (issue 9) against the thesis's simulated results.
 
+Superseded by ``pawjump calibrate`` (issue 20, docs/calibration.md): every uncertain value, targets files,
+CMA-ES in a resumable store, a calibrated robot file. Kept for the issue-9 numbers it produced.
+
 Targets (thesis sections 5.1, 5.4): manual preset 93 mm, optimized preset 166 mm, rear wheels
 saturating near 82 rad/s with the optimized preset. The physical values (rotor and gearbox inertia,
 carriage mass, friction, hip height) are not searched. Random search (seeded) over the ranges below,
