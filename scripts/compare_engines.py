@@ -125,7 +125,8 @@ def main(argv: list[str] | None = None) -> int:
     print(f"manual preset hip-angle RMS over 0.5 s (fl fr rl rr): {[round(r, 4) for r in rms]} rad (<= 0.02)")
     for s in stand:
         print(f"  stand-up {s['engine']}: final hip angles {s['final_hip_angle_rad']} rad, compression "
-              f"{s['final_compression_m']} m, max hip torque {s['max_hip_torque_nm']:.1f} N m, wall {s['wall_s']:.0f} s")
+              f"{s['final_compression_m']} m, max hip torque {s['max_hip_torque_nm']:.1f} N m, "
+              f"wall {s['wall_s']:.0f} s")
     print()
     print("| run | engine | height tyre / hub (mm) | takeoff (s) | rear N at t_w (N) | max rear compression (mm) "
           "| CG rise (mm) | max pitch (rad) | ended |")

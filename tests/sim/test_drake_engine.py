@@ -27,6 +27,20 @@ def test_without_drake_the_engine_is_refused_in_one_line(monkeypatch):
         check_engine("bullet")
 
 
+@pytest.mark.parametrize("command", [["standup", "--engine", "drake"],
+                                     ["simulate", "--preset", "manual", "--engine", "drake", "--json"]])
+def test_the_command_line_refuses_drake_without_it_in_one_line(monkeypatch, command):
+    from typer.testing import CliRunner
+
+    from pawjump.cli import app
+
+    monkeypatch.setattr(drake_engine, "drake_available", lambda: False)
+    result = CliRunner().invoke(app, command)
+    assert result.exit_code == 2
+    lines = [line for line in result.output.splitlines() if line.strip()]
+    assert len(lines) == 1 and "pip install pawjump[drake]" in lines[0]
+
+
 def test_drake_parses_the_exported_mjcf(pydrake, tmp_path):
     """The file `pawjump export-mjcf` writes: 23 positions, 18 bodies; the engine's own MJCF is the same robot."""
     from pydrake.multibody.parsing import Parser

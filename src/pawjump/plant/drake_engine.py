@@ -19,8 +19,9 @@ joints' damping and the travel stops' range. What the parser drops is added here
 Differences that stay (docs/validation.md): Drake's travel stops are SAP's near-rigid limit constraints
 (MuJoCo's are soft, ``leg_stop_timeconst_s``); the tyre-floor friction is SAP's Coulomb cone (MuJoCo's
 contacts are frictionless and pawjump's explicit regularised tyre law, `pawjump.plant.tyre`, acts
-instead); Drake's contact forces and body poses are those of the current state (MuJoCo's kernel reads the
-previous step's touch sensors).
+instead; ``friction="tyre-law"`` runs that law on Drake too, a diagnostic that separates the two);
+Drake's contact forces and body poses are those of the current state (MuJoCo's kernel reads the previous
+step's touch sensors).
 
 The controller is not re-implemented: each control step (the plant's own step, ``Scenario.timestep_s``)
 builds MuJoCo-layout views of Drake's state (qpos, qvel, body poses, the robot's CG, touch forces) and
@@ -40,19 +41,18 @@ from functools import lru_cache
 import mujoco
 import numpy as np
 
-from pawjump.plant.flight_law import apply_flight_law
 from pawjump.plant.control import Profile
+from pawjump.plant.flight_law import apply_flight_law
 from pawjump.plant.kernel import IX, S, RunOutcome, _control_step, initial_state, plant_constants
 from pawjump.plant.legs import LEGS
 from pawjump.plant.model import Plant, build_spec
-from pawjump.plant.tyre import apply_tyre_friction
 from pawjump.plant.stoprule import OUTCOME_NAMES, SS, initial_stop_state, never_stop, stop_update
 from pawjump.plant.trace import LOG_COLUMNS
+from pawjump.plant.tyre import apply_tyre_friction
 from pawjump.robot.spec import RobotSpec
 
 ENGINES: tuple[str, ...] = ("mujoco", "drake")
 FRICTION_MODELS: tuple[str, ...] = ("coulomb", "tyre-law")   # Drake's tyre friction (`drake_rig`)
-DRAKE_VERSION = "1.51.1"
 DRAKE_MISSING = "--engine drake needs Drake, an optional extra: pip install pawjump[drake]"
 COULOMB_STABILITY = 1.2   # w_reg >= this x dt F / I: one explicit step of the loss never reverses the shaft
 
@@ -118,7 +118,6 @@ def contact_parameters(robot: RobotSpec) -> tuple[float, float]:
     omega = 1.0 / (d * robot.contact_timeconst_s * robot.contact_dampratio)
     m_eff = robot.total_mass_kg / 4.0
     return m_eff * omega ** 2, 2.0 * robot.contact_dampratio / omega
-
 
 
 def hip_coulomb_torque(rate_rad_s: np.ndarray, friction_nm: float, inertia_kg_m2: float, dt_s: float) -> np.ndarray:
