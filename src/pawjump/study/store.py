@@ -434,6 +434,7 @@ def trials_dataframe(storage: str | optuna.storages.BaseStorage | None, study_na
     them objective_value (the trial's value: the optimized value; None for failed) and step_clearance_m.
     A reader: a missing SQLite file is refused (``storage_url(must_exist=True)``), never created."""
     if not isinstance(storage, optuna.storages.BaseStorage):
+        _check_sqlite_directory(storage_url(storage))   # a missing folder says so first
         storage = storage_url(storage, must_exist=True)
     storage = _as_storage(storage)
     try:
