@@ -102,3 +102,9 @@ def test_confidence_half_widths_match_a_bootstrap_of_the_saltelli_estimators():
         st = 0.5 * np.mean((ar - abr) ** 2, axis=0) / var
         assert res.S1_conf[j] == pytest.approx(1.959964 * s1.std(ddof=1), rel=0.25), names[j]
         assert res.ST_conf[j] == pytest.approx(1.959964 * st.std(ddof=1), rel=0.25), names[j]
+
+
+def test_the_default_base_sample_is_1024():
+    res = sobol_indices(ishigami, ("x1", "x2", "x3"), BOUNDS, seed=2)
+    assert res.n == 1024
+    np.testing.assert_allclose(res.ST, ishigami_analytic()[1], atol=0.05)

@@ -187,5 +187,5 @@ def test_k_fold_only_when_its_largest_test_fold_leaves_enough_training_rows(n, m
     45 rows for 45 terms, one short of terms + 1: leave-one-out. At 58 (12, 12, 12, 11, 11) every training
     set has 46 rows: 5-fold. The choice reads the largest fold, not the smallest."""
     X, y, _ = synthetic_quadratic(n, noise=0.05, seed=8)
-    res = fit_response_surface(X, y, NAMES, folds=5)
+    res = fit_response_surface(X, y, NAMES)            # the default is 5 folds
     assert res.cv_method == method

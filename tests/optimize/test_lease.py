@@ -155,6 +155,30 @@ def test_heartbeat_renews_and_a_lost_lease_stops_writes(engine):
     assert held.holder().holder == "thief"   # release never deletes another holder's row
 
 
+def test_a_heartbeat_that_cannot_reach_the_database_for_the_expiry_loses_the_lease(engine):
+    """The heartbeat survives a database error shorter than the expiry and gives the lease up after it:
+    with every write failing for 0.6 s (expiry 0.3 s) the next check refuses to write."""
+    from sqlalchemy.exc import OperationalError
+
+    class Unreachable:
+        def begin(self):
+            raise OperationalError("UPDATE pawjump_study_lease", {}, Exception("server closed the connection"))
+
+        def connect(self):
+            return engine.connect()
+
+    held = lease.StudyLease(engine, "s", heartbeat_s=0.05, expiry_s=0.3)
+    held.acquire()
+    try:
+        held.engine = Unreachable()
+        time.sleep(0.6)
+        with pytest.raises(lease.StudyLockedError, match=r"lost its lease \(no heartbeat for 0.3 s \(OperationalError"):
+            held.check()
+    finally:
+        held.engine = engine
+        held.release()
+
+
 def _settings():
     return OptimizerSettings(optimizer="ga", population=10, seed=0, stop_rules=StopRules(generations=3))
 
