@@ -35,6 +35,7 @@ Only ``motor_model = "kernel"`` (torque motors) is supported.
 from __future__ import annotations
 
 import logging
+import math
 from dataclasses import dataclass
 from functools import lru_cache
 
@@ -120,14 +121,14 @@ def contact_parameters(robot: RobotSpec) -> tuple[float, float]:
     return m_eff * omega ** 2, 2.0 * robot.contact_dampratio / omega
 
 
-def hip_coulomb_torque(rate_rad_s: np.ndarray, friction_nm: float, inertia_kg_m2: float, dt_s: float) -> np.ndarray:
-    """The gearbox's Coulomb loss on hip shafts turning at ``rate_rad_s``: -F sign(w), ramped in linearly
+def hip_coulomb_torque(rate_rad_s: float, friction_nm: float, inertia_kg_m2: float, dt_s: float) -> float:
+    """The gearbox's Coulomb loss on a hip shaft turning at ``rate_rad_s``: -F sign(w), ramped in linearly
     below w_reg = 1.2 dt F / I (an explicit step of it never reverses the shaft; MuJoCo solves the same
     loss as a frictionloss constraint)."""
     if friction_nm <= 0.0:
-        return np.zeros_like(rate_rad_s)
+        return 0.0
     w_reg = max(1e-9, COULOMB_STABILITY * dt_s * friction_nm / inertia_kg_m2)
-    return -friction_nm * np.clip(rate_rad_s / w_reg, -1.0, 1.0)
+    return -friction_nm * min(max(rate_rad_s / w_reg, -1.0), 1.0)
 
 
 @dataclass(frozen=True, eq=False)
@@ -330,8 +331,9 @@ def run_profile_drake(plant: Plant, profile: Profile, qpos0: np.ndarray, *, qvel
     u = np.zeros(dp.num_actuators())
     root_id = int(plant.index.root_body)
     wheel_ids = [int(b) for b in plant.index.wheel_body]
-    wheel_index = {rig.wheels[j].index(): j for j in range(4)}
-    root_index = rig.root.index()
+    world = dp.world_body().index()
+    touch_of = {rig.wheels[j].index(): int(ix[IX.wheel_touch_adr + j]) for j in range(4)}
+    touch_of[rig.root.index()] = int(ix[IX.body_touch_adr])
     hip_v = rig.actuated_v[:4]
     hip_act, wheel_act = ix[IX.hip_actuator:IX.hip_actuator + 4], ix[IX.wheel_actuator:IX.wheel_actuator + 4]
     armature = robot.hip_rotor_inertia_kg_m2 * robot.hip_reduction ** 2
@@ -340,6 +342,11 @@ def run_profile_drake(plant: Plant, profile: Profile, qpos0: np.ndarray, *, qvel
     for k in range(n):
         q = dp.GetPositions(pc)
         v = dp.GetVelocities(pc)
+        if not math.isfinite(float(q.sum() + v.sum())):   # the last step diverged: its row is the last
+            diverged = f"simulation diverged (non-finite state) at t={k * dt:.4f} s"
+            reason = "diverged"
+            k -= 1
+            break
         qpos[0:3] = q[4:7]
         qpos[3:7] = q[0:4]
         qpos[rig.mj_q_joint] = q[rig.q_joint]
@@ -355,14 +362,12 @@ def run_profile_drake(plant: Plant, profile: Profile, qpos0: np.ndarray, *, qvel
         com[root_id] = dp.CalcCenterOfMassPositionInWorld(pc, [rig.instance])
         sens[:] = 0.0
         results = contact_port.Eval(pc)
-        for i in range(results.num_point_pair_contacts()):
+        for i in range(results.num_point_pair_contacts()):   # every contact is with the floor (normal +z)
             info = results.point_pair_contact_info(i)
-            normal = abs(float(np.dot(info.contact_force(), info.point_pair().nhat_BA_W)))
-            for body in (info.bodyA_index(), info.bodyB_index()):
-                if body in wheel_index:
-                    sens[ix[IX.wheel_touch_adr + wheel_index[body]]] += normal
-                elif body == root_index:
-                    sens[ix[IX.body_touch_adr]] += normal
+            body = info.bodyA_index()
+            adr = touch_of.get(info.bodyB_index() if body == world else body)
+            if adr is not None:
+                sens[adr] += abs(float(info.contact_force()[2]))
         if every > 0 and k % every == 0:
             frames[k // every, :] = qpos
         apply_flight_law(k, prof, qvel, xmat, root_id, stop_consts, stop_state, dt)
@@ -376,16 +381,13 @@ def run_profile_drake(plant: Plant, profile: Profile, qpos0: np.ndarray, *, qvel
             stop_state[SS.outcome] = code
             reason = OUTCOME_NAMES[int(code)]
             break
-        u[:4] = ctrl[hip_act] + hip_coulomb_torque(v[hip_v], friction, armature, dt)
-        u[4:] = ctrl[wheel_act]
+        for j in range(4):
+            u[j] = ctrl[hip_act[j]] + hip_coulomb_torque(float(v[hip_v[j]]), friction, armature, dt)
+            u[4 + j] = ctrl[wheel_act[j]]
         if tyre_law:
             _apply_tyre_law(rig, pc, force_port, xpos, cvel, com, sens, xfrc, wheel_bodies, touch, root_id, tyre)
         actuation.GetMutableData().get_mutable_value().SetFromVector(u)
         rig.diagram.ExecuteForcedEvents(context, publish=False)
-        if not np.all(np.isfinite(dp.GetVelocities(pc))):
-            diverged = f"simulation diverged (non-finite state) at t={(k + 1) * dt:.4f} s"
-            reason = "diverged"
-            break
     k = max(k, 0)
     return RunOutcome(log=log[: k + 1], energy_j=float(state[S.energy]), diverged=diverged,
                       qpos_frames=frames[: k // every + 1] if every else None, stop_reason=reason)
