@@ -79,6 +79,8 @@ class JumpParams:
     def __post_init__(self) -> None:
         for f in fields(self):
             value = getattr(self, f.name)
+            if isinstance(value, (bool, str, bytes)):   # float("0.7") and float(True) would pass
+                raise ParameterError(f"{f.name}: expected a number, got {type(value).__name__} {value!r}")
             try:
                 value = float(value)
             except (TypeError, ValueError) as exc:

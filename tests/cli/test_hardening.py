@@ -279,3 +279,170 @@ def test_markup_in_user_input_shows_as_written_on_stderr(command):
     lines = result.stderr.strip().splitlines()
     assert len(lines) == 1 and lines[0].startswith("error: ")
     assert command[command.index("--robot") + 1] in lines[0]
+
+
+# ------------------------------------------------------------------------------------------ 4. the store
+
+def _evaluations(n: int):
+    from pawjump.parameters import PRESETS
+    from pawjump.study.record import Evaluation
+
+    manual = PRESETS["manual"].as_dict()
+    return [Evaluation(height_m=0.01 * (i + 1), failed=False, failure_reason=None, metrics={}, wall_time_s=0.01,
+                       params={k: v + 0.001 * i for k, v in manual.items()}, generation=i // 4, individual=i % 4,
+                       optimizer="ga") for i in range(n)]
+
+
+BOUNDS = {name: (0.0, 100.0) for name in __import__("pawjump.parameters", fromlist=["x"]).PARAMETER_NAMES}
+
+
+def test_resume_compares_the_robot_hash_not_its_name(tmp_path):
+    from pawjump.study import store
+
+    url = f"sqlite:///{tmp_path / 's.db'}"
+    config = {"optimizer": "ga", "robot": "PAW"}
+    store.open_study(url, "s", config=config, resume=False, provenance={"robot_name": "PAW", "robot_sha256": "aaaa"})
+    store.open_study(url, "s", config=config, resume=True, provenance={"robot_name": "PAW", "robot_sha256": "aaaa"})
+    with pytest.raises(store.StoreError, match=r"^study: 's' was started on robot 'PAW' with spec SHA-256 aaaa; .*bbbb"):
+        store.open_study(url, "s", config=config, resume=True, provenance={"robot_name": "PAW", "robot_sha256": "bbbb"})
+
+
+def test_a_resume_that_finds_fewer_trials_than_were_stored_says_so(tmp_path, caplog):
+    import sqlite3
+
+    from pawjump.study import store
+
+    db = tmp_path / "s.db"
+    url = f"sqlite:///{db}"
+    study = store.open_study(url, "s", config={"optimizer": "ga"}, resume=False)
+    store.add_trials(study, _evaluations(8), BOUNDS)
+    assert study.user_attrs[store.COUNT_ATTR] == 8
+    with sqlite3.connect(db) as conn:   # what a damaged WAL leaves: the last frames gone
+        for table in ("trial_values", "trial_params", "trial_user_attributes"):
+            conn.execute(f"DELETE FROM {table} WHERE trial_id > 5")
+        conn.execute("DELETE FROM trials WHERE trial_id > 5")
+    with caplog.at_level("WARNING", logger="pawjump.study"):
+        store.open_study(url, "s", config={"optimizer": "ga"}, resume=True)
+    assert "holds 5 trials but 8 were stored (3 lost" in caplog.text
+
+
+@pytest.mark.parametrize("value", [5, "text", [1, 2]])
+def test_a_tampered_config_is_one_store_error(tmp_path, value):
+    from pawjump.study import store
+
+    url = f"sqlite:///{tmp_path / 's.db'}"
+    study = store.open_study(url, "s", config={"optimizer": "ga"}, resume=False)
+    study.set_user_attr(store.CONFIG_ATTR, value)
+    with pytest.raises(store.StoreError, match="damaged pawjump_config"):
+        store.open_study(url, "s", config={"optimizer": "ga"}, resume=True)
+    with pytest.raises(store.StoreError, match="damaged pawjump_config"):
+        store.trials_dataframe(url, "s")
+
+
+def test_a_storage_internal_error_is_one_line():
+    from optuna.exceptions import StorageInternalError
+
+    from pawjump.study.store import StoreError
+
+    with pytest.raises(StoreError, match=r"^storage: 'x.db' failed: .*check the store"):
+        with preflight.store_errors("x.db"):
+            try:
+                raise ValueError("database disk image is malformed")
+            except ValueError:
+                raise StorageInternalError("An exception is raised during the commit.")
+
+
+@pytest.mark.parametrize("args,message", [
+    (["--population", "100000000000000000000"], "population: at most 100000"),
+    (["--workers", "100000"], "workers: at most 1024"),
+    (["--dask", "not an address"], "is not a scheduler address"),
+    (["--study", ""], "--study: an empty name"),
+    (["--storage", ""], "storage: an empty URL"),
+])
+def test_optimize_sizes_and_names_are_checked_before_a_study_is_created(args, message, tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    base = ["optimize", "--function", "synthetic", "--population", "4", "--generations", "1", "--storage", str(tmp_path / "o.db")]
+    result = runner.invoke(app, [*base, *args])
+    assert result.exit_code == 2 and message in result.stderr and "Traceback" not in result.stderr
+    assert result.stderr.count("\n") == 1
+    assert not (tmp_path / "pawjump.db").exists()
+    if (tmp_path / "o.db").exists():
+        import optuna
+        assert optuna.get_all_study_names(f"sqlite:///{tmp_path / 'o.db'}") == []
+
+
+@pytest.mark.parametrize("kwargs,message", [({"folds": 1}, "--folds: must be an integer in [2, 100]"),
+                                            ({"sobol_n": 1073741824}, "--sobol-n: must be a power of two in [16, 65536]"),
+                                            ({"sobol_n": 100}, "--sobol-n"), ({"gp_max_points": 10**9}, "--gp-max-points")])
+def test_analysis_sizes_are_checked_first(kwargs, message):
+    from pawjump.analysis.errors import AnalysisError, check_sizes
+
+    with pytest.raises(AnalysisError) as info:
+        check_sizes(**kwargs)
+    assert str(info.value).startswith(message)
+
+
+# ----------------------------------------------------------------------------- 8. names shown as written
+
+def test_a_robot_named_in_markup_prints_as_written(tmp_path):
+    from importlib import resources
+
+    text = resources.files("pawjump.robots").joinpath("paw.toml").read_text()
+    path = tmp_path / "m.toml"
+    path.write_text("\n".join('name = "[/x] :smile: [bold]b"' if line.startswith("name = ") else line
+                              for line in text.splitlines()))
+    result = runner.invoke(app, ["robot", "--robot", str(path)])
+    assert result.exit_code == 0 and "[/x] :smile: [bold]b robot values" in result.stdout
+
+
+def test_animate_keeps_a_dash_name_a_file_name(tmp_path, monkeypatch):
+    import numpy as np
+
+    from pawjump.viz.animate import write_video
+
+    monkeypatch.chdir(tmp_path)
+    frames = (np.zeros((16, 16, 3), dtype=np.uint8) for _ in range(3))
+    assert write_video(frames, Path("-evil.mp4"), 10.0, 3) == 3
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["-evil.mp4"]
+    frames = (np.zeros((16, 16, 3), dtype=np.uint8) for _ in range(3))
+    assert write_video(frames, Path("[/x].gif"), 10.0, 3) == 3
+    assert (tmp_path / "[/x].gif").stat().st_size > 0
+
+
+# ------------------------------------------------------------------------------ 5. keys where they belong
+
+def _paw_sections():
+    import copy
+    from importlib import resources
+
+    from pawjump.robot import tomlfile
+
+    return copy.deepcopy(tomlfile.loads(resources.files("pawjump.robots").joinpath("paw.toml").read_text()))
+
+
+def test_a_key_given_twice_or_misplaced_is_refused():
+    from pawjump.robot.spec import RobotSpecError, robot_from_mapping
+
+    twice = _paw_sections()
+    twice["leg"]["body_mass_kg"] = 3.0        # used to override [body] silently
+    with pytest.raises(RobotSpecError, match=r"^body_mass_kg: given twice \(under \[body\] and under \[leg\]\)"):
+        robot_from_mapping(twice)
+    moved = _paw_sections()
+    moved["leg"]["body_mass_kg"] = moved["body"].pop("body_mass_kg")
+    with pytest.raises(RobotSpecError, match=r"^body_mass_kg: belongs under \[body\], found under \[leg\]"):
+        robot_from_mapping(moved)
+    typo = _paw_sections()
+    typo["leg"]["wheel_mas_kg"] = 0.1
+    with pytest.raises(RobotSpecError, match=r"^unknown robot field 'wheel_mas_kg' under \[leg\]; did you mean 'wheel_mass_kg'"):
+        robot_from_mapping(typo)
+
+
+def test_flat_mappings_and_own_sections_still_load():
+    import dataclasses
+
+    from pawjump.robot.spec import default_robot, robot_from_mapping
+
+    assert robot_from_mapping(dataclasses.asdict(default_robot())) == default_robot()   # a stored spec
+    own = _paw_sections()
+    own["mine"] = {"friction": own["contact"].pop("friction")}
+    assert robot_from_mapping(own) == default_robot()

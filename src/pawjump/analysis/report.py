@@ -23,7 +23,7 @@ import pandas as pd
 
 from pawjump.analysis import figures
 from pawjump.analysis.data import StudyData, reader_url, successful, trials_dataframe
-from pawjump.analysis.errors import AnalysisError, TooFewTrialsError
+from pawjump.analysis.errors import AnalysisError, TooFewTrialsError, check_sizes
 from pawjump.analysis.response_surface import fit_response_surface
 from pawjump.analysis.sensitivity import Evaluate, one_at_a_time, simulate_with_traces
 from pawjump.analysis.study import surrogate_sensitivity
@@ -82,6 +82,7 @@ def build_report(
     recorded one is used and a different ``robot`` is noted); ``best_jump``/``animation``: re-simulate the best
     trial and embed its figures / its animation (``renderer`` as in ``pawjump.viz.animate``).
     """
+    check_sizes(folds=folds, sobol_n=sobol_n, gp_max_points=gp_max_points)
     out_dir = Path(out_dir)
     trials = trials_dataframe(storage, study)
     meta = study_metadata(reader_url(storage), study)

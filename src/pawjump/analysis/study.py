@@ -9,7 +9,7 @@ import numpy as np
 import pandas as pd
 
 from pawjump.analysis.data import StudyData, load_study
-from pawjump.analysis.errors import TooFewTrialsError
+from pawjump.analysis.errors import TooFewTrialsError, check_sizes
 from pawjump.analysis.global_sensitivity import SobolResult, data_bounds, sensitivity_table, sobol_indices
 from pawjump.analysis.response_surface import ResponseSurfaceResult, fit_response_surface
 from pawjump.analysis.surrogates import GP_MAX_POINTS, MODEL_NAMES, SurrogateComparison, compare_surrogates
@@ -45,6 +45,7 @@ def surrogate_sensitivity(
     gp_max_points: int = GP_MAX_POINTS,
 ) -> SurrogateSensitivityResult:
     """Compare surrogates, run Sobol on the best over ``bounds`` (default: the trials' min/max box)."""
+    check_sizes(folds=folds, sobol_n=sobol_n, gp_max_points=gp_max_points)
     names = tuple(names)
     comparison = compare_surrogates(X, y, names, models=models, folds=folds, seed=seed, gp_max_points=gp_max_points)
     box = data_bounds(X) if bounds is None else np.asarray(bounds, float)
@@ -61,6 +62,7 @@ def surrogate_sensitivity(
 def study_response_surface(storage: str, study: str, names: Sequence[str] | None = None, *, folds: int = 5,
                            response: str = "jump_height_m",
                            seed: int = 0) -> tuple[StudyData, ResponseSurfaceResult]:
+    check_sizes(folds=folds)
     data = load_study(storage, study, names, response)
     return data, fit_response_surface(data.X, data.y, data.names, folds=folds, seed=seed)
 

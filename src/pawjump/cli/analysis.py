@@ -98,7 +98,7 @@ def _table(title: str, df, columns: list[str], fmt: str = "{:.4g}") -> None:
         table.add_column(c, justify="right")
     for row in df[columns].itertuples(index=False):
         table.add_row(*[fmt.format(v) if isinstance(v, float) else str(v) for v in row])
-    Console().print(table)
+    Console(markup=False, emoji=False).print(table)
 
 
 def rsm(storage: StorageOpt, study: StudyOpt, params: ParamsOpt = None, folds: FoldsOpt = 5, seed: SeedOpt = 0,
@@ -138,6 +138,9 @@ def surrogate(storage: StorageOpt, study: StudyOpt, params: ParamsOpt = None, fo
               = "quadratic,gp,additive_spline", gp_max_points: GpPointsOpt = 400,
               json_out: JsonOpt = False, plot: PlotOpt = None, objective: ObjectiveOpt = "crossing") -> None:
     """Surrogates compared by CV R²; Sobol indices of the best beside the t-ratio ranking."""
+    from pawjump.analysis.errors import check_sizes
+
+    check_sizes(folds=folds, sobol_n=sobol_n, gp_max_points=gp_max_points)   # before the study is read
     _preflight().output_dir(plot, "--plot")
     from pawjump.analysis import figures
     from pawjump.viz.captions import save_figure

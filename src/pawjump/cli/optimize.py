@@ -205,8 +205,11 @@ def optimize(
 
     from pawjump.study.store import StoreError
 
-    err = Console(stderr=True, soft_wrap=True)
+    err = Console(stderr=True, soft_wrap=True, markup=False, emoji=False)
     try:
+        if study is not None and not study.strip():
+            raise ValueError("--study: an empty name; give a study name or leave --study out for "
+                             "paw-OPTIMIZER-seedSEED")
         preflight.output_dir(plot, "--plot")
         with preflight.store_errors(opts["storage"] or "the default store"):
             plan, evaluator = _prepare(opts)
@@ -237,9 +240,11 @@ def optimize(
 def _prepare(opts: dict[str, Any]):
     """Check what can be checked before any work: options, the storage, the Dask address."""
     from pawjump.study import store
-    from pawjump.optimize.evaluators import make_evaluator
+    from pawjump.optimize.evaluators import check_options, make_evaluator
 
     plan = _plan(opts)
+    check_options(workers=opts["workers"], dask=opts["dask"], batch_size=opts["batch_size"],
+                  dask_timeout_s=opts["dask_timeout"], local=opts["local_workers"])   # before the store is created
     preflight.storage_url(plan.storage_url)
     storage = store.open_storage(plan.storage_url)
     preflight.writable_store(storage)
@@ -324,7 +329,7 @@ def _report(plan, result, *, json_out: bool, plot: Path | None) -> str | None:
         typer.echo(json.dumps(summary, indent=2, default=str))
         print_written(files, as_json=True)
         return plot_error
-    out = Console()
+    out = Console(markup=False, emoji=False)   # study and robot names show as written
     table = Table(title=f"best of {result.evaluations} evaluations beside the thesis (Tables 5.3, 5.5)")
     for column in ("parameter", "unit", "best", "Table 5.5", "Table 5.3", "bounds", "active"):
         table.add_column(column, justify="left" if column in ("parameter", "unit") else "right")

@@ -28,5 +28,5 @@ def print_error(message: object, *, console=None) -> None:
     from rich.console import Console
     from rich.text import Text
 
-    console = console or Console(stderr=True, soft_wrap=True)
+    console = console or Console(stderr=True, soft_wrap=True, markup=False, emoji=False)
     console.print(Text.assemble(("error:", "bold red"), " ", error_message(message)), highlight=False, soft_wrap=True)

@@ -81,11 +81,15 @@ def output_folder(path: Path | str | None, option: str, *, force: bool = False) 
     if path is None:
         return
     _empty_name(path, option)
-    output_dir(path, option)
     folder = Path(path)
-    if not force and folder.is_dir() and any(folder.iterdir()):
+    try:   # refused before the probe, which would touch the folder
+        full = not force and folder.is_dir() and any(folder.iterdir())
+    except OSError as exc:
+        raise _cannot(folder, option, exc, what="folder") from None
+    if full:
         raise PreflightError(f"{option}: folder {_shown(folder)!r} is not empty; give a new or empty folder, "
                              "or pass --force to replace the files it writes there")
+    output_dir(path, option)
 
 
 _PROBE_BYTES = b"\0" * 4096   # a write, not just a name: a full disk fails here (ENOSPC), not after the work

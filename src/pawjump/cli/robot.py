@@ -13,7 +13,6 @@ from typing import Any, Optional
 
 import typer
 from rich.console import Console
-from rich.markup import escape
 from rich.table import Table
 
 from pawjump.cli.output import print_error, print_written
@@ -21,7 +20,7 @@ from pawjump.behaviours.presets import preset_entry, presets_help
 from pawjump.parameters import PARAMETER_NAMES, ParameterError
 from pawjump.robot.spec import RobotSpecError
 
-console = Console()
+console = Console(markup=False, emoji=False)   # user input (names, sources, paths) shows as written, never as markup
 
 
 def _fail(message: str) -> None:
@@ -73,13 +72,13 @@ def robot_command(
     for col in ("field", "value", "unit", "source"):
         table.add_column(col)
     for name, v in values.items():
-        table.add_row(name, escape(_fmt(v["value"])), v["unit"], escape(v["source"]))
+        table.add_row(name, _fmt(v["value"]), v["unit"], v["source"])
     console.print(table)
     dtable = Table(title="derived")
     for col in ("quantity", "value", "unit", "meaning"):
         dtable.add_column(col)
     for name, v in derived.items():
-        dtable.add_row(name, _fmt(v["value"]), v["unit"], escape(v["description"]))
+        dtable.add_row(name, _fmt(v["value"]), v["unit"], v["description"])
     console.print(dtable)
 
 

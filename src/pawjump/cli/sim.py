@@ -22,8 +22,8 @@ from pawjump.parameters import PARAMETER_NAMES, ParameterError
 from pawjump.robot.spec import RobotSpecError, load_robot
 from pawjump.study.tables import check_table_path, write_table
 
-console = Console()
-err_console = Console(stderr=True)
+console = Console(markup=False, emoji=False)   # robot names, presets and paths show as written, never as Rich markup
+err_console = Console(stderr=True, markup=False, emoji=False)
 BEHAVIOUR_HELP = ("Behaviour: jump, landing-jump, rolling-jump, flight-law-jump, rolling-flight-law-jump, stairs-jump, "
                   "step-down (pawjump.behaviours.registry; --set sets its parameters).")
 PRESET_HELP = presets_help()
@@ -372,6 +372,9 @@ def animate_command(
         used = animate_jump(params, spec, out, fps=fps, renderer=renderer, scenario=scenario)
     except (ParameterError, RobotSpecError, ValueError) as exc:
         _fail(str(exc))
+    except OSError as exc:   # checked before the run; a disk that fills while encoding (the old file or none is left)
+        print_error(f"--out: cannot write {str(out)!r}: {exc.strerror or exc}", console=err_console)
+        raise typer.Exit(1) from None
     console.print(f"wrote {out}: side-view animation of the {preset_name} jump, {fps} frames per simulated "
                   f"second, time stamp and distance marks ({used} renderer)", highlight=False)
 

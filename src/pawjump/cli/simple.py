@@ -103,7 +103,7 @@ def _print_result(result) -> None:
     ]
     for name, value in rows:
         table.add_row(Text(name), Text(value))
-    Console().print(table)
+    Console(markup=False, emoji=False).print(table)
 
 
 def pi_sweep(

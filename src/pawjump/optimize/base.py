@@ -142,9 +142,14 @@ class TrackedOptimizer:
         return self._tracker.result(self.stop())
 
 
+MAX_POPULATION = 100_000   # a batch is held in memory (numpy arrays, one trial each): 1e20 is refused, not tried
+
+
 def check_population(population: int) -> int:
     if int(population) != population or population < 2:
         raise OptimizeError(f"population: must be an integer of at least 2, got {population}")
+    if population > MAX_POPULATION:
+        raise OptimizeError(f"population: at most {MAX_POPULATION} individuals a generation, got {population}")
     return int(population)
 
 

@@ -251,6 +251,22 @@ class LocalPoolEvaluator:
         self._discard_pool()
 
 
+def _check_dask_address(address: str, timeout_s: float) -> None:
+    """A TCP address without a port (``--dask 'not an address'``) is refused before a Client is made: a
+    Client that fails to start prints a traceback from its ``__del__`` at exit."""
+    from distributed.comm import get_address_host_port, parse_address
+
+    if not (isinstance(timeout_s, (int, float)) and 0.0 < timeout_s <= 3600.0):
+        raise OptimizeError(f"dask timeout: must be in (0, 3600] s, got {timeout_s!r}")
+    try:
+        scheme, _ = parse_address(address)
+        if scheme in ("tcp", "tls"):
+            get_address_host_port(address)
+    except (ValueError, TypeError) as exc:
+        raise EvaluationError(f"dask: {address!r} is not a scheduler address ({exc}); "
+                              "give HOST:PORT or tcp://HOST:PORT") from None
+
+
 class DaskEvaluator:
     """Chunks of a batch as tasks on an existing dask.distributed cluster at ``address``."""
 
@@ -261,6 +277,7 @@ class DaskEvaluator:
         self.objective = objective
         self.batch_size = batch_size
         self.address = address
+        _check_dask_address(address, timeout_s)
         try:
             self._client = Client(address, timeout=timeout_s, set_as_default=False)
         except Exception as exc:
@@ -318,6 +335,24 @@ LOCAL_BACKENDS = ("threads", "processes")
 DEFAULT_LOCAL = "threads"   # measured faster for the co-simulation: docs/benchmarks.md (bench/throughput.py)
 
 
+MAX_WORKERS = 1024   # local threads or processes of one run
+
+
+def check_options(*, workers: int = 2, dask: str | None = None, batch_size: int | None = None,
+                  dask_timeout_s: float = 10.0, local: str = DEFAULT_LOCAL) -> None:
+    """make_evaluator's checks of its options, starting nothing (the CLI runs them before the store opens)."""
+    _check_batch_size(batch_size)
+    if dask:
+        _check_dask_address(dask, dask_timeout_s)
+        return
+    if int(workers) != workers or workers < 0:
+        raise OptimizeError(f"workers: must be 0 (in-process) or a positive integer, got {workers}")
+    if workers > MAX_WORKERS:
+        raise OptimizeError(f"workers: at most {MAX_WORKERS} local workers, got {workers}")
+    if workers and local not in LOCAL_BACKENDS:
+        raise OptimizeError(f"local workers: must be one of {', '.join(LOCAL_BACKENDS)}, got {local!r}")
+
+
 def make_evaluator(objective: Objective, *, workers: int = 2, dask: str | None = None, batch_size: int | None = None,
                    dask_timeout_s: float = 10.0, local: str = DEFAULT_LOCAL) -> Evaluator:
     """``dask`` wins over ``workers``; ``workers=0`` evaluates in this process; otherwise ``local``
@@ -326,6 +361,8 @@ def make_evaluator(objective: Objective, *, workers: int = 2, dask: str | None =
         return DaskEvaluator(objective, dask, batch_size=batch_size, timeout_s=dask_timeout_s)
     if int(workers) != workers or workers < 0:
         raise OptimizeError(f"workers: must be 0 (in-process) or a positive integer, got {workers}")
+    if workers > MAX_WORKERS:
+        raise OptimizeError(f"workers: at most {MAX_WORKERS} local workers, got {workers}")
     if workers == 0:
         return InlineEvaluator(objective, batch_size=batch_size)
     if local not in LOCAL_BACKENDS:

@@ -225,19 +225,56 @@ def _check_field(f, value: Any) -> Any:
     return _check_number(f.name, value, allowed)
 
 
+@lru_cache(maxsize=None)
+def field_sections() -> dict[str, frozenset[str]]:
+    """{field: the sections it sits under in the bundled robot files}: where a file may put it."""
+    out: dict[str, set[str]] = {}
+    for file in BUNDLED_ROBOTS.values():
+        data = tomlfile.loads(resources.files("pawjump.robots").joinpath(file).read_text(), source=f"bundled {file}")
+        for section, table in data.items():
+            if isinstance(table, Mapping):
+                for name in table:
+                    out.setdefault(name, set()).add(section)
+    return {name: frozenset(sections) for name, sections in out.items()}
+
+
+def _where(section: str | None) -> str:
+    return "at the top level" if section is None else f"under [{section}]"
+
+
 def robot_from_mapping(data: Mapping[str, Any]) -> RobotSpec:
-    """Build a spec from a (possibly sectioned) mapping; sections are only for reading."""
+    """Build a spec from a (possibly sectioned) mapping; sections are only for reading. A field given twice
+    (``body_mass_kg`` under [body] and [leg]) or under another field's section (a bundled robot's section
+    that does not hold it) is refused; a flat mapping (a stored spec) and sections of the file's own are fine."""
     flat: dict[str, Any] = {}
+    placed: dict[str, str | None] = {}
+    sections = field_sections()
+    known = frozenset().union(*sections.values())
     for key, value in data.items():
+        section = str(key) if isinstance(value, Mapping) else None
         items = value.items() if isinstance(value, Mapping) else [(key, value)]
         for k, v in items:
             if k not in FIELD_NAMES:
-                raise RobotSpecError(f"unknown robot field {k!r}")
+                raise RobotSpecError(f"unknown robot field {k!r} {_where(section)}{_did_you_mean(k)}")
+            if k in flat:
+                raise RobotSpecError(f"{k}: given twice ({_where(placed[k])} and {_where(section)}); keep one")
+            home = sections.get(k)
+            if section is not None and home and section in known and section not in home:
+                raise RobotSpecError(f"{k}: belongs under [{'] or ['.join(sorted(home))}], found under [{section}]; "
+                                     "move it there")
             flat[k] = v
+            placed[k] = section
     missing = [n for n in FIELD_NAMES if n not in flat and n not in OPTIONAL_FIELDS]
     if missing:
         raise RobotSpecError(f"missing robot field(s): {', '.join(missing)}")
     return RobotSpec(**flat)
+
+
+def _did_you_mean(name: str) -> str:
+    import difflib
+
+    close = difflib.get_close_matches(str(name), FIELD_NAMES, n=1)
+    return f"; did you mean {close[0]!r}?" if close else "; the fields are listed by `pawjump robot`"
 
 
 BUNDLED_ROBOTS: dict[str, str] = {"paw": "paw.toml", "paw-light-drive": "paw_light_drive.toml", "wlq-light": "wlq_light.toml"}   # short name -> file in robots/

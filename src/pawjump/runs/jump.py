@@ -8,9 +8,11 @@ built per (robot, timestep, obstacle) and process; every run gets a fresh MjData
 from __future__ import annotations
 
 import math
+import numbers
 import os
 from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass, field, replace
+from dataclasses import fields as dataclass_fields
 from typing import Any, Mapping, Sequence
 
 import mujoco
@@ -51,6 +53,12 @@ class Scenario:
     motor_model: str | None = None           # None: the robot spec's; "kernel" or "mujoco" (RobotSpec.motor_model)
 
     def __post_init__(self) -> None:
+        for name in ("duration_s", "timestep_s", "battery_voltage_v", "stop_after_landing_s", "settle_s"):
+            value = getattr(self, name)
+            if value is None and name == "battery_voltage_v":
+                continue
+            if isinstance(value, bool) or not isinstance(value, numbers.Real):   # "0.7" or True is not a number here
+                raise ParameterError(f"{name}: expected a number, got {type(value).__name__} {value!r}")
         if not (0.1 <= self.duration_s <= 30.0):
             raise ParameterError(f"duration_s: must be in [0.1, 30] s, got {self.duration_s}")
         if not (1e-5 <= self.timestep_s <= 0.005):
@@ -134,6 +142,22 @@ def jump_stop_rule(params: JumpParams, scenario: Scenario) -> np.ndarray:
                           linger_s=scenario.stop_after_landing_s, settle_s=scenario.settle_s)
 
 
+def _coerce_scenario(scenario: Scenario | Mapping[str, Any] | None) -> Scenario:
+    """``scenario`` as a Scenario: None gives the default, a mapping of Scenario's fields builds one; any
+    other shape is a ParameterError naming it (not an AttributeError deep in the run)."""
+    if scenario is None:
+        return Scenario()
+    if isinstance(scenario, Scenario):
+        return scenario
+    if isinstance(scenario, Mapping):
+        names = [f.name for f in dataclass_fields(Scenario)]
+        unknown = sorted(str(k) for k in scenario if k not in names)
+        if unknown:
+            raise ParameterError(f"scenario: unknown field {unknown[0]!r}; allowed: {', '.join(names)}")
+        return Scenario(**scenario)
+    raise ParameterError(f"scenario: expected a pawjump.Scenario or a mapping of its fields, got {type(scenario).__name__}")
+
+
 def _coerce_params(params: JumpParams | Mapping[str, float]) -> JumpParams:
     if isinstance(params, JumpParams):
         return params
@@ -199,7 +223,7 @@ def simulate(params: JumpParams | Mapping[str, float], *, robot: RobotSpec | str
         RobotSpecError: The robot description is invalid.
     """
     p = _coerce_params(params)
-    scenario = scenario or Scenario()
+    scenario = _coerce_scenario(scenario)
     check_engine(engine, obstacle=scenario.obstacle)
     spec = robot_for_scenario(robot, scenario)
     plant, profile, qpos0 = jump_setup(p, spec, scenario)
@@ -267,6 +291,9 @@ def simulate_many(param_sets: Sequence[JumpParams | Mapping[str, float]], *, rob
     start-up. Any ``concurrent.futures`` executor may be passed instead (e.g. a process pool).
     """
     sets = [_coerce_params(p) for p in param_sets]   # validate everything before any work
+    scenario = None if scenario is None else _coerce_scenario(scenario)
+    if workers is not None and (isinstance(workers, bool) or not isinstance(workers, int) or workers < 1):
+        raise ParameterError(f"workers: must be a positive integer (None: every core), got {workers!r}")
     spec = load_robot(robot)
     jobs = [(p, spec, scenario, keep_trace) for p in sets]
     if executor is not None:

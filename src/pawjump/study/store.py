@@ -45,6 +45,7 @@ if TYPE_CHECKING:
 DEFAULT_STORAGE = "sqlite:///pawjump.db"
 CONFIG_ATTR = "pawjump_config"
 PROVENANCE_ATTR = "pawjump_provenance"   # version, date, robot and step of the run that created the study
+COUNT_ATTR = "pawjump_stored_trials"     # trials the store held after pawjump's last write (a resume checks it)
 # user_attrs written by the store itself (metrics of the same name are overridden by these)
 RESERVED_ATTRS = ("generation", "individual", "optimizer", "wall_time_s", "failure_reason")
 # Optuna RDB schema the Core bulk writer was checked against (optuna 4.x-5.x: "v3.2.0.a").
@@ -65,17 +66,28 @@ def storage_url(value: str | None, *, must_exist: bool = False) -> str:
     (what every reader passes) refuses an SQLite file that does not exist, since Optuna would silently
     create an empty one; in-memory SQLite and server URLs are not checked.
     """
-    if value is None or value == "":
-        url = DEFAULT_STORAGE
-    elif "://" in value:
-        url = value
-    else:
-        url = f"sqlite:///{Path(value).expanduser().resolve()}"
-    if must_exist:
-        path = _sqlite_path(url)
-        if path is not None and not path.is_file():
-            raise StoreError(mask_url(f"storage: no SQLite file at {path} (from {value!r})"))
+    if value is not None and not str(value).strip():
+        raise StoreError("storage: an empty URL; give an SQLite file (run.db), an SQLAlchemy URL, "
+                         f"or leave --storage out for the default {DEFAULT_STORAGE}")
+    try:   # a name too long for the file system (ENAMETOOLONG) is one line too
+        if value is None:
+            url = DEFAULT_STORAGE
+        elif "://" in value:
+            url = value
+        else:
+            url = f"sqlite:///{Path(value).expanduser().resolve()}"
+        if must_exist:
+            path = _sqlite_path(url)
+            if path is not None and not path.is_file():
+                raise StoreError(mask_url(f"storage: no SQLite file at {path} (from {value!r})"))
+    except OSError as exc:
+        raise StoreError(mask_url(f"storage: cannot use {_cut(value)!r}: {exc.strerror or exc}")) from None
     return url
+
+
+def _cut(text: object, limit: int = 120) -> str:
+    text = str(text)
+    return text if len(text) <= limit else f"{text[:limit]}... ({len(text)} characters)"
 
 
 def _sqlite_path(url: str) -> Path | None:
@@ -122,7 +134,11 @@ def _use_wal(storage: optuna.storages.RDBStorage) -> None:
 
 def _check_sqlite_directory(url: str) -> None:
     path = _sqlite_path(url)
-    if path is not None and not path.parent.is_dir():
+    try:
+        missing = path is not None and not path.parent.is_dir()
+    except OSError as exc:   # ENAMETOOLONG
+        raise StoreError(f"storage: cannot open {_cut(url)!r}: {exc.strerror or exc}") from None
+    if missing:
         raise StoreError(f"storage: cannot open {url!r}: directory {str(path.parent)!r} does not exist")
 
 
@@ -158,7 +174,9 @@ def open_study(
     ``config`` is the JSON-able description of the run (optimizer, seed, population, space, ...). A new
     study must not exist yet; a resumed one must exist and have been started with the same ``config``.
     ``provenance`` (``pawjump.study.provenance.run_provenance``: version, date, robot, step) is stored with a new
-    study and not checked on resume.
+    study; on resume its robot hash must match the stored one (a robot file edited under the same name is
+    refused). A resumed study holding fewer trials than it recorded storing (a damaged SQLite file drops
+    frames after a bad checksum) says so on stderr before the run goes on.
     """
     storage = _as_storage(storage)
     exists = study_exists(storage, study_name)
@@ -168,6 +186,9 @@ def open_study(
             raise StoreError(f"study: no study named {study_name!r} to resume; run without --resume to start it")
         study = optuna.load_study(study_name=study_name, storage=storage)
         _check_config(study_name, study.user_attrs.get(CONFIG_ATTR), config)
+        if provenance is not None:
+            _check_robot(study_name, study_provenance(study), provenance)
+        _say_lost_trials(study)
         if study.metric_names is None:   # a study written before the objective was named
             name_objective(study, objective_name)
         return study
@@ -210,12 +231,43 @@ def _quiet() -> Iterator[None]:
 
 
 def study_config(study: optuna.Study) -> dict[str, Any]:
-    return dict(study.user_attrs.get(CONFIG_ATTR) or {})
+    return _mapping_attr(study, CONFIG_ATTR)
 
 
 def study_provenance(study: optuna.Study) -> dict[str, Any]:
     """What the study recorded about the run that created it ({} for a study written before it did)."""
-    return dict(study.user_attrs.get(PROVENANCE_ATTR) or {})
+    return _mapping_attr(study, PROVENANCE_ATTR)
+
+
+def _mapping_attr(study: optuna.Study, key: str) -> dict[str, Any]:
+    """A study attribute pawjump wrote as a JSON object; a damaged or edited one is a one-line StoreError."""
+    value = study.user_attrs.get(key)
+    if value is None:
+        return {}
+    if not isinstance(value, Mapping):
+        raise StoreError(f"study: {study.study_name!r} has a damaged {key} (a {type(value).__name__}, not an object); "
+                         "it was edited outside pawjump: restore the store or start a new --study")
+    return dict(value)
+
+
+def _check_robot(study_name: str, stored: Mapping[str, Any], wanted: Mapping[str, Any]) -> None:
+    old, new = stored.get("robot_sha256"), wanted.get("robot_sha256")
+    if old and new and old != new:
+        raise StoreError(
+            f"study: {study_name!r} was started on robot {stored.get('robot_name')!r} with spec SHA-256 {old}; this "
+            f"run's robot {wanted.get('robot_name')!r} hashes to {new} (its file changed); resume with the robot "
+            "the study was started with, or start a new --study")
+
+
+def _say_lost_trials(study: optuna.Study) -> None:
+    recorded = study.user_attrs.get(COUNT_ATTR)
+    if not isinstance(recorded, int) or isinstance(recorded, bool):
+        return
+    found = len(study.get_trials(deepcopy=False))
+    if found < recorded:
+        logging.getLogger("pawjump.study").warning(
+            f"warning: study {study.study_name!r} holds {found} trials but {recorded} were stored "
+            f"({recorded - found} lost, e.g. a damaged SQLite file); the resume runs them again")
 
 
 def study_metadata(storage: str | optuna.storages.BaseStorage | None, study_name: str) -> dict[str, Any]:
@@ -227,6 +279,9 @@ def study_metadata(storage: str | optuna.storages.BaseStorage | None, study_name
 def _check_config(study_name: str, stored: Mapping[str, Any] | None, wanted: Mapping[str, Any]) -> None:
     if stored is None:
         raise StoreError(f"study: {study_name!r} was not written by pawjump optimize (no {CONFIG_ATTR}); cannot resume it")
+    if not isinstance(stored, Mapping):
+        raise StoreError(f"study: {study_name!r} has a damaged {CONFIG_ATTR} (a {type(stored).__name__}, not an object); "
+                         "it was edited outside pawjump: restore the store or start a new --study")
     for key in sorted(set(stored) | set(wanted)):
         if stored.get(key) != wanted.get(key):
             raise StoreError(
@@ -324,7 +379,8 @@ def add_trials(study: optuna.Study, records: Sequence[Evaluation], bounds: Bound
         _check_placed(record)
     storage = _rdb_storage(study)
     if storage is not None and _bulk_ok(storage):
-        _bulk_insert(storage, study._study_id, records, bounds)
+        stored = _bulk_insert(storage, study._study_id, records, bounds)
+        study.set_user_attr(COUNT_ATTR, stored)   # what a resume checks for lost trials
     else:
         study.add_trials([frozen_trial(r, bounds, t) for r, t in zip(records, trial_times(records, _now_utc()))])
 
@@ -343,7 +399,8 @@ def _bulk_ok(storage: optuna.storages.RDBStorage) -> bool:
 
 
 def _bulk_insert(storage: optuna.storages.RDBStorage, study_id: int, records: Sequence[Evaluation],
-                 bounds: Bounds) -> None:
+                 bounds: Bounds) -> int:
+    """Insert the records; returns the study's trial count after the insert."""
     from optuna.storages._rdb import models  # Optuna's table definitions (schema checked by _bulk_ok)
     from sqlalchemy import func, insert, select
 
@@ -378,6 +435,7 @@ def _bulk_insert(storage: optuna.storages.RDBStorage, study_id: int, records: Se
             conn.execute(insert(models.TrialParamModel.__table__), params)
         if attrs:
             conn.execute(insert(models.TrialUserAttributeModel.__table__), attrs)
+    return number + len(records)
 
 
 def _jsonable(value: Any) -> Any:

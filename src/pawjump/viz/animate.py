@@ -11,7 +11,10 @@ with a spoke that turns with the wheel.
 
 from __future__ import annotations
 
+import contextlib
 import math
+import os
+import uuid
 from dataclasses import dataclass
 from functools import lru_cache
 from pathlib import Path
@@ -285,15 +288,33 @@ def check_output(out: Path) -> None:
 
 def write_video(frames: Iterator[np.ndarray], out: Path, fps: float, n_frames: int,
                 on_frame: Callable[[], None] = lambda: None) -> int:
-    """Write frames to ``out`` (.mp4: H.264 through imageio-ffmpeg; .gif: Pillow); returns the frame count."""
+    """Write frames to ``out`` (.mp4: H.264 through imageio-ffmpeg; .gif: Pillow); returns the frame count.
+
+    The video is written to a temporary file beside ``out`` and renamed into place, so a full disk, a
+    failed encoder or a kill leaves the old file or none, never a truncated one. ffmpeg gets the file as
+    a ``file:`` URL of its absolute path: a name such as ``-evil.mp4`` or ``http:x.mp4`` stays a file name,
+    never an option or another protocol."""
     check_output(out)
+    out = Path(out)
     out.parent.mkdir(parents=True, exist_ok=True)
+    tmp = out.parent / f".{out.stem}.{uuid.uuid4().hex[:12]}.tmp{out.suffix.lower()}"
+    try:
+        count = _write_frames(frames, tmp, fps, on_frame)
+        os.replace(tmp, out)
+    except BaseException:
+        with contextlib.suppress(OSError):
+            os.unlink(tmp)
+        raise
+    return count
+
+
+def _write_frames(frames: Iterator[np.ndarray], out: Path, fps: float, on_frame: Callable[[], None]) -> int:
     if out.suffix.lower() == ".gif":
         images = []
         for frame in frames:
             images.append(Image.fromarray(frame))
             on_frame()
-        images[0].save(out, save_all=True, append_images=images[1:], duration=round(1000 / fps), loop=0)
+        images[0].save(out, format="GIF", save_all=True, append_images=images[1:], duration=round(1000 / fps), loop=0)
         return len(images)
     import imageio_ffmpeg
 
@@ -302,7 +323,7 @@ def write_video(frames: Iterator[np.ndarray], out: Path, fps: float, n_frames: i
     try:
         for frame in frames:
             if writer is None:
-                writer = imageio_ffmpeg.write_frames(str(out), (frame.shape[1], frame.shape[0]), fps=fps,
+                writer = imageio_ffmpeg.write_frames(f"file:{out.resolve()}", (frame.shape[1], frame.shape[0]), fps=fps,
                                                      codec="libx264", pix_fmt_out="yuv420p", macro_block_size=2,
                                                      quality=8)
                 writer.send(None)
@@ -334,7 +355,8 @@ def animate_replay(replay: Replay, robot: RobotSpec, out: str | Path, *, obstacl
     framing = frame_the_run(replay, robot, obstacle, _even(width_px), _even(height_px))
     fps = 1.0 / replay.frame_dt_s
     n = len(replay.qpos_frames)
-    columns = (TextColumn("rendering {task.fields[name]}"), BarColumn(), MofNCompleteColumn(), TimeRemainingColumn())
+    columns = (TextColumn("rendering {task.fields[name]}", markup=False), BarColumn(), MofNCompleteColumn(),
+               TimeRemainingColumn())   # markup=False: a file name shows as written
     with Progress(*columns, console=console or Console(stderr=True), disable=not progress, transient=True) as bar:
         task = bar.add_task("frames", total=n, name=out.name)
         tick = lambda: bar.advance(task)   # noqa: E731 - tiny local helper
