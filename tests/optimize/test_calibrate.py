@@ -60,6 +60,9 @@ def test_calibrate_recovers_two_moved_values_of_paw_light_drive(tmp_path):
     again = C.calibrate(targets, **kwargs)
     assert again.new_evaluations == 0 and again.replayed_evaluations == 36
     assert again.values == result.values
+    # other settings on the same study are refused, naming the setting, before any work
+    with pytest.raises(C.CalibrationError, match="seed=3; this run asks for seed=4.*another --study"):
+        C.calibrate(targets, **{**kwargs, "seed": 4})
 
 
 def test_bundled_targets_parse():
@@ -157,3 +160,22 @@ def test_at_bounds_and_log_scale():
     assert C.at_bounds({"friction": 1.095, "hip_rotor_inertia_kg_m2": 1.02e-6}, [lin, d]) == {
         "friction": "upper", "hip_rotor_inertia_kg_m2": "lower"}
     assert C.at_bounds({"friction": 0.8, "hip_rotor_inertia_kg_m2": 3e-6}, [lin, d]) == {}
+
+
+def test_belt_ring_down_target_is_zero_at_the_robot_that_made_it(tmp_path):
+    """A ring-down CSV (time since switch-off, shaft angle) from PAW with a 0.5 N m gearbox loss: RMS ~0 on
+    that robot, several mrad on the bundled 1.5 N m (the loss a calibration would identify)."""
+    from pawjump.runs.belt_rig import BeltTestParams, run_belt_test
+
+    paw = load_robot("paw")
+    truth = paw.replace(hip_gearbox_friction_nm=0.5)
+    trace = run_belt_test(truth, BeltTestParams(ring_down_s=0.3))
+    after = trace.time_s >= trace.switch_off_s
+    t, angle = trace.time_s[after] - trace.switch_off_s, trace.shaft_angle_rad[after, 0]
+    rows = "".join(f"{t[i]:.6f},{angle[i]:.7f}\n" for i in range(0, len(t), 10))
+    (tmp_path / "ring.csv").write_text("time_s,shaft_angle_rad\n" + rows)
+    (tmp_path / "belt.toml").write_text(f'[belt]\ncsv = "ring.csv"\nthreshold_nm = {trace.threshold_nm!r}\n')
+    targets = C.load_targets(tmp_path / "belt.toml")
+    name = targets.belt.name
+    assert C.measure(truth, targets).achieved[name] < 1e-5
+    assert C.measure(paw, targets).achieved[name] > 0.002

@@ -894,8 +894,11 @@ def calibrate(
     url = store.storage_url(storage_arg)
     storage_obj = store.open_storage(url)
     resume = store.study_exists(storage_obj, study_name)
-    st = store.open_study(storage_obj, study_name, config=config, resume=resume, objective_name=OBJECTIVE_NAME,
-                          provenance=run_provenance(base, timestep_s=timestep_s))
+    try:
+        st = store.open_study(storage_obj, study_name, config=config, resume=resume, objective_name=OBJECTIVE_NAME,
+                              provenance=run_provenance(base, timestep_s=timestep_s))
+    except store.StoreError as exc:   # an existing study of other settings: say how to start afresh
+        raise CalibrationError(f"{exc}; give another --study or --storage to start a new calibration") from None
     evaluator = (InlineEvaluator(objective) if workers <= 0 else LocalThreadEvaluator(objective, workers=workers))
     try:
         run = driver.run(optimizer, evaluator, st, budget=int(evaluations), on_generation=on_generation)
