@@ -66,13 +66,15 @@ def test_the_oscillating_run_up_needs_few_runs(edge_m, runs):
     assert len(calls) <= runs
 
 
-def test_a_too_fast_guess_steps_on_with_the_measured_slope():
+@pytest.mark.parametrize("edge_m", [2.0, 3.0])
+def test_a_too_fast_guess_steps_on_with_the_measured_slope(edge_m):
     """A crossing point moving on at 1.0 m/s with a guess of 1.9 m/s: run 2 falls short (no bracket yet),
     and the next step uses the slope measured through runs 1 and 2 (1.0 m/s, exact for a line), so run 3
-    is timed; stepping on with the guess again would fall short again."""
+    is timed; stepping on with the guess again would fall short again, and a minimum step longer than
+    the 0.40 m left at the 2 m edge would overshoot it."""
     calls = []
-    rolling = solve_rolling_s(lambda r: calls.append(r) or 1.15 + 1.0 * r, 3.0, speed_guess_m_s=1.9)
-    assert rolling == pytest.approx(1.85, abs=1e-9) and len(calls) == 3
+    rolling = solve_rolling_s(lambda r: calls.append(r) or 1.15 + 1.0 * r, edge_m, speed_guess_m_s=1.9)
+    assert rolling == pytest.approx(edge_m - 1.15, abs=1e-9) and len(calls) == 3
 
 
 def test_rolling_up_to_the_twenty_second_limit_and_no_further():

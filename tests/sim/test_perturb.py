@@ -104,6 +104,27 @@ def test_bad_amount_is_refused():
         perturbed_conditions(default_robot(), 2, 0.9, 0, fields=FIELDS)
 
 
+@pytest.mark.parametrize("kwargs, message", [
+    (dict(n=0), "samples: must be an integer in"), (dict(n=100_001), "samples: must be an integer in"),
+    (dict(rel=-0.01), "perturb: must be in"),
+    (dict(battery_range_v=(0.0, 38.0)), "battery_range_v: must satisfy"),
+    (dict(battery_range_v=(38.0, 37.0)), "battery_range_v: must satisfy"),
+])
+def test_bad_sample_counts_amounts_and_battery_ranges_are_refused(kwargs, message):
+    args = {"n": 2, "rel": 0.01, **kwargs}
+    with pytest.raises(ValueError, match=message):
+        perturbed_conditions(default_robot(), args.pop("n"), args.pop("rel"), 0, fields=FIELDS, **args)
+
+
+def test_a_value_at_the_low_edge_of_its_range_moves_only_upwards():
+    """friction at its lower bound 0.01: a factor below 1 is clamped to the bound (the value is never
+    refused), a factor above 1 moves it up."""
+    robot = default_robot().replace(friction=0.01)
+    values = [spec.friction for spec, _ in perturbed_conditions(robot, 40, 0.05, 2, fields=("friction",))]
+    assert min(values) == 0.01 and max(values) > 0.01
+    assert all(0.01 <= v <= 0.0105 * (1 + 1e-12) for v in values)
+
+
 def test_robustness_cli_json():
     args = ["robustness", "--preset", "manual", "--samples", "3", "--seed", "5", "--perturb", "0.01", "--json"]
     r = runner.invoke(app, args)
