@@ -189,3 +189,16 @@ def test_k_fold_only_when_its_largest_test_fold_leaves_enough_training_rows(n, m
     X, y, _ = synthetic_quadratic(n, noise=0.05, seed=8)
     res = fit_response_surface(X, y, NAMES)            # the default is 5 folds
     assert res.cv_method == method
+
+
+def test_the_fit_warning_starts_below_the_minimum_cross_validated_r2():
+    """fit_warnings: a warning when the CV R^2 is under MIN_CV_R2 (0.3) or not finite, none at it."""
+    from dataclasses import replace
+
+    from pawjump.analysis.response_surface import MIN_CV_R2, fit_warnings
+
+    X, y, _ = synthetic_quadratic(80, noise=0.01, seed=2)
+    res = fit_response_surface(X, y, NAMES)
+    assert fit_warnings(res) == [] and fit_warnings(replace(res, r2_cv=MIN_CV_R2)) == []
+    assert len(fit_warnings(replace(res, r2_cv=0.299))) == 1
+    assert "under 0.3" in fit_warnings(replace(res, r2_cv=float("nan")))[0]

@@ -187,3 +187,16 @@ def test_first_flight_index_is_the_first_pair_airborne_for_the_minimum_flight():
     assert M.first_flight_index(t, touch) == 60
     assert M.first_flight_index(t, touch, after_s=0.065) == 66       # the rear run's part after 65 ms
     assert M.first_flight_index(t, np.full((200, 4), 40.0)) is None
+
+
+def test_chassis_underside_is_the_bottom_edge_of_the_pitched_body():
+    """chassis_underside_m: CHASSIS_SAMPLES points from the rear end (s = -L/2) to the front end (+L/2)
+    of the body's bottom edge, H/2 below its centre line; at pitch p the point s is at
+    x = x_b + s cos p + (H/2) sin p, z = z_b + s sin p - (H/2) cos p."""
+    half_l, half_h = ROBOT.body_length_m / 2, ROBOT.body_height_m / 2
+    pitch = math.radians(15)
+    tr = _trace(np.zeros((1, 4)), np.zeros((1, 4)), pitch=pitch, body_x=1.0, body_z=0.3)
+    s, x, z = M.chassis_underside_m(tr, ROBOT)
+    assert len(s) == M.CHASSIS_SAMPLES and s[0] == -half_l and s[-1] == half_l
+    np.testing.assert_allclose(x[0], 1.0 + s * math.cos(pitch) + half_h * math.sin(pitch), rtol=1e-12)
+    np.testing.assert_allclose(z[0], 0.3 + s * math.sin(pitch) - half_h * math.cos(pitch), rtol=1e-12)
