@@ -20,7 +20,7 @@ from pathlib import Path
 PACKAGE_DIR = Path(__file__).resolve().parents[1] / "src" / "pawjump"
 
 LAYERS: list[tuple[str, ...]] = [
-    ("parameters",),             # the thesis jump's 8 parameters and their bounds: a leaf
+    ("parameters", "files"),     # the thesis jump's 8 parameters and their bounds | atomic file writes: leaves
     ("robot",),                  # RobotSpec, sources, design scaling, TOML, bundled robots
     ("plant",),                  # MuJoCo model, drivetrain, tyre, control, numba time loop, trace
     ("behaviours", "metrics"),   # profiles, registry, presets | measurements on a trace

@@ -446,3 +446,68 @@ def test_flat_mappings_and_own_sections_still_load():
     own = _paw_sections()
     own["mine"] = {"friction": own["contact"].pop("friction")}
     assert robot_from_mapping(own) == default_robot()
+
+
+# -------------------------------------------------------------------- 2. every writer: atomic, folders guarded
+
+def test_atomic_path_renames_on_success_and_leaves_the_old_file_on_failure(tmp_path):
+    from pawjump.files import atomic_path, write_text
+
+    target = tmp_path / "a.csv"
+    write_text(target, "old")
+    with pytest.raises(RuntimeError):
+        with atomic_path(target) as tmp:
+            assert tmp.parent == tmp_path and tmp.suffix == ".csv" and tmp.name.startswith(".a.")
+            tmp.write_text("half")
+            raise RuntimeError("the disk filled")
+    assert target.read_text() == "old" and [p.name for p in tmp_path.iterdir()] == ["a.csv"]
+    write_text(target, "new")
+    assert target.read_text() == "new" and [p.name for p in tmp_path.iterdir()] == ["a.csv"]
+
+
+def test_a_figure_that_fails_to_save_leaves_the_old_one(tmp_path, monkeypatch):
+    from matplotlib.figure import Figure
+
+    from pawjump.viz.captions import new_figure, save_figure, set_caption
+
+    fig, ax = new_figure()
+    ax.plot([0, 1], [0, 1])
+    set_caption(fig, "a line")
+    target = tmp_path / "f.png"
+    save_figure(fig, target)
+    before = target.read_bytes()
+
+    def full_disk(self, fname, *args, **kwargs):
+        Path(fname).write_bytes(b"\x89PNG half")
+        raise OSError(errno.ENOSPC, os.strerror(errno.ENOSPC))
+
+    monkeypatch.setattr(Figure, "savefig", full_disk)
+    with pytest.raises(OSError):
+        save_figure(fig, target)
+    assert target.read_bytes() == before and [p.name for p in tmp_path.iterdir()] == ["f.png"]
+
+
+@pytest.mark.parametrize("command,marker", [
+    (["report", "--storage", "missing.db", "--study", "s"], "index.html"),
+    (["pi-sweep", "--vary", "k", "--grid", "oat", "--workers", "1"], "summary.json"),
+])
+def test_report_and_pi_sweep_refuse_a_folder_of_other_files(command, marker, tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "mine").mkdir()
+    (tmp_path / "mine" / "README.md").write_text("keep")
+    refused = runner.invoke(app, [*command, "--out", "mine"])
+    assert refused.exit_code == 2 and "is not empty" in refused.stderr and "--force" in refused.stderr
+    empty = runner.invoke(app, [*command, "--out", ""])
+    assert empty.exit_code == 2 and "--out: an empty name" in empty.stderr
+    (tmp_path / "earlier").mkdir()
+    (tmp_path / "earlier" / marker).write_text("{}")   # an earlier run's folder: written again without --force
+    again = runner.invoke(app, [*command, "--out", "earlier"])
+    assert "is not empty" not in again.stderr
+    assert (tmp_path / "mine" / "README.md").read_text() == "keep"
+
+
+def test_export_mjcf_writes_again_into_its_own_earlier_export(tmp_path):
+    out = tmp_path / "mj"
+    assert runner.invoke(app, ["export-mjcf", "--out", str(out)]).exit_code == 0
+    again = runner.invoke(app, ["export-mjcf", "--out", str(out)])
+    assert again.exit_code == 0, again.stderr

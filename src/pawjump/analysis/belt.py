@@ -22,6 +22,8 @@ from pathlib import Path
 
 import numpy as np
 
+from pawjump.files import atomic_path
+
 STRETCH_WINDOW = (0.2, 1.0)   # fit eq. 2.31 where |torque| is in this fraction of its peak (before switch-off)
 OFF_FRACTION = 0.05           # the motor counts as off once |torque| falls below this fraction of its peak
 TAIL_FRACTION = 0.1           # the settled angle is the mean of this last share of the ring-down
@@ -258,9 +260,10 @@ def read_trace_csv(path) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
 
 
 def write_trace_csv(path, time_s: np.ndarray, torque_nm: np.ndarray, shaft_angle_rad: np.ndarray) -> None:
-    """Write one hip's trace in the format ``read_trace_csv`` reads."""
-    np.savetxt(path, np.column_stack([time_s, torque_nm, shaft_angle_rad]), delimiter=",",
-               header=",".join(TRACE_COLUMNS), comments="", fmt="%.9g")
+    """Write one hip's trace in the format ``read_trace_csv`` reads (through a temporary file and a rename)."""
+    with atomic_path(path) as tmp:
+        np.savetxt(tmp, np.column_stack([time_s, torque_nm, shaft_angle_rad]), delimiter=",",
+                   header=",".join(TRACE_COLUMNS), comments="", fmt="%.9g")
 
 
 def identify_from_trace(time_s, torque_nm, shaft_angle_rad, inertia_kg_m2: float, *,

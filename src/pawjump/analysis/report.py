@@ -36,6 +36,7 @@ from pawjump.study.provenance import robot_of, robot_sha256
 from pawjump.robot.spec import RobotSpec, RobotSpecError, default_robot
 from pawjump.study.store import study_metadata
 from pawjump.study.urls import mask_url
+from pawjump.files import atomic_path, write_text
 
 MM = 1000.0
 ANIMATION_FILE = "best_jump.gif"
@@ -100,8 +101,7 @@ def build_report(
     _surrogates(page, data, folds, seed, sobol_n, gp_max_points)
     if vary:
         _one_at_a_time(page, vary, evaluate)
-    path = out_dir / "index.html"
-    path.write_text(page.render(), encoding="utf-8")
+    path = write_text(out_dir / "index.html", page.render())   # through a temporary file and a rename
     index = WrittenFile(path, f"the report of study {study}: {page.n_figures} figures and {page.n_tables} tables")
     return Report(path=path, sections=tuple(page.sections), notes=tuple(page.notes), files=(index, *page.files))
 
@@ -135,7 +135,8 @@ class _Page:
         df = in_mm(df)
         self.n_tables += 1
         if csv_name:
-            df.to_csv(self.out_dir / csv_name, index=False)
+            with atomic_path(self.out_dir / csv_name) as tmp:
+                df.to_csv(tmp, index=False)
             self.files.append(WrittenFile(self.out_dir / csv_name, f"Table {self.n_tables}: {caption}"))
         self.parts.append(f'<p class="caption"><b>Table {self.n_tables}.</b> {html.escape(caption)}</p>')
         self.parts.append(df.to_html(index=False, float_format=fmt.format, na_rep="", border=0))

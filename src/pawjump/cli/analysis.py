@@ -223,7 +223,8 @@ def battery(voltages: Annotated[str, typer.Option(help="comma-separated battery 
 
 
 def report(storage: StorageOpt, study: StudyOpt,
-           out: Annotated[Path, typer.Option("--out", help="output folder (index.html, CSV tables, best_jump.gif)")],
+           out: Annotated[str, typer.Option("--out", help="output folder (index.html, CSV tables, best_jump.gif): new, "
+                                                          "empty or an earlier report's (--force for another)")],
            params: ParamsOpt = None, folds: FoldsOpt = 5, seed: SeedOpt = 0, sobol_n: SobolOpt = 1024,
            gp_max_points: GpPointsOpt = 400, vary: VaryOpt = None,
            robot: Annotated[Optional[str], typer.Option(
@@ -233,9 +234,12 @@ def report(storage: StorageOpt, study: StudyOpt,
            animation: Annotated[bool, typer.Option(
                "--animation/--no-animation", help="embed a small GIF of the best jump")] = True,
            renderer: Annotated[str, typer.Option(
-               "--renderer", help="animation renderer: auto, mujoco or matplotlib")] = "auto") -> None:
+               "--renderer", help="animation renderer: auto, mujoco or matplotlib")] = "auto",
+           force: Annotated[bool, typer.Option(
+               "--force", help="write into a folder that is not empty and holds no earlier report")] = False) -> None:
     """One HTML page with every table and figure of the study, its provenance and the best jump."""
-    _preflight().output_dir(out, "--out")
+    _preflight().output_folder(out, "--out", force=force, markers=("index.html",))
+    out = Path(out)
     from pawjump.analysis.report import build_report
     from pawjump.robot.spec import load_robot
 

@@ -28,8 +28,8 @@ def export_mjcf_command(
     motor_model: Optional[str] = typer.Option(None, "--motor-model",
                                               help="kernel (torque servos) or mujoco (MuJoCo dcmotors with their "
                                                    "on-board PID) [default: the robot file's motor_model]."),
-    force: bool = typer.Option(False, "--force", help="Write into an existing folder that is not empty (its paw.xml, "
-                                                      "scene.xml and README.md are replaced)."),
+    force: bool = typer.Option(False, "--force", help="Write into an existing folder that is not empty and is not an "
+                                                      "earlier export (its paw.xml, scene.xml and README.md are replaced)."),
 ) -> None:
     """Write the robot as a MuJoCo Menagerie-style folder (open it with python -m mujoco.viewer --mjcf DIR/scene.xml)."""
     from pawjump.cli import preflight
@@ -38,7 +38,7 @@ def export_mjcf_command(
     from pawjump.robot.spec import load_robot
 
     try:
-        preflight.output_folder(out, "--out", force=force)
+        preflight.output_folder(out, "--out", force=force, markers=("paw.xml", "scene.xml"))   # a re-export is fine
         spec = load_robot(robot)
         if motor_model is not None:
             spec = spec.replace(motor_model=motor_model)

@@ -75,15 +75,17 @@ def output_file(path: Path | str | None, option: str, *, suffixes: tuple[str, ..
         raise _cannot(path, option, exc, what="file") from None
 
 
-def output_folder(path: Path | str | None, option: str, *, force: bool = False) -> None:
+def output_folder(path: Path | str | None, option: str, *, force: bool = False, markers: tuple[str, ...] = ()) -> None:
     """A folder a command fills with several files: not an empty name (that would be the current folder),
-    and new or empty unless ``force`` (files there of the same names would be replaced)."""
+    and new or empty unless ``force`` (files there of the same names would be replaced) or it holds every
+    one of ``markers`` (the files that say it is this command's own output from an earlier run)."""
     if path is None:
         return
     _empty_name(path, option)
     folder = Path(path)
     try:   # refused before the probe, which would touch the folder
-        full = not force and folder.is_dir() and any(folder.iterdir())
+        ours = bool(markers) and all((folder / m).is_file() for m in markers)
+        full = not force and not ours and folder.is_dir() and any(folder.iterdir())
     except OSError as exc:
         raise _cannot(folder, option, exc, what="folder") from None
     if full:

@@ -109,10 +109,12 @@ def _print_result(result) -> None:
 def pi_sweep(
     vary: Annotated[str, typer.Option(help="Comma-separated Table 4.7 variables: d_e, d0, l, m, I, k.")] = "d_e,d0,l,m,I,k",
     grid: Annotated[str, typer.Option(help="full (factorial) or oat (one at a time about the base).")] = "full",
-    out: Annotated[Path, typer.Option(help="Output folder for runs, trends and figures.")] = Path("out/pi-sweep"),
+    out: Annotated[str, typer.Option(help="Output folder for runs, trends and figures: new, empty or an earlier "
+                                          "sweep's (--force for another).")] = "out/pi-sweep",
     fmt: Annotated[str, typer.Option("--format", help="Runs file format: csv or parquet.")] = "csv",
     workers: Annotated[Optional[int], typer.Option(help="Worker processes (default: all CPUs).")] = None,
     figures: Annotated[bool, typer.Option(help="Write Figures 4.3-4.6.")] = True,
+    force: Annotated[bool, typer.Option(help="Write into a folder that is not empty and holds no earlier sweep.")] = False,
 ) -> None:
     """Sweep the simple model over the Table 4.7 ranges; write runs, pi groups, trends and figures."""
     from rich.progress import Progress
@@ -122,14 +124,16 @@ def pi_sweep(
     from pawjump.simple.trends import trends_markdown, trends_table
 
     from pawjump.cli import preflight
+    from pawjump.files import atomic_path, write_text
 
     if fmt not in ("csv", "parquet"):
         _fail(f"--format: must be csv or parquet, got {fmt!r}")
     try:
         points = build_grid(parse_vary(vary), grid)
-        preflight.output_dir(out, "--out")
+        preflight.output_folder(out, "--out", force=force, markers=("summary.json",))
     except (SimpleModelError, preflight.PreflightError) as exc:
         _fail(str(exc))
+    out = Path(out)
     if workers is not None and not 1 <= workers <= 1024:
         _fail(f"--workers: must be in [1, 1024], got {workers}")
     start = time.perf_counter()
@@ -145,8 +149,9 @@ def pi_sweep(
         out.mkdir(parents=True, exist_ok=True)
         write_runs(runs, runs_path)
         table = trends_table(runs)
-        table.to_csv(out / "trends.csv", index=False)
-        (out / "trends.md").write_text(trends_markdown(table))
+        with atomic_path(out / "trends.csv") as tmp:
+            table.to_csv(tmp, index=False)
+        write_text(out / "trends.md", trends_markdown(table))
         written = []
         if figures:
             from pawjump.simple.figures import write_figures
@@ -165,7 +170,10 @@ def pi_sweep(
         "runs_file": str(runs_path),
         "figures": [str(w.path) for w in written],
     }
-    (out / "summary.json").write_text(json.dumps(summary, indent=2))
+    try:
+        write_text(out / "summary.json", json.dumps(summary, indent=2))
+    except OSError as exc:
+        _fail(f"--out: cannot write {str(out / 'summary.json')!r}: {exc.strerror or exc}", code=1)
     typer.echo(f"{len(runs)} runs in {wall_s:.1f} s ({summary['took_off']} took off, {summary['upward']} upward); "
                f"wrote {runs_path}, trends.md, {len(written)} figures to {out}")
     for w in written:

@@ -12,6 +12,7 @@ from pawjump.optimize.driver import GenerationSummary, RunResult
 from pawjump.optimize.objectives import DesignObjective
 from pawjump.parameters import PARAMETERS_BY_NAME
 from pawjump.study.urls import mask_url
+from pawjump.files import atomic_path
 
 THESIS_BEST_HEIGHT_M = 0.166   # section 5.4, simulated
 THESIS_MANUAL_HEIGHT_M = 0.093  # section 5.1, simulated
@@ -101,7 +102,7 @@ def write_convergence(history: Sequence[GenerationSummary], directory: Path) -> 
     """``convergence.png`` (best and mean height per generation) and ``convergence.csv`` in ``directory``."""
     directory.mkdir(parents=True, exist_ok=True)
     csv_path = directory / "convergence.csv"
-    with csv_path.open("w", newline="") as handle:
+    with atomic_path(csv_path) as tmp, tmp.open("w", newline="") as handle:
         writer = csv.writer(handle)
         writer.writerow(["generation", "evaluations", "best_height_m", "mean_height_m", "failed"])
         for s in history:

@@ -18,6 +18,7 @@ from typing import Callable, Iterable, Mapping, Sequence
 import numpy as np
 import pandas as pd
 
+from pawjump.files import atomic_path
 from pawjump.simple.params import TABLE_4_2, TABLE_4_3, InitialConditions, SimpleModelError, SimpleParams
 from pawjump.simple.pi_groups import pi_groups, time_scale_s
 from pawjump.simple.solve import SolveOptions, solve_stance
@@ -183,10 +184,11 @@ def add_pi_groups(runs: pd.DataFrame) -> pd.DataFrame:
 def write_runs(runs: pd.DataFrame, path: os.PathLike | str) -> None:
     """Write runs as CSV, or Parquet when the name ends in .parquet (needs pyarrow or fastparquet)."""
     path = os.fspath(path)
-    if path.endswith(".parquet"):
-        try:
-            runs.to_parquet(path, index=False)
-        except ImportError as exc:
-            raise SimpleModelError(f"format: Parquet needs pyarrow or fastparquet ({exc}); use csv") from None
-    else:
-        runs.to_csv(path, index=False)
+    with atomic_path(path) as tmp:   # a full disk leaves the old table or none
+        if path.endswith(".parquet"):
+            try:
+                runs.to_parquet(tmp, index=False)
+            except ImportError as exc:
+                raise SimpleModelError(f"format: Parquet needs pyarrow or fastparquet ({exc}); use csv") from None
+        else:
+            runs.to_csv(tmp, index=False)

@@ -2,12 +2,11 @@
 
 from __future__ import annotations
 
-import contextlib
 import json
-import os
-import uuid
 from pathlib import Path
 from typing import TYPE_CHECKING
+
+from pawjump.files import atomic_path
 
 if TYPE_CHECKING:   # pandas loads only when a table is written or read (start-up cost of the CLI)
     import pandas as pd
@@ -28,17 +27,11 @@ def write_table(frame: pd.DataFrame, path: str | Path, option: str = "--out") ->
     p = check_table_path(path, option)
     p.parent.mkdir(parents=True, exist_ok=True)
     # written beside it and renamed into place: a full disk or a kill leaves the old file or none, never half a table
-    tmp = p.parent / f".{p.name}.{uuid.uuid4().hex[:12]}.tmp"   # created by the writer: the usual permissions
-    try:
+    with atomic_path(p) as tmp:
         if p.suffix.lower() == ".csv":
             frame.to_csv(tmp, index=False)
         else:
             _flat(frame).to_parquet(tmp, index=False, engine="pyarrow")
-        os.replace(tmp, p)
-    except BaseException:
-        with contextlib.suppress(OSError):
-            os.unlink(tmp)
-        raise
     return p
 
 

@@ -11,10 +11,7 @@ with a spoke that turns with the wheel.
 
 from __future__ import annotations
 
-import contextlib
 import math
-import os
-import uuid
 from dataclasses import dataclass
 from functools import lru_cache
 from pathlib import Path
@@ -26,6 +23,7 @@ from PIL import Image, ImageDraw, ImageFont
 from rich.console import Console
 from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeRemainingColumn
 
+from pawjump.files import atomic_path
 from pawjump.metrics.jump import jump_metrics
 from pawjump.plant.legs import LEGS
 from pawjump.plant.model import Obstacle, build_spec
@@ -297,15 +295,8 @@ def write_video(frames: Iterator[np.ndarray], out: Path, fps: float, n_frames: i
     check_output(out)
     out = Path(out)
     out.parent.mkdir(parents=True, exist_ok=True)
-    tmp = out.parent / f".{out.stem}.{uuid.uuid4().hex[:12]}.tmp{out.suffix.lower()}"
-    try:
-        count = _write_frames(frames, tmp, fps, on_frame)
-        os.replace(tmp, out)
-    except BaseException:
-        with contextlib.suppress(OSError):
-            os.unlink(tmp)
-        raise
-    return count
+    with atomic_path(out) as tmp:
+        return _write_frames(frames, tmp, fps, on_frame)
 
 
 def _write_frames(frames: Iterator[np.ndarray], out: Path, fps: float, on_frame: Callable[[], None]) -> int:
@@ -418,7 +409,8 @@ def snapshot_strip(run: BehaviourRun, out: str | Path, times_s: Sequence[float],
     if frames is None:
         frames = _frames_at(matplotlib_frames(replay, run.robot, run.scene, framing, title), wanted)
     Path(out).parent.mkdir(parents=True, exist_ok=True)
-    Image.fromarray(np.concatenate(frames, axis=0)).save(out)
+    with atomic_path(out) as tmp:
+        Image.fromarray(np.concatenate(frames, axis=0)).save(tmp, format="PNG")
     return used, result
 
 

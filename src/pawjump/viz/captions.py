@@ -16,6 +16,8 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING, Iterator
 
+from pawjump.files import atomic_path
+
 if TYPE_CHECKING:
     from matplotlib.figure import Figure
 
@@ -73,7 +75,8 @@ def save_figure(fig: "Figure", path: str | Path, *, dpi: int = 110) -> WrittenFi
         raise ValueError(f"{path}: a figure needs a caption (pawjump.viz.captions.set_caption) before it is written")
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path, dpi=dpi, bbox_inches="tight", pad_inches=0.15)
+    with atomic_path(path) as tmp:   # a full disk leaves the old figure or none, never half a PNG
+        fig.savefig(tmp, dpi=dpi, bbox_inches="tight", pad_inches=0.15)
     return WrittenFile(path, caption)
 
 

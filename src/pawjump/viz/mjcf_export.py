@@ -20,10 +20,7 @@ opens it.
 
 from __future__ import annotations
 
-import contextlib
-import os
 import re
-import uuid
 from dataclasses import dataclass, fields
 from importlib import resources
 from pathlib import Path
@@ -32,6 +29,7 @@ from xml.sax.saxutils import quoteattr
 import mujoco
 import numpy as np
 
+from pawjump.files import write_text
 from pawjump.plant.drivetrain import MotorLimits, motor_limits
 from pawjump.plant.legs import LEGS
 from pawjump.plant.model import Obstacle, build_plant, build_spec, static_crouch_pose
@@ -318,18 +316,5 @@ def export_mjcf(out_dir: str | Path, robot: RobotSpec, *, robot_toml_text: str,
     texts = (spec.to_xml(), scene_xml(robot, obstacle), readme_text(robot, robot_toml_text, motor_limits(robot), obstacle))
     out.mkdir(parents=True, exist_ok=True)
     for path, text in zip(folder.files, texts):
-        _write_atomic(path, text)
+        write_text(path, text)
     return folder
-
-
-def _write_atomic(path: Path, text: str) -> None:
-    """``text`` into ``path`` through a temporary file in the same folder and a rename."""
-    tmp = path.parent / f".{path.name}.{uuid.uuid4().hex[:12]}.tmp"
-    try:
-        with open(tmp, "x", encoding="utf-8") as stream:
-            stream.write(text)
-        os.replace(tmp, path)
-    except BaseException:
-        with contextlib.suppress(OSError):
-            os.unlink(tmp)
-        raise
