@@ -86,3 +86,25 @@ def test_license_and_citation():
     assert thesis["title"] == "Jumping Behaviour for a Wheeled Quadruped Robot: Analysis and Experiments"
     assert thesis["authors"][0]["family-names"] == "Harmat" and thesis["year"] == 2008
     assert "## [Unreleased]" in (ROOT / "CHANGELOG.md").read_text()
+
+
+def test_cli_reference_is_generated_from_the_app():
+    """docs' cli.md is written by the mkdocs hook from the Typer app: every command and option is there."""
+    import typer
+
+    from pawjump.cli import app
+    from pawjump.cli.reference import markdown
+
+    page = markdown()
+    root = typer.main.get_command(app)
+    ctx = root.context_class(root, info_name="pawjump")
+    for name in root.list_commands(ctx):
+        cmd = root.get_command(ctx, name)
+        names = [f"{name} {sub}" for sub in cmd.list_commands(ctx)] if hasattr(cmd, "list_commands") else [name]
+        for full in names:
+            assert f"## pawjump {full}\n" in page, full
+    assert "`--preset <str>`" in page and "paw-step70" in page
+    config = yaml.safe_load((ROOT / "mkdocs.yml").read_text())
+    assert "scripts/mkdocs_cli_reference.py" in config["hooks"]
+    assert {"Command line reference": "cli.md"} in config["nav"] and {"Getting started": "getting-started.md"} in config["nav"]
+    assert not (ROOT / "docs" / "cli.md").exists()   # generated at each build, never a copy
