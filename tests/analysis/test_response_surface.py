@@ -202,3 +202,14 @@ def test_the_fit_warning_starts_below_the_minimum_cross_validated_r2():
     assert fit_warnings(res) == [] and fit_warnings(replace(res, r2_cv=MIN_CV_R2)) == []
     assert len(fit_warnings(replace(res, r2_cv=0.299))) == 1
     assert "under 0.3" in fit_warnings(replace(res, r2_cv=float("nan")))[0]
+
+
+def test_only_a_square_is_labelled_as_one():
+    """Every interaction is labelled as a product of its two centred factors, every square with "²",
+    whatever the factors' order (t_f * omega2: its first name sorts after the second)."""
+    X, y, _ = synthetic_quadratic(80, noise=0.01, seed=2)
+    res = fit_response_surface(X, y, NAMES)
+    for term in res.terms:
+        if len(term.factors) == 2:
+            assert res.label(term).endswith("²") == (term.factors[0] == term.factors[1]), term.name
+    assert any(t.factors[0] > t.factors[1] for t in res.terms if len(t.factors) == 2)

@@ -24,6 +24,11 @@ def test_exactly_half_alive_all_kept_and_ties_keep_the_earlier():
     assert list(select_survivors(heights, population=10)) == [1, 3, 7, 5, 9]
 
 
+def test_negative_heights_are_eliminated_like_zero_ones():
+    """A negative value (a failed jump scored below zero) never survives: only heights above zero do."""
+    assert list(select_survivors([-0.1, 0.05, 0.0, -2.0, 0.01, 0.0], population=6)) == [1, 4]
+
+
 def test_odd_population_keeps_floor_half():
     assert len(select_survivors(np.linspace(0.1, 1.0, 31), population=31)) == 15
 
@@ -67,6 +72,14 @@ def test_config_is_frozen_and_names_the_first_unknown_parameter():
     assert hash(GAConfig()) == hash(GAConfig())
     with pytest.raises(OptimizeError, match="k: unknown parameter 'aa'; allowed: delta_r1"):
         config.k_vector(default_space())
+
+
+def test_defaults_are_the_thesis_ga_and_no_population_before_the_first_tell():
+    """The thesis GA's population of 30 and k = 1; a fresh GA has no population heights yet."""
+    config = GAConfig()
+    assert (config.population, config.k, config.default_k, config.clip) == (30, 1.0, 1.0, False)
+    ga = ThesisGA(default_space())
+    assert ga.population == 30 and ga.population_heights.shape == (0,)
 
 
 def _ga(**kw):

@@ -200,3 +200,19 @@ def test_chassis_underside_is_the_bottom_edge_of_the_pitched_body():
     assert len(s) == M.CHASSIS_SAMPLES and s[0] == -half_l and s[-1] == half_l
     np.testing.assert_allclose(x[0], 1.0 + s * math.cos(pitch) + half_h * math.sin(pitch), rtol=1e-12)
     np.testing.assert_allclose(z[0], 0.3 + s * math.sin(pitch) - half_h * math.cos(pitch), rtol=1e-12)
+
+
+def test_face_edges_touchdown_threshold_and_a_short_final_window_are_inclusive():
+    """Boundaries of the outcome rules: a wheel centre exactly at a face's near edge is over it; a wheel
+    force of exactly CONTACT_FORCE_N is a touchdown (at least the threshold), at the first such sample;
+    a trace shorter than the final-speed window reads its speed from the first to the last sample."""
+    assert M.on_face(np.array([2.0, 3.0, 1.99]), np.array([0.15, 0.15, 0.15]), 2.0, 3.0, 0.15).tolist() == [True, True, False]
+    touch = np.full((8, 4), 40.0)
+    touch[1:5] = 0.0                         # airborne
+    touch[4, 2] = M.CONTACT_FORCE_N          # exactly the threshold: the touchdown
+    assert M.touchdown_index(touch, 1) == 4
+    touch[4, 2] = 0.0
+    assert M.touchdown_index(touch, 1) == 5
+    short = _trace([[0.0] * 4, [0.0] * 4], [[0.0] * 4, [0.0] * 4], cg_x=np.array([1.0, 1.3]))
+    short.data[1, 0] = 0.2                   # two samples 0.2 s apart: longer than the 0.1 s window
+    assert M.final_speed_m_s(short) == pytest.approx(0.3 / 0.2)
