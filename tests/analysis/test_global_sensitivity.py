@@ -108,3 +108,23 @@ def test_the_default_base_sample_is_1024():
     res = sobol_indices(ishigami, ("x1", "x2", "x3"), BOUNDS, seed=2)
     assert res.n == 1024
     np.testing.assert_allclose(res.ST, ishigami_analytic()[1], atol=0.05)
+
+
+def test_bootstrap_seed_refuses_a_fractional_seed_and_results_are_frozen():
+    import dataclasses
+
+    from pawjump.analysis.global_sensitivity import bootstrap_seed
+
+    for bad in (1.5, -0.5, True):
+        with pytest.raises(AnalysisError, match="seed: must be a non-negative integer"):
+            bootstrap_seed(bad)
+    res = sobol_indices(ishigami, ("x1", "x2", "x3"), BOUNDS, n=64, seed=0)
+    with pytest.raises(dataclasses.FrozenInstanceError):
+        res.n = 1
+
+
+def test_data_bounds_are_each_columns_min_and_max():
+    from pawjump.analysis.global_sensitivity import data_bounds
+
+    X = np.array([[0.0, 5.0, -1.0], [2.0, 3.0, -4.0], [1.0, 9.0, -2.0], [0.5, 4.0, -3.0]])
+    np.testing.assert_array_equal(data_bounds(X), [[0.0, 2.0], [3.0, 9.0], [-4.0, -1.0]])

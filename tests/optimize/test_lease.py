@@ -130,7 +130,8 @@ def test_a_holder_renewing_between_the_read_and_the_take_over_keeps_its_lease(en
 
     monkeypatch.setattr(lease.StudyLease, "holder", read_then_holder_renews)
     try:
-        with pytest.raises(lease.StudyLockedError, match="was just taken by another run"):
+        with pytest.raises(lease.StudyLockedError,
+                           match=r"was just taken by another run \(host elsewhere pid 1, last heartbeat \d"):
             reader.acquire()
     finally:
         monkeypatch.undo()
@@ -148,7 +149,8 @@ def test_heartbeat_renews_and_a_lost_lease_stops_writes(engine):
         assert held.holder().heartbeat_at > first
         with engine.begin() as conn:   # another run took it over (e.g. after a network partition)
             conn.execute(sa.update(lease._LEASES).values(holder="thief", host="elsewhere", pid=7))
-        with pytest.raises(lease.StudyLockedError, match="lost its lease"):
+        time.sleep(0.3)                # the heartbeat finds it first and names the new holder
+        with pytest.raises(lease.StudyLockedError, match="lost its lease .taken by host elsewhere pid 7, last heartbeat"):
             held.check()
     finally:
         held.release()
