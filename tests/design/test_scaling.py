@@ -114,3 +114,11 @@ def test_the_spring_carries_the_body_and_all_four_legs():
     with pytest.raises(DesignError, match="bottom out"):
         robot_for_design(PAW, k=0.999 * k_min)
     assert robot_for_design(PAW, k=1.05 * k_min).leg_stiffness_n_m == pytest.approx(1.05 * k_min)
+
+
+def test_a_shorter_hip_separation_alone_shortens_the_body():
+    """l below PAW's 0.322 m, m unchanged: the body shortens with it and its pitch and yaw inertia fall."""
+    short = robot_for_design(PAW, l=0.25)
+    assert short.hip_separation_m == 0.25 and short.body_mass_kg == PAW.body_mass_kg
+    assert short.body_length_m == pytest.approx(PAW.body_length_m * 0.25 / 0.322)
+    assert short.body_inertia_kg_m2[1] < PAW.body_inertia_kg_m2[1] and short.body_inertia_kg_m2[0] == PAW.body_inertia_kg_m2[0]
