@@ -109,6 +109,7 @@ def test_bad_amount_is_refused():
     (dict(rel=-0.01), "perturb: must be in"),
     (dict(battery_range_v=(0.0, 38.0)), "battery_range_v: must satisfy"),
     (dict(battery_range_v=(38.0, 37.0)), "battery_range_v: must satisfy"),
+    (dict(battery_range_v=(36.0, 100.5)), "battery_range_v: must satisfy"),
 ])
 def test_bad_sample_counts_amounts_and_battery_ranges_are_refused(kwargs, message):
     args = {"n": 2, "rel": 0.01, **kwargs}
@@ -123,6 +124,38 @@ def test_a_value_at_the_low_edge_of_its_range_moves_only_upwards():
     values = [spec.friction for spec, _ in perturbed_conditions(robot, 40, 0.05, 2, fields=("friction",))]
     assert min(values) == 0.01 and max(values) > 0.01
     assert all(0.01 <= v <= 0.0105 * (1 + 1e-12) for v in values)
+
+
+def test_a_battery_range_up_to_100_v_is_accepted():
+    draws = [v for _, v in perturbed_conditions(default_robot(), 20, 0.0, 0, fields=(), battery_range_v=(99.0, 100.0))]
+    assert all(99.0 <= v <= 100.0 for v in draws)
+
+
+def test_simulate_conditions_keeps_the_order_and_uses_threads_only_for_several_jobs(monkeypatch):
+    """simulate_conditions with a stand-in for the simulation: results in the conditions' order for any
+    worker count; workers <= 1 (or one job, or none) run in the calling thread, more use a pool."""
+    import threading
+
+    from pawjump.parameters import PRESETS
+    from pawjump.runs import perturb
+
+    seen = []
+
+    def fake(params, *, robot, scenario, keep_trace):
+        seen.append(threading.current_thread() is threading.main_thread())
+        return (robot.friction, scenario.battery_voltage_v)
+
+    monkeypatch.setattr(perturb, "simulate", fake)
+    conditions = perturbed_conditions(default_robot(), 3, 0.05, 1, fields=("friction",))
+    expected = [(robot.friction, v) for robot, v in conditions]
+    for workers in (0, 1, 4):
+        seen.clear()
+        assert perturb.simulate_conditions(PRESETS["manual"], conditions, workers=workers) == expected
+        assert all(seen) == any(seen) == (workers <= 1)
+    for jobs in (0, 1):
+        seen.clear()
+        assert perturb.simulate_conditions(PRESETS["manual"], conditions[:jobs], workers=4) == expected[:jobs]
+        assert all(seen)
 
 
 def test_robustness_cli_json():
