@@ -81,7 +81,13 @@ CASES = [
     (["export-trials", "--storage", PG, "--study", "s", "--out", "t.csv"], "u:***@127.0.0.1:1/db"),
     (["analyze", "rsm", "--storage", "missing.db", "--study", "s"], "no SQLite file at"),
     (["analyze", "rsm", "--storage", "broken.db", "--study", "s"], "file is not a database"),
+    (["analyze", "rsm", "--storage", "damaged.db", "--study", "s"], "database disk image is malformed"),
+    (["analyze", "surrogate", "--storage", "damaged.db", "--study", "s"], "database disk image is malformed"),
+    (["report", "--storage", "damaged.db", "--study", "s", "--out", "r"], "database disk image is malformed"),
+    (["export-trials", "--storage", "damaged.db", "--study", "s", "--out", "t.csv"], "database disk image is malformed"),
     (["optimize", "--study", "", "--storage", "o.db"], "--study: an empty name"),
+    (["optimize", "--study", "s" * 513, "--storage", "o.db"], "--study: 513 characters"),
+    (["optimize", "--bound", "t_w=0:100", "--storage", "o.db"], "bound t_w: 0:100 s is outside t_w's allowed range"),
     (["optimize", "--storage", ""], "storage: an empty URL"),
     (["optimize", "--storage", "sqlite://"], "is an in-memory database"),
     (["optimize", "--storage", f"{LONG}/{LONG}.db"], "File name too long"),
@@ -90,8 +96,34 @@ CASES = [
 ]
 
 
+@pytest.fixture(scope="module")
+def damaged_store(tmp_path_factory) -> bytes:
+    """An SQLite store of 200 trials with pages in its middle overwritten (what a bad disk or a torn copy
+    leaves): it opens, and reading the trials fails deep in Optuna."""
+    import sqlite3
+
+    from pawjump.parameters import PARAMETER_NAMES, PRESETS
+    from pawjump.study import store
+    from pawjump.study.record import Evaluation
+
+    db = tmp_path_factory.mktemp("damaged") / "s.db"
+    study = store.open_study(f"sqlite:///{db}", "s", config={"optimizer": "ga"}, resume=False)
+    manual = PRESETS["manual"].as_dict()
+    store.add_trials(study, [Evaluation(height_m=0.01 * (i % 7 + 1), failed=False, failure_reason=None, metrics={},
+                                        wall_time_s=0.01, params={k: v + 0.001 * i for k, v in manual.items()},
+                                        generation=i // 10, individual=i % 10, optimizer="ga") for i in range(200)],
+                     {n: (-100.0, 1000.0) for n in PARAMETER_NAMES})
+    del study
+    with sqlite3.connect(db) as conn:
+        conn.execute("PRAGMA wal_checkpoint(TRUNCATE)")
+    data = bytearray(db.read_bytes())
+    middle = len(data) // 2
+    data[middle:middle + 16384] = os.urandom(16384)
+    return bytes(data)
+
+
 @pytest.fixture
-def workdir(tmp_path, monkeypatch):
+def workdir(tmp_path, monkeypatch, damaged_store):
     """A working folder holding the files the cases name, and a snapshot of it."""
     text = (Path(__import__("pawjump").__file__).parent / "robots" / "paw.toml").read_text()
     (tmp_path / "afile").write_text("x")
@@ -102,6 +134,7 @@ def workdir(tmp_path, monkeypatch):
     (tmp_path / "misplaced.toml").write_text(text.replace("[leg]\n", "[leg]\nbody_mass_kg = 3.0\n", 1))
     (tmp_path / "binary.csv").write_bytes(os.urandom(2000))
     (tmp_path / "broken.db").write_bytes(b"SQLite format 3\0" + os.urandom(8000))
+    (tmp_path / "damaged.db").write_bytes(damaged_store)
     monkeypatch.chdir(tmp_path)
     return tmp_path
 
@@ -110,7 +143,7 @@ def _snapshot(folder: Path) -> dict[str, tuple[int, int] | None]:
     """Every path under ``folder``: a file with its mtime and size, a folder by name (a probe file created
     and removed inside it moves the folder's own mtime, nothing else)."""
     return {str(p.relative_to(folder)): None if p.is_dir() else (p.stat().st_mtime_ns, p.stat().st_size)
-            for p in folder.rglob("*")}
+            for p in folder.rglob("*") if not p.name.endswith((".db-wal", ".db-shm"))}   # SQLite's own side files
 
 
 @pytest.mark.parametrize("args,fragment", CASES, ids=[" ".join(a[:3])[:40] + f"-{i}" for i, (a, _) in enumerate(CASES)])

@@ -511,3 +511,13 @@ def test_export_mjcf_writes_again_into_its_own_earlier_export(tmp_path):
     assert runner.invoke(app, ["export-mjcf", "--out", str(out)]).exit_code == 0
     again = runner.invoke(app, ["export-mjcf", "--out", str(out)])
     assert again.exit_code == 0, again.stderr
+
+
+def test_a_bound_outside_the_parameters_range_is_refused():
+    from pawjump.optimize import default_space
+    from pawjump.optimize.space import OptimizeError
+    from pawjump.parameters import wide_bounds
+
+    with pytest.raises(OptimizeError, match=r"^bound t_w: 0:100 s is outside t_w's allowed range \[0, 5\] s"):
+        default_space().with_bounds({"t_w": (0.0, 100.0)})
+    assert default_space().with_bounds(wide_bounds()).names == default_space().names   # 'wide' is inside

@@ -41,9 +41,20 @@ VaryOpt = Annotated[Optional[list[str]], typer.Option("--vary", help="NAME=v1,v2
 def _fails_cleanly(func: Callable) -> Callable:
     @wraps(func)
     def wrapper(*args, **kwargs):
+        storage = kwargs.get("storage")
         try:
-            return func(*args, **kwargs)
-        except ValueError as exc:  # AnalysisError, ParameterError
+            if storage is None:
+                return func(*args, **kwargs)
+            with _preflight().store_errors(storage):   # a damaged store (StorageInternalError, a malformed page)
+                return func(*args, **kwargs)
+        except ValueError as exc:  # AnalysisError, ParameterError, StoreError lines
+            typer.echo(f"error: {error_message(exc)}", err=True)
+            raise typer.Exit(2) from None
+        except RuntimeError as exc:   # StoreError (a RuntimeError): one line, not a traceback
+            from pawjump.study.store import StoreError
+
+            if not isinstance(exc, StoreError):
+                raise
             typer.echo(f"error: {error_message(exc)}", err=True)
             raise typer.Exit(2) from None
     return wrapper

@@ -21,6 +21,7 @@ from pawjump.study.urls import mask_url
 
 OBJECTIVE_HELP = "simulation (default) or synthetic[:DELAY_S] (a bowl with a known maximum, for tests)"
 FUNCTIONS = ("simulation", "synthetic")
+MAX_STUDY_NAME = 512
 
 
 def _split_objective(opts: dict[str, Any]) -> tuple[str, str]:
@@ -210,6 +211,8 @@ def optimize(
         if study is not None and not study.strip():
             raise ValueError("--study: an empty name; give a study name or leave --study out for "
                              "paw-OPTIMIZER-seedSEED")
+        if study is not None and len(study) > MAX_STUDY_NAME:   # Optuna's study_name column: VARCHAR(512)
+            raise ValueError(f"--study: {len(study)} characters; a study name may have at most {MAX_STUDY_NAME}")
         preflight.output_dir(plot, "--plot")
         with preflight.store_errors(opts["storage"] or "the default store"):
             plan, evaluator = _prepare(opts)

@@ -13,7 +13,7 @@ from typing import Iterable, Mapping, Sequence
 
 import numpy as np
 
-from pawjump.parameters import JUMP_PARAMETERS
+from pawjump.parameters import JUMP_PARAMETERS, PARAMETERS_BY_NAME, VALID_RANGE_BY_UNIT
 
 
 class OptimizeError(ValueError):
@@ -116,6 +116,15 @@ class SearchSpace:
         unknown = sorted(set(overrides) - set(self.names))
         if unknown:
             raise OptimizeError(f"bound: unknown parameter {unknown[0]!r}; allowed: {', '.join(self.names)}")
+        for name, (lower, upper) in overrides.items():   # a jump parameter's bounds stay inside what it may be
+            p = PARAMETERS_BY_NAME.get(name)
+            if p is None:
+                continue
+            low, high = VALID_RANGE_BY_UNIT[p.unit]
+            if float(lower) <= float(upper) and not (low <= float(lower) and float(upper) <= high):   # order: Variable
+                raise OptimizeError(f"bound {name}: {lower:g}:{upper:g} {p.unit} is outside {name}'s allowed range "
+                                    f"[{low:g}, {high:g}] {p.unit} (Table 5.4: {p.lower:g}:{p.upper:g}; 'wide': "
+                                    "parameters.WIDE_BOUNDS)")
         return SearchSpace(tuple(
             Variable(v.name, *overrides[v.name]) if v.name in overrides else v for v in self.variables
         ))
