@@ -88,3 +88,45 @@ def test_rolling_up_to_the_twenty_second_limit_and_no_further():
         solve_rolling_s(line, line(25.0), speed_guess_m_s=1.9)
     with pytest.raises(TimingError, match=r"within 1000 mm of the edge at 48.65 m in 16 runs"):
         solve_rolling_s(line, line(25.0), speed_guess_m_s=1.9, tolerance_m=1.0)
+
+
+def test_arguments_after_the_edge_are_keyword_only():
+    with pytest.raises(TypeError):
+        solve_rolling_s(_overshooting, 2.0, 1.6)                  # the speed guess must be named
+    assert solve_rolling_s(crossing_x_at=_overshooting, edge_x_m=1.15, speed_guess_m_s=1.9) == 0.0
+
+
+def test_a_crossing_exactly_at_the_tolerance_is_timed():
+    """Within the tolerance includes its edge (binary-exact values: tolerance 0.25 m, edge 1 m): a first
+    run at exactly +0.25 m needs no rolling (not "too close"), a later run at exactly +0.25 m is timed."""
+    assert solve_rolling_s(lambda r: 1.25, 1.0, speed_guess_m_s=2.0, tolerance_m=0.25) == 0.0
+    calls = []
+    assert solve_rolling_s(lambda r: calls.append(r) or (0.0 if r == 0.0 else 1.25), 1.0,
+                           speed_guess_m_s=2.0, tolerance_m=0.25) == 0.5
+    assert calls == [0.0, 0.5]
+
+
+@pytest.mark.parametrize("max_runs", [3, 5])
+def test_an_unreachable_edge_is_given_up_after_max_runs(max_runs):
+    """A crossing point that stops moving on at 1.53 m: the edge at 10 m is never reached, and the solve
+    gives up after exactly max_runs simulations (each candidate one run; with the guess's steps the 20 s
+    limit would end it at the sixth)."""
+    calls = []
+    with pytest.raises(TimingError, match=f"in {max_runs} runs"):
+        solve_rolling_s(lambda r: calls.append(r) or 1.15 + 1.9 * min(r, 0.2), 10.0, speed_guess_m_s=1.9,
+                        max_runs=max_runs)
+    assert len(calls) == max_runs
+
+
+def test_a_step_shorter_than_five_centimetres_is_lengthened_to_it():
+    """The step on before a bracket is at least 5 cm of run-up (0.05 m / the guess): here the measured
+    slope would step only 1.1 cm towards an edge that the creeping crossing point reaches much later."""
+    calls = []
+
+    def creeping(r):
+        calls.append(r)
+        return 1.15 + 1.9 * r if r <= 0.2 else 1.53 + 0.01 * (r - 0.2)
+
+    with pytest.raises(TimingError):
+        solve_rolling_s(creeping, 1.55, speed_guess_m_s=1.9, max_runs=3)
+    assert calls[1] == pytest.approx(0.4 / 1.9) and calls[2] - calls[1] == pytest.approx(0.05 / 1.9)
