@@ -167,7 +167,7 @@ def test_a_jump_from_the_floor_straight_onto_a_higher_stair_climbs_every_step_be
 def test_a_body_upside_down_on_the_top_has_not_landed():
     """Issue 24: upright reads the body's z axis with its sign (up_z = cos of the tilt): upside down
     (up_z = -1) is a tilt of 180 deg, not upright, though every wheel's low point is at the face height."""
-    upside_down = _trace([ON_TOP_X], [[0.15] * 4], up_z=-1.0)
+    upside_down = _trace([ON_TOP_X, ON_TOP_X], [[0.15] * 4, [0.15] * 4], up_z=-1.0)   # two samples: a final speed
     assert M.upright(upside_down) is False
     assert M.landed_on_step(upside_down, ROBOT, BOX) is False
     assert M.outcome_metrics(upside_down, ROBOT, BOX, False, None)["upright_at_end"] is False
