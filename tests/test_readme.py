@@ -109,7 +109,10 @@ def tasks(lines: list[str]) -> list[list[str]]:
 
 def run_line(cmd: str, cwd: Path) -> str | None:
     """What went wrong running ``cmd`` (None: it ran and what it shows holds)."""
-    p = subprocess.run(cmd, shell=True, cwd=cwd, env=_env(), capture_output=True, text=True, timeout=300)
+    try:
+        p = subprocess.run(cmd, shell=True, cwd=cwd, env=_env(), capture_output=True, text=True, timeout=300)
+    except subprocess.TimeoutExpired:
+        return f"`{cmd}`: still running after 300 s"
     if p.returncode != 0 or "Traceback" in p.stdout + p.stderr:
         return f"`{cmd}`: exit {p.returncode}: {(p.stderr.strip().splitlines() or [''])[-1][:200]}"
     wrong = check_outcome(cmd, p.stdout)
