@@ -46,7 +46,7 @@ from pawjump.plant.control import Profile
 from pawjump.plant.flight_law import apply_flight_law
 from pawjump.plant.kernel import IX, S, RunOutcome, _control_step, initial_state, plant_constants
 from pawjump.plant.legs import LEGS
-from pawjump.plant.model import Plant, build_spec
+from pawjump.plant.model import Plant, build_spec, explicit_inertials
 from pawjump.plant.stoprule import OUTCOME_NAMES, SS, initial_stop_state, never_stop, stop_update
 from pawjump.plant.trace import LOG_COLUMNS
 from pawjump.plant.tyre import apply_tyre_friction
@@ -87,19 +87,9 @@ def drake_available() -> bool:
 def robot_mjcf(robot: RobotSpec, timestep_s: float) -> str:
     """The robot's MJCF as MuJoCo writes it from the simulated spec (`build_spec`): the robot alone (no floor,
     light, scene, actuators or sensors), every body with the explicit inertial of the compiled model (the
-    XML writer keeps only explicit ones; ``pawjump.viz.mjcf_export`` does the same)."""
+    XML writer keeps only explicit ones: `explicit_inertials`, as the MJCF export)."""
     spec = build_spec(robot, timestep_s=timestep_s)
-    model = spec.compile()
-    for body in spec.bodies:
-        if body.name == "world":
-            continue
-        i = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, body.name)
-        body.explicitinertial = True
-        body.mass = float(model.body_mass[i])
-        body.ipos = model.body_ipos[i].tolist()
-        body.iquat = model.body_iquat[i].tolist()
-        body.inertia = model.body_inertia[i].tolist()
-        body.fullinertia = [np.nan] * 6
+    explicit_inertials(spec, spec.compile())
     for item in [*spec.worldbody.geoms, *spec.worldbody.lights, *spec.worldbody.bodies]:
         if item.name != "body":
             spec.delete(item)

@@ -346,3 +346,18 @@ def plant_from_spec(robot: RobotSpec, spec: mujoco.MjSpec) -> Plant:
     test edit the spec that ``build_spec`` returns and compile it here."""
     model = spec.compile()
     return Plant(robot=robot, model=model, index=_index(model))
+
+
+def explicit_inertials(spec: mujoco.MjSpec, model: mujoco.MjModel) -> None:
+    """Give every moving body of ``spec`` the inertial ``model`` compiled for it (the XML writer keeps only
+    explicit inertials: the MJCF export and the Drake engine write the robot as simulated)."""
+    for body in spec.bodies:
+        if body.name == "world":
+            continue
+        i = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, body.name)
+        body.explicitinertial = True
+        body.mass = float(model.body_mass[i])
+        body.ipos = model.body_ipos[i].tolist()
+        body.iquat = model.body_iquat[i].tolist()
+        body.inertia = model.body_inertia[i].tolist()
+        body.fullinertia = [np.nan] * 6

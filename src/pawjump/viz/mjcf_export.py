@@ -32,7 +32,7 @@ import numpy as np
 from pawjump.files import write_text
 from pawjump.plant.drivetrain import MotorLimits, motor_limits
 from pawjump.plant.legs import LEGS
-from pawjump.plant.model import Obstacle, build_plant, build_spec, static_crouch_pose
+from pawjump.plant.model import Obstacle, build_plant, build_spec, explicit_inertials, static_crouch_pose
 from pawjump.robot.spec import RobotSpec
 
 ROBOT_FILE = "paw.xml"
@@ -54,20 +54,6 @@ class ExportedFolder:
     @property
     def files(self) -> tuple[Path, Path, Path]:
         return (self.robot_xml, self.scene_xml, self.readme)
-
-
-def _explicit_inertials(spec: mujoco.MjSpec, model: mujoco.MjModel) -> None:
-    """Give every moving body the inertial the compiled model has (what the XML writer keeps)."""
-    for body in spec.bodies:
-        if body.name == "world":
-            continue
-        i = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, body.name)
-        body.explicitinertial = True
-        body.mass = float(model.body_mass[i])
-        body.ipos = model.body_ipos[i].tolist()
-        body.iquat = model.body_iquat[i].tolist()
-        body.inertia = model.body_inertia[i].tolist()
-        body.fullinertia = [np.nan] * 6
 
 
 def _mujoco_actuators(spec: mujoco.MjSpec, robot: RobotSpec, limits: MotorLimits) -> None:
@@ -135,7 +121,7 @@ def robot_spec_for_export(robot: RobotSpec) -> mujoco.MjSpec:
     compiles on its own and round-trips through ``to_xml``."""
     plant = build_plant(robot)
     spec = build_spec(robot)
-    _explicit_inertials(spec, plant.model)
+    explicit_inertials(spec, plant.model)
     if robot.motor_model == "mujoco":
         _dcmotor_actuators(spec, robot)
     else:
