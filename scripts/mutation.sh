@@ -29,17 +29,17 @@ declare -A PATHS=(
   [edge_timing]=runs/edge_timing
 )
 declare -A TESTS=(
-  [outcomes]="tests/sim/test_outcome_metrics.py"
-  [metrics]="tests/sim/test_metric_rules.py tests/sim/test_metrics.py tests/sim/test_outcome_metrics.py"
-  [drivetrain]="tests/sim/test_drivetrain_laws.py tests/sim/test_drivetrain.py"
+  [outcomes]="tests/metrics/test_outcome_metrics.py"
+  [metrics]="tests/metrics/test_metric_rules.py tests/metrics/test_metrics.py tests/metrics/test_outcome_metrics.py"
+  [drivetrain]="tests/plant/test_drivetrain_laws.py tests/plant/test_drivetrain.py"
   [ga]="tests/optimize/test_ga.py"
   [response_surface]="tests/analysis/test_response_surface.py"
   [global_sensitivity]="tests/analysis/test_global_sensitivity.py"
   [lease]="tests/optimize/test_lease.py -k 'not second_writer'"
-  [design]="tests/design/test_scaling.py -k 'not reproduces'"
-  [perturb]="tests/sim/test_perturb.py -k 'not robustness'"
-  [flight_law]="tests/sim/test_flight_law.py -k 'not simulation and not zero_law and not stairs and not registry and not step_search'"
-  [edge_timing]="tests/sim/test_edge_timing.py"
+  [design]="tests/robot/test_design_scaling.py -k 'not reproduces'"
+  [perturb]="tests/runs/test_perturb.py -k 'not robustness'"
+  [flight_law]="tests/plant/test_flight_law.py -k 'not simulation and not zero_law and not stairs and not registry and not step_search'"
+  [edge_timing]="tests/runs/test_edge_timing.py"
 )
 # a module restricted to a section: the regex of the section's first line (mutants from there to the end)
 declare -A FROM=([outcomes]='^# Outcome metrics in a scene')

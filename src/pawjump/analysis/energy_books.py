@@ -2,7 +2,7 @@
 
 ``jump_energy_book(result, robot)`` sums, from the end of the run-up (tau, plus any inserted rolling) to
 the rear wheels' takeoff and over the four legs: the hips' and wheels' rotor work (K_t i w_motor, as in
-tests/sim/test_energy_books.py), their shaft work (logged torque x shaft speed), their electrical losses,
+tests/plant/test_energy_books.py), their shaft work (logged torque x shaft speed), their electrical losses,
 the tyres' slip loss (wheel torque x (wheel speed - wheel-centre speed / r) while touching), the
 battery's energy, the run-up's and the takeoff's kinetic energy, the body's rotation at takeoff (chassis
 pitch inertia only), the CG's rise at the apex and the peak spring energy. A run-time book, not the

@@ -1,6 +1,6 @@
 """Issue 20 item 1: both height conventions, named (tyre: the wheels' lowest points, hub: the wheel centres).
 
-Constructed traces as in tests/sim/test_metric_rules.py (a known crossing of parabolic wheel arcs), one
+Constructed traces as in tests/metrics/test_metric_rules.py (a known crossing of parabolic wheel arcs), one
 real jump of paw-light-drive (the robot that takes off), and the optimizer objective under each reference.
 """
 
