@@ -2,8 +2,9 @@
 # Mutation testing with cosmic-ray (the `mutation` extra: pip install -e '.[mutation]').
 #
 # Usage: scripts/mutation.sh [MODULE ...]; the default is the set of issue 24, which fits BUDGET_S:
-#   outcomes (the scene outcomes of metrics/jump.py), ga, response_surface, global_sensitivity, lease,
-#   design, perturb, flight_law, edge_timing. Also: metrics (all of metrics/jump.py), drivetrain.
+#   outcomes (the scene outcomes, metrics/outcome.py), ga, response_surface, global_sensitivity, lease,
+#   design, perturb, flight_law, edge_timing. Also: metrics (the jump metrics, metrics/jump.py), flight
+#   (flight and contact detection, metrics/flight.py), drivetrain.
 # Each module runs in its own throwaway copy of the tree (the working tree is never mutated), with only
 # the fast tests that cover it (no MuJoCo time loop: every mutant changes the package's numba stamp,
 # pawjump/plant/jit.py, so a test that simulates would recompile every kernel, ~50 s, per mutant).
@@ -23,7 +24,7 @@ set -euo pipefail
 ROOT=$(cd "$(dirname "$0")/.." && pwd)
 BIN=${VENV:-$ROOT/.venv}/bin
 declare -A PATHS=(
-  [outcomes]=metrics/jump [metrics]=metrics/jump [drivetrain]=plant/drivetrain [ga]=optimize/ga
+  [outcomes]=metrics/outcome [metrics]=metrics/jump [flight]=metrics/flight [drivetrain]=plant/drivetrain [ga]=optimize/ga
   [response_surface]=analysis/response_surface [global_sensitivity]=analysis/global_sensitivity
   [lease]=study/lease [design]=robot/design [perturb]=runs/perturb [flight_law]=plant/flight_law
   [edge_timing]=runs/edge_timing
@@ -31,6 +32,7 @@ declare -A PATHS=(
 declare -A TESTS=(
   [outcomes]="tests/metrics/test_outcome_metrics.py"
   [metrics]="tests/metrics/test_metric_rules.py tests/metrics/test_metrics.py tests/metrics/test_outcome_metrics.py"
+  [flight]="tests/metrics/test_metric_rules.py tests/metrics/test_metrics.py tests/metrics/test_outcome_metrics.py"
   [drivetrain]="tests/plant/test_drivetrain_laws.py tests/plant/test_drivetrain.py"
   [ga]="tests/optimize/test_ga.py"
   [response_surface]="tests/analysis/test_response_surface.py"
@@ -42,7 +44,7 @@ declare -A TESTS=(
   [edge_timing]="tests/runs/test_edge_timing.py"
 )
 # a module restricted to a section: the regex of the section's first line (mutants from there to the end)
-declare -A FROM=([outcomes]='^# Outcome metrics in a scene')
+declare -A FROM=()
 DEFAULT=(outcomes ga response_surface global_sensitivity lease design perturb flight_law edge_timing)
 
 run_one() {   # run_one MODULE SHARE_S: one module's session in $OUT/MODULE, its log in $OUT/MODULE.log

@@ -10,7 +10,7 @@ from typer.testing import CliRunner
 
 from pawjump.behaviours.presets import BEHAVIOUR_PRESETS, behaviour_preset, preset_scene
 from pawjump.cli import app
-from pawjump.metrics.jump import UPRIGHT_MAX_TILT_RAD
+from pawjump.metrics.outcome import UPRIGHT_MAX_TILT_RAD
 from pawjump.parameters import ParameterError
 from pawjump.parameters import PRESETS
 from pawjump.plant.scene import box_scene

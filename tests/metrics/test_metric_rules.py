@@ -11,8 +11,8 @@ import math
 import numpy as np
 import pytest
 
-from pawjump.metrics.jump import (CLEAR_OF_GROUND_M, CONTACT_FORCE_N, MIN_FLIGHT_S, find_rear_takeoff, jump_metrics,
-                             obstacle_height_m, path_crossing, step_clearance_m)
+from pawjump.metrics.flight import CONTACT_FORCE_N, MIN_FLIGHT_S, find_rear_takeoff
+from pawjump.metrics.jump import CLEAR_OF_GROUND_M, jump_metrics, obstacle_height_m, path_crossing, step_clearance_m
 from pawjump.plant.legs import FRONT
 from pawjump.parameters import ACCELERATION_TIME_S
 from pawjump.robot.spec import default_robot
@@ -401,7 +401,7 @@ def test_step_clearance_maximum_can_sit_on_either_paths_samples_or_at_the_range_
 
 
 def test_flight_duration_boundary_is_min_flight_s():
-    from pawjump.metrics.jump import find_flight
+    from pawjump.metrics.flight import find_flight
 
     for steps, counted in ((20, True), (19, False)):        # airborne samples span steps * DT
         touch = np.full((N, 4), 50.0)
@@ -443,7 +443,7 @@ def test_crossing_point_is_the_left_sides_and_the_last_sample_decides_on_top():
 
 
 def test_flight_of_exactly_min_flight_s_counts():
-    from pawjump.metrics.jump import find_flight
+    from pawjump.metrics.flight import find_flight
 
     t = np.array([0.0, 0.01, 0.02, 0.03, 0.04])            # airborne from 0.0 to 0.02 s: exactly 20 ms
     touch = np.full((5, 4), 50.0)
@@ -533,7 +533,7 @@ def test_a_wheel_at_exactly_the_threshold_is_on_the_ground():
 
 
 def test_find_flight_ignores_flights_before_after_s():
-    from pawjump.metrics.jump import find_flight
+    from pawjump.metrics.flight import find_flight
 
     touch = np.full((N, 4), 50.0)
     touch[200:300] = 0.0

@@ -1,7 +1,8 @@
 import numpy as np
 import pytest
 
-from pawjump.metrics.jump import CLEAR_OF_GROUND_M, find_flight, obstacle_height_m, takeoff_velocity_and_angle
+from pawjump.metrics.flight import find_flight
+from pawjump.metrics.jump import CLEAR_OF_GROUND_M, obstacle_height_m, takeoff_velocity_and_angle
 
 
 def _parabola(x0, height, width, n=400):

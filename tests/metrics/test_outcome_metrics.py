@@ -1,11 +1,13 @@
-"""Outcome metrics in a scene (pawjump.metrics.jump) on constructed traces: the rule, not today's model."""
+"""Outcome metrics in a scene (pawjump.metrics.outcome) on constructed traces: the rule, not today's model."""
 
 import math
 
 import numpy as np
 import pytest
 
+from pawjump.metrics import flight as F
 from pawjump.metrics import jump as M
+from pawjump.metrics import outcome as O
 from pawjump.robot.spec import load_robot
 from pawjump.plant.scene import box_scene, drop_scene, stairs_scene
 from pawjump.plant.trace import COL, LOG_COLUMNS, Trace
@@ -39,29 +41,29 @@ ON_TOP_X = [2.6, 2.6, 2.3, 2.3]
 
 def test_landed_on_step_true_when_all_four_wheels_rest_on_the_top_upright():
     tr = _trace([ON_TOP_X], [[0.15, 0.151, 0.149, 0.15]])
-    assert M.landed_on_step(tr, ROBOT, BOX) is True
-    assert M.obstacle_cleared(tr, ROBOT, BOX, failed=False) is True
-    assert M.steps_climbed(tr, ROBOT, BOX) == 1
+    assert O.landed_on_step(tr, ROBOT, BOX) is True
+    assert O.obstacle_cleared(tr, ROBOT, BOX, failed=False) is True
+    assert O.steps_climbed(tr, ROBOT, BOX) == 1
 
 
 def test_landed_on_step_false_cases():
     rear_on_floor = _trace([[2.2, 2.2, 1.9, 1.9]], [[0.15, 0.15, 0.0, 0.0]])
-    assert M.landed_on_step(rear_on_floor, ROBOT, BOX) is False
-    assert M.obstacle_cleared(rear_on_floor, ROBOT, BOX, failed=False) is False
+    assert O.landed_on_step(rear_on_floor, ROBOT, BOX) is False
+    assert O.obstacle_cleared(rear_on_floor, ROBOT, BOX, failed=False) is False
     on_side = _trace([ON_TOP_X], [[0.15] * 4], up_z=math.cos(math.radians(50)))
-    assert M.landed_on_step(on_side, ROBOT, BOX) is False
+    assert O.landed_on_step(on_side, ROBOT, BOX) is False
     rolled_off = _trace([[3.4, 3.4, 3.1, 3.1]], [[0.0] * 4])       # past the far end, back on the floor
-    assert M.landed_on_step(rolled_off, ROBOT, BOX) is False
+    assert O.landed_on_step(rolled_off, ROBOT, BOX) is False
     in_the_air = _trace([ON_TOP_X], [[0.25] * 4])
-    assert M.landed_on_step(in_the_air, ROBOT, BOX) is False
+    assert O.landed_on_step(in_the_air, ROBOT, BOX) is False
 
 
 def test_drop_lands_on_the_floor_past_the_platform():
     drop = drop_scene(0.15, 1.0)
     below = _trace([[1.6, 1.6, 1.3, 1.3]], [[0.0] * 4])
     still_up = _trace([[0.9, 0.9, 0.6, 0.6]], [[0.15] * 4])
-    assert M.landed_on_step(below, ROBOT, drop) is True and M.obstacle_cleared(below, ROBOT, drop, False) is True
-    assert M.landed_on_step(still_up, ROBOT, drop) is False and M.obstacle_cleared(still_up, ROBOT, drop, False) is False
+    assert O.landed_on_step(below, ROBOT, drop) is True and O.obstacle_cleared(below, ROBOT, drop, False) is True
+    assert O.landed_on_step(still_up, ROBOT, drop) is False and O.obstacle_cleared(still_up, ROBOT, drop, False) is False
 
 
 def test_steps_climbed_counts_steps_all_four_wheels_stood_on():
@@ -70,8 +72,8 @@ def test_steps_climbed_counts_steps_all_four_wheels_stood_on():
     step1 = ([2.45, 2.45, 2.1, 2.1], [0.15] * 4)
     straddle = ([2.7, 2.7, 2.4, 2.4], [0.30, 0.30, 0.15, 0.15])   # front on step 2, rear still on step 1
     tr = _trace([floor[0], step1[0], straddle[0]], [floor[1], step1[1], straddle[1]])
-    assert M.steps_climbed(tr, ROBOT, stairs) == 1
-    assert M.landed_on_step(tr, ROBOT, stairs) is False
+    assert O.steps_climbed(tr, ROBOT, stairs) == 1
+    assert O.landed_on_step(tr, ROBOT, stairs) is False
 
 
 def test_max_landing_impact_is_the_peak_after_touchdown():
@@ -80,15 +82,15 @@ def test_max_landing_impact_is_the_peak_after_touchdown():
     touch[1:3] = 0.0                         # airborne
     touch[3] = [120.0, 0.0, 0.0, 0.0]
     touch[4] = [90.0, 80.0, 250.0, 60.0]
-    assert M.max_landing_impact_n(touch, 1) == pytest.approx(250.0)
-    assert M.max_landing_impact_n(np.zeros((5, 4)), 1) is None
+    assert O.max_landing_impact_n(touch, 1) == pytest.approx(250.0)
+    assert O.max_landing_impact_n(np.zeros((5, 4)), 1) is None
 
 
 def test_final_speed_reads_the_last_tenth_of_a_second():
     n = 400
     x = np.concatenate([np.zeros(200), np.arange(200) * DT * 0.8])   # still, then 0.8 m/s
     tr = _trace(np.zeros((n, 4)), np.zeros((n, 4)), cg_x=x)
-    assert M.final_speed_m_s(tr) == pytest.approx(0.8, rel=1e-6)
+    assert O.final_speed_m_s(tr) == pytest.approx(0.8, rel=1e-6)
 
 
 def test_rear_body_contact_rule_uses_the_chassis_geometry():
@@ -98,12 +100,12 @@ def test_rear_body_contact_rule_uses_the_chassis_geometry():
     tipped = _trace(np.zeros((1, 4)), np.zeros((1, 4)), pitch=pitch, body_x=0.0, body_z=z_rear_on_ground)
     flat = _trace(np.zeros((1, 4)), np.zeros((1, 4)), pitch=0.0, body_x=0.0, body_z=half_h)
     nose_down = _trace(np.zeros((1, 4)), np.zeros((1, 4)), pitch=-pitch, body_x=0.0, body_z=z_rear_on_ground)
-    assert M.body_contact_allowed(tipped, ROBOT, "rear").tolist() == [True]
-    assert M.body_contact_allowed(flat, ROBOT, "rear").tolist() == [False]       # the whole belly is down
-    assert M.body_contact_allowed(nose_down, ROBOT, "rear").tolist() == [False]
-    assert M.body_contact_allowed(tipped, ROBOT, "none").tolist() == [False]
+    assert O.body_contact_allowed(tipped, ROBOT, "rear").tolist() == [True]
+    assert O.body_contact_allowed(flat, ROBOT, "rear").tolist() == [False]       # the whole belly is down
+    assert O.body_contact_allowed(nose_down, ROBOT, "rear").tolist() == [False]
+    assert O.body_contact_allowed(tipped, ROBOT, "none").tolist() == [False]
     with pytest.raises(ValueError, match="allow_body_contact: must be one of none, rear"):
-        M.body_contact_allowed(tipped, ROBOT, "front")
+        O.body_contact_allowed(tipped, ROBOT, "front")
 
 
 def test_a_rear_contact_is_a_strike_by_default_and_allowed_under_rear():
@@ -112,9 +114,9 @@ def test_a_rear_contact_is_a_strike_by_default_and_allowed_under_rear():
     tr = _trace(np.zeros((3, 4)), np.zeros((3, 4)), pitch=pitch, body_x=0.0,
                 body_z=half_l * math.sin(pitch) + half_h * math.cos(pitch))
     tr.data[1, COL["body_normal_force_n"]] = 30.0
-    flight = M.FlightPhase(None, None)
+    flight = F.FlightPhase(None, None)
     assert "body struck the ground" in M.failure_reason(tr, flight, None)
-    assert M.failure_reason(tr, flight, None, M.body_contact_allowed(tr, ROBOT, "rear")) is None
+    assert M.failure_reason(tr, flight, None, O.body_contact_allowed(tr, ROBOT, "rear")) is None
 
 
 def test_a_wheel_bouncing_on_the_top_is_on_it_but_one_that_fell_off_is_not():
@@ -122,20 +124,20 @@ def test_a_wheel_bouncing_on_the_top_is_on_it_but_one_that_fell_off_is_not():
     x = np.tile(ON_TOP_X, (n, 1))
     low = np.full((n, 4), 0.15)
     low[-30:, 0] = 0.165                       # the front-left tyre bounces 15 mm up at the very end
-    assert M.landed_on_step(_trace(x, low), ROBOT, BOX) is True
+    assert O.landed_on_step(_trace(x, low), ROBOT, BOX) is True
     low[-30:, 0] = 0.0                         # ... or drops to the floor
-    assert M.landed_on_step(_trace(x, low), ROBOT, BOX) is False
+    assert O.landed_on_step(_trace(x, low), ROBOT, BOX) is False
     low[:, 0] = 0.165                          # never touches the top in the last 0.1 s
-    assert M.landed_on_step(_trace(x, low), ROBOT, BOX) is False
+    assert O.landed_on_step(_trace(x, low), ROBOT, BOX) is False
 
 
 def test_a_wheel_pressed_on_the_near_face_is_off_face_contact():
     n = 10
     x = np.tile([2.3, 2.3, 2.0 - R, 2.0 - R], (n, 1))      # rear wheels' tyres against the face at x = 2.0
     low = np.tile([0.15, 0.15, 0.05, 0.05], (n, 1))        # front on the top, rear 50 mm up the face
-    assert M.wheel_off_face_contact_s(_trace(x, low), ROBOT, BOX) == pytest.approx(n * DT)
+    assert O.wheel_off_face_contact_s(_trace(x, low), ROBOT, BOX) == pytest.approx(n * DT)
     low[:, 2:] = 0.0                                        # rear on the floor: every wheel on a face
-    assert M.wheel_off_face_contact_s(_trace(x, low), ROBOT, BOX) == 0.0
+    assert O.wheel_off_face_contact_s(_trace(x, low), ROBOT, BOX) == 0.0
 
 
 STAIRS = stairs_scene(3, 0.15, 0.5, 2.0)   # steps at x 2.0, 2.5, 3.0 (tops 0.15, 0.30, 0.45)
@@ -146,11 +148,11 @@ def test_all_four_wheels_on_the_first_stair_have_cleared_the_obstacle():
     one: a run ending with every wheel on stair 1 (tops 0.15 m; the last stair is at 0.45 m) got past the
     first edge. Rear wheels still on the floor have not."""
     on_stair_1 = _trace([[2.45, 2.45, 2.1, 2.1]], [[0.15] * 4])
-    assert M.obstacle_cleared(on_stair_1, ROBOT, STAIRS, failed=False) is True
-    assert M.obstacle_cleared(on_stair_1, ROBOT, STAIRS, failed=True) is False
-    assert M.landed_on_step(on_stair_1, ROBOT, STAIRS) is False          # the target is the top stair
+    assert O.obstacle_cleared(on_stair_1, ROBOT, STAIRS, failed=False) is True
+    assert O.obstacle_cleared(on_stair_1, ROBOT, STAIRS, failed=True) is False
+    assert O.landed_on_step(on_stair_1, ROBOT, STAIRS) is False          # the target is the top stair
     rear_on_floor = _trace([[2.3, 2.3, 1.95, 1.95]], [[0.15, 0.15, 0.0, 0.0]])
-    assert M.obstacle_cleared(rear_on_floor, ROBOT, STAIRS, failed=False) is False
+    assert O.obstacle_cleared(rear_on_floor, ROBOT, STAIRS, failed=False) is False
 
 
 def test_a_jump_from_the_floor_straight_onto_a_higher_stair_climbs_every_step_below_it():
@@ -159,21 +161,21 @@ def test_a_jump_from_the_floor_straight_onto_a_higher_stair_climbs_every_step_be
     floor = ([1.5, 1.5, 1.2, 1.2], [0.0] * 4)
     stair_2 = ([2.95, 2.95, 2.6, 2.6], [0.30] * 4)
     stair_3 = ([3.5, 3.5, 3.1, 3.1], [0.45] * 4)
-    assert M.steps_climbed(_trace([floor[0], stair_2[0]], [floor[1], stair_2[1]]), ROBOT, STAIRS) == 2
-    assert M.steps_climbed(_trace([floor[0], stair_3[0]], [floor[1], stair_3[1]]), ROBOT, STAIRS) == 3
-    assert M.steps_climbed(_trace([floor[0]], [floor[1]]), ROBOT, STAIRS) == 0
+    assert O.steps_climbed(_trace([floor[0], stair_2[0]], [floor[1], stair_2[1]]), ROBOT, STAIRS) == 2
+    assert O.steps_climbed(_trace([floor[0], stair_3[0]], [floor[1], stair_3[1]]), ROBOT, STAIRS) == 3
+    assert O.steps_climbed(_trace([floor[0]], [floor[1]]), ROBOT, STAIRS) == 0
 
 
 def test_a_body_upside_down_on_the_top_has_not_landed():
     """Issue 24: upright reads the body's z axis with its sign (up_z = cos of the tilt): upside down
     (up_z = -1) is a tilt of 180 deg, not upright, though every wheel's low point is at the face height."""
     upside_down = _trace([ON_TOP_X, ON_TOP_X], [[0.15] * 4, [0.15] * 4], up_z=-1.0)   # two samples: a final speed
-    assert M.upright(upside_down) is False
-    assert M.landed_on_step(upside_down, ROBOT, BOX) is False
-    assert M.outcome_metrics(upside_down, ROBOT, BOX, False, None)["upright_at_end"] is False
+    assert O.upright(upside_down) is False
+    assert O.landed_on_step(upside_down, ROBOT, BOX) is False
+    assert O.outcome_metrics(upside_down, ROBOT, BOX, False, None)["upright_at_end"] is False
     tilted_29 = _trace([ON_TOP_X], [[0.15] * 4], up_z=math.cos(math.radians(29.0)))
     tilted_151 = _trace([ON_TOP_X], [[0.15] * 4], up_z=math.cos(math.radians(151.0)))
-    assert M.upright(tilted_29) is True and M.upright(tilted_151) is False
+    assert O.upright(tilted_29) is True and O.upright(tilted_151) is False
 
 
 def test_first_flight_index_is_the_first_pair_airborne_for_the_minimum_flight():
@@ -184,9 +186,9 @@ def test_first_flight_index_is_the_first_pair_airborne_for_the_minimum_flight():
     touch[60:120, 2:] = 0.0         # the rear pair up for 60 ms
     touch[80:150, :2] = 0.0         # the fronts later
     t = np.arange(200) * DT
-    assert M.first_flight_index(t, touch) == 60
-    assert M.first_flight_index(t, touch, after_s=0.065) == 66       # the rear run's part after 65 ms
-    assert M.first_flight_index(t, np.full((200, 4), 40.0)) is None
+    assert F.first_flight_index(t, touch) == 60
+    assert F.first_flight_index(t, touch, after_s=0.065) == 66       # the rear run's part after 65 ms
+    assert F.first_flight_index(t, np.full((200, 4), 40.0)) is None
 
 
 def test_chassis_underside_is_the_bottom_edge_of_the_pitched_body():
@@ -196,8 +198,8 @@ def test_chassis_underside_is_the_bottom_edge_of_the_pitched_body():
     half_l, half_h = ROBOT.body_length_m / 2, ROBOT.body_height_m / 2
     pitch = math.radians(15)
     tr = _trace(np.zeros((1, 4)), np.zeros((1, 4)), pitch=pitch, body_x=1.0, body_z=0.3)
-    s, x, z = M.chassis_underside_m(tr, ROBOT)
-    assert len(s) == M.CHASSIS_SAMPLES and s[0] == -half_l and s[-1] == half_l
+    s, x, z = O.chassis_underside_m(tr, ROBOT)
+    assert len(s) == O.CHASSIS_SAMPLES and s[0] == -half_l and s[-1] == half_l
     np.testing.assert_allclose(x[0], 1.0 + s * math.cos(pitch) + half_h * math.sin(pitch), rtol=1e-12)
     np.testing.assert_allclose(z[0], 0.3 + s * math.sin(pitch) - half_h * math.cos(pitch), rtol=1e-12)
 
@@ -206,13 +208,13 @@ def test_face_edges_touchdown_threshold_and_a_short_final_window_are_inclusive()
     """Boundaries of the outcome rules: a wheel centre exactly at a face's near edge is over it; a wheel
     force of exactly CONTACT_FORCE_N is a touchdown (at least the threshold), at the first such sample;
     a trace shorter than the final-speed window reads its speed from the first to the last sample."""
-    assert M.on_face(np.array([2.0, 3.0, 1.99]), np.array([0.15, 0.15, 0.15]), 2.0, 3.0, 0.15).tolist() == [True, True, False]
+    assert O.on_face(np.array([2.0, 3.0, 1.99]), np.array([0.15, 0.15, 0.15]), 2.0, 3.0, 0.15).tolist() == [True, True, False]
     touch = np.full((8, 4), 40.0)
     touch[1:5] = 0.0                         # airborne
-    touch[4, 2] = M.CONTACT_FORCE_N          # exactly the threshold: the touchdown
-    assert M.touchdown_index(touch, 1) == 4
+    touch[4, 2] = F.CONTACT_FORCE_N          # exactly the threshold: the touchdown
+    assert F.touchdown_index(touch, 1) == 4
     touch[4, 2] = 0.0
-    assert M.touchdown_index(touch, 1) == 5
+    assert F.touchdown_index(touch, 1) == 5
     short = _trace([[0.0] * 4, [0.0] * 4], [[0.0] * 4, [0.0] * 4], cg_x=np.array([1.0, 1.3]))
     short.data[1, 0] = 0.2                   # two samples 0.2 s apart: longer than the 0.1 s window
-    assert M.final_speed_m_s(short) == pytest.approx(0.3 / 0.2)
+    assert O.final_speed_m_s(short) == pytest.approx(0.3 / 0.2)

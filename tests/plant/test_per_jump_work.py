@@ -8,6 +8,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from pawjump.metrics import flight as F
 from pawjump.metrics import jump as M
 from pawjump.plant.control import PROFILE_BLOCKS, Profile, cumulative_angle, piecewise_linear
 from pawjump.plant.drivetrain import drivetrain_constants
@@ -140,15 +141,15 @@ def test_step_clearance_matches_the_union_grid_bit_for_bit():
 def _rear_takeoff_numpy(t, touch, front, after_s, before_s):
     """metrics.find_rear_takeoff as first written (boolean masks and runs)."""
     late = t > after_s
-    front_air = np.all(touch[:, front] < M.CONTACT_FORCE_N, axis=1) & late
+    front_air = np.all(touch[:, front] < F.CONTACT_FORCE_N, axis=1) & late
     if not front_air.any():
         return None, None
-    rear_air = np.all(touch[:, ~front] < M.CONTACT_FORCE_N, axis=1) & late
+    rear_air = np.all(touch[:, ~front] < F.CONTACT_FORCE_N, axis=1) & late
     rear_air[:int(np.argmax(front_air))] = False
-    for start, stop in M._runs(rear_air):
+    for start, stop in F.true_runs(rear_air):
         if before_s is not None and t[start] > before_s:
             break
-        if t[stop - 1] - t[start] >= M.MIN_FLIGHT_S:
+        if t[stop - 1] - t[start] >= F.MIN_FLIGHT_S:
             return int(start), int(stop) if stop < len(t) else None
     return None, None
 
@@ -162,7 +163,7 @@ def test_rear_takeoff_scan_matches_the_boolean_runs():
         touch = np.repeat(rng.choice([0.0, 0.2, 1.0, np.nan], size=(n // 10 + 1, 4), p=[.4, .1, .45, .05]),
                           10, axis=0)[:n]
         for after, before in ((0.0, None), (0.02, 0.05)):
-            flight = M.find_rear_takeoff(t, touch, FRONT, after, before)
+            flight = F.find_rear_takeoff(t, touch, FRONT, after, before)
             want = _rear_takeoff_numpy(t, touch, FRONT, after, before)
             assert (flight.takeoff_index, flight.landing_index) == want
             found += want[0] is not None

@@ -7,7 +7,8 @@ import pytest
 
 from pawjump.runs import jump as S
 from pawjump.plant.kernel import run_profile
-from pawjump.metrics.jump import TAKEOFF_WINDOW_S, CONTACT_FORCE_N, find_rear_takeoff, jump_metrics
+from pawjump.metrics.flight import TAKEOFF_WINDOW_S, CONTACT_FORCE_N, find_rear_takeoff
+from pawjump.metrics.jump import jump_metrics
 from pawjump.plant.legs import FRONT
 from pawjump.parameters import ACCELERATION_TIME_S, PRESETS, random_params
 from pawjump.robot.spec import load_robot

@@ -1,4 +1,5 @@
-"""Measurements on a trace: flight detection, the thesis jump metrics and scene outcomes (jump).
+"""Measurements on a trace: flight and contact detection (flight), the thesis jump metrics (jump), scene
+outcomes (outcome) and the two height conventions (conventions).
 
 Imports ``plant``, ``robot`` and ``parameters``; never runs a simulation.
 """

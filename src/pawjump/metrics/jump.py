@@ -1,29 +1,27 @@
-"""Metrics: pure functions from a trace to the jump's measures (section 5.3) and failure reasons."""
+"""The thesis jump metrics (section 5.3): pure functions from a trace to the jump's height, step
+clearance, takeoff, tip-back and failure reason. The flights they measure are found by
+`pawjump.metrics.flight`.
+"""
 
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
-from pawjump.plant.jit import njit
 
-from pawjump.plant.legs import FRONT
+from pawjump.metrics.flight import FlightPhase, find_rear_takeoff, jump_window_end, true_runs, wheels_off_ground
 from pawjump.parameters import ACCELERATION_TIME_S
-from pawjump.plant.stoprule import CONTACT_FORCE_N, MIN_FLIGHT_S
-from pawjump.robot.spec import RobotSpec
+from pawjump.plant.jit import njit
+from pawjump.plant.legs import FRONT
+from pawjump.plant.stoprule import CONTACT_FORCE_N
 from pawjump.plant.trace import C_W_POS, Trace
+from pawjump.robot.spec import RobotSpec
 
 if TYPE_CHECKING:   # only a type: the metrics need no MuJoCo
     from pawjump.plant.model import Obstacle
-    from pawjump.plant.scene import Scene
 
 CLEAR_OF_GROUND_M = 0.002    # wheel paths count only above this height (contact penetration is ~1 mm)
-TAKEOFF_WINDOW_S = 0.45     # the jump's takeoff starts at most this long after the rear legs stop (t_r2):
-                            # a later lift is the rolling robot bouncing (the 1.2 s run of old ended there)
-JUMP_END_AFTER_LANDING_S = 0.05   # the jump's part of a run ends this long after the landing (once every
-                                  # wheel is down again): its wheel paths and peaks are measured there
 CHATTER_GAP_M = 0.001        # a tyre whose lowest point is this close to the ground should be touching it
 
 
@@ -170,119 +168,6 @@ def _lower_path_peak_m(front_x: np.ndarray, front_h: np.ndarray, rear_x: np.ndar
     return float(lower.max()) if lower.size else 0.0
 
 
-def _runs(mask: np.ndarray) -> list[tuple[int, int]]:
-    """(start, stop) index pairs of the True runs of a boolean array."""
-    padded = np.concatenate([[False], mask, [False]])
-    edges = np.flatnonzero(np.diff(padded.astype(np.int8)))
-    return list(zip(edges[::2], edges[1::2]))
-
-
-def wheels_off_ground(wheel_touch_n: np.ndarray, legs: np.ndarray) -> np.ndarray:
-    """(n,) True where every wheel of ``legs`` (a LEGS-order boolean mask) reads a normal force below
-    CONTACT_FORCE_N: ``np.all(wheel_touch_n[:, legs] < CONTACT_FORCE_N, axis=1)`` column by column,
-    without the (n, k) copies."""
-    cols = np.flatnonzero(legs)
-    off = np.ones(len(wheel_touch_n), dtype=bool)
-    for c in cols:
-        off &= wheel_touch_n[:, c] < CONTACT_FORCE_N
-    return off
-
-
-@dataclass(frozen=True)
-class FlightPhase:
-    takeoff_index: int | None
-    landing_index: int | None
-
-
-def find_flight(time_s: np.ndarray, wheel_touch_n: np.ndarray, after_s: float = 0.0) -> FlightPhase:
-    """First interval (after ``after_s``) with no wheel on the ground lasting at least MIN_FLIGHT_S."""
-    airborne = np.all(wheel_touch_n < CONTACT_FORCE_N, axis=1) & (time_s > after_s)
-    for start, stop in _runs(airborne):
-        if time_s[stop - 1] - time_s[start] >= MIN_FLIGHT_S:
-            landing = stop if stop < len(time_s) else None
-            return FlightPhase(int(start), None if landing is None else int(landing))
-    return FlightPhase(None, None)
-
-
-def find_rear_takeoff(time_s: np.ndarray, wheel_touch_n: np.ndarray, front: np.ndarray,
-                      after_s: float = 0.0, before_s: float | None = None) -> FlightPhase:
-    """Takeoff of a running jump: the rear wheels leave the ground (for at least MIN_FLIGHT_S) after the
-    front wheels have already left it once since ``after_s``. Landing: the rear wheels' next touch.
-
-    The front wheels may be down again by then (a bound): stepping onto an obstacle needs each wheel
-    path to pass over its edge, not all four wheels in the air at once. ``before_s``: the takeoff
-    starts at the latest then (None: any time).
-    """
-    front = np.asarray(front, dtype=bool)
-    touch = np.asarray(wheel_touch_n, dtype=np.float64)
-    if touch.ndim != 2 or front.shape != (touch.shape[1],):
-        raise ValueError(f"front: must be a boolean mask of the {touch.shape[-1]} wheel columns, got shape {front.shape}")
-    start, stop = _rear_takeoff(np.asarray(time_s, dtype=np.float64), touch, front, float(after_s),
-                                0.0 if before_s is None else float(before_s), before_s is not None,
-                                MIN_FLIGHT_S, CONTACT_FORCE_N)
-    if start < 0:
-        return FlightPhase(None, None)
-    return FlightPhase(int(start), int(stop) if stop < len(touch) else None)
-
-
-@njit(cache=True, nogil=True)
-def _legs_off(touch, i, legs, contact_n):
-    """Every wheel of ``legs`` below ``contact_n`` at row i."""
-    for j in range(touch.shape[1]):
-        if legs[j] and not touch[i, j] < contact_n:
-            return False
-    return True
-
-
-@njit(cache=True, nogil=True)
-def _rear_takeoff(time_s, touch, front, after_s, before_s, has_before, min_flight_s, contact_n):
-    """(start, stop) of `find_rear_takeoff`'s rear flight in one pass over the rows ((-1, -1): none): from
-    the first row after ``after_s`` with the front wheels off, the first run of rows with the rear
-    wheels off lasting min_flight_s, none starting after ``before_s``."""
-    n = len(time_s)
-    rear = ~front
-    i = 0
-    while i < n and not (time_s[i] > after_s and _legs_off(touch, i, front, contact_n)):
-        i += 1
-    while i < n:
-        if not (time_s[i] > after_s and _legs_off(touch, i, rear, contact_n)):
-            i += 1
-            continue
-        start = i
-        while i < n and time_s[i] > after_s and _legs_off(touch, i, rear, contact_n):
-            i += 1
-        if has_before and time_s[start] > before_s:
-            return -1, -1
-        if time_s[i - 1] - time_s[start] >= min_flight_s:
-            return start, i
-    return -1, -1
-
-
-def jump_window_end(time_s: np.ndarray, wheel_touch_n: np.ndarray, flight: FlightPhase) -> int:
-    """End (exclusive index) of the jump's part of a run: through the landing, until every wheel has
-    touched the ground since it and JUMP_END_AFTER_LANDING_S has passed (the old run's stop rule); the
-    whole trace without a landing. What comes later (rolling on, rocking, bouncing) is not the jump:
-    its wheel paths could cross again and its peaks are the suspension's, not the jump's."""
-    n = len(time_s)
-    if flight.landing_index is None:
-        return n
-    land = flight.landing_index
-    hit = wheel_touch_n[land:] >= CONTACT_FORCE_N
-    if not hit.any(axis=0).all():   # some wheel never touches again
-        return n
-    all_down = land + int(hit.argmax(axis=0).max())   # the last wheel's first touch
-    linger = land + int(np.searchsorted(time_s[land:] - time_s[land], JUMP_END_AFTER_LANDING_S, side="right"))
-    return min(max(all_down, linger) + 1, n)
-
-
-def first_sustained(mask: np.ndarray, time_s: np.ndarray, after_s: float, hold_s: float = MIN_FLIGHT_S) -> int | None:
-    """Index of the first True run of ``mask`` after ``after_s`` (s) lasting at least ``hold_s`` (s); None if none."""
-    for start, stop in _runs(mask & (time_s > after_s)):
-        if time_s[stop - 1] - time_s[start] >= hold_s:
-            return int(start)
-    return None
-
-
 def simple_model_state(trace: Trace, i: int, robot: RobotSpec) -> dict[str, float]:
     """Rear-leg state at sample ``i`` in the simple model's coordinates (theta = pi/2 + hip angle, gamma =
     nose-up pitch, d = leg length; rad, rad/s, m, m/s)."""
@@ -349,7 +234,7 @@ def tip_back_metrics(time_s: np.ndarray, wheel_touch_n: np.ndarray, front_cleara
     t0, t1 = TIPBACK_WINDOW_S
     window = (time_s > t0) & (time_s <= t1)
     lifted = wheels_off_ground(wheel_touch_n, FRONT) & window
-    runs = [(int(a), int(b)) for a, b in _runs(lifted)]
+    runs = [(int(a), int(b)) for a, b in true_runs(lifted)]
     durations = [float(time_s[b - 1] - time_s[a]) for a, b in runs]
     longest = max(durations, default=0.0)
     start = next((time_s[a] for (a, _), dur in zip(runs, durations) if dur >= TIPBACK_MIN_LIFT_S), None)
@@ -523,189 +408,3 @@ def finite_metrics(metrics: dict[str, Any]) -> tuple[dict[str, Any], list[str]]:
     """
     bad = [k for k, v in metrics.items() if isinstance(v, float) and not math.isfinite(v)]
     return {k: (None if k in bad else v) for k, v in metrics.items()}, bad
-
-
-# Outcome metrics in a scene (pawjump.plant.scene): pure functions of the trace, the robot's geometry and the scene.
-
-BODY_CONTACT_RULES = ("none", "rear")   # --allow-body-contact: none (any body contact is a strike) or rear
-BODY_CONTACT_BAND_M = 0.005   # the chassis touches where its underside is this close to its lowest point
-ON_FACE_BAND_M = 0.005        # a wheel stands on a face when its lowest point is this close to the face
-UPRIGHT_MAX_TILT_RAD = math.radians(30.0)   # upright: the body's z axis within this of vertical
-FINAL_SPEED_WINDOW_S = 0.1    # final speed: mean forward CG speed over the run's last 0.1 s
-LANDED_WINDOW_S = 0.1         # landed_on_step: the wheels rest on the face through the run's last 0.1 s
-CHASSIS_SAMPLES = 41          # points along the chassis underside tested for contact
-
-
-def chassis_underside_m(trace: Trace, robot: RobotSpec) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """(s, x, z): points along the chassis's bottom edge in the side view, ``s`` (m, CHASSIS_SAMPLES,) from
-    the body centre along the body (negative: rear), ``x`` and ``z`` (n, CHASSIS_SAMPLES) in the world;
-    from the logged body centre and pitch and the robot's body length and height."""
-    s = np.linspace(-robot.body_length_m / 2, robot.body_length_m / 2, CHASSIS_SAMPLES)
-    pitch = trace["body_pitch_rad"][:, None]
-    half_h = robot.body_height_m / 2
-    x = trace["body_x_m"][:, None] + s * np.cos(pitch) + half_h * np.sin(pitch)
-    z = trace["body_z_m"][:, None] + s * np.sin(pitch) - half_h * np.cos(pitch)
-    return s, x, z
-
-
-def body_contact_allowed(trace: Trace, robot: RobotSpec, rule: str, scene: "Scene | None" = None) -> np.ndarray:
-    """(n,) True where the body's contact is allowed under ``rule``.
-
-    "none": never (the thesis's rule: any body contact is a strike). "rear": the thesis's Figure 6.9
-    behaviour, resting on the rear of the body while the front kicks: allowed where the part of the
-    underside touching the ground (within BODY_CONTACT_BAND_M of its lowest clearance above the ground
-    under it, the scene's boxes included) lies wholly in the rear half of the chassis.
-    """
-    if rule not in BODY_CONTACT_RULES:
-        raise ValueError(f"allow_body_contact: must be one of {', '.join(BODY_CONTACT_RULES)}, got {rule!r}")
-    n = len(trace.time_s)
-    if rule == "none":
-        return np.zeros(n, dtype=bool)
-    s, x, z = chassis_underside_m(trace, robot)
-    ground = scene.ground_height_m(x) if scene is not None else np.zeros_like(x)
-    clearance = z - ground
-    touching = clearance <= clearance.min(axis=1, keepdims=True) + BODY_CONTACT_BAND_M
-    return ~np.any(touching & (s >= 0.0), axis=1)
-
-
-def _wheel_low_points(trace: Trace, robot: RobotSpec) -> tuple[np.ndarray, np.ndarray]:
-    """(x, z) of each wheel's centre x and lowest point z, (n, 4) in LEGS order, world frame (m)."""
-    wx, wz = trace.data[:, C_W_POS::3][:, :4], trace.data[:, C_W_POS + 2::3][:, :4]
-    return wx, wz - robot.wheel_radius_m
-
-
-def on_face(wheel_x: np.ndarray, wheel_low: np.ndarray, x_min_m: float, x_max_m: float, top_m: float) -> np.ndarray:
-    """Where each wheel stands on a horizontal face from x_min_m to x_max_m at height top_m (m): its centre
-    above the face and its lowest point within ON_FACE_BAND_M of it."""
-    return (wheel_x >= x_min_m) & (wheel_x <= x_max_m) & (np.abs(wheel_low - top_m) <= ON_FACE_BAND_M)
-
-
-def upright(trace: Trace, index: int = -1) -> bool:
-    """The body's z axis within UPRIGHT_MAX_TILT_RAD of vertical at sample ``index``."""
-    return bool(trace["body_up_z"][index] >= math.cos(UPRIGHT_MAX_TILT_RAD))
-
-
-def target_face(scene: "Scene") -> tuple[float, float, float] | None:
-    """(x_min, x_max, top) of the face a run in ``scene`` is meant to end on: the top of the box or of the
-    last stair, or the floor past a drop's platform; None on open ground."""
-    if scene.kind in ("box", "stairs"):
-        top = max(scene.boxes_ahead, key=lambda b: b.top_m)
-        return top.x_min_m, top.x_max_m, top.top_m
-    if scene.kind == "drop":
-        return scene.boxes[0].x_max_m, math.inf, 0.0
-    return None
-
-
-def landed_on_step(trace: Trace, robot: RobotSpec, scene: "Scene") -> bool | None:
-    """All four wheels on the scene's target face (`target_face`) and the body upright at the end of the
-    run; None on open ground.
-
-    On the face: through the run's last LANDED_WINDOW_S every wheel's centre is over the face and its
-    lowest point never below the face (less ON_FACE_BAND_M), and each wheel touches the face (lowest point
-    within ON_FACE_BAND_M of it) at some sample of that window (a tyre bouncing on the top is on it).
-    """
-    face = target_face(scene)
-    if face is None:
-        return None
-    x_min, x_max, top = face
-    wx, low = _wheel_low_points(trace, robot)
-    t = trace.time_s
-    k = min(int(np.searchsorted(t, t[-1] - LANDED_WINDOW_S)), len(t) - 1)
-    wx, low = wx[k:], low[k:]
-    over = np.all((wx >= x_min) & (wx <= x_max) & (low >= top - ON_FACE_BAND_M), axis=0)
-    touched = np.any(on_face(wx, low, x_min, x_max, top), axis=0)
-    return bool(over.all() and touched.all() and upright(trace))
-
-
-def obstacle_cleared(trace: Trace, robot: RobotSpec, scene: "Scene", failed: bool) -> bool | None:
-    """The run got past the scene's first edge without failing: at the end every wheel is beyond the first
-    step's near face and at or above its top (less 1 cm), or, for a drop, beyond the platform's edge;
-    None on open ground."""
-    edge = scene.first_edge_m
-    if edge is None:
-        return None
-    wx, low = _wheel_low_points(trace, robot)
-    past = wx[-1] > edge
-    if scene.kind != "drop":
-        past &= low[-1] > scene.boxes_ahead[0].top_m - 0.01
-    return bool(past.all() and not failed)
-
-
-def steps_climbed(trace: Trace, robot: RobotSpec, scene: "Scene") -> int:
-    """How many of the scene's steps ahead all four wheels stood on (or above) at once at some sample: the
-    count of steps k for which, at some sample, every wheel is on a face at least as high as step k."""
-    wx, low = _wheel_low_points(trace, robot)
-    ground = scene.ground_height_m(wx)
-    standing = np.abs(low - ground) <= ON_FACE_BAND_M
-    count = 0
-    for step in scene.boxes_ahead:
-        on_or_above = standing & (wx >= step.x_min_m) & (ground >= step.top_m - 1e-9)
-        if not np.any(on_or_above.all(axis=1)):
-            break
-        count += 1
-    return count
-
-
-def wheel_off_face_contact_s(trace: Trace, robot: RobotSpec, scene: "Scene") -> float:
-    """Time (s) some wheel touches the ground (normal force at least CONTACT_FORCE_N) with its lowest point
-    off every horizontal face under it (more than ON_FACE_BAND_M from the ground height at its centre's x):
-    a tyre against a box's vertical face or on its edge (e.g. climbing the face by friction), not over it."""
-    wx, low = _wheel_low_points(trace, robot)
-    touching = trace["wheel_normal_force_n"] >= CONTACT_FORCE_N
-    off_face = np.abs(low - scene.ground_height_m(wx)) > ON_FACE_BAND_M
-    dt = float(np.median(np.diff(trace.time_s))) if len(trace.time_s) > 1 else 0.0
-    return float(np.any(touching & off_face, axis=1).sum() * dt)
-
-
-def final_speed_m_s(trace: Trace) -> float:
-    """Mean forward (x) CG speed over the run's last FINAL_SPEED_WINDOW_S (m/s)."""
-    t, x = trace.time_s, trace["cg_x_m"]
-    k = int(np.searchsorted(t, t[-1] - FINAL_SPEED_WINDOW_S))
-    k = min(k, len(t) - 2)
-    return float((x[-1] - x[k]) / (t[-1] - t[k]))
-
-
-def touchdown_index(wheel_touch_n: np.ndarray, airborne_index: int) -> int | None:
-    """First sample at or after ``airborne_index`` at which a wheel that was in the air there touches
-    down (normal force at least CONTACT_FORCE_N); None if none does."""
-    in_air = wheel_touch_n[airborne_index] < CONTACT_FORCE_N
-    if not in_air.any():
-        return None
-    down = np.flatnonzero(np.any(wheel_touch_n[airborne_index:, in_air] >= CONTACT_FORCE_N, axis=1))
-    return int(airborne_index + down[0]) if down.size else None
-
-
-def max_landing_impact_n(wheel_touch_n: np.ndarray, airborne_index: int | None) -> float | None:
-    """Peak normal wheel force (N, any wheel; vertical on the horizontal faces of a scene) from the
-    touchdown after ``airborne_index`` (e.g. the takeoff) to the end; None without a touchdown."""
-    if airborne_index is None:
-        return None
-    k = touchdown_index(wheel_touch_n, airborne_index)
-    return None if k is None else float(wheel_touch_n[k:].max())
-
-
-def first_flight_index(time_s: np.ndarray, wheel_touch_n: np.ndarray, after_s: float = 0.0) -> int | None:
-    """First sample after ``after_s`` (s) where the front or the rear wheel pair leaves the ground for at
-    least MIN_FLIGHT_S (a takeoff, or rolling off a drop's edge)."""
-    pairs = [first_sustained(np.all(wheel_touch_n[:, side] < CONTACT_FORCE_N, axis=1), time_s, after_s)
-             for side in (FRONT, ~FRONT)]
-    found = [k for k in pairs if k is not None]
-    return min(found) if found else None
-
-
-def outcome_metrics(trace: Trace, robot: RobotSpec, scene: "Scene", failed: bool,
-                    airborne_index: int | None) -> dict[str, Any]:
-    """The outcome of a run in a scene: obstacle_cleared, landed_on_step, steps_climbed (box and stairs),
-    final_speed_m_s and max_landing_impact_n (after the touchdown that follows ``airborne_index``)."""
-    out: dict[str, Any] = {
-        "scene": scene.kind,
-        "obstacle_cleared": obstacle_cleared(trace, robot, scene, failed),
-        "landed_on_step": landed_on_step(trace, robot, scene),
-        "final_speed_m_s": final_speed_m_s(trace),
-        "max_landing_impact_n": max_landing_impact_n(trace["wheel_normal_force_n"], airborne_index),
-        "upright_at_end": upright(trace),
-        "wheel_off_face_contact_s": wheel_off_face_contact_s(trace, robot, scene),
-    }
-    if scene.kind in ("box", "stairs"):
-        out["steps_climbed"] = steps_climbed(trace, robot, scene)
-    return out

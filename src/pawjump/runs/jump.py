@@ -18,6 +18,7 @@ from typing import Any, Mapping, Sequence
 import mujoco
 import numpy as np
 
+from pawjump.metrics import flight as F
 from pawjump.metrics import jump as M
 from pawjump.behaviours.profiles import JumpTiming, initial_hip_angles, running_jump_profile
 from pawjump.plant.control import Profile
@@ -131,14 +132,14 @@ class JumpResult:
 def takeoff_deadline_s(params: JumpParams, scenario: Scenario) -> float:
     """The latest start of this jump's takeoff: ``metrics.TAKEOFF_WINDOW_S`` after the rear legs stop."""
     rolling = scenario.timing.rolling_s if scenario.timing is not None else 0.0
-    return params.t_r2 + rolling + M.TAKEOFF_WINDOW_S
+    return params.t_r2 + rolling + F.TAKEOFF_WINDOW_S
 
 
 def jump_stop_rule(params: JumpParams, scenario: Scenario) -> np.ndarray:
     """The stop machine's constants (``pawjump.plant.stoprule``) for this jump in this scenario: the metrics'
     thresholds and takeoff window."""
-    return stop_constants(enabled=True, after_s=ACCELERATION_TIME_S, contact_force_n=M.CONTACT_FORCE_N,
-                          min_flight_s=M.MIN_FLIGHT_S, no_lift_deadline_s=takeoff_deadline_s(params, scenario),
+    return stop_constants(enabled=True, after_s=ACCELERATION_TIME_S, contact_force_n=F.CONTACT_FORCE_N,
+                          min_flight_s=F.MIN_FLIGHT_S, no_lift_deadline_s=takeoff_deadline_s(params, scenario),
                           linger_s=scenario.stop_after_landing_s, settle_s=scenario.settle_s)
 
 

@@ -1,7 +1,7 @@
 """Manoeuvres beside the running jump: the stand-up (thesis section 2.6) and the standing jump (section 4.3).
 
 Each runs the closed loop of ``pawjump.plant.kernel`` along its behaviour's profile; their measurements
-(sustained lift-off, the simple model's state) are in ``pawjump.metrics.jump``.
+(sustained lift-off in ``pawjump.metrics.flight``, the simple model's state in ``pawjump.metrics.jump``).
 """
 
 from __future__ import annotations
@@ -11,6 +11,7 @@ from typing import Any
 
 import numpy as np
 
+from pawjump.metrics import flight as F
 from pawjump.metrics import jump as M
 from pawjump.behaviours.profiles import StandingJumpParams, StandUpParams, stand_up_profile, standing_jump_profile
 from pawjump.plant.drake_engine import check_engine, run_profile_drake
@@ -112,8 +113,8 @@ def standing_jump(*, robot: RobotSpec | str | None = None, params: StandingJumpP
     trace = outcome.trace
     touch = trace["wheel_normal_force_n"]
     time_s = trace.time_s
-    front_off = M.first_sustained(np.all(touch[:, FRONT] < M.CONTACT_FORCE_N, axis=1), time_s, sj.front_start_s)
-    rear_off = M.first_sustained(np.all(touch[:, ~FRONT] < M.CONTACT_FORCE_N, axis=1), time_s, sj.rear_start_s)
+    front_off = F.first_sustained(np.all(touch[:, FRONT] < F.CONTACT_FORCE_N, axis=1), time_s, sj.front_start_s)
+    rear_off = F.first_sustained(np.all(touch[:, ~FRONT] < F.CONTACT_FORCE_N, axis=1), time_s, sj.rear_start_s)
     reason = outcome.diverged
     takeoff = dict(takeoff_time_s=None, takeoff_velocity_m_s=None, takeoff_angle_rad=None)
     if rear_off is not None:

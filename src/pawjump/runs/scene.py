@@ -15,7 +15,9 @@ from typing import Mapping
 
 import numpy as np
 
+from pawjump.metrics import flight as F
 from pawjump.metrics import jump as M
+from pawjump.metrics import outcome as O
 from pawjump.behaviours.presets import BehaviourPreset, preset_entry, preset_scene
 from pawjump.behaviours.profiles import JumpTiming, concat_profiles, slow_down_profile, with_approach
 from pawjump.runs.edge_timing import MAX_ROLLING_S, solve_rolling_s
@@ -143,8 +145,8 @@ def behaviour_run(name: str = "jump", values: Mapping[str, float] | None = None,
     scene = scene or Scene()
     spec = robot_for_scenario(robot, scenario)
     b, setting = _setting(name, values or {}, jump, spec, scene, scenario, start_speed_m_s, timing, duration_s, second)
-    if allow_body_contact not in M.BODY_CONTACT_RULES:
-        raise ParameterError(f"allow_body_contact: must be one of {', '.join(M.BODY_CONTACT_RULES)}, "
+    if allow_body_contact not in O.BODY_CONTACT_RULES:
+        raise ParameterError(f"allow_body_contact: must be one of {', '.join(O.BODY_CONTACT_RULES)}, "
                              f"got {allow_body_contact!r}")
     plant = plant_for(spec, scenario.timestep_s, scene if scene.boxes else None)
     qpos0 = np.array(static_crouch(plant, tuple(float(a) for a in b.initial_hips(setting))))
@@ -181,7 +183,7 @@ def measure_behaviour(run: BehaviourRun, outcome: RunOutcome, *, keep_trace: boo
     """The JumpResult of a `BehaviourRun` simulated to ``outcome``: jump metrics + outcome metrics."""
     b, setting, spec, scene = run.behaviour, run.setting, run.robot, run.scene
     trace = outcome.trace
-    allowed = M.body_contact_allowed(trace, spec, run.allow_body_contact, scene)
+    allowed = O.body_contact_allowed(trace, spec, run.allow_body_contact, scene)
     rolling = setting.timing.rolling_s if setting.timing is not None else 0.0
     brake = setting.jump.t_w + rolling + run.approach_s if setting.jump is not None else None
     height, reason, metrics = M.jump_metrics(trace, spec, outcome.energy_j, outcome.diverged, brake,
@@ -191,11 +193,11 @@ def measure_behaviour(run: BehaviourRun, outcome: RunOutcome, *, keep_trace: boo
     metrics.update(M.crossing_and_obstacle_metrics(trace, spec, None, reason is not None))
     t = trace.time_s
     airborne = (int(np.searchsorted(t, metrics["takeoff_time_s"])) if metrics["takeoff_time_s"] is not None
-                else M.first_flight_index(t, trace["wheel_normal_force_n"], after_s=0.05))
-    metrics.update(M.outcome_metrics(trace, spec, scene, reason is not None, airborne))
+                else F.first_flight_index(t, trace["wheel_normal_force_n"], after_s=0.05))
+    metrics.update(O.outcome_metrics(trace, spec, scene, reason is not None, airborne))
     metrics.update(behaviour=b.name, behaviour_params=dict(setting.values), start_speed_m_s=setting.start_speed_m_s,
                    allow_body_contact=run.allow_body_contact, rolling_s=rolling, approach_s=run.approach_s,
-                   body_contact_s=float((trace["body_normal_force_n"] > M.CONTACT_FORCE_N).sum()
+                   body_contact_s=float((trace["body_normal_force_n"] > F.CONTACT_FORCE_N).sum()
                                         * run.scenario.timestep_s))
     metrics, not_finite = M.finite_metrics(metrics)
     if not_finite and reason is None:
@@ -385,13 +387,13 @@ def preset_run(preset: BehaviourPreset | str, *, values: Mapping[str, float] | N
 
 
 def outcome_for(result: JumpResult, robot: RobotSpec, scene: Scene) -> dict:
-    """The outcome metrics (`pawjump.metrics.jump.outcome_metrics`) of a result that kept its trace, in ``scene``;
+    """The outcome metrics (`pawjump.metrics.outcome.outcome_metrics`) of a result that kept its trace, in ``scene``;
     the landing impact counted from its takeoff. The scene's ``obstacle_cleared`` replaces none already
     measured."""
     trace = result.trace
     takeoff = result.metrics.get("takeoff_time_s")
     airborne = int(np.searchsorted(trace.time_s, takeoff)) if takeoff is not None else None
-    out = M.outcome_metrics(trace, robot, scene, result.failed, airborne)
+    out = O.outcome_metrics(trace, robot, scene, result.failed, airborne)
     if "obstacle_cleared" in result.metrics:
         out.pop("obstacle_cleared")
     return out
