@@ -3,6 +3,8 @@
     python examples/custom_robot.py --out out/examples
 
 Every value in the file is SI and validated on load: a wrong one is refused with its name and range.
+Both robots run the ``physical-wide`` preset (the thesis GA's best over the physical limits): the bundled
+PAW does not take off with the thesis's manual and optimized presets (docs/calibration.md).
 """
 
 import argparse
@@ -10,7 +12,8 @@ import importlib.resources
 from pathlib import Path
 
 import pawjump
-from pawjump.robot.spec import RobotSpecError, load_robot
+
+PRESET = "physical-wide"
 
 
 def main() -> None:
@@ -23,18 +26,22 @@ def main() -> None:
     lighter = text.replace("body_mass_kg = 15.7 ", "body_mass_kg = 13.0 ").replace('name = "PAW"', 'name = "PAW-light"')
     path = args.out / "paw_light.toml"
     path.write_text(lighter)
-    robot = load_robot(path)
+    robot = pawjump.load_robot(path)
     print(f"{robot.name}: body {robot.body_mass_kg} kg, total {robot.total_mass_kg:.2f} kg")
 
-    for spec in (load_robot(None), robot):
-        result = pawjump.simulate(pawjump.PRESETS["manual"], robot=spec)
-        print(f"{spec.name:9s} manual preset clears {result.jump_height_m * 1000:5.1f} mm")
+    for spec in (pawjump.load_robot(None), robot):
+        result = pawjump.simulate(pawjump.PRESETS[PRESET], robot=spec)
+        takeoff_s = result.metrics["takeoff_time_s"]
+        if takeoff_s is None:
+            print(f"{spec.name:9s} {PRESET}: no takeoff ({result.metrics['zero_height_reason']})")
+        else:
+            print(f"{spec.name:9s} {PRESET}: clears {result.jump_height_m * 1000:5.1f} mm, takeoff at {takeoff_s:.3f} s")
 
     broken = path.with_name("broken.toml")
     broken.write_text(lighter.replace("leg_stiffness_n_m = 4200.0", "leg_stiffness_n_m = -1"))
     try:
-        load_robot(broken)
-    except RobotSpecError as exc:
+        pawjump.load_robot(broken)
+    except pawjump.RobotSpecError as exc:
         print(f"a bad value is refused: {exc}")
 
 

@@ -11,9 +11,6 @@ drive and high centre of mass, and still jumps.
 import argparse
 
 import pawjump
-from pawjump.plant.model import Obstacle
-from pawjump.runs.jump import Scenario, plan_for_obstacle
-
 
 
 def main() -> None:
@@ -27,10 +24,10 @@ def main() -> None:
     args = parser.parse_args()
 
     params = pawjump.PRESETS[args.preset]
-    step = Obstacle(height_m=args.height, distance_m=args.distance)
-    timing = plan_for_obstacle(params, step, robot=args.robot)   # roll at omega1 until the crossing point meets the edge
+    step = pawjump.Obstacle(height_m=args.height, distance_m=args.distance)
+    timing = pawjump.plan_for_obstacle(params, step, robot=args.robot)   # roll at omega1 until the crossing point meets the edge
     print(f"roll {timing.rolling_s:.3f} s before the jump")
-    scenario = Scenario(obstacle=step, timing=timing, duration_s=1.6, stop_after_landing_s=0.3)
+    scenario = pawjump.Scenario(obstacle=step, timing=timing, duration_s=1.6, stop_after_landing_s=0.3)
     result = pawjump.simulate(params, robot=args.robot, scenario=scenario)
     m = result.metrics
     at = lambda key: "none" if m[key] is None else f"{m[key]:.3f} s"   # noqa: E731 - None: did not happen

@@ -61,8 +61,10 @@ EXAMPLES = [
     ("simulate_and_plot.py", ["--out", "{tmp}"], "wrote"),
     ("optimize_and_analyze.py", ["--evaluations", "10", "--population", "5", "--out", "{tmp}"], "best of 10 jumps"),
     ("custom_robot.py", ["--out", "{tmp}"], "a bad value is refused: leg_stiffness_n_m"),
-    ("real_step.py", ["--height", "0.05", "--distance", "1.5"], "cleared ="),
+    ("real_step.py", ["--height", "0.05", "--distance", "1.5"], "cleared = True"),
 ]
+# Each example shows jumps that take off: how many "clears N mm" lines it prints, every N above 0.
+JUMPS_SHOWN = {"simulate_and_plot.py": 3, "custom_robot.py": 2, "optimize_and_analyze.py": 0, "real_step.py": 0}
 
 
 def test_examples_folder_is_the_list_tested():
@@ -76,6 +78,11 @@ def test_example_runs(tmp_path, script, args, expected):
                          capture_output=True, text=True, timeout=600)
     assert out.returncode == 0, out.stderr[-3000:]
     assert expected in out.stdout, out.stdout
+    heights_mm = [float(h) for h in re.findall(r"clears\s+([\d.]+) mm", out.stdout)]
+    assert len(heights_mm) == JUMPS_SHOWN[script] and all(h > 0 for h in heights_mm), out.stdout
+    assert "no takeoff" not in out.stdout, out.stdout
+    best = re.search(r"best of \d+ jumps on [\w-]+: ([\d.]+) mm", out.stdout)
+    assert (best is not None and float(best.group(1)) > 0) == (script == "optimize_and_analyze.py"), out.stdout
 
 
 def test_license_and_citation():

@@ -23,12 +23,29 @@ from pawjump.behaviours.presets import PRESETS
 __version__ = "0.1.0"
 
 __all__ = ["JUMP_PARAMETERS", "JUMP_PRESETS", "PARAMETER_NAMES", "PRESETS", "JumpParams", "ParameterError",
-           "simulate", "simulate_many"]
+           "JumpResult", "Obstacle", "RobotSpec", "RobotSpecError", "Scenario", "load_robot", "optimize_jump",
+           "OptimizationResult", "one_at_a_time", "plan_for_obstacle", "simulate", "simulate_many",
+           "study_response_surface"]
+
+# Lazy entry points: `import pawjump` stays light (MuJoCo, numba, Optuna load only when a name is used).
+# name -> the module that defines it; pawjump.optimize and pawjump.analysis are the subpackages' own pages.
+_LAZY = {
+    "simulate": "pawjump.runs.jump", "simulate_many": "pawjump.runs.jump", "JumpResult": "pawjump.runs.jump",
+    "Scenario": "pawjump.runs.jump", "plan_for_obstacle": "pawjump.runs.jump",
+    "Obstacle": "pawjump.plant.model",
+    "RobotSpec": "pawjump.robot.spec", "RobotSpecError": "pawjump.robot.spec", "load_robot": "pawjump.robot.spec",
+    "optimize_jump": "pawjump.optimize.api", "OptimizationResult": "pawjump.optimize.api",
+    "study_response_surface": "pawjump.analysis.study", "one_at_a_time": "pawjump.analysis.sensitivity",
+}
 
 
 def __getattr__(name: str):
-    # Lazy import: keep `import pawjump` light (MuJoCo and numba load only when simulating).
-    if name in ("simulate", "simulate_many", "JumpResult"):
-        from pawjump.runs import jump as _sim
-        return getattr(_sim, name)
-    raise AttributeError(name)
+    if name in _LAZY:
+        import importlib
+
+        return getattr(importlib.import_module(_LAZY[name]), name)
+    raise AttributeError(f"module 'pawjump' has no attribute {name!r}")
+
+
+def __dir__() -> list[str]:
+    return sorted(set(globals()) | set(__all__))

@@ -2,6 +2,9 @@
 cross-validated R^2, Sobol and one-at-a-time sensitivity, failure modes from the trace, battery sweep.
 
 Every function works on plain arrays / DataFrames; :mod:`pawjump.analysis.data` reads a study into them.
+The entry points: :func:`study_response_surface` (a stored study's response surface, ``fit_warnings`` on
+it), :func:`surrogate_sensitivity`, :func:`one_at_a_time` (the thesis's one-at-a-time sensitivity on the
+co-simulation) and :func:`battery_sweep`; :func:`load_study` reads a study's successful trials.
 """
 
 from pawjump.analysis.data import StudyData, load_study, successful, trials_dataframe
@@ -26,6 +29,7 @@ from pawjump.analysis.response_surface import (
     QuadraticModel,
     ResponseSurfaceResult,
     fit_response_surface,
+    fit_warnings,
     quadratic_terms,
     required_trials,
 )
@@ -51,7 +55,7 @@ __all__ = [
     "SobolResult", "StudyData", "SurrogateComparison", "SurrogateSensitivityResult", "SweepPoint",
     "TooFewTrialsError", "TraceEvents", "UnknownParameterError", "UnknownStudyError", "battery_sweep",
     "classify_failure", "compare_surrogates", "criteria_from_reference", "cross_val_r2", "data_bounds",
-    "fit_response_surface", "load_study", "measure_events", "one_at_a_time", "quadratic_terms",
+    "fit_response_surface", "fit_warnings", "load_study", "measure_events", "one_at_a_time", "quadratic_terms",
     "r2_score", "required_trials", "sensitivity_table", "sobol_indices", "study_response_surface",
     "successful", "surrogate_sensitivity", "trials_dataframe",
 ]

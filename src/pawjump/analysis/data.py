@@ -132,4 +132,9 @@ def _check_varies(X: np.ndarray, names: Sequence[str]) -> None:
 
 def load_study(storage: str, study_name: str, names: Sequence[str] | None = None,
                response: str = HEIGHT_COLUMN) -> StudyData:
+    """The successful trials of a stored study as arrays: ``X`` (trials x ``names``), ``y`` (``response``, m).
+
+    ``storage`` is an SQLAlchemy URL or SQLite file (never created: a missing file is an error); ``names``
+    default to every parameter the study varied. Raises ``AnalysisError`` naming the study or parameter.
+    """
     return successful(trials_dataframe(storage, study_name), names, response)

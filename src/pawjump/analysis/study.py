@@ -62,6 +62,26 @@ def surrogate_sensitivity(
 def study_response_surface(storage: str, study: str, names: Sequence[str] | None = None, *, folds: int = 5,
                            response: str = "jump_height_m",
                            seed: int = 0) -> tuple[StudyData, ResponseSurfaceResult]:
+    """Fit the full quadratic response surface (thesis section 6.1) to a stored study's successful trials.
+
+    Args:
+        storage: the study's store: an SQLAlchemy URL or SQLite file (what ``pawjump optimize --storage``
+            or ``pawjump.optimize.optimize_jump(storage=...)`` wrote).
+        study: the study's name.
+        names: the parameters fitted (default: every parameter the study varied).
+        folds: cross-validation folds for ``r2_cv`` (at least 2).
+        response: the trial column fitted (``jump_height_m``, m; or ``step_clearance_m``).
+        seed: the folds' shuffle seed.
+
+    Returns:
+        ``(data, result)``: the trials fitted (:class:`~pawjump.analysis.data.StudyData`) and the fit
+        (:class:`~pawjump.analysis.response_surface.ResponseSurfaceResult`: coefficients with t ratios,
+        ``r2``, ``r2_cv``; ``fit_warnings(result)`` says when its cross-validated R^2 is too low to read).
+
+    Raises:
+        pawjump.analysis.AnalysisError: no such study, an unknown parameter, too few successful trials
+            for the quadratic's terms, or heights that are all the same.
+    """
     check_sizes(folds=folds)
     data = load_study(storage, study, names, response)
     return data, fit_response_surface(data.X, data.y, data.names, folds=folds, seed=seed)
