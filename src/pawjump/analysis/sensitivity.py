@@ -205,6 +205,9 @@ BATTERY_DEFAULT_V = (36.0, 36.5, 37.0, 37.2, 37.5, 38.0, 38.5, 39.0)
 
 @dataclass(frozen=True)
 class BatterySweepResult:
+    """The height of one parameter set at each battery voltage (``pawjump analyze battery``): heights in m,
+    0 for a failed jump, with its reason."""
+
     params: JumpParams
     voltages_v: tuple[float, ...]
     heights_m: tuple[float, ...]

@@ -86,6 +86,11 @@ class OptimizerSettings:
 
 
 def make_optimizer(settings: OptimizerSettings, space: SearchSpace) -> Optimizer:
+    """The ask/tell optimizer ``settings.optimizer`` names, over ``space``, seeded by ``settings.start``.
+
+    Raises ``OptimizeError`` naming the setting (an unknown optimizer, a start preset outside the space, a
+    GA spread for a variable not searched) before any evaluation.
+    """
     start = start_preset(settings.start, space, settings.start_overrides)
     common = dict(seed=settings.seed, start=start, stop_rules=settings.stop_rules)
     if settings.optimizer == "ga":
