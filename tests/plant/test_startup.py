@@ -1,5 +1,6 @@
-"""Start-up (issue 10 item 6): every kernel is cached on disk, keyed on the whole package's sources,
-and a read-only install caches in the user's cache directory."""
+"""Start-up (issue 10 item 6): every kernel is cached on disk, keyed on the kernels' sources (every
+module that compiles one and what it imports), and a read-only install caches in the user's cache
+directory."""
 
 import os
 import shutil
@@ -13,7 +14,7 @@ from pawjump.plant import kernel
 from pawjump.metrics import jump as metrics
 
 from pawjump.plant import stoprule
-from pawjump.plant.jit import package_stamp
+from pawjump.plant.jit import kernel_sources, package_stamp
 
 SRC = Path(__file__).resolve().parents[2] / "src"
 
@@ -23,6 +24,18 @@ def test_the_kernels_use_the_package_wide_cache_stamp():
         locator = fn._cache._impl.locator
         assert type(locator).__name__.startswith("Pawjump"), fn
         assert locator.get_source_stamp() == package_stamp()
+
+
+def test_the_stamp_follows_what_the_kernels_import_and_nothing_above():
+    """Every module a kernel calls into or reads a constant from is stamped (the time loop's MuJoCo
+    bindings, the laws, the log's columns, the robot spec its constants come from); an edit to the CLI,
+    a run or an optimizer does not recompile the kernels."""
+    names = {Path(p).relative_to(SRC / "pawjump").as_posix() for p in kernel_sources()}
+    for needed in ("plant/kernel.py", "plant/libmujoco.py", "plant/stoprule.py", "plant/tyre.py",
+                   "plant/drivetrain.py", "plant/flight_law.py", "plant/control.py", "plant/trace.py",
+                   "plant/jit.py", "metrics/jump.py", "metrics/flight.py", "robot/spec.py", "parameters.py"):
+        assert needed in names, needed
+    assert not any(n.startswith(("cli/", "runs/", "optimize/", "analysis/", "study/", "viz/")) for n in names), names
 
 
 def test_the_time_loop_can_be_cached():
