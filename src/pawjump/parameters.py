@@ -1,44 +1,155 @@
-"""The one registry of the eight jump parameters (thesis Tables 5.1, 5.3, 5.4 and 5.5).
+"""The one parameter type (`Parameter`) and the registry of the eight jump parameters (thesis Tables
+5.1, 5.3, 5.4 and 5.5).
 
-Every consumer (behaviour profiles, optimizers, sweeps, response surface, CLI, store) reads the
-parameters from here. SI units throughout; angles in radians.
+`Parameter` (name, unit, bounds, default, source) is the one type of every parameter registry: the jump
+parameters here, the behaviours' parameters (`pawjump.behaviours.registry`), the design variables
+(`pawjump.robot.design`) and the optimizer's search space (`pawjump.optimize.space`); `Parameter.check`
+is the one path that validates a value. Every consumer (behaviour profiles, optimizers, sweeps,
+response surface, CLI, store) reads the jump parameters from here. SI units throughout; angles in
+radians.
 """
 
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, fields
+from dataclasses import dataclass, fields, replace
 from typing import Iterable, Mapping
 
 import numpy as np
 
 
+class ParameterError(ValueError):
+    """A parameter is unknown, non-finite, outside its allowed range or cannot form a profile."""
+
+
+def _bound(name: str, attr: str, value: object) -> float:
+    """``value`` as a finite float; ParameterError naming the parameter's ``attr`` (a bound) otherwise."""
+    try:
+        value = float(value)
+    except (TypeError, ValueError) as exc:
+        raise ParameterError(f"bound {name}: {attr} must be a number, got {value!r}") from exc
+    if not math.isfinite(value):
+        raise ParameterError(f"bound {name}: {attr} must be finite, got {value}")
+    return value
+
+
 @dataclass(frozen=True)
 class Parameter:
-    """One free jump parameter: name, unit, Table 5.4 bounds, and the two thesis presets."""
+    """One named quantity of the toolkit's one parameter registry type: a jump parameter (below), a
+    behaviour parameter (`pawjump.behaviours.registry`), a design variable (`pawjump.robot.design`) or a
+    searched variable of the optimizer's space (`pawjump.optimize.space`).
+
+    ``lower``/``upper`` are its bounds in ``unit`` (what is searched; a behaviour also accepts only
+    these), ``default`` the value used when none is set (None: none, as in a search space),
+    ``description`` its meaning and ``source`` where the numbers come from. ``allowed`` is the range a
+    value may take at all when it is wider than the bounds (the jump parameters: the unclipped GA may
+    leave Table 5.4); None means the bounds. ``relative_to`` names the robot field whose value
+    ``lower``, ``upper`` and ``default`` multiply (the design variables: bounds around the base robot).
+    ``symbol`` is the display symbol (default: the name); ``optimized`` a published optimum, where one
+    exists (the jump parameters: Table 5.5).
+    """
 
     name: str
-    symbol: str
     unit: str
-    description: str
     lower: float
     upper: float
-    manual: float
-    optimized: float
+    default: float | None = None
+    description: str = ""
+    source: str = ""
+    symbol: str = ""
+    allowed: tuple[float, float] | None = None
+    relative_to: str = ""
+    optimized: float | None = None
+
+    def __post_init__(self) -> None:
+        if not isinstance(self.name, str) or not self.name:
+            raise ParameterError(f"parameter: a name must be a non-empty string, got {self.name!r}")
+        for attr in ("lower", "upper"):
+            object.__setattr__(self, attr, _bound(self.name, attr, getattr(self, attr)))
+        if not self.lower < self.upper:
+            raise ParameterError(
+                f"bound {self.name}: lower bound {self.lower:g} must be below the upper bound {self.upper:g}")
+        if self.allowed is not None:
+            low, high = (_bound(self.name, "allowed", x) for x in self.allowed)
+            object.__setattr__(self, "allowed", (low, high))
+        for attr in ("default", "optimized"):
+            if getattr(self, attr) is not None:
+                object.__setattr__(self, attr, self._within(attr, getattr(self, attr)))
+        object.__setattr__(self, "symbol", self.symbol or self.name)
+
+    def _within(self, attr: str, value: object) -> float:
+        """``value`` (the field ``attr``) inside the allowed range; ParameterError naming both otherwise."""
+        value = _bound(self.name, attr, value)
+        low, high = self.allowed_range
+        if not low <= value <= high:
+            raise ParameterError(f"{self.name}: {attr} {value:g} {self.unit} is outside its allowed range "
+                                 f"[{low:g}, {high:g}] {self.unit}")
+        return value
+
+    @property
+    def allowed_range(self) -> tuple[float, float]:
+        """(lowest, highest) value accepted at all, in ``unit``: ``allowed``, else the bounds."""
+        return self.allowed if self.allowed is not None else (self.lower, self.upper)
+
+    @property
+    def manual(self) -> float | None:
+        """The default under the jump parameters' name for it: Table 5.3's manual value."""
+        return self.default
+
+    def check(self, value: object) -> float:
+        """``value`` as a float inside the allowed range: the one validation path of every parameter.
+
+        ParameterError (one line, naming the parameter and, for a value out of range, the range) for a
+        non-number (a string or a boolean included: float("0.7") and float(True) would pass), a
+        non-finite value or one outside ``allowed_range``.
+        """
+        if isinstance(value, (bool, str, bytes)):
+            raise ParameterError(f"{self.name}: expected a number, got {type(value).__name__} {value!r}")
+        try:
+            value = float(value)
+        except (TypeError, ValueError) as exc:
+            raise ParameterError(f"{self.name}: expected a number, got {value!r}") from exc
+        if not math.isfinite(value):
+            raise ParameterError(f"{self.name}: must be finite, got {value}")
+        low, high = self.allowed_range
+        if not low <= value <= high:
+            raise ParameterError(f"{self.name}: {value:g} {self.unit} is outside the allowed range "
+                                 f"[{low:g}, {high:g}] {self.unit}")
+        return value
+
+    def with_bounds(self, lower: float, upper: float) -> "Parameter":
+        """The same parameter searched between other bounds (its default dropped when outside them)."""
+        default = self.default if self.default is not None and lower <= self.default <= upper else None
+        return replace(self, lower=lower, upper=upper, default=default)
+
+
+# What a jump parameter may be at all (wider than the Table 5.4 search bounds, which the unclipped GA
+# may leave): a leg angle within half a turn, a wheel speed within 1000 rad/s (PAW's wheel motors reach
+# ~170 rad/s at the wheel; 1e308 overflowed the profile into NaN), a time within the 5 s profile.
+VALID_RANGE_BY_UNIT: dict[str, tuple[float, float]] = {"rad": (-math.pi, math.pi), "rad/s": (-1000.0, 1000.0),
+                                                      "s": (0.0, 5.0)}
+_JUMP_SOURCE = "Table 5.1 (meaning), 5.4 (bounds), 5.3 (default: the manual set), 5.5 (optimized)"
+
+
+def _jump(name: str, symbol: str, unit: str, description: str, lower: float, upper: float, manual: float,
+          optimized: float) -> Parameter:
+    """One row of the thesis's jump parameter tables, allowed the range of its unit."""
+    return Parameter(name, unit, lower, upper, manual, description, _JUMP_SOURCE, symbol,
+                     VALID_RANGE_BY_UNIT[unit], optimized=optimized)
 
 
 # Table 5.1 (meaning), 5.4 (bounds), 5.3 (manual) and 5.5 (optimized), in chronological order.
 # delta_r1 optimized: Table 5.5 prints "53.6 deg"; against the 0.54-0.68 rad bounds and the manual
 # 0.60 rad this is read as 0.536 rad (see docs/calibration.md for both simulated).
 JUMP_PARAMETERS: tuple[Parameter, ...] = (
-    Parameter("delta_r1", "δr1", "rad", "initial rear leg angle relative to body", 0.54, 0.68, 0.60, 0.536),
-    Parameter("omega1", "ω1", "rad/s", "wheel speed at the end of the acceleration phase", 30.0, 70.0, 41.0, 36.2),
-    Parameter("t_f", "t_f", "s", "end time of the front leg thrust segment", 0.52, 0.64, 0.59, 0.588),
-    Parameter("omega2", "ω2", "rad/s", "increased rear wheel speed, pitches the body up", 40.0, 80.0, 88.0, 97.2),
-    Parameter("t_r1", "t_r1", "s", "start time of the rear leg rotation segment", 0.53, 0.66, 0.61, 0.613),
-    Parameter("omega3", "ω3", "rad/s", "slow rear wheel speed, compresses the rear springs", -20.0, 50.0, -13.0, -19.8),
-    Parameter("t_w", "t_w", "s", "time the rear wheel speed switches from ω2 to ω3", 0.58, 0.73, 0.70, 0.717),
-    Parameter("t_r2", "t_r2", "s", "end time of the rear leg rotation segment", 0.67, 0.79, 0.74, 0.747),
+    _jump("delta_r1", "δr1", "rad", "initial rear leg angle relative to body", 0.54, 0.68, 0.60, 0.536),
+    _jump("omega1", "ω1", "rad/s", "wheel speed at the end of the acceleration phase", 30.0, 70.0, 41.0, 36.2),
+    _jump("t_f", "t_f", "s", "end time of the front leg thrust segment", 0.52, 0.64, 0.59, 0.588),
+    _jump("omega2", "ω2", "rad/s", "increased rear wheel speed, pitches the body up", 40.0, 80.0, 88.0, 97.2),
+    _jump("t_r1", "t_r1", "s", "start time of the rear leg rotation segment", 0.53, 0.66, 0.61, 0.613),
+    _jump("omega3", "ω3", "rad/s", "slow rear wheel speed, compresses the rear springs", -20.0, 50.0, -13.0, -19.8),
+    _jump("t_w", "t_w", "s", "time the rear wheel speed switches from ω2 to ω3", 0.58, 0.73, 0.70, 0.717),
+    _jump("t_r2", "t_r2", "s", "end time of the rear leg rotation segment", 0.67, 0.79, 0.74, 0.747),
 )
 
 PARAMETER_NAMES: tuple[str, ...] = tuple(p.name for p in JUMP_PARAMETERS)
@@ -50,17 +161,6 @@ FRONT_ANGLE_FINAL_RAD = 0.0       # δf2
 REAR_ANGLE_FINAL_RAD = 0.087      # δr2
 ACCELERATION_TIME_S = 0.5         # τ
 FRONT_WHEEL_FREE_END_S = 0.7      # front wheels spin freely from τ to here (section 5.1)
-
-
-# What a jump parameter may be at all (wider than the Table 5.4 search bounds, which the unclipped GA
-# may leave): a leg angle within half a turn, a wheel speed within 1000 rad/s (PAW's wheel motors reach
-# ~170 rad/s at the wheel; 1e308 overflowed the profile into NaN), a time within the 5 s profile.
-VALID_RANGE_BY_UNIT: dict[str, tuple[float, float]] = {"rad": (-math.pi, math.pi), "rad/s": (-1000.0, 1000.0),
-                                                      "s": (0.0, 5.0)}
-
-
-class ParameterError(ValueError):
-    """A jump parameter is unknown, non-finite or cannot form a profile."""
 
 
 @dataclass(frozen=True)
@@ -78,20 +178,7 @@ class JumpParams:
 
     def __post_init__(self) -> None:
         for f in fields(self):
-            value = getattr(self, f.name)
-            if isinstance(value, (bool, str, bytes)):   # float("0.7") and float(True) would pass
-                raise ParameterError(f"{f.name}: expected a number, got {type(value).__name__} {value!r}")
-            try:
-                value = float(value)
-            except (TypeError, ValueError) as exc:
-                raise ParameterError(f"{f.name}: expected a number, got {value!r}") from exc
-            if not math.isfinite(value):
-                raise ParameterError(f"{f.name}: must be finite, got {value}")
-            unit = PARAMETERS_BY_NAME[f.name].unit
-            low, high = VALID_RANGE_BY_UNIT[unit]
-            if not low <= value <= high:
-                raise ParameterError(f"{f.name}: {value:g} {unit} is outside the allowed range [{low:g}, {high:g}] {unit}")
-            object.__setattr__(self, f.name, value)
+            object.__setattr__(self, f.name, PARAMETERS_BY_NAME[f.name].check(getattr(self, f.name)))
         self._check_timing()
 
     def _check_timing(self) -> None:

@@ -1,8 +1,9 @@
 """Behaviours beyond the thesis's five phases, each a named entry with its own parameter registry.
 
-``BEHAVIOURS`` maps a name to a `Behaviour`: its parameter registry (name, unit, bounds, nominal; in the
-style of `pawjump.parameters`), whether it also takes the thesis's eight jump parameters, whether it
-may start rolling, and the function that turns its parameters into a desired `Profile`:
+``BEHAVIOURS`` maps a name to a `Behaviour`: its parameter registry (a `Registry` of
+`pawjump.parameters.Parameter`: name, unit, bounds, nominal default), whether it also takes the thesis's
+eight jump parameters, whether it may start rolling, and the function that turns its parameters into a
+desired `Profile`:
 
 - ``jump``: the thesis's five-phase running jump (`pawjump.behaviours.profiles.running_jump_profile`), as it is.
 - ``landing-jump``: the five-phase jump plus a landing routine: during the flight the legs swing to
@@ -30,42 +31,35 @@ from pawjump.behaviours.profiles import JumpTiming, initial_hip_angles, running_
 from pawjump.plant.control import Profile, cumulative_angle, piecewise_linear, segment_starts
 from pawjump.plant.legs import FRONT
 from pawjump.plant.model import hip_positions_m, wheel_centre_depth_m
-from pawjump.parameters import ACCELERATION_TIME_S, PARAMETER_NAMES, JumpParams, ParameterError
+from pawjump.parameters import ACCELERATION_TIME_S, PARAMETER_NAMES, JumpParams, Parameter, ParameterError
 from pawjump.robot.spec import RobotSpec
 from pawjump.plant.scene import Scene
 
 MAX_START_SPEED_M_S = 3.0
 
 
-@dataclass(frozen=True)
-class BehaviourParameter:
-    """One parameter of a behaviour: name, unit, meaning, bounds (what is accepted and searched) and
-    the nominal value used when it is not set."""
+BehaviourParameter = Parameter   # a behaviour's parameter is the one parameter type (name kept for the API)
+_NOMINAL_SOURCE = "a sensible start for the behaviour, not a tuned value"
 
-    name: str
-    unit: str
-    description: str
-    lower: float
-    upper: float
-    nominal: float
 
-    def __post_init__(self) -> None:
-        if not (self.lower <= self.nominal <= self.upper):
-            raise ValueError(f"{self.name}: nominal {self.nominal} outside its bounds [{self.lower}, {self.upper}]")
+def _behaviour(name: str, unit: str, description: str, lower: float, upper: float, nominal: float) -> Parameter:
+    """One behaviour parameter: accepted and searched within [lower, upper], ``nominal`` when not set."""
+    return Parameter(name, unit, lower, upper, nominal, description, _NOMINAL_SOURCE)
 
 
 @dataclass(frozen=True)
 class Registry:
-    """The parameters of one behaviour, in order."""
+    """The parameters of one behaviour, in order (a thin named collection of `Parameter`)."""
 
-    parameters: tuple[BehaviourParameter, ...] = ()
+    parameters: tuple[Parameter, ...] = ()
 
     @property
     def names(self) -> tuple[str, ...]:
         return tuple(p.name for p in self.parameters)
 
     def nominal(self) -> dict[str, float]:
-        return {p.name: p.nominal for p in self.parameters}
+        """The parameters' defaults (the nominal values), name -> value."""
+        return {p.name: p.default for p in self.parameters}
 
     def bounds_array(self) -> np.ndarray:
         """(n, 2) [lower, upper] in registry order."""
@@ -73,22 +67,14 @@ class Registry:
 
     def validate(self, values: Mapping[str, float], behaviour: str) -> dict[str, float]:
         """Nominal values updated with ``values``; ParameterError (one line, naming the parameter and its
-        range) for an unknown name, a non-number or a value outside the bounds."""
+        range; `Parameter.check`) for an unknown name, a non-number or a value outside the bounds."""
         by_name = {p.name: p for p in self.parameters}
         out = self.nominal()
         for name, value in values.items():
             if name not in by_name:
                 allowed = ", ".join(self.names) or "none"
                 raise ParameterError(f"unknown parameter {name!r} for behaviour {behaviour!r}; allowed: {allowed}")
-            p = by_name[name]
-            try:
-                value = float(value)
-            except (TypeError, ValueError):
-                raise ParameterError(f"{name}: expected a number, got {value!r}") from None
-            if not (math.isfinite(value) and p.lower <= value <= p.upper):
-                raise ParameterError(f"{name}: {value:g} {p.unit} is outside the allowed range "
-                                     f"[{p.lower:g}, {p.upper:g}] {p.unit}")
-            out[name] = value
+            out[name] = by_name[name].check(value)
         return out
 
     def __add__(self, other: "Registry") -> "Registry":
@@ -96,70 +82,70 @@ class Registry:
 
 
 LANDING = Registry((
-    BehaviourParameter("land_delay_s", "s", "time after t_r2 at which the landing routine starts (after the takeoff)", 0.0, 0.5, 0.22),
-    BehaviourParameter("swing_s", "s", "duration of the legs' swing to the landing angles", 0.02, 0.3, 0.08),
-    BehaviourParameter("front_land_rad", "rad", "front hip angle at touchdown", -0.8, 0.6, 0.0),
-    BehaviourParameter("rear_land_rad", "rad", "rear hip angle at touchdown", -0.6, 0.8, 0.087),
-    BehaviourParameter("land_speed_ratio", "1", "wheel surface speed at touchdown / run-up speed (omega1 r)",
+    _behaviour("land_delay_s", "s", "time after t_r2 at which the landing routine starts (after the takeoff)", 0.0, 0.5, 0.22),
+    _behaviour("swing_s", "s", "duration of the legs' swing to the landing angles", 0.02, 0.3, 0.08),
+    _behaviour("front_land_rad", "rad", "front hip angle at touchdown", -0.8, 0.6, 0.0),
+    _behaviour("rear_land_rad", "rad", "rear hip angle at touchdown", -0.6, 0.8, 0.087),
+    _behaviour("land_speed_ratio", "1", "wheel surface speed at touchdown / run-up speed (omega1 r)",
                        0.0, 1.5, 1.0),
-    BehaviourParameter("spin_s", "s", "time the wheels take to change to the landing speed (a ramp)", 0.0, 0.5, 0.2),
+    _behaviour("spin_s", "s", "time the wheels take to change to the landing speed (a ramp)", 0.0, 0.5, 0.2),
 ))
 ROLLING_START = Registry((
-    BehaviourParameter("roll_front_rad", "rad", "front hip angle while rolling before the jump", -1.2, 0.6, -0.5),
-    BehaviourParameter("roll_rear_rad", "rad", "rear hip angle while rolling before the jump", -0.3, 0.9, 0.4),
-    BehaviourParameter("crouch_s", "s", "time to move from the rolling pose to the crouch (within tau)", 0.05,
+    _behaviour("roll_front_rad", "rad", "front hip angle while rolling before the jump", -1.2, 0.6, -0.5),
+    _behaviour("roll_rear_rad", "rad", "rear hip angle while rolling before the jump", -0.3, 0.9, 0.4),
+    _behaviour("crouch_s", "s", "time to move from the rolling pose to the crouch (within tau)", 0.05,
                        ACCELERATION_TIME_S, 0.3),
 ))
 STEP_DOWN = Registry((
-    BehaviourParameter("roll_speed_rad_s", "rad/s", "wheel speed while rolling to and off the edge", 5.0, 60.0, 15.0),
-    BehaviourParameter("accel_s", "s", "time to reach roll_speed from the start speed", 0.1, 2.0, 0.5),
-    BehaviourParameter("roll_front_rad", "rad", "front hip angle while rolling", -0.8, 0.6, -0.3),
-    BehaviourParameter("roll_rear_rad", "rad", "rear hip angle while rolling", -0.6, 0.8, 0.3),
-    BehaviourParameter("front_reach_rad", "rad", "front hip angle held through the drop", -1.2, 0.6, -0.5),
-    BehaviourParameter("rear_reach_rad", "rad", "rear hip angle held through the drop", -0.6, 1.2, 0.6),
-    BehaviourParameter("lead_s", "s", "how long before the front wheels reach the edge the swing starts", -0.3, 0.3, 0.0),
-    BehaviourParameter("reach_s", "s", "duration of the swing to the reach angles", 0.02, 0.5, 0.1),
-    BehaviourParameter("hold_s", "s", "time from the front wheels' edge crossing to the return swing", 0.05, 1.5, 0.6),
-    BehaviourParameter("recover_s", "s", "duration of the return swing to the rolling pose", 0.05, 1.0, 0.3),
+    _behaviour("roll_speed_rad_s", "rad/s", "wheel speed while rolling to and off the edge", 5.0, 60.0, 15.0),
+    _behaviour("accel_s", "s", "time to reach roll_speed from the start speed", 0.1, 2.0, 0.5),
+    _behaviour("roll_front_rad", "rad", "front hip angle while rolling", -0.8, 0.6, -0.3),
+    _behaviour("roll_rear_rad", "rad", "rear hip angle while rolling", -0.6, 0.8, 0.3),
+    _behaviour("front_reach_rad", "rad", "front hip angle held through the drop", -1.2, 0.6, -0.5),
+    _behaviour("rear_reach_rad", "rad", "rear hip angle held through the drop", -0.6, 1.2, 0.6),
+    _behaviour("lead_s", "s", "how long before the front wheels reach the edge the swing starts", -0.3, 0.3, 0.0),
+    _behaviour("reach_s", "s", "duration of the swing to the reach angles", 0.02, 0.5, 0.1),
+    _behaviour("hold_s", "s", "time from the front wheels' edge crossing to the return swing", 0.05, 1.5, 0.6),
+    _behaviour("recover_s", "s", "duration of the return swing to the rolling pose", 0.05, 1.0, 0.3),
 ))
 
 
 FRONT_HIP_RANGE_RAD = (-1.2, 0.6)   # the hip angles the flight law may command (the other registries' range)
 REAR_HIP_RANGE_RAD = (-0.6, 1.2)
 FLIGHT_LAW = Registry((
-    BehaviourParameter("law_delay_s", "s", "time after the rear wheels leave the ground at which the law takes "
+    _behaviour("law_delay_s", "s", "time after the rear wheels leave the ground at which the law takes "
                        "over the hips (at least the minimum flight, 0.02 s)", 0.0, 0.4, 0.02),
-    BehaviourParameter("front_law_rad", "rad", "front hip angle a_front the law holds at zero pitch",
+    _behaviour("front_law_rad", "rad", "front hip angle a_front the law holds at zero pitch",
                        *FRONT_HIP_RANGE_RAD, 0.0),
-    BehaviourParameter("rear_law_rad", "rad", "rear hip angle a_rear the law holds at zero pitch",
+    _behaviour("rear_law_rad", "rad", "rear hip angle a_rear the law holds at zero pitch",
                        *REAR_HIP_RANGE_RAD, 0.087),
-    BehaviourParameter("front_kp", "1", "front hip angle per rad of pitch (nose up positive)", -3.0, 3.0, 0.0),
-    BehaviourParameter("front_kd_s", "s", "front hip angle per rad/s of pitch rate", -0.3, 0.3, 0.0),
-    BehaviourParameter("rear_kp", "1", "rear hip angle per rad of pitch", -3.0, 3.0, 0.0),
-    BehaviourParameter("rear_kd_s", "s", "rear hip angle per rad/s of pitch rate", -0.3, 0.3, 0.0),
-    BehaviourParameter("wheel_match", "1", "wheel surface speed / body forward speed under the law (wheel speed "
+    _behaviour("front_kp", "1", "front hip angle per rad of pitch (nose up positive)", -3.0, 3.0, 0.0),
+    _behaviour("front_kd_s", "s", "front hip angle per rad/s of pitch rate", -0.3, 0.3, 0.0),
+    _behaviour("rear_kp", "1", "rear hip angle per rad of pitch", -3.0, 3.0, 0.0),
+    _behaviour("rear_kd_s", "s", "rear hip angle per rad/s of pitch rate", -0.3, 0.3, 0.0),
+    _behaviour("wheel_match", "1", "wheel surface speed / body forward speed under the law (wheel speed "
                        "matching; 0: the wheels keep the jump's profile)", 0.0, 1.5, 1.0),
-    BehaviourParameter("roll_on_ratio", "1", "wheel speed after the landing / omega1 (rolling on), reached at "
+    _behaviour("roll_on_ratio", "1", "wheel speed after the landing / omega1 (rolling on), reached at "
                        "roll_on_accel", 0.0, 1.5, 1.0),
-    BehaviourParameter("roll_on_accel_rad_s2", "rad/s^2", "wheel acceleration from the matched speed to the "
+    _behaviour("roll_on_accel_rad_s2", "rad/s^2", "wheel acceleration from the matched speed to the "
                        "roll-on speed after the landing (0: the matched speed is held)", 0.0, 200.0, 0.0),
-    BehaviourParameter("ground_blend", "1", "after the landing the law's angles and gains move this share of the "
+    _behaviour("ground_blend", "1", "after the landing the law's angles and gains move this share of the "
                        "way to the ground ones below (0: the flight law throughout)", 0.0, 1.0, 0.0),
-    BehaviourParameter("front_ground_rad", "rad", "front hip angle the ground law holds at zero pitch",
+    _behaviour("front_ground_rad", "rad", "front hip angle the ground law holds at zero pitch",
                        *FRONT_HIP_RANGE_RAD, 0.0),
-    BehaviourParameter("rear_ground_rad", "rad", "rear hip angle the ground law holds at zero pitch",
+    _behaviour("rear_ground_rad", "rad", "rear hip angle the ground law holds at zero pitch",
                        *REAR_HIP_RANGE_RAD, 0.087),
-    BehaviourParameter("front_ground_kp", "1", "ground law: front hip angle per rad of pitch", -3.0, 3.0, 0.0),
-    BehaviourParameter("rear_ground_kp", "1", "ground law: rear hip angle per rad of pitch", -3.0, 3.0, 0.0),
-    BehaviourParameter("ground_kd_s", "s", "ground law: hip angle per rad/s of pitch rate (both pairs)",
+    _behaviour("front_ground_kp", "1", "ground law: front hip angle per rad of pitch", -3.0, 3.0, 0.0),
+    _behaviour("rear_ground_kp", "1", "ground law: rear hip angle per rad of pitch", -3.0, 3.0, 0.0),
+    _behaviour("ground_kd_s", "s", "ground law: hip angle per rad/s of pitch rate (both pairs)",
                        -0.3, 0.3, 0.0),
 ))
 
 
 SECOND_JUMP = Registry((
-    BehaviourParameter("jump2_roll_s", "s", "rolling time from the first landing to the second jump's thrust "
+    _behaviour("jump2_roll_s", "s", "rolling time from the first landing to the second jump's thrust "
                        "(its tau)", 0.2, 3.0, 0.8),
-    BehaviourParameter("crouch2_s", "s", "time to move from the law's angles to the crouch before the second "
+    _behaviour("crouch2_s", "s", "time to move from the law's angles to the crouch before the second "
                        "jump (the wheels change to omega1 meanwhile)", 0.05, 0.6, 0.25),
 ))
 

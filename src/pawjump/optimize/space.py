@@ -1,4 +1,5 @@
-"""The search space: an ordered list of (name, lower, upper) variables.
+"""The search space: an ordered list of searched variables, each a `pawjump.parameters.Parameter`
+(name, unit, lower and upper bound; no default).
 
 The default space is the eight jump parameters of the registry (``pawjump.parameters``) with their
 Table 5.4 bounds. Design runs (issue 6) extend it with more variables (d, l, k, m) through
@@ -7,48 +8,32 @@ Table 5.4 bounds. Design runs (issue 6) extend it with more variables (d, l, k, 
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 from typing import Iterable, Mapping, Sequence
 
 import numpy as np
 
-from pawjump.parameters import JUMP_PARAMETERS, PARAMETERS_BY_NAME, VALID_RANGE_BY_UNIT
+from pawjump.parameters import JUMP_PARAMETERS, PARAMETERS_BY_NAME, Parameter, ParameterError
 
 
 class OptimizeError(ValueError):
     """A bad optimization setting; the message names the field and what is allowed."""
 
 
-@dataclass(frozen=True)
-class Variable:
-    """One searched variable with its bounds (SI units, radians)."""
-
-    name: str
-    lower: float
-    upper: float
-
-    def __post_init__(self) -> None:
-        for attr in ("lower", "upper"):
-            value = getattr(self, attr)
-            try:
-                value = float(value)
-            except (TypeError, ValueError) as exc:
-                raise OptimizeError(f"bound {self.name}: {attr} must be a number, got {value!r}") from exc
-            if not math.isfinite(value):
-                raise OptimizeError(f"bound {self.name}: {attr} must be finite, got {value}")
-            object.__setattr__(self, attr, value)
-        if not self.lower < self.upper:
-            raise OptimizeError(
-                f"bound {self.name}: lower bound {self.lower:g} must be below the upper bound {self.upper:g}"
-            )
+def Variable(name: str, lower: float, upper: float, unit: str = "") -> Parameter:   # noqa: N802 (the API's name)
+    """One searched variable with its bounds (SI units, radians): a `pawjump.parameters.Parameter` without
+    a default; OptimizeError (naming the bound) for a bound that is not a finite number or out of order."""
+    try:
+        return Parameter(name, unit, lower, upper)
+    except ParameterError as exc:
+        raise OptimizeError(str(exc)) from None
 
 
 @dataclass(frozen=True)
 class SearchSpace:
     """Ordered variables; vectors are in this order."""
 
-    variables: tuple[Variable, ...]
+    variables: tuple[Parameter, ...]
 
     def __post_init__(self) -> None:
         if not self.variables:
@@ -120,13 +105,13 @@ class SearchSpace:
             p = PARAMETERS_BY_NAME.get(name)
             if p is None:
                 continue
-            low, high = VALID_RANGE_BY_UNIT[p.unit]
+            low, high = p.allowed_range
             if float(lower) <= float(upper) and not (low <= float(lower) and float(upper) <= high):   # order: Variable
                 raise OptimizeError(f"bound {name}: {lower:g}:{upper:g} {p.unit} is outside {name}'s allowed range "
                                     f"[{low:g}, {high:g}] {p.unit} (Table 5.4: {p.lower:g}:{p.upper:g}; 'wide': "
                                     "parameters.WIDE_BOUNDS)")
         return SearchSpace(tuple(
-            Variable(v.name, *overrides[v.name]) if v.name in overrides else v for v in self.variables
+            Variable(v.name, *overrides[v.name], v.unit) if v.name in overrides else v for v in self.variables
         ))
 
     def extended(self, triples: Iterable[Sequence]) -> "SearchSpace":
@@ -136,7 +121,7 @@ class SearchSpace:
 
 def default_space() -> SearchSpace:
     """The eight jump parameters with the Table 5.4 bounds, in registry order."""
-    return SearchSpace(tuple(Variable(p.name, p.lower, p.upper) for p in JUMP_PARAMETERS))
+    return SearchSpace(tuple(Variable(p.name, p.lower, p.upper, p.unit) for p in JUMP_PARAMETERS))
 
 
 def parse_bound(text: str) -> tuple[str, tuple[float, float]]:

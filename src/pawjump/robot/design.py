@@ -30,10 +30,9 @@ The objective that searches them (jump parameters plus design) is
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
 from typing import Any, Mapping
 
-from pawjump.parameters import PARAMETER_NAMES
+from pawjump.parameters import PARAMETER_NAMES, Parameter
 from pawjump.robot.spec import RobotSpec, RobotSpecError
 
 GRAVITY_M_S2 = 9.81
@@ -43,42 +42,41 @@ class DesignError(RobotSpecError):
     """A design cannot be built; the message names the design variable and the limit it breaks."""
 
 
-@dataclass(frozen=True)
-class DesignVariable:
-    """One Table 6.3 variable (``description`` is its quantity there): the robot field it sets and default
-    bounds relative to the base robot's value."""
+DesignVariable = Parameter   # a design variable is the one parameter type (name kept for the API)
+_DESIGN_SOURCE = "Table 6.3 (the quantity); bounds: factors of the base robot's value spanning PAW-like robots"
 
-    name: str
-    unit: str
-    description: str
-    field: str
-    lower_factor: float
-    upper_factor: float
+
+def _design(name: str, unit: str, description: str, robot_field: str, lower_factor: float,
+            upper_factor: float) -> Parameter:
+    """One Table 6.3 variable (``description`` is its quantity there): the robot field it sets and its
+    default bounds as factors of the base robot's value (the default: the base value, factor 1)."""
+    return Parameter(name, unit, lower_factor, upper_factor, 1.0, description, _DESIGN_SOURCE,
+                     relative_to=robot_field)
 
 
 # Table 6.3 gives no bounds. The defaults span PAW-like robots: legs 0.7-1.6x (0.15-0.34 m on PAW; the
 # thesis's best jumps favoured longer legs), hip separation 0.6-1.5x (0.19-0.48 m), springs 0.5-2.4x
 # (2100-10100 N/m; the soft end still leaves half the travel at rest) and body mass 0.5-1.6x (7.9-25 kg).
-DESIGN_VARIABLES: tuple[DesignVariable, ...] = (
-    DesignVariable("d", "m", "hip to ground distance", "leg_length_m", 0.7, 1.6),
-    DesignVariable("l", "m", "hip to hip distance", "hip_separation_m", 0.6, 1.5),
-    DesignVariable("k", "N/m", "leg spring stiffness", "leg_stiffness_n_m", 0.5, 2.4),
-    DesignVariable("m", "kg", "body mass", "body_mass_kg", 0.5, 1.6),
+DESIGN_VARIABLES: tuple[Parameter, ...] = (
+    _design("d", "m", "hip to ground distance", "leg_length_m", 0.7, 1.6),
+    _design("l", "m", "hip to hip distance", "hip_separation_m", 0.6, 1.5),
+    _design("k", "N/m", "leg spring stiffness", "leg_stiffness_n_m", 0.5, 2.4),
+    _design("m", "kg", "body mass", "body_mass_kg", 0.5, 1.6),
 )
 DESIGN_NAMES: tuple[str, ...] = tuple(v.name for v in DESIGN_VARIABLES)
-DESIGN_BY_NAME: dict[str, DesignVariable] = {v.name: v for v in DESIGN_VARIABLES}
+DESIGN_BY_NAME: dict[str, Parameter] = {v.name: v for v in DESIGN_VARIABLES}
 ALL_NAMES: tuple[str, ...] = (*PARAMETER_NAMES, *DESIGN_NAMES)   # the twelve variables of a design individual
 
 
 def design_of(robot: RobotSpec) -> dict[str, float]:
     """The robot's own d, l, k, m."""
-    return {v.name: float(getattr(robot, v.field)) for v in DESIGN_VARIABLES}
+    return {v.name: float(getattr(robot, v.relative_to)) for v in DESIGN_VARIABLES}
 
 
 def design_bounds(robot: RobotSpec) -> dict[str, tuple[float, float]]:
     """Default search bounds of d, l, k, m around ``robot`` (its values times the factors above)."""
     base = design_of(robot)
-    return {v.name: (v.lower_factor * base[v.name], v.upper_factor * base[v.name]) for v in DESIGN_VARIABLES}
+    return {v.name: (v.lower * base[v.name], v.upper * base[v.name]) for v in DESIGN_VARIABLES}
 
 
 def _length_share(length_m: float, across_m: float) -> float:
