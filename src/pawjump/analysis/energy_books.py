@@ -53,7 +53,7 @@ def jump_energy_book(result: JumpResult, robot: RobotSpec) -> dict[str, float]:
     wheel_i, wheel_w = tr["wheel_current_a"], tr["wheel_speed_rad_s"]
     wheel_x = np.stack([tr[f"wheel_x_m_{leg}"] for leg in LEGS], axis=1)
     touching = tr["wheel_normal_force_n"] > TOUCH_N
-    centre_w = np.gradient(wheel_x, t, axis=0) / robot.wheel_radius_m
+    centre_w = robot.rolling_wheel_speed_rad_s(np.gradient(wheel_x, t, axis=0))
     spring = 0.5 * robot.leg_stiffness_n_m * tr["leg_compression_m"] ** 2
     battery = tr["battery_voltage_v"] * tr["battery_current_a"]
     window = slice(k0, k1)

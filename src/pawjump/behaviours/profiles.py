@@ -33,6 +33,13 @@ class JumpTiming:
             raise ValueError(f"resume_rolling_s: must be in (0, 20] s, got {self.resume_rolling_s}")
 
 
+def brake_start_s(params: JumpParams, rolling_s: float = 0.0, approach_s: float = 0.0) -> float:
+    """When the rear wheels switch from omega2 to omega3 and start braking (s): t_w, shifted by the
+    steady rolling inserted before the jump (``rolling_s``, `JumpTiming`) and by the approach rolled
+    before a rolling-start behaviour (``approach_s``). The one place the brake start is computed."""
+    return params.t_w + rolling_s + approach_s
+
+
 def running_jump_profile(params: JumpParams, time_s: np.ndarray, dt_s: float,
                          timing: JumpTiming | None = None) -> Profile:
     """Figures 5.1/5.2/5.4/5.5 reconstructed from the text.
@@ -46,14 +53,15 @@ def running_jump_profile(params: JumpParams, time_s: np.ndarray, dt_s: float,
     p, tau = params, ACCELERATION_TIME_S
     timing = timing or JumpTiming()
     s = timing.rolling_s
-    end = max(time_s[-1], p.t_r2 + s, p.t_f + s, p.t_w + s) + 1.0
+    t_brake = brake_start_s(p, s)
+    end = max(time_s[-1], p.t_r2 + s, p.t_f + s, t_brake) + 1.0
     front_hip = piecewise_linear(time_s, [0, tau + s, p.t_f + s, end],
                                  [FRONT_ANGLE_INITIAL_RAD] * 2 + [FRONT_ANGLE_FINAL_RAD] * 2)
     rear_hip = piecewise_linear(time_s, [0, p.t_r1 + s, p.t_r2 + s, end], [p.delta_r1] * 2 + [REAR_ANGLE_FINAL_RAD] * 2)
     front_knots, front_values = [0, tau, end], [0.0, p.omega1, p.omega1]
-    rear_knots = [0, tau, tau + s, tau + s, p.t_w + s, p.t_w + s, end]
+    rear_knots = [0, tau, tau + s, tau + s, t_brake, t_brake, end]
     rear_values = [0.0, p.omega1, p.omega1, p.omega2, p.omega2, p.omega3, p.omega3]
-    front_switch, rear_switch = [FRONT_WHEEL_FREE_END_S + s], [tau + s, p.t_w + s]
+    front_switch, rear_switch = [FRONT_WHEEL_FREE_END_S + s], [tau + s, t_brake]
     if timing.resume_rolling_s is not None:
         back = max(p.t_r2, p.t_w, FRONT_WHEEL_FREE_END_S) + s + timing.resume_rolling_s
         rear_knots, rear_values = rear_knots[:-1] + [back, back, end], rear_values[:-1] + [p.omega3, p.omega1, p.omega1]

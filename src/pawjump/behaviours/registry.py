@@ -257,7 +257,7 @@ def flight_law_columns(s: Setting, on_from_s: float) -> dict[str, np.ndarray]:
                 law_kp=per_leg(v["front_kp"], v["rear_kp"]), law_kd_s=per_leg(v["front_kd_s"], v["rear_kd_s"]),
                 law_min_rad=per_leg(FRONT_HIP_RANGE_RAD[0], REAR_HIP_RANGE_RAD[0]),
                 law_max_rad=per_leg(FRONT_HIP_RANGE_RAD[1], REAR_HIP_RANGE_RAD[1]),
-                law_wheel_per_m=per_leg(*[v["wheel_match"] / s.robot.wheel_radius_m] * 2),
+                law_wheel_per_m=per_leg(*[s.robot.rolling_wheel_speed_rad_s(v["wheel_match"])] * 2),
                 law_roll_rad_s=per_leg(*[v["roll_on_ratio"] * s.jump.omega1] * 2),
                 law_roll_accel_rad_s2=per_leg(*[v["roll_on_accel_rad_s2"]] * 2),
                 law_ground_blend=per_leg(*[v["ground_blend"]] * 2),
@@ -334,7 +334,7 @@ def _rolling_start(s: Setting, jump: Callable[[Setting], Profile]) -> Profile:
     if p.t_r1 + rolling < v["crouch_s"]:
         raise ParameterError(f"crouch_s: must end before the rear rotation starts (t_r1 = {p.t_r1} s), got {v['crouch_s']}")
     base = jump(s)
-    w0 = s.start_speed_m_s / s.robot.wheel_radius_m
+    w0 = s.robot.rolling_wheel_speed_rad_s(s.start_speed_m_s)
     early = t < tau
     speed = base.wheel_speed_rad_s.copy()
     speed[early] = (w0 + (p.omega1 - w0) * t[early] / tau)[:, None]
@@ -372,13 +372,13 @@ def front_edge_time_s(s: Setting) -> float:
     v = s.values
     hip_x = hip_positions_m(s.robot)[0, 0]
     wheel_x = hip_x - wheel_centre_depth_m(s.robot) * math.sin(v["roll_front_rad"])
-    v1 = v["roll_speed_rad_s"] * s.robot.wheel_radius_m
+    v1 = s.robot.rolling_ground_speed_m_s(v["roll_speed_rad_s"])
     return time_to_cover_s(s.scene.first_edge_m - wheel_x, s.start_speed_m_s, v1, v["accel_s"])
 
 
 def _step_down(s: Setting) -> Profile:
     v, t = s.values, s.time_s
-    w0 = s.start_speed_m_s / s.robot.wheel_radius_m
+    w0 = s.robot.rolling_wheel_speed_rad_s(s.start_speed_m_s)
     wheel, _ = piecewise_linear(t, [0.0, v["accel_s"], max(t[-1], v["accel_s"]) + 1.0],
                                 [w0, v["roll_speed_rad_s"], v["roll_speed_rad_s"]])
     speed = np.repeat(wheel[:, None], 4, axis=1)

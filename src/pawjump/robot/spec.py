@@ -166,6 +166,16 @@ class RobotSpec:
     def total_mass_kg(self) -> float:
         return self.body_mass_kg + 4.0 * self.leg_mass_kg
 
+    # The speed conversion of rolling without slip (V = omega r), the one place it is written
+    def rolling_wheel_speed_rad_s(self, ground_speed_m_s):
+        """Wheel speed (rad/s) that rolls at ``ground_speed_m_s`` (m/s, a float or an array): V / r. Per
+        unit of body speed (a ratio) it gives the wheel speed per m/s of body speed, rad/m."""
+        return ground_speed_m_s / self.wheel_radius_m
+
+    def rolling_ground_speed_m_s(self, wheel_speed_rad_s):
+        """Ground speed (m/s) of a wheel rolling at ``wheel_speed_rad_s`` (rad/s, a float or an array): omega r."""
+        return wheel_speed_rad_s * self.wheel_radius_m
+
     def replace(self, **changes: Any) -> "RobotSpec":
         unknown = sorted(set(changes) - set(FIELD_NAMES))
         if unknown:

@@ -20,7 +20,7 @@ import numpy as np
 
 from pawjump.metrics import flight as F
 from pawjump.metrics import jump as M
-from pawjump.behaviours.profiles import JumpTiming, initial_hip_angles, running_jump_profile
+from pawjump.behaviours.profiles import JumpTiming, brake_start_s, initial_hip_angles, running_jump_profile
 from pawjump.plant.control import Profile
 from pawjump.runs.edge_timing import solve_rolling_s
 from pawjump.plant.drake_engine import check_engine, run_profile_drake
@@ -235,7 +235,7 @@ def simulate(params: JumpParams | Mapping[str, float], *, robot: RobotSpec | str
         return JumpResult(p, 0.0, True, f"simulation diverged: {exc}", {"failed": True, "failure_reason": str(exc)})
     trace = outcome.trace
     rolling = scenario.timing.rolling_s if scenario.timing is not None else 0.0
-    height, reason, metrics = jump_metrics(trace, spec, outcome.energy_j, outcome.diverged, p.t_w + rolling,
+    height, reason, metrics = jump_metrics(trace, spec, outcome.energy_j, outcome.diverged, brake_start_s(p, rolling),
                                            takeoff_deadline_s(p, scenario))
     if not math.isfinite(height):
         height, reason = 0.0, reason or "non-finite jump height"
@@ -274,7 +274,7 @@ def plan_for_obstacle(params: JumpParams | Mapping[str, float], obstacle: Obstac
         free = simulate(p, robot=spec, scenario=open_ground, keep_trace=False)
         return free.metrics["crossing_x_m"] if free.metrics["takeoff_time_s"] is not None else None
 
-    rolling = solve_rolling_s(crossing_x_at, obstacle.distance_m, speed_guess_m_s=p.omega1 * spec.wheel_radius_m)
+    rolling = solve_rolling_s(crossing_x_at, obstacle.distance_m, speed_guess_m_s=spec.rolling_ground_speed_m_s(p.omega1))
     return JumpTiming(rolling_s=rolling, resume_rolling_s=resume_rolling_s)
 
 

@@ -19,7 +19,7 @@ from pawjump.metrics import flight as F
 from pawjump.metrics import jump as M
 from pawjump.metrics import outcome as O
 from pawjump.behaviours.presets import BehaviourPreset, preset_entry, preset_scene
-from pawjump.behaviours.profiles import JumpTiming, concat_profiles, slow_down_profile, with_approach
+from pawjump.behaviours.profiles import JumpTiming, brake_start_s, concat_profiles, slow_down_profile, with_approach
 from pawjump.runs.edge_timing import MAX_ROLLING_S, solve_rolling_s
 from pawjump.plant.control import Profile
 from pawjump.plant.flight_law import REARM, tracking_stop_constants
@@ -50,7 +50,7 @@ def rolling_qvel(plant, start_speed_m_s: float) -> np.ndarray | None:
         return None
     qvel = np.zeros(plant.model.nv)
     qvel[0] = start_speed_m_s
-    qvel[plant.index.wheel_dof] = start_speed_m_s / plant.robot.wheel_radius_m
+    qvel[plant.index.wheel_dof] = plant.robot.rolling_wheel_speed_rad_s(start_speed_m_s)
     return qvel
 
 
@@ -153,7 +153,8 @@ def behaviour_run(name: str = "jump", values: Mapping[str, float] | None = None,
     qpos0[2] += scene.start_height_m
     check_approach(b, setting.start_speed_m_s, approach_s, second)
     steps = int(round(approach_s / scenario.timestep_s))
-    profile = with_approach(b.profile(setting), steps, setting.start_speed_m_s / spec.wheel_radius_m, scenario.timestep_s)
+    profile = with_approach(b.profile(setting), steps, spec.rolling_wheel_speed_rad_s(setting.start_speed_m_s),
+                            scenario.timestep_s)
     return BehaviourRun(b, setting, spec, scene, scenario, allow_body_contact, plant, profile, qpos0,
                         rolling_qvel(plant, setting.start_speed_m_s), round(steps * scenario.timestep_s, 9))
 
@@ -185,7 +186,7 @@ def measure_behaviour(run: BehaviourRun, outcome: RunOutcome, *, keep_trace: boo
     trace = outcome.trace
     allowed = O.body_contact_allowed(trace, spec, run.allow_body_contact, scene)
     rolling = setting.timing.rolling_s if setting.timing is not None else 0.0
-    brake = setting.jump.t_w + rolling + run.approach_s if setting.jump is not None else None
+    brake = brake_start_s(setting.jump, rolling, run.approach_s) if setting.jump is not None else None
     height, reason, metrics = M.jump_metrics(trace, spec, outcome.energy_j, outcome.diverged, brake,
                                              allowed_body_contact=allowed)
     if not math.isfinite(height):
@@ -230,7 +231,7 @@ def plan_rolling_s(name: str, values: Mapping[str, float] | None, edge_x_m: floa
         return free.metrics["crossing_x_m"] if free.metrics["takeoff_time_s"] is not None else None
 
     spec = robot_for_scenario(robot, scenario or Scenario())
-    return solve_rolling_s(crossing_x_at, edge_x_m, speed_guess_m_s=params.omega1 * spec.wheel_radius_m)
+    return solve_rolling_s(crossing_x_at, edge_x_m, speed_guess_m_s=spec.rolling_ground_speed_m_s(params.omega1))
 
 
 def plan_approach_s(name: str, values: Mapping[str, float] | None, edge_x_m: float, *, start_speed_m_s: float,
@@ -286,7 +287,7 @@ def approach_stairs_run(name: str, values: Mapping[str, float] | None, scene: Sc
     faces = [b.x_min_m for b in scene.boxes_ahead]
     first = behaviour_run(name, values, scene=scene, duration_s=STAIRS_JUMP_S,
                           approach_s=plan_approach_s(name, values, faces[0], **common), **common)
-    dt, wheel = first.scenario.timestep_s, start_speed_m_s / first.robot.wheel_radius_m
+    dt, wheel = first.scenario.timestep_s, first.robot.rolling_wheel_speed_rad_s(start_speed_m_s)
     free = simulate_run(behaviour_run(name, values, **common), keep_trace=True)
     if free.metrics["crossing_x_m"] is None:
         raise ParameterError(f"stairs: behaviour {name!r} makes no crossing point on open ground; it cannot be timed")
