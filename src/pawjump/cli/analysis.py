@@ -10,14 +10,13 @@ loads no MuJoCo, numba or Optuna.
 from __future__ import annotations
 
 import json
-import math
 from functools import wraps
 from pathlib import Path
 from typing import Annotated, Any, Callable, Optional
 
 import typer
 
-from pawjump.cli.output import error_message, print_written
+from pawjump.cli.output import error_message, jsonable, print_written
 
 
 def _preflight():
@@ -60,21 +59,8 @@ def _fails_cleanly(func: Callable) -> Callable:
     return wrapper
 
 
-def _clean(obj: Any) -> Any:
-    """JSON-safe: NaN/inf -> null, NumPy scalars -> Python."""
-    if isinstance(obj, dict):
-        return {str(k): _clean(v) for k, v in obj.items()}
-    if isinstance(obj, (list, tuple)):
-        return [_clean(v) for v in obj]
-    if hasattr(obj, "item") and not isinstance(obj, (str, bytes)):
-        obj = obj.item()
-    if isinstance(obj, float) and not math.isfinite(obj):
-        return None
-    return obj
-
-
 def _print_json(obj: Any) -> None:
-    typer.echo(json.dumps(_clean(obj), allow_nan=False, indent=2))
+    typer.echo(json.dumps(jsonable(obj), allow_nan=False, indent=2))
 
 
 def _names(params: str | None) -> list[str] | None:

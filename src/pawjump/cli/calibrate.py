@@ -12,12 +12,7 @@ from typing import List, Optional
 
 import typer
 
-from pawjump.cli.output import print_error
-
-
-def _fail(message: object, code: int = 2) -> None:
-    print_error(message)
-    raise typer.Exit(code=code)
+from pawjump.cli.output import fail, print_error
 
 
 def _shown(value: float, unit: str) -> tuple[str, str]:
@@ -62,7 +57,7 @@ def calibrate_command(
         free_names = None if free is None else [n.strip() for n in free.split(",") if n.strip()]
         preflight.output_file(out, "--out", suffixes=(".toml",))
     except (CalibrationError, ValueError) as exc:
-        _fail(exc)
+        fail(exc)
     progress = None if json_out else _progress
     try:
         result = calibrate(targets, robot=robot, out=out, ranges=ranges, free=free_names, evaluations=evaluations,
@@ -72,7 +67,7 @@ def calibrate_command(
         print_error("interrupted; stored candidates are kept: the same command continues the study")
         raise typer.Exit(130) from None
     except (CalibrationError, OptimizeError, StoreError, ValueError) as exc:
-        _fail(exc)
+        fail(exc)
     if json_out:
         typer.echo(json.dumps(result.as_dict(), default=str))
         return

@@ -2,22 +2,15 @@
 
 from __future__ import annotations
 
-import sys
 from pathlib import Path
 from typing import Optional
 
 import typer
 
-from pawjump.cli.output import error_message
+from pawjump.cli.output import fail
 from pawjump.behaviours.presets import presets_help
 from pawjump.parameters import ParameterError
 from pawjump.robot.spec import RobotSpecError
-
-
-def fail(message: str, code: int = 2) -> None:
-    """Print ``error: message`` on stderr and exit with ``code`` (2: bad input)."""
-    print(f"error: {error_message(message)}", file=sys.stderr)
-    raise typer.Exit(code=code)
 
 
 def export_mjcf_command(
@@ -59,7 +52,8 @@ def view_command(
 ) -> None:
     """Replay a simulated jump (or the stand-up) in MuJoCo's viewer, in real time; close the window to quit."""
     from pawjump.behaviours.presets import preset_entry
-    from pawjump.cli.sim import behaviour_preset_run, parse_assignments
+    from pawjump.cli.sim import parse_assignments
+    from pawjump.runs.request import behaviour_preset_run
     from pawjump.runs.replay import behaviour_replay, jump_replay, standup_replay
     from pawjump.robot.spec import load_robot
     from pawjump.viz.viewer import NoDisplayError, check_display, play
@@ -71,7 +65,7 @@ def view_command(
         if standup:
             replay = standup_replay(spec, fps=fps)
         elif entry.kind == "behaviour":     # a behaviour preset: its robot (or --robot) in its scene
-            run = behaviour_preset_run(preset_name, set_, None if robot is None else str(robot), None, None)
+            run = behaviour_preset_run(preset_name, parse_assignments(set_), None if robot is None else str(robot), None, None)
             replay, _ = behaviour_replay(run, fps=fps)
         else:
             replay = jump_replay(entry.params.replace(**parse_assignments(set_)), spec, fps=fps)

@@ -1,8 +1,10 @@
-"""What every command that writes files prints about them."""
+"""The helpers every command shares: what it prints about the files it writes, its one-line errors and
+exit status, and JSON-safe values."""
 
 from __future__ import annotations
 
-from typing import Iterable
+import math
+from typing import Any, Iterable, NoReturn
 
 import typer
 
@@ -30,3 +32,22 @@ def print_error(message: object, *, console=None) -> None:
 
     console = console or Console(stderr=True, soft_wrap=True, markup=False, emoji=False)
     console.print(Text.assemble(("error:", "bold red"), " ", error_message(message)), highlight=False, soft_wrap=True)
+
+
+def fail(message: object, code: int = 2) -> NoReturn:
+    """``error: MESSAGE`` on stderr (:func:`print_error`) and exit status ``code`` (2: bad input)."""
+    print_error(message)
+    raise typer.Exit(code=code)
+
+
+def jsonable(value: Any) -> Any:
+    """``value`` made JSON-safe: NaN and inf -> None, NumPy scalars -> Python, tuples -> lists, keys -> str."""
+    if isinstance(value, dict):
+        return {str(k): jsonable(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [jsonable(v) for v in value]
+    if hasattr(value, "item") and not isinstance(value, (str, bytes)):
+        value = value.item()
+    if isinstance(value, float) and not math.isfinite(value):
+        return None
+    return value

@@ -15,27 +15,12 @@ import typer
 from rich.console import Console
 from rich.table import Table
 
-from pawjump.cli.output import print_error, print_written
+from pawjump.cli.output import fail, jsonable, print_written
 from pawjump.behaviours.presets import preset_entry, presets_help
 from pawjump.parameters import PARAMETER_NAMES, ParameterError
 from pawjump.robot.spec import RobotSpecError
 
 console = Console(markup=False, emoji=False)   # user input (names, sources, paths) shows as written, never as markup
-
-
-def _fail(message: str) -> None:
-    print_error(message)   # on stderr, plain text (no markup), one line
-    raise typer.Exit(code=2)
-
-
-def _jsonable(value: Any) -> Any:
-    if isinstance(value, float) and not math.isfinite(value):
-        return None
-    if isinstance(value, dict):
-        return {k: _jsonable(v) for k, v in value.items()}
-    if isinstance(value, (list, tuple)):
-        return [_jsonable(v) for v in value]
-    return value
 
 
 def _fmt(value: Any) -> str:
@@ -60,10 +45,10 @@ def robot_command(
         spec = load_robot(robot)
         values = spec_values(spec, robot)
     except RobotSpecError as exc:
-        _fail(str(exc))
+        fail(str(exc))
     derived = {k: v.as_dict() for k, v in derived_values(spec).items()}
     if as_json:   # "derived": plain numbers (name -> value); their units, ranges and meanings beside them
-        print(json.dumps(_jsonable({"robot": spec.name, "file": str(robot) if robot else "bundled paw.toml",
+        print(json.dumps(jsonable({"robot": spec.name, "file": str(robot) if robot else "bundled paw.toml",
                                     "values": values, "derived": {k: d["value"] for k, d in derived.items()},
                                     "derived_info": {k: {f: x for f, x in d.items() if f != "value"}
                                                      for k, d in derived.items()}})))
@@ -117,18 +102,18 @@ def identify_belt_command(
         preflight.output_dir(plot, "--plot")
         preflight.output_file(save_trace, "--save-trace")
         if inertia is not None and not (math.isfinite(inertia) and inertia > 0):
-            _fail(f"--inertia: must be a positive number of kg m^2, got {inertia}")
+            fail(f"--inertia: must be a positive number of kg m^2, got {inertia}")
         if inertia is not None and trace is None:
-            _fail("--inertia: only used with --trace (the simulated test takes I_belt from the robot)")
+            fail("--inertia: only used with --trace (the simulated test takes I_belt from the robot)")
         if save_trace is not None and trace is not None:
-            _fail("--save-trace: only used without --trace (it writes the simulated test's trace)")
+            fail("--save-trace: only used without --trace (it writes the simulated test's trace)")
         spec = load_robot(robot)
         if trace is not None:
             i_belt = inertia if inertia is not None else robot_belt(spec)["i_belt_kg_m2"]
             try:
                 columns = read_trace_csv(trace)
             except (UnicodeDecodeError, OSError, csv.Error) as exc:
-                _fail(f"--trace: cannot read {str(trace)!r} as a CSV text file ({type(exc).__name__}); "
+                fail(f"--trace: cannot read {str(trace)!r} as a CSV text file ({type(exc).__name__}); "
                       "give a CSV with columns time_s, torque_nm, shaft_angle_rad")
             ident = identify_from_trace(*columns, i_belt, source=str(trace))
         else:
@@ -136,9 +121,9 @@ def identify_belt_command(
             if save_trace is not None:
                 write_trace_csv(save_trace, ident.time_s, ident.torque_nm[:, 0], ident.shaft_angle_rad[:, 0])
     except (RobotSpecError, BeltFitError, BeltTestError, ValueError) as exc:
-        _fail(str(exc))
+        fail(str(exc))
     except OSError as exc:
-        _fail(f"--save-trace: cannot write {str(save_trace)!r}: {exc.strerror or exc}")
+        fail(f"--save-trace: cannot write {str(save_trace)!r}: {exc.strerror or exc}")
     payload = ident.as_dict()
     written = []
     if plot is not None:
@@ -147,7 +132,7 @@ def identify_belt_command(
         written = belt_figures(ident, plot)
         payload["figures"] = [str(w.path) for w in written]
     if as_json:
-        print(json.dumps(_jsonable(payload)))
+        print(json.dumps(jsonable(payload)))
         print_written(written, as_json=True)
         return
     table = Table(title=f"{spec.name} hip belt identification ({ident.source})")
@@ -208,10 +193,10 @@ def robustness_command(
                                   scenario=Scenario(battery_voltage_v=battery_v))
         result = robustness(params, spec, fields=fields, samples=samples, perturb=perturb, seed=seed, run=run)
     except (ParameterError, RobotSpecError, ValueError) as exc:
-        _fail(str(exc))
+        fail(str(exc))
     payload = {**result.as_dict(), "preset": preset_name, "params": params.as_dict(), "robot": spec.name}
     if as_json:
-        print(json.dumps(_jsonable(payload)))
+        print(json.dumps(jsonable(payload)))
         return
     table = Table(title=f"{spec.name} preset {preset_name}: {samples} samples, perturb +-{perturb:.1%}, "
                         f"battery {result.battery_range_v[0]}-{result.battery_range_v[1]} V, seed {seed}")

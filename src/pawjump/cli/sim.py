@@ -16,7 +16,7 @@ from rich.console import Console
 from rich.table import Table
 
 from pawjump.cli import preflight
-from pawjump.cli.output import print_error, print_written
+from pawjump.cli.output import fail, jsonable, print_error, print_written
 from pawjump.behaviours.presets import BEHAVIOUR_PRESETS, jump_preset, presets_help
 from pawjump.parameters import PARAMETER_NAMES, ParameterError
 from pawjump.robot.spec import RobotSpecError, load_robot
@@ -50,25 +50,12 @@ def parse_assignments(items: list[str] | None) -> dict[str, float]:
     return out
 
 
-def _fail(message: str) -> None:
-    print_error(message, console=err_console)
-    raise typer.Exit(code=2)
-
-
 def _robot_or_fail(robot: str | None):
     """``load_robot(robot)``, or the one-line error and exit status 2."""
     try:
         return load_robot(robot)
     except RobotSpecError as exc:
-        _fail(str(exc))
-
-
-def _jsonable(value: Any) -> Any:
-    if isinstance(value, float) and not math.isfinite(value):
-        return None
-    if isinstance(value, dict):
-        return {k: _jsonable(v) for k, v in value.items()}
-    return value
+        fail(str(exc))
 
 
 def _print_metrics(title: str, metrics: dict[str, Any]) -> None:
@@ -87,96 +74,12 @@ def headlined(metrics: dict[str, Any], height_reference: str) -> dict[str, Any]:
     return {**{k: metrics[k] for k in first}, **{k: v for k, v in metrics.items() if k not in first}}
 
 
-def scenario_from_options(params, spec, battery_v, obstacle_height, obstacle_distance, time_to_obstacle):
-    """The Scenario the simulate/animate options describe (an obstacle run lasts 1.6 s plus the rolling)."""
-    from pawjump.behaviours.profiles import JumpTiming
-    from pawjump.plant.model import Obstacle
-    from pawjump.runs.jump import Scenario, plan_for_obstacle
-
-    scenario = Scenario(battery_voltage_v=battery_v)
-    if obstacle_height is None:
-        return scenario
-    obstacle = Obstacle(height_m=obstacle_height, distance_m=obstacle_distance)
-    timing = (plan_for_obstacle(params, obstacle, robot=spec, scenario=scenario) if time_to_obstacle
-              else JumpTiming(resume_rolling_s=0.3))
-    return Scenario(battery_voltage_v=battery_v, obstacle=obstacle, timing=timing, duration_s=1.6,
-                    stop_after_landing_s=0.3)
-
-
-def uses_scene_run(*, behaviour_name, obstacle_length, steps, step_rise, step_tread, drop, start_speed,
-                   allow_body_contact, duration, timing="run-up") -> bool:
-    """Whether the options need `pawjump.runs.scene` (a behaviour or scene beyond the thesis jump at one step)."""
-    return (behaviour_name != "jump" or obstacle_length is not None or steps is not None or drop is not None
-            or start_speed != 0.0 or allow_body_contact != "none" or duration is not None or timing != "run-up")
-
-
-def scene_from_options(obstacle_height, obstacle_distance, obstacle_length, steps, step_rise, step_tread, drop):
-    """The Scene the options describe (one of --obstacle-height, --steps, --drop, or open ground)."""
-    from pawjump.plant.scene import Scene, box_scene, drop_scene, stairs_scene
-
-    chosen = [name for name, v in (("--obstacle-height", obstacle_height), ("--steps", steps), ("--drop", drop))
-              if v is not None]
-    if len(chosen) > 1:
-        raise ValueError(f"{' and '.join(chosen)}: choose one scene (a step, stairs or a drop)")
-    if obstacle_length is not None and obstacle_height is None:
-        raise ValueError("--obstacle-length: needs --obstacle-height")
-    if obstacle_height is not None:
-        return box_scene(obstacle_height, obstacle_distance, 3.0 if obstacle_length is None else obstacle_length)
-    if steps is not None:
-        return stairs_scene(steps, step_rise, step_tread, obstacle_distance)
-    if drop is not None:
-        return drop_scene(drop, obstacle_distance)
-    return Scene()
-
-
-def scene_run_from_options(params, values, spec, battery_v, obstacle_height, obstacle_distance, time_to_obstacle, *,
-                           keep_trace, behaviour_name, obstacle_length, steps, step_rise, step_tread, drop,
-                           start_speed, allow_body_contact, duration, timing="run-up"):
-    """`pawjump.runs.scene.run_behaviour` for the simulate options; a jump towards a step or stairs is timed
-    from the distance to the first face (steady rolling at omega1), and the thesis jump rolls on after."""
-    from pawjump.runs.scene import simulate_run, timed_run
-    from pawjump.runs.jump import Scenario
-
-    scene = scene_from_options(obstacle_height, obstacle_distance, obstacle_length, steps, step_rise, step_tread, drop)
-    run = timed_run(behaviour_name, values, scene, jump=params, robot=spec, scenario=Scenario(battery_voltage_v=battery_v),
-                    start_speed_m_s=start_speed, allow_body_contact=allow_body_contact, duration_s=duration,
-                    time_to_obstacle=time_to_obstacle, timing_mode=timing)
-    return simulate_run(run, keep_trace=keep_trace)
-
-
-def behaviour_preset_run(preset_name, set_, robot, battery_v, duration, *, behaviour_given=False,
-                         scene_overrides=None, start_speed=None, timing=None):
-    """The `BehaviourRun` of behaviour preset ``preset_name`` (`pawjump.behaviours.presets`) with the --set
-    overrides and --robot; ``scene_overrides`` (the scene options given on the command line) and
-    ``start_speed`` (m/s) replace its scene's values; --behaviour is refused (the preset is its behaviour)."""
-    from pawjump.behaviours.presets import behaviour_preset
-    from pawjump.runs.scene import preset_run
-    from pawjump.runs.jump import Scenario
-
-    if behaviour_given:
-        raise ParameterError(f"--preset {preset_name}: is a behaviour preset; drop --behaviour")
-    return preset_run(behaviour_preset(preset_name), values=parse_assignments(set_), robot=robot,
-                      scenario=Scenario(battery_voltage_v=battery_v), duration_s=duration,
-                      start_speed_m_s=start_speed, scene_overrides=scene_overrides, timing_mode=timing)
-
-
 def scene_options_given(ctx: typer.Context, **values) -> dict:
     """Those of the scene options ``values`` (`behaviour_presets.SCENE_OPTIONS` names) given on the
     command line, with their values."""
     # by name: Typer carries its own copy of click, whose ParameterSource is not click.core's
     return {name: value for name, value in values.items()
             if getattr(ctx.get_parameter_source(name), "name", None) == "COMMANDLINE"}
-
-
-def with_outcome(result, spec, obstacle_height, obstacle_distance):
-    """``result`` (a thesis jump from `simulate`, with its trace) with the outcome metrics of its scene added."""
-    from dataclasses import replace
-
-    from pawjump.runs.scene import outcome_for
-    from pawjump.plant.scene import Scene, box_scene
-
-    scene = Scene() if obstacle_height is None else box_scene(obstacle_height, obstacle_distance)
-    return replace(result, metrics={**result.metrics, **outcome_for(result, spec, scene)})
 
 
 def simulate_command(
@@ -222,6 +125,8 @@ def simulate_command(
     from pawjump.metrics.conventions import check_height_reference
     from pawjump.plant.drake_engine import check_engine
     from pawjump.runs.jump import simulate
+    from pawjump.runs.request import (behaviour_preset_run, check_behaviour_preset, scenario_from_options,
+                                      scene_run_from_options, uses_scene_run, with_outcome)
 
     scene_options = dict(behaviour_name=behaviour_name, obstacle_length=obstacle_length, steps=steps,
                          step_rise=step_rise, step_tread=step_tread, drop=drop, start_speed=start_speed,
@@ -243,7 +148,8 @@ def simulate_command(
                                             obstacle_length=obstacle_length, steps=steps, step_rise=step_rise,
                                             step_tread=step_tread, drop=drop)
             given = scene_options_given(ctx, start_speed=start_speed, timing=timing)
-            run = behaviour_preset_run(preset_name, set_, robot, battery_v, duration, behaviour_given=behaviour_name != "jump",
+            check_behaviour_preset(preset_name, behaviour_given=behaviour_name != "jump")
+            run = behaviour_preset_run(preset_name, parse_assignments(set_), robot, battery_v, duration,
                                        scene_overrides=overrides, start_speed=given.get("start_speed"),
                                        timing=given.get("timing"))
             result, spec = simulate_run(run, keep_trace=keep), run.robot
@@ -264,7 +170,7 @@ def simulate_command(
                                                engine=engine), spec,
                                       obstacle_height, obstacle_distance)
     except (ParameterError, RobotSpecError, ValueError) as exc:
-        _fail(str(exc))
+        fail(str(exc))
     payload = {**result.metrics, "params": result.params.as_dict() if result.params is not None else None,
                "preset": preset_name, "robot": spec.name, "height_reference": height_reference}
     written = []
@@ -277,9 +183,9 @@ def simulate_command(
             written = jump_figures(result, plot, spec)
             payload["figures"] = [str(w.path) for w in written]
     except OSError as exc:
-        _fail(f"cannot write {getattr(exc, 'filename', None) or trace or plot!s}: {exc.strerror or exc}")
+        fail(f"cannot write {getattr(exc, 'filename', None) or trace or plot!s}: {exc.strerror or exc}")
     if as_json:
-        print(json.dumps(_jsonable(payload)))
+        print(json.dumps(jsonable(payload)))
         print_written(written, as_json=True)
         return
     _print_metrics(f"{spec.name} running jump, preset {preset_name} (heights: {height_reference} convention)",
@@ -303,12 +209,12 @@ def standup_command(
         preflight.output_dir(plot, "--plot")
         check_engine(engine)
     except ValueError as exc:
-        _fail(str(exc))
+        fail(str(exc))
     spec = _robot_or_fail(robot)
     try:
         result = stand_up(robot=spec, engine=engine)
     except ValueError as exc:   # a robot the engine does not run (Drake: torque motors only)
-        _fail(str(exc))
+        fail(str(exc))
     payload = result.metrics()
     written = []
     if plot is not None:
@@ -317,7 +223,7 @@ def standup_command(
         written = standup_figures(result, plot)
         payload["figures"] = [str(w.path) for w in written]
     if as_json:
-        print(json.dumps(_jsonable(payload)))
+        print(json.dumps(jsonable(payload)))
         print_written(written, as_json=True)
         return
     _print_metrics(f"{spec.name} stand-up", payload)
@@ -334,7 +240,7 @@ def standing_jump_command(
     spec = _robot_or_fail(robot)
     result = standing_jump(robot=spec)
     if as_json:
-        print(json.dumps(_jsonable(result.metrics())))
+        print(json.dumps(jsonable(result.metrics())))
         return
     _print_metrics(f"{spec.name} standing jump", result.metrics())
 
@@ -353,15 +259,16 @@ def animate_command(
                                           help="Roll at omega1 until the jump's crossing point meets the edge."),
 ) -> None:
     """Side-view animation of the jump: MuJoCo offscreen rendering where GL works, else a matplotlib side view."""
+    from pawjump.runs.request import behaviour_preset_run, scenario_from_options
     from pawjump.viz.animate import animate_behaviour, animate_jump
 
     if renderer not in ("auto", "mujoco", "matplotlib"):
-        _fail(f"--renderer: must be auto, mujoco or matplotlib, got {renderer!r}")
+        fail(f"--renderer: must be auto, mujoco or matplotlib, got {renderer!r}")
     try:
         preflight.output_file(out, "--out", suffixes=(".gif", ".mp4"))
         if preset_name in BEHAVIOUR_PRESETS:
             overrides = scene_options_given(ctx, obstacle_height=obstacle_height, obstacle_distance=obstacle_distance)
-            run = behaviour_preset_run(preset_name, set_, robot, None, None, scene_overrides=overrides)
+            run = behaviour_preset_run(preset_name, parse_assignments(set_), robot, None, None, scene_overrides=overrides)
             used, _ = animate_behaviour(run, out, fps=fps, renderer=renderer)
             console.print(f"wrote {out}: side-view animation of the {preset_name} behaviour with its scene, {fps} "
                           f"frames per simulated second ({used} renderer)", highlight=False)
@@ -371,7 +278,7 @@ def animate_command(
         scenario = scenario_from_options(params, spec, None, obstacle_height, obstacle_distance, time_to_obstacle)
         used = animate_jump(params, spec, out, fps=fps, renderer=renderer, scenario=scenario)
     except (ParameterError, RobotSpecError, ValueError) as exc:
-        _fail(str(exc))
+        fail(str(exc))
     except OSError as exc:   # checked before the run; a disk that fills while encoding (the old file or none is left)
         print_error(f"--out: cannot write {str(out)!r}: {exc.strerror or exc}", console=err_console)
         raise typer.Exit(1) from None

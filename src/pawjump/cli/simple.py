@@ -14,18 +14,12 @@ from typing import Annotated, Optional
 
 import typer
 
+from pawjump.cli.output import fail, jsonable
+
 SET_HELP = (
     "Override an input, NAME=VALUE in SI units and radians; repeatable. Names: l, m, k, I, d_e, g, "
     "theta0, thetadot0, gamma0, gammadot0, d0, d0dot. Defaults: thesis Tables 4.2 and 4.3."
 )
-
-
-def _fail(message: str, code: int = 2) -> None:
-    """``error: MESSAGE``, one line on stderr, and exit status ``code`` (2: bad input)."""
-    from pawjump.cli.output import print_error
-
-    print_error(message)
-    raise typer.Exit(code)
 
 
 def _parse_sets(items: list[str]) -> dict[str, float]:
@@ -33,11 +27,11 @@ def _parse_sets(items: list[str]) -> dict[str, float]:
     for item in items:
         name, sep, text = item.partition("=")
         if not sep or not name.strip():
-            _fail(f"--set: expected NAME=VALUE, got {item!r}")
+            fail(f"--set: expected NAME=VALUE, got {item!r}")
         try:
             values[name.strip()] = float(text)
         except ValueError:
-            _fail(f"--set {name.strip()}: expected a number, got {text!r}")
+            fail(f"--set {name.strip()}: expected a number, got {text!r}")
     return values
 
 
@@ -59,24 +53,16 @@ def simple(
         options = SolveOptions(method=method, rtol=rtol, atol=atol, t_max_s=t_max, max_step_s=max_step)
         result = solve_stance(params, initial, options=options)
     except SimpleModelError as exc:
-        _fail(f"--set {exc}" if str(exc).split(":")[0] in INPUT_NAMES else str(exc))
+        fail(f"--set {exc}" if str(exc).split(":")[0] in INPUT_NAMES else str(exc))
     summary = {**result.to_dict(), "pi_groups": pi_groups_of(result).as_dict()}
     if as_json:
-        typer.echo(json.dumps({k: _json_safe(v) for k, v in summary.items()}, indent=2))
+        typer.echo(json.dumps({k: jsonable(v) for k, v in summary.items()}, indent=2))
     else:
         _print_result(result)
     if not result.took_off:
         if not as_json:
             typer.echo(f"no takeoff: the stance ended by {result.takeoff_event} at t = {result.end_time_s:.4g} s", err=True)
         raise typer.Exit(1)
-
-
-def _json_safe(value):
-    if isinstance(value, float) and math.isnan(value):
-        return None
-    if isinstance(value, dict):
-        return {k: _json_safe(v) for k, v in value.items()}
-    return value
 
 
 def _print_result(result) -> None:
@@ -127,22 +113,22 @@ def pi_sweep(
     from pawjump.files import atomic_path, write_text
 
     if fmt not in ("csv", "parquet"):
-        _fail(f"--format: must be csv or parquet, got {fmt!r}")
+        fail(f"--format: must be csv or parquet, got {fmt!r}")
     try:
         points = build_grid(parse_vary(vary), grid)
         preflight.output_folder(out, "--out", force=force, markers=("summary.json",))
     except (SimpleModelError, preflight.PreflightError) as exc:
-        _fail(str(exc))
+        fail(str(exc))
     out = Path(out)
     if workers is not None and not 1 <= workers <= 1024:
-        _fail(f"--workers: must be in [1, 1024], got {workers}")
+        fail(f"--workers: must be in [1, 1024], got {workers}")
     start = time.perf_counter()
     with Progress(transient=True) as bar:
         task = bar.add_task(f"{len(points)} runs", total=len(points))
         try:
             runs = run_sweep(points, workers=workers, progress=lambda n: bar.advance(task, n))
         except SimpleModelError as exc:
-            _fail(str(exc))
+            fail(str(exc))
     wall_s = time.perf_counter() - start
     runs_path = out / f"runs.{fmt}"
     try:   # checked before the sweep; a disk that fills meanwhile is one line, not a traceback
@@ -158,9 +144,9 @@ def pi_sweep(
 
             written = write_figures(runs, out)
     except SimpleModelError as exc:
-        _fail(f"--format: {exc}")
+        fail(f"--format: {exc}")
     except OSError as exc:
-        _fail(f"--out: cannot write {str(exc.filename or out)!r}: {exc.strerror or exc}", code=1)
+        fail(f"--out: cannot write {str(exc.filename or out)!r}: {exc.strerror or exc}", code=1)
     summary = {
         "runs": len(runs),
         "took_off": int(runs["took_off"].sum()),
@@ -173,7 +159,7 @@ def pi_sweep(
     try:
         write_text(out / "summary.json", json.dumps(summary, indent=2))
     except OSError as exc:
-        _fail(f"--out: cannot write {str(out / 'summary.json')!r}: {exc.strerror or exc}", code=1)
+        fail(f"--out: cannot write {str(out / 'summary.json')!r}: {exc.strerror or exc}", code=1)
     typer.echo(f"{len(runs)} runs in {wall_s:.1f} s ({summary['took_off']} took off, {summary['upward']} upward); "
                f"wrote {runs_path}, trends.md, {len(written)} figures to {out}")
     for w in written:
