@@ -5,9 +5,9 @@ SI units and radians throughout. Both records validate on construction and raise
 
 These inputs are deliberately not entries of the one parameter type (`pawjump.parameters.Parameter`,
 issue 21): the simple model is chapter 4's self-contained 2-DOF model, whose study varies the
-dimensionless pi groups of `pawjump.simple.pi_groups` rather than searching bounded parameters, and its
-inputs carry no bounds to search, no default profile and no source table of their own beside
-Tables 4.2/4.3; its error type stays its own so the simple model can be used and tested alone.
+dimensionless pi groups of `pawjump.simple.pi_groups` instead of searching bounded parameters, so an
+input needs only an allowed range (``INPUT_RANGES``); its own error type lets the model be used and
+tested alone.
 """
 
 from __future__ import annotations
