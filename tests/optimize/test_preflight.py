@@ -41,7 +41,7 @@ def test_bad_plot_is_refused_before_any_work(tmp_path, storage_url):
 def test_a_plot_failing_after_the_run_keeps_the_result(tmp_path, storage_url, monkeypatch):
     from pawjump.optimize import report
 
-    def broken(history, folder):
+    def broken(history, folder, **named):   # named: the figure title's robot and preset
         raise OSError(28, "No space left on device")
 
     monkeypatch.setattr(report, "write_convergence", broken)

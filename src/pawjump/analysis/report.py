@@ -90,6 +90,8 @@ def build_report(
     data = successful(trials, names)
     out_dir.mkdir(parents=True, exist_ok=True)
     page = _Page(out_dir)
+    # every figure's title names the robot (as the study recorded it) and the study it shows
+    page.robot, page.preset = (meta.get("provenance") or {}).get("robot_name"), f"study {study}"
     page.h1(f"pawjump report: study {study}")
     _provenance(page, storage, study, trials, data, meta)
     _summary(page, trials, data)
@@ -115,6 +117,8 @@ class _Page:
         self.files: list[WrittenFile] = []
         self.n_figures = 0
         self.n_tables = 0
+        self.robot: str | None = None    # what the figures' titles name
+        self.preset: str | None = None
 
     def h1(self, text: str) -> None:
         self.parts.append(f"<h1>{html.escape(text)}</h1>")
@@ -219,7 +223,7 @@ def _summary(page: _Page, trials: pd.DataFrame, data: StudyData) -> None:
 
 def _convergence(page: _Page, trials: pd.DataFrame) -> None:
     page.h2("Convergence")
-    page.figure(figures.convergence(trials), "convergence")
+    page.figure(figures.convergence(trials, robot=page.robot, preset=page.preset), "convergence")
 
 
 def _parameters(page: _Page, data: StudyData) -> None:
@@ -239,7 +243,8 @@ def _parameters(page: _Page, data: StudyData) -> None:
                      "trials min": column.min() * scale, "trials max": column.max() * scale})
     page.table(pd.DataFrame(rows), "The best trial's parameters beside Table 5.5's optimum, Table 5.4's bounds and "
                                    "the range the trials covered.", "parameters.csv")
-    page.figure(figures.parameter_scatter(data.X, data.y, data.names), "height against each parameter")
+    page.figure(figures.parameter_scatter(data.X, data.y, data.names, robot=page.robot, preset=page.preset),
+                "height against each parameter")
 
 
 def _unit(name: str) -> str:
@@ -290,9 +295,10 @@ def _best_jump(page: _Page, trials: pd.DataFrame, data: StudyData, provenance: M
     page.p(f"trial {row.get('number', '?')} on {spec.name}: stored {stored * MM:.1f} mm, re-simulated "
            f"{result.jump_height_m * MM:.1f} mm"
            + (f" ({result.failure_reason})" if result.failed else ""))
-    page.figure(wheel_paths_figure(result, spec), "best jump: wheel and CG paths")
-    page.figure(hip_angles_figure(result), "best jump: hip angles")
-    page.figure(wheel_speeds_figure(result), "best jump: wheel speeds")
+    label = f"best trial {row.get('number', '?')}"   # the best trial's parameters: a preset only by chance
+    page.figure(wheel_paths_figure(result, spec, preset=label), "best jump: wheel and CG paths")
+    page.figure(hip_angles_figure(result, robot_name=spec.name, preset=label), "best jump: hip angles")
+    page.figure(wheel_speeds_figure(result, robot_name=spec.name, preset=label), "best jump: wheel speeds")
     if animation:
         _animation(page, params, spec, step, renderer)
 
@@ -327,7 +333,7 @@ def _response_surface(page: _Page, data: StudyData, folds: int, seed: int) -> No
                                              "and standard errors in mm of height.", "rsm_significant.csv")
     _terms_mm(rsm.to_df()).to_csv(page.out_dir / "rsm_terms.csv", index=False)
     page.files.append(WrittenFile(page.out_dir / "rsm_terms.csv", "every response-surface term (coefficients in mm)"))
-    page.figure(figures.actual_vs_predicted(rsm), "actual vs predicted")
+    page.figure(figures.actual_vs_predicted(rsm, robot=page.robot, preset=page.preset), "actual vs predicted")
 
 
 def _terms_mm(df: pd.DataFrame) -> pd.DataFrame:
@@ -352,9 +358,10 @@ def _surrogates(page: _Page, data: StudyData, folds: int, seed: int, sobol_n: in
     _predictions(page, res.comparison, data, best, measured, seed, gp_max_points)
     page.table(res.table, f"Sobol indices of the best surrogate (N = {res.sobol.n}, inputs uniform over the trials' "
                           "range) beside the response-surface t ratios.", "sensitivity.csv")
-    page.figure(figures.sensitivity_bars(res.table), "Sobol indices and t ratios")
+    page.figure(figures.sensitivity_bars(res.table, robot=page.robot, preset=page.preset), "Sobol indices and t ratios")
     page.figure(figures.surrogate_slices(res.comparison.predict, best, res.sobol.bounds, data.names,
-                                         model=f"best surrogate ({res.comparison.best_name})"), "slices")
+                                         model=f"best surrogate ({res.comparison.best_name})", robot=page.robot,
+                                         preset=page.preset), "slices")
 
 
 def _predictions(page: _Page, comparison, data: StudyData, best: np.ndarray, measured: float, seed: int,
@@ -382,4 +389,4 @@ def _one_at_a_time(page: _Page, vary: Mapping[str, Sequence[float]], evaluate: E
     page.table(oat.to_df(), "Each variation's height, failure and failure mode (Table 6.2).", "one_at_a_time.csv")
     page.table(oat.peaks(), "Per parameter: the value of the highest jump beside the base value.",
                "one_at_a_time_peaks.csv")
-    page.figure(figures.one_at_a_time(oat), "one at a time")
+    page.figure(figures.one_at_a_time(oat, robot=default_robot().name, preset="base optimized"), "one at a time")

@@ -317,7 +317,9 @@ def _report(plan, result, *, json_out: bool, plot: Path | None) -> str | None:
 
     files, plot_error = [], None
     try:
-        files = report.write_convergence(result.history, plot) if plot is not None else []
+        files = (report.write_convergence(result.history, plot, robot=plan.robot.name if plan.robot else "synthetic",
+                                          preset=f"{plan.settings.optimizer} from {plan.settings.start or 'no seed'}")
+                 if plot is not None else [])
     except OSError as exc:
         plot_error = f"--plot: cannot write the convergence plot to {str(plot)!r}: {exc.strerror or exc}"
     if json_out:

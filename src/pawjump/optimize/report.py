@@ -6,7 +6,7 @@ import csv
 from pathlib import Path
 from typing import Any, Mapping, Sequence
 
-from pawjump.viz.captions import WrittenFile, new_figure, save_figure, set_caption
+from pawjump.viz.captions import WrittenFile, new_figure, save_figure, set_caption, titled
 from pawjump.robot.design import DESIGN_VARIABLES, DESIGN_NAMES, design_of
 from pawjump.optimize.driver import GenerationSummary, RunResult
 from pawjump.optimize.objectives import DesignObjective
@@ -83,22 +83,29 @@ def comparison_rows(best_params: dict[str, float] | None, bounds: dict[str, tupl
     return rows
 
 
-def convergence_figure(history: Sequence[GenerationSummary]):
-    """Best and mean height per generation beside the thesis GA's best (a captioned Figure)."""
+def convergence_figure(history: Sequence[GenerationSummary], *, robot: str | None = None,
+                       preset: str | None = None):
+    """Best and mean height per generation beside the thesis GA's best (a captioned Figure), titled with
+    the robot's name and ``preset`` (what the run started from, e.g. "start manual"); integer generation ticks."""
+    from matplotlib.ticker import MaxNLocator
+
     fig, ax = new_figure(size=(6.4, 4.0))
     gens = [s.generation for s in history]
     ax.plot(gens, [1e3 * s.best_height_m for s in history], label="best so far")
     ax.plot(gens, [1e3 * s.mean_height_m for s in history], "--", label="mean of generation")
     ax.axhline(1e3 * THESIS_BEST_HEIGHT_M, color="grey", ls=":", lw=0.8,
                label=f"thesis GA ({1e3 * THESIS_BEST_HEIGHT_M:.0f} mm)")
+    ax.xaxis.set_major_locator(MaxNLocator(integer=True))   # generations are whole numbers
     ax.set_xlabel("generation (–)")
     ax.set_ylabel("jump height (mm)")
+    ax.set_title(titled("Convergence", robot, preset))
     ax.legend(loc="lower right")
     return set_caption(fig, "Convergence of the run: the best jump height so far and the mean of each generation "
-                            "(failed jumps count as 0 mm), beside the thesis GA's simulated best.")
+                            "(failed jumps count as 0 mm), beside the thesis GA's simulated best (dotted grey).")
 
 
-def write_convergence(history: Sequence[GenerationSummary], directory: Path) -> list[WrittenFile]:
+def write_convergence(history: Sequence[GenerationSummary], directory: Path, *, robot: str | None = None,
+                      preset: str | None = None) -> list[WrittenFile]:
     """``convergence.png`` (best and mean height per generation) and ``convergence.csv`` in ``directory``."""
     directory.mkdir(parents=True, exist_ok=True)
     csv_path = directory / "convergence.csv"
@@ -107,7 +114,7 @@ def write_convergence(history: Sequence[GenerationSummary], directory: Path) -> 
         writer.writerow(["generation", "evaluations", "best_height_m", "mean_height_m", "failed"])
         for s in history:
             writer.writerow([s.generation, s.evaluations, s.best_height_m, s.mean_height_m, s.failed])
-    figure = save_figure(convergence_figure(history), directory / "convergence.png", dpi=120)
+    figure = save_figure(convergence_figure(history, robot=robot, preset=preset), directory / "convergence.png", dpi=120)
     return [figure, WrittenFile(csv_path, "the convergence figure's numbers, one row per generation")]
 
 

@@ -24,6 +24,7 @@ from rich.console import Console
 from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeRemainingColumn
 
 from pawjump.files import atomic_path
+from pawjump.viz.captions import preset_label
 from pawjump.metrics.jump import jump_metrics
 from pawjump.plant.legs import LEGS
 from pawjump.plant.model import Obstacle, build_spec
@@ -180,12 +181,29 @@ def _world_to_px(model: mujoco.MjModel, data: mujoco.MjData, framing: Framing, p
     return framing.width_px / 2 + rel @ axes[:, 0] * scale, framing.height_px / 2 - rel @ axes[:, 1] * scale
 
 
+LABEL_MARGIN_PX = 2
+
+
+def label_anchor(u_px: float, text_width_px: float, image_width_px: int) -> tuple[float, str]:
+    """Where a distance mark's label goes so that it is drawn whole: centred under its mark, or, where a
+    centred label would cross the frame's edge, starting (left edge) or ending (right edge) at the mark.
+    Returns (x in px, PIL anchor)."""
+    half = 0.5 * text_width_px
+    if u_px - half < LABEL_MARGIN_PX:
+        return max(u_px, LABEL_MARGIN_PX), "la"
+    if u_px + half > image_width_px - LABEL_MARGIN_PX:
+        return min(u_px, image_width_px - LABEL_MARGIN_PX), "ra"
+    return u_px, "ma"
+
+
 def _overlay(image: np.ndarray, time_s: float, marks: list[tuple[float, float, str]], title: str) -> np.ndarray:
     picture = Image.fromarray(image)
     draw = ImageDraw.Draw(picture)
     size = max(12, image.shape[0] // 24)
+    label_font = _font(size * 3 // 4)
     for u, v, text in marks:
-        draw.text((u, v + 4), text, fill=(20, 20, 20), font=_font(size * 3 // 4), anchor="ma")
+        x, anchor = label_anchor(u, draw.textlength(text, font=label_font), image.shape[1])
+        draw.text((x, v + 4), text, fill=(20, 20, 20), font=label_font, anchor=anchor)
     draw.text((10, 8), f"t = {time_s:5.2f} s", fill=(255, 255, 255), font=_font(size), stroke_width=2,
               stroke_fill=(0, 0, 0))
     draw.text((image.shape[1] - 10, 8), title, fill=(255, 255, 255), font=_font(size * 3 // 4), anchor="ra",
@@ -361,29 +379,41 @@ def animate_replay(replay: Replay, robot: RobotSpec, out: str | Path, *, obstacl
         return "matplotlib", write_video(matplotlib_frames(replay, robot, obstacle, framing, title), out, fps, n, tick)
 
 
+def jump_title(robot_name: str, preset: str, height_m: float) -> str:
+    """The animation's title: robot, preset and what the jump cleared (``"PAW, physical-wide: running jump,
+    66 mm cleared"``; ``"no height cleared"`` for 0)."""
+    cleared = f"{height_m * 1000:.0f} mm cleared" if height_m > 0 else "no height cleared"
+    return f"{robot_name}, {preset}: running jump, {cleared}"
+
+
 def animate_jump(params: JumpParams, robot: RobotSpec, out: str | Path, *, fps: int = 50, renderer: str = "auto",
-                 scenario=None, width_px: int = 768, height_px: int = 432, progress: bool = True) -> str:
-    """Simulate the jump and write its animation; returns the renderer used ("mujoco" or "matplotlib")."""
+                 scenario=None, width_px: int = 768, height_px: int = 432, progress: bool = True,
+                 preset: str | None = None) -> str:
+    """Simulate the jump and write its animation, titled with the robot, ``preset`` (default: the preset
+    equal to ``params``, else "own parameters") and the height cleared; returns the renderer used
+    ("mujoco" or "matplotlib")."""
     check_output(Path(out))
     replay = jump_replay(params, robot, scenario=scenario, fps=fps)
     height, _, _ = jump_metrics(replay.trace, robot, replay.energy_j, replay.diverged)
     obstacle = scenario.obstacle if scenario is not None else None
-    title = f"{robot.name} running jump, {height * 1000:.0f} mm cleared"
+    title = jump_title(robot.name, preset if preset is not None else preset_label(params), height)
     used, _ = animate_replay(replay, robot, out, obstacle=obstacle, renderer=renderer, width_px=width_px,
                              height_px=height_px, title=title, progress=progress)
     return used
 
 
 def animate_behaviour(run: BehaviourRun, out: str | Path, *, fps: int = 50, renderer: str = "auto",
-                      width_px: int = 768, height_px: int = 432, progress: bool = True) -> tuple[str, JumpResult]:
+                      width_px: int = 768, height_px: int = 432, progress: bool = True,
+                      preset: str | None = None) -> tuple[str, JumpResult]:
     """Simulate a behaviour in its scene (`pawjump.runs.scene.behaviour_run`) and write its side-view
-    animation, the scene's boxes drawn; returns (renderer used, the measured result)."""
+    animation, the scene's boxes drawn, titled with the robot, ``preset`` (default: the behaviour's
+    name) and the outcome; returns (renderer used, the measured result)."""
     check_output(Path(out))
     replay, result = behaviour_replay(run, fps=fps)
     m = result.metrics
     outcome = "landed on the target" if m.get("landed_on_step") else (
         "failed" if result.failed else ("cleared" if m.get("obstacle_cleared") else "not on the target"))
-    title = f"{run.robot.name} {run.behaviour.name}, {run.scene.kind}: {outcome}"
+    title = f"{run.robot.name}, {preset or run.behaviour.name}: {run.behaviour.name}, {run.scene.kind}: {outcome}"
     used, _ = animate_replay(replay, run.robot, out, obstacle=run.scene, renderer=renderer, width_px=width_px,
                              height_px=height_px, title=title, progress=progress)
     return used, result

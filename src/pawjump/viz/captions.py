@@ -37,6 +37,29 @@ class WrittenFile:
         return f"wrote {self.path}: {self.caption}"
 
 
+OWN_PARAMETERS = "own parameters"   # what a figure's title says of jump parameters that are no preset
+
+
+def preset_label(params) -> str:
+    """The name of the jump-parameter preset (``pawjump.parameters.PRESETS``) equal to ``params``, else
+    :data:`OWN_PARAMETERS`."""
+    from pawjump.parameters import PRESETS
+
+    return next((name for name, preset in PRESETS.items() if preset == params), OWN_PARAMETERS)
+
+
+def subject(robot: str | None, preset: str | None) -> str:
+    """What a figure shows, for its title: ``"PAW, physical-wide"`` (the robot's name and the preset's)."""
+    parts = [p for p in (robot, preset) if p]
+    return ", ".join(parts)
+
+
+def titled(title: str, robot: str | None, preset: str | None) -> str:
+    """``title`` naming the robot and preset it shows: ``"Hip angles (PAW, physical-wide)"``."""
+    what = subject(robot, preset)
+    return f"{title} ({what})" if what else title
+
+
 def set_caption(fig: "Figure", text: str) -> "Figure":
     """Give ``fig`` its caption (one line of text, drawn centred under the figure); returns ``fig``."""
     text = " ".join(text.split())

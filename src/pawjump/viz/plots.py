@@ -16,7 +16,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from pawjump.viz.captions import WrittenFile, new_figure, save_figure, set_caption
+from pawjump.viz.captions import WrittenFile, new_figure, preset_label, save_figure, set_caption, titled
 from pawjump.plant.legs import LEGS
 
 if TYPE_CHECKING:
@@ -35,9 +35,22 @@ JUMP_FILES = ("hip_angles.png", "wheel_speeds.png", "leg_length.png", "rear_forc
               "battery_currents.png")
 
 
-def _mark_takeoff(ax, metrics: dict) -> None:
-    if metrics.get("takeoff_time_s") is not None:
-        ax.axvline(metrics["takeoff_time_s"], color="0.5", ls=":", lw=1, label="takeoff")
+def _mark_takeoff(ax, metrics: dict) -> bool:
+    """A dotted line at the takeoff, when there was one; returns whether it was drawn."""
+    if metrics.get("takeoff_time_s") is None:
+        return False
+    ax.axvline(metrics["takeoff_time_s"], color="0.5", ls=":", lw=1, label="takeoff")
+    return True
+
+
+def _takeoff_note(drawn: bool, what: str = "dotted") -> str:
+    """The caption's words for the takeoff line: only when it is drawn."""
+    return f" {what}: takeoff." if drawn else " No takeoff (no takeoff line)."
+
+
+def _title(title: str, result, robot_name: str | None, preset: str | None) -> str:
+    """``title`` naming the robot and the preset (default: the preset equal to the result's parameters)."""
+    return titled(title, robot_name, preset if preset is not None else preset_label(result.params))
 
 
 def _finish(ax, *, legend_size: int = 8, ncol: int = 1) -> None:
@@ -58,10 +71,10 @@ def _actual_vs_desired(t, actual, desired, metrics: dict, ylabel: str, title: st
     for i, label in ((_FRONT_I, "front"), (_REAR_I, "rear")):
         line, = ax.plot(t, actual[:, i], label=f"{label} actual")
         ax.plot(t, desired[:, i], "--", color=line.get_color(), label=f"{label} desired")
-    _mark_takeoff(ax, metrics)
+    drawn = _mark_takeoff(ax, metrics)
     ax.set(xlabel="time (s)", ylabel=ylabel, title=title)
     _finish(ax)
-    return set_caption(fig, caption)
+    return set_caption(fig, caption + _takeoff_note(drawn))
 
 
 def _trace_of(result):
@@ -70,36 +83,39 @@ def _trace_of(result):
     return result.trace
 
 
-def hip_angles_figure(result) -> "Figure":
+def hip_angles_figure(result, *, robot_name: str | None = None, preset: str | None = None) -> "Figure":
+    """Hip angles, actual and desired, titled with ``robot_name`` and ``preset`` (default: the result's preset)."""
     tr = _trace_of(result)
     return _actual_vs_desired(tr.time_s, tr["hip_angle_rad"], tr["hip_desired_rad"], result.metrics,
-                              "hip angle (rad, + swept back)", "Hip angles",
-                              f"Hip angles, actual (solid) and desired (dashed), front and rear ({PAIR_NOTE}); "
-                              "dotted: takeoff.")
+                              "hip angle (rad, + swept back)", _title("Hip angles", result, robot_name, preset),
+                              f"Hip angles, actual (solid) and desired (dashed), front and rear ({PAIR_NOTE}).")
 
 
-def wheel_speeds_figure(result) -> "Figure":
+def wheel_speeds_figure(result, *, robot_name: str | None = None, preset: str | None = None) -> "Figure":
+    """Wheel speeds, actual and desired, titled with ``robot_name`` and ``preset``."""
     tr = _trace_of(result)
     return _actual_vs_desired(tr.time_s, tr["wheel_speed_rad_s"], tr["wheel_desired_rad_s"], result.metrics,
-                              "wheel speed (rad/s)", "Wheel speeds",
+                              "wheel speed (rad/s)", _title("Wheel speeds", result, robot_name, preset),
                               f"Wheel speeds, actual (solid) and desired (dashed), front and rear ({PAIR_NOTE}); "
-                              "a desired curve is absent where the wheel spins freely; dotted: takeoff.")
+                              "a desired curve is absent where the wheel spins freely.")
 
 
-def leg_length_figure(result, robot) -> "Figure":
+def leg_length_figure(result, robot, *, preset: str | None = None) -> "Figure":
+    """Rear and front leg lengths (free length minus spring compression)."""
     tr = _trace_of(result)
     t = tr.time_s
     fig, ax = new_figure()
     ax.plot(t, (robot.leg_length_m - tr["leg_compression_m"][:, _REAR_I]) * MM, label="rear leg")
     ax.plot(t, (robot.leg_length_m - tr["leg_compression_m"][:, _FRONT_I]) * MM, "--", label="front leg")
-    _mark_takeoff(ax, result.metrics)
-    ax.set(xlabel="time (s)", ylabel="leg length, hip to wheel centre (mm)", title="Leg lengths")
+    drawn = _mark_takeoff(ax, result.metrics)
+    ax.set(xlabel="time (s)", ylabel="leg length, hip to wheel centre (mm)",
+           title=_title("Leg lengths", result, robot.name, preset))
     _finish(ax)
-    return set_caption(fig, f"Leg length (free length minus spring compression), rear and front ({PAIR_NOTE}); "
-                            "dotted: takeoff.")
+    return set_caption(fig, f"Leg length (free length minus spring compression), rear and front ({PAIR_NOTE})."
+                            + _takeoff_note(drawn))
 
 
-def rear_force_impulse_figure(result) -> "Figure":
+def rear_force_impulse_figure(result, *, robot_name: str | None = None, preset: str | None = None) -> "Figure":
     """The rear wheel's vertical force and its running impulse, one panel each (no second y-axis)."""
     tr = _trace_of(result)
     t = tr.time_s
@@ -107,17 +123,19 @@ def rear_force_impulse_figure(result) -> "Figure":
     impulse = np.concatenate([[0.0], np.cumsum(0.5 * (force[1:] + force[:-1]) * np.diff(t))])
     fig, (ax_f, ax_i) = new_figure(2, 1, size=(7.0, 5.5), sharex=True)
     ax_f.plot(t, force, label="vertical force, rear left wheel")
-    ax_f.set(ylabel="vertical force (N)", title="Vertical force and impulse, rear leg")
+    ax_f.set(ylabel="vertical force (N)",
+             title=_title("Vertical force and impulse, rear leg", result, robot_name, preset))
     ax_i.plot(t, impulse, "C1", label="impulse (running integral of the force)")
     ax_i.set(xlabel="time (s)", ylabel="impulse (N s)")
+    drawn = False
     for ax in (ax_f, ax_i):
-        _mark_takeoff(ax, result.metrics)
+        drawn = _mark_takeoff(ax, result.metrics)
         _finish(ax)
     return set_caption(fig, "Ground's vertical force on the rear-left wheel (top) and its time integral (bottom; "
-                            "the right wheel's is the same); dotted: takeoff.")
+                            "the right wheel's is the same)." + _takeoff_note(drawn))
 
 
-def wheel_paths_figure(result, robot) -> "Figure":
+def wheel_paths_figure(result, robot, *, preset: str | None = None) -> "Figure":
     """Side view: the lowest point of the front and rear wheels and the centre of gravity, in mm."""
     tr = _trace_of(result)
     r = robot.wheel_radius_m
@@ -130,45 +148,50 @@ def wheel_paths_figure(result, robot) -> "Figure":
     h = result.jump_height_m
     if h > 0:
         ax.axhline(h * MM, color="k", ls=":", lw=1, label=f"cleared {h * MM:.0f} mm")
-    ax.set(xlabel="forward position x (mm)", ylabel="height above start (mm)", title="Wheel and CG paths (side view)")
+    ax.set(xlabel="forward position x (mm)", ylabel="height above start (mm)",
+           title=_title("Wheel and CG paths (side view)", result, robot.name, preset))
     _finish(ax)
+    cleared = "dotted: the height cleared." if h > 0 else "No height cleared (no crossing line)."
     return set_caption(fig, f"Side view of the jump: the lowest points of the front and rear wheels ({PAIR_NOTE}) and "
-                            "the CG's rise, each from its height at the start; dotted: the height cleared.")
+                            f"the CG's rise, each from its height at the start; {cleared}")
 
 
-def battery_currents_figure(result) -> "Figure":
+def battery_currents_figure(result, *, robot_name: str | None = None, preset: str | None = None) -> "Figure":
     """Battery voltage, the four hip currents and the four wheel currents, one panel each."""
     tr = _trace_of(result)
     t = tr.time_s
     fig, (ax_v, ax_h, ax_w) = new_figure(3, 1, size=(7.0, 8.0), sharex=True)
     ax_v.plot(t, tr["battery_voltage_v"], "k", label="battery voltage")
-    ax_v.set(ylabel="battery voltage (V)", title="Battery and motor currents")
+    ax_v.set(ylabel="battery voltage (V)", title=_title("Battery and motor currents", result, robot_name, preset))
     _four_legs(ax_h, t, tr["hip_current_a"], "hip")
     ax_h.set(ylabel="hip motor current (A)")
     _four_legs(ax_w, t, tr["wheel_current_a"], "wheel")
     ax_w.set(xlabel="time (s)", ylabel="wheel motor current (A)")
+    drawn = False
     for ax in (ax_v, ax_h, ax_w):
-        _mark_takeoff(ax, result.metrics)
+        drawn = _mark_takeoff(ax, result.metrics)
         _finish(ax, legend_size=7, ncol=2)
     return set_caption(fig, "Battery voltage (top), hip (middle) and wheel (bottom) motor currents of all four legs; "
-                            "left legs wide pale bands, right legs thin dashed/dotted lines (a line inside its band: equal currents); "
-                            "dotted grey: takeoff.")
+                            "left legs wide pale bands, right legs thin dashed/dotted lines (a line inside its band: equal currents)."
+                            + _takeoff_note(drawn, "dotted grey"))
 
 
-def jump_figure_set(result, robot) -> dict[str, "Figure"]:
-    """Every jump figure by file name (:data:`JUMP_FILES`)."""
+def jump_figure_set(result, robot, *, preset: str | None = None) -> dict[str, "Figure"]:
+    """Every jump figure by file name (:data:`JUMP_FILES`), each titled with the robot's name and ``preset``
+    (default: the jump-parameter preset equal to the result's parameters, else "own parameters")."""
     _trace_of(result)
-    return {"hip_angles.png": hip_angles_figure(result), "wheel_speeds.png": wheel_speeds_figure(result),
-            "leg_length.png": leg_length_figure(result, robot),
-            "rear_force_impulse.png": rear_force_impulse_figure(result),
-            "wheel_paths.png": wheel_paths_figure(result, robot),
-            "battery_currents.png": battery_currents_figure(result)}
+    named = {"robot_name": robot.name, "preset": preset}
+    return {"hip_angles.png": hip_angles_figure(result, **named), "wheel_speeds.png": wheel_speeds_figure(result, **named),
+            "leg_length.png": leg_length_figure(result, robot, preset=preset),
+            "rear_force_impulse.png": rear_force_impulse_figure(result, **named),
+            "wheel_paths.png": wheel_paths_figure(result, robot, preset=preset),
+            "battery_currents.png": battery_currents_figure(result, **named)}
 
 
-def jump_figures(result, out_dir: str | Path, robot) -> list[WrittenFile]:
+def jump_figures(result, out_dir: str | Path, robot, *, preset: str | None = None) -> list[WrittenFile]:
     """Write the jump figures as PNGs into ``out_dir``; returns each file with its caption."""
     out = Path(out_dir)
-    return [save_figure(fig, out / name) for name, fig in jump_figure_set(result, robot).items()]
+    return [save_figure(fig, out / name) for name, fig in jump_figure_set(result, robot, preset=preset).items()]
 
 
 def desired_profile_figure(profile, title: str = "Desired profiles") -> "Figure":
@@ -198,8 +221,9 @@ _STANDUP = (("hip_angle_rad", "hip angle (rad)", "standup_hip_angles.png", "Hip 
             ("hip_torque_nm", "hip torque (N m)", "standup_hip_torques.png", "Hip torques"))
 
 
-def standup_figure(result, column: str) -> "Figure":
-    """Stand-up (thesis Figures 2.12/2.13): ``column`` (hip_angle_rad or hip_torque_nm) of front and rear."""
+def standup_figure(result, column: str, *, robot_name: str | None = None) -> "Figure":
+    """Stand-up (thesis Figures 2.12/2.13): ``column`` (hip_angle_rad or hip_torque_nm) of front and rear,
+    titled with ``robot_name``."""
     ylabel, title = {c: (y, ti) for c, y, _, ti in _STANDUP}[column]
     tr = result.trace
     fig, ax = new_figure()
@@ -209,14 +233,16 @@ def standup_figure(result, column: str) -> "Figure":
     if desired:
         ax.plot(tr.time_s, tr["hip_desired_rad"][:, 0], "--", color="C0", label="front desired")
         ax.plot(tr.time_s, tr["hip_desired_rad"][:, 2], "--", color="C1", label="rear desired")
-    ax.set(xlabel="time (s)", ylabel=ylabel, title=f"Stand-up: {title.lower()} (Figures 2.12/2.13)")
+    ax.set(xlabel="time (s)", ylabel=ylabel,
+           title=titled(f"Stand-up: {title.lower()} (Figures 2.12/2.13)", robot_name, "stand-up"))
     _finish(ax)
     what = "actual (solid) and desired (dashed)" if desired else "actual"
     return set_caption(fig, f"Stand-up from lying on the belly: {title.lower()}, {what}, front and rear ({PAIR_NOTE}).")
 
 
-def standup_figures(result, out_dir: str | Path) -> list[WrittenFile]:
+def standup_figures(result, out_dir: str | Path, *, robot_name: str | None = None) -> list[WrittenFile]:
     """Write the stand-up's hip angle and torque figures into ``out_dir``."""
     out = Path(out_dir)
-    return [save_figure(standup_figure(result, column), out / name) for column, _, name, _ in _STANDUP]
+    return [save_figure(standup_figure(result, column, robot_name=robot_name), out / name)
+            for column, _, name, _ in _STANDUP]
 
