@@ -1,8 +1,12 @@
 """The run-time energy book of a jump (pawjump.analysis.energy_books) on PAW-light-drive's optimized jump."""
 
-import pytest
+import json
 
-from pawjump.analysis.energy_books import GRAVITY_M_S2, jump_energy_book, main
+import pytest
+from typer.testing import CliRunner
+
+from pawjump.analysis.energy_books import GRAVITY_M_S2, jump_energy_book, preset_energy_book
+from pawjump.cli import app
 from pawjump.parameters import PRESETS
 from pawjump.robot.spec import load_robot
 from pawjump.runs.jump import Scenario, simulate
@@ -40,6 +44,17 @@ def test_no_takeoff_is_a_clear_error():
         jump_energy_book(grounded, load_robot("paw"))
 
 
-def test_command_line_prints_the_book(capsys):
-    main(["--robot", "paw-light-drive", "--preset", "optimized"])
-    assert '"tyre_slip_j"' in capsys.readouterr().out
+def test_the_preset_book_is_the_book_of_the_preset_jump(book):
+    assert preset_energy_book("paw-light-drive", "optimized") == book
+
+
+def test_analyze_energy_books_prints_the_book_rounded(book):
+    out = CliRunner().invoke(app, ["analyze", "energy-books", "--robot", "paw-light-drive", "--preset", "optimized"])
+    assert out.exit_code == 0, out.output
+    assert json.loads(out.stdout) == {k: round(v, 4) for k, v in book.items()}
+
+
+def test_analyze_energy_books_refuses_a_bad_set_in_one_line():
+    out = CliRunner().invoke(app, ["analyze", "energy-books", "--set", "t_w"])
+    assert out.exit_code == 2
+    assert out.stderr.strip() == "error: --set 't_w': expected NAME=VALUE"

@@ -8,13 +8,10 @@ battery's energy, the run-up's and the takeoff's kinetic energy, the body's rota
 pitch inertia only), the CG's rise at the apex and the peak spring energy. A run-time book, not the
 closed one of the tests: the kinetic energies use finite-difference CG speeds and the total model mass.
 
-    python -m pawjump.analysis.energy_books --robot paw-light-drive --preset optimized
+    pawjump analyze energy-books --robot paw-light-drive --preset optimized
 """
 
 from __future__ import annotations
-
-import argparse
-import json
 
 import numpy as np
 
@@ -87,19 +84,10 @@ def jump_energy_book(result: JumpResult, robot: RobotSpec) -> dict[str, float]:
     }
 
 
-def main(argv: list[str] | None = None) -> dict[str, float]:
-    ap = argparse.ArgumentParser(prog="python -m pawjump.analysis.energy_books", description=__doc__.splitlines()[0])
-    ap.add_argument("--robot", default="paw-light-drive")
-    ap.add_argument("--preset", default="optimized", help="jump preset the --set values apply to")
-    ap.add_argument("--set", action="append", default=[], metavar="NAME=VALUE", help="a jump parameter")
-    args = ap.parse_args(argv)
-    values = {k: float(v) for k, _, v in (item.partition("=") for item in args.set)}
-    robot = load_robot(args.robot)
-    params: JumpParams = preset(args.preset).replace(**values)
-    book = jump_energy_book(simulate(params, robot=robot, scenario=Scenario()), robot)
-    print(json.dumps({k: round(v, 4) for k, v in book.items()}, indent=1))
-    return book
-
-
-if __name__ == "__main__":
-    main()
+def preset_energy_book(robot: str = "paw-light-drive", preset_name: str = "optimized",
+                       values: dict[str, float] | None = None) -> dict[str, float]:
+    """`jump_energy_book` of the jump preset ``preset_name`` with the jump parameters ``values`` replaced,
+    simulated on ``robot`` (a bundled name or a TOML file): what `pawjump analyze energy-books` prints."""
+    spec = load_robot(robot)
+    params: JumpParams = preset(preset_name).replace(**(values or {}))
+    return jump_energy_book(simulate(params, robot=spec, scenario=Scenario()), spec)

@@ -34,9 +34,9 @@ def _main_options(
 def _register_commands() -> None:
     # One module per command group, each with `register(app)`. They keep their library imports inside
     # the commands (lazy imports, for start-up cost), so `pawjump --help` loads no MuJoCo, numba or Optuna.
-    from pawjump.cli import analysis, calibrate, export, optimize, robot, sim, simple
+    from pawjump.cli import analysis, calibrate, export, optimize, robot, search, sim, simple
 
-    for group in (sim, optimize, analysis, simple, robot, export, calibrate):
+    for group in (sim, optimize, search, analysis, simple, robot, export, calibrate):
         group.register(app)
 
 

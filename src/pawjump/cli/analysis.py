@@ -251,11 +251,26 @@ def report(storage: StorageOpt, study: StudyOpt,
     print_written(res.files, as_json=False)
 
 
+def energy_books(robot: Annotated[str, typer.Option("--robot", help="robot: a bundled name or a TOML file")]
+                 = "paw-light-drive",
+                 preset: Annotated[str, typer.Option("--preset", help="jump preset the --set values apply to")]
+                 = "optimized",
+                 set_: Annotated[Optional[list[str]], typer.Option(
+                     "--set", help="a jump parameter, NAME=VALUE (repeatable)")] = None) -> None:
+    """Where a jump's energy comes from and goes, from its trace: the run-time energy book of a preset (JSON)."""
+    from pawjump.analysis.energy_books import preset_energy_book
+    from pawjump.cli.sim import parse_assignments
+
+    book = preset_energy_book(robot, preset, parse_assignments(set_))
+    typer.echo(json.dumps({k: round(v, 4) for k, v in book.items()}, indent=1))
+
+
 def register(app: typer.Typer) -> None:
     analyze = typer.Typer(help="Analyses of an optimization study (thesis chapter 6).", no_args_is_help=True)
     analyze.command("rsm")(_fails_cleanly(rsm))
     analyze.command("surrogate")(_fails_cleanly(surrogate))
     analyze.command("battery")(_fails_cleanly(battery))
+    analyze.command("energy-books")(_fails_cleanly(energy_books))
     app.add_typer(analyze, name="analyze")
     app.command("sensitivity")(_fails_cleanly(sensitivity))
     app.command("report")(_fails_cleanly(report))

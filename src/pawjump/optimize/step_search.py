@@ -9,19 +9,19 @@ bonuses count only when no wheel touched a face or edge of the box for longer th
 (``wheel_off_face_contact_s``): a rear wheel climbing the near face by friction is not a jump onto it;
 with ``min_final_speed_m_s`` they also need the run to end rolling at least that fast (rolling on).
 
-    python -m pawjump.optimize.step_search --robot paw-light-drive --height 0.15 --distance 2.5 \
+    pawjump step-search --robot paw-light-drive --height 0.15 --distance 2.5 \
         --behaviour landing-jump --population 8 --generations 6 --seed 1
 
 prints one JSON line per generation and the best set as JSON at the end (the `pawjump simulate` line
-that re-runs it included).
+that re-runs it included); `run_step_search` is the same search from Python.
 """
 
 from __future__ import annotations
 
-import argparse
 import json
 import math
-from typing import Mapping
+from dataclasses import dataclass
+from typing import Callable, Mapping
 
 from pawjump.optimize.cmaes import CMAES
 from pawjump.optimize.space import SearchSpace
@@ -132,96 +132,94 @@ def stairs_score(name: str, values: Mapping[str, float], steps: int, rise_m: flo
     return float(m["steps_climbed"] or 0) + float(bool(m.get("landed_on_step")) and clean), m
 
 
-def main(argv: list[str] | None = None) -> dict:
-    ap = argparse.ArgumentParser(prog="python -m pawjump.optimize.step_search", description=__doc__.splitlines()[0])
-    ap.add_argument("--robot", default="paw-light-drive")
-    ap.add_argument("--behaviour", default="landing-jump")
-    ap.add_argument("--height", type=float, default=0.15, help="box height, m")
-    ap.add_argument("--distance", default="2.5",
-                    help="box near face, m ahead; comma-separated distances score the mean over them (one box, "
-                         "the jump timed from each)")
-    ap.add_argument("--population", type=int, default=8)
-    ap.add_argument("--generations", type=int, default=6)
-    ap.add_argument("--seed", type=int, default=1)
-    ap.add_argument("--start-speed", type=float, default=0.0, help="rolling start, m/s (rolling-jump)")
-    ap.add_argument("--sigma0", type=float, default=0.2)
-    ap.add_argument("--max-face-contact", type=float, default=0.01,
-                    help="s of wheel contact with the box's faces or edges a landing may have (negative: any)")
-    ap.add_argument("--graded-face", action="store_true",
-                    help="weight the bonuses by max-face-contact / face contact beyond the limit (step_score)")
-    ap.add_argument("--timestep", type=float, default=None,
-                    help="simulation step, s (default: the simulator's; box searches only)")
-    ap.add_argument("--min-final-speed", type=float, default=None,
-                    help="m/s the run must end rolling at for the two bonuses (default: any)")
-    ap.add_argument("--steps", type=int, default=0,
-                    help="stairs of this many steps (--height each, --tread deep) instead of one box; score "
-                         "steps_climbed + 1 for ending on the last top (stairs_score)")
-    ap.add_argument("--duration", type=float, default=None,
-                    help="s simulated after any rolling (default: the behaviour's, t_r2 + 1.2 s for the jumps)")
-    ap.add_argument("--tread", type=float, default=1.0, help="stair tread, m (with --steps)")
-    ap.add_argument("--freeze", default="",
-                    help="comma-separated parameters held at their nominal values, not searched (e.g. to rerun a "
-                         "search made before a registry grew)")
-    ap.add_argument("--timing", default="run-up", choices=("run-up", "approach"),
-                    help="how each candidate is timed to the box: run-up (rolling at omega1 after tau) or approach "
-                         "(rolling at --start-speed before a rolling-start behaviour)")
-    ap.add_argument("--jump", default="optimized", choices=sorted(PRESETS),
-                    help="jump preset the eight jump parameters start from (and are held at where frozen)")
-    ap.add_argument("--bounds", default="table", choices=("table", "wide"),
-                    help="the jump parameters' bounds: Table 5.4 or parameters.WIDE_BOUNDS")
-    ap.add_argument("--start", default=None,
-                    help="JSON file whose 'values' (a search's printed result) or top level start the search")
-    args = ap.parse_args(argv)
-    face = None if args.max_face_contact < 0 else args.max_face_contact
-    distances = parse_distances(args.distance)
-    b = behaviour(args.behaviour)
-    frozen = tuple(n for n in args.freeze.split(",") if n)
-    wide = args.bounds == "wide"
-    space = search_space(args.behaviour, frozen, wide=wide)
-    start = {**(PRESETS[args.jump].as_dict() if b.uses_jump else {}), **b.registry.nominal()}
-    if args.start is not None:
-        start.update(start_values(args.start, search_space(args.behaviour, wide=wide).names))
-    start = {k: v for k, v in start.items() if k in space.names}
-    opt = CMAES(space, population=args.population, seed=args.seed, start=start, sigma0=args.sigma0)
+@dataclass(frozen=True)
+class StepSearch:
+    """The settings of one step search (`pawjump step-search`): the robot, the behaviour, the scene (a box
+    ``height_m`` high at each of ``distances_m``, or ``steps`` stairs of that rise and ``tread_m``), the
+    CMA-ES budget and the scoring options of `step_score` / `stairs_score`."""
+
+    robot: str = "paw-light-drive"
+    behaviour: str = "landing-jump"
+    height_m: float = 0.15
+    distances_m: tuple[float, ...] = (2.5,)
+    population: int = 8
+    generations: int = 6
+    seed: int = 1
+    start_speed_m_s: float = 0.0
+    sigma0: float = 0.2
+    max_face_contact_s: float | None = 0.01
+    graded_face: bool = False
+    timestep_s: float | None = None
+    min_final_speed_m_s: float | None = None
+    steps: int = 0
+    duration_s: float | None = None
+    tread_m: float = 1.0
+    frozen: tuple[str, ...] = ()
+    timing: str = "run-up"
+    jump: str = "optimized"
+    wide: bool = False
+    start: str | None = None   # a JSON file (`start_values`) the search starts from
+
+
+def start_point(search: StepSearch, space: SearchSpace) -> dict[str, float]:
+    """Where the search starts: the ``jump`` preset (where the behaviour takes the jump parameters) and the
+    behaviour's nominal values, then the ``start`` file's values, only the searched names."""
+    b = behaviour(search.behaviour)
+    start = {**(PRESETS[search.jump].as_dict() if b.uses_jump else {}), **b.registry.nominal()}
+    if search.start is not None:
+        start.update(start_values(search.start, search_space(search.behaviour, wide=search.wide).names))
+    return {k: v for k, v in start.items() if k in space.names}
+
+
+def score_candidate(search: StepSearch, values: Mapping[str, float]) -> tuple[float, dict]:
+    """(score, metrics) of one candidate: on the stairs, at several distances (their mean) or at one."""
+    distances = list(search.distances_m)
+    face = search.max_face_contact_s
+    if search.steps:
+        return stairs_score(search.behaviour, values, search.steps, search.height_m, search.tread_m, distances[0],
+                            search.robot, max_face_contact_s=face, duration_s=search.duration_s)
+    options = dict(max_face_contact_s=face, start_speed_m_s=search.start_speed_m_s,
+                   min_final_speed_m_s=search.min_final_speed_m_s, duration_s=search.duration_s, jump=search.jump,
+                   graded_face=search.graded_face, timestep_s=search.timestep_s, timing_mode=search.timing)
+    if len(distances) > 1:
+        return distances_score(search.behaviour, values, search.height_m, distances, search.robot, **options)
+    return step_score(search.behaviour, values, search.height_m, distances[0], search.robot, **options)
+
+
+def rerun_command(search: StepSearch, values: Mapping[str, float]) -> str:
+    """The `pawjump simulate` line that re-runs ``values`` in the search's scene (full precision: runs can be
+    that sensitive)."""
+    sets = " ".join(f"--set {k}={v!r}" for k, v in values.items())
+    scene = (f"--steps {search.steps} --step-rise {search.height_m} --step-tread {search.tread_m}" if search.steps
+             else f"--obstacle-height {search.height_m}")
+    preset = f"--preset {search.jump} " if search.jump != "optimized" else ""
+    return (f"pawjump simulate --robot {search.robot} {preset}--behaviour {search.behaviour} {scene} "
+            f"--obstacle-distance {search.distances_m[0]:g} --start-speed {search.start_speed_m_s:g} {sets}"
+            + (f" --duration {search.duration_s:g}" if search.duration_s else "")
+            + (f" --timing {search.timing}" if search.timing != "run-up" else "") + " --json")
+
+
+REPORTED = ("step_clearance_m", "obstacle_cleared", "landed_on_step", "steps_climbed", "final_speed_m_s",
+            "max_landing_impact_n", "wheel_off_face_contact_s", "failure_reason", "scores_by_distance")
+
+
+def run_step_search(search: StepSearch, on_generation: Callable[[dict], None] | None = None) -> dict:
+    """CMA-ES over `search_space` from `start_point`, ``generations`` of ``population`` candidates each scored
+    by `score_candidate`; ``on_generation`` gets {generation, best_score, scores} after each. Returns the best:
+    its score, values, the `rerun_command` and its `REPORTED` metrics."""
+    space = search_space(search.behaviour, search.frozen, wide=search.wide)
+    opt = CMAES(space, population=search.population, seed=search.seed, start=start_point(search, space),
+                sigma0=search.sigma0)
     best = (-math.inf, None, None)
-    for g in range(args.generations):
+    for g in range(search.generations):
         asked = opt.ask()
-        if args.steps:
-            scored = [stairs_score(args.behaviour, x, args.steps, args.height, args.tread, distances[0], args.robot,
-                                   max_face_contact_s=face, duration_s=args.duration) for x in asked]
-        elif len(distances) > 1:
-            scored = [distances_score(args.behaviour, x, args.height, distances, args.robot, max_face_contact_s=face,
-                                      start_speed_m_s=args.start_speed, min_final_speed_m_s=args.min_final_speed,
-                                      duration_s=args.duration, jump=args.jump, graded_face=args.graded_face,
-                                      timestep_s=args.timestep, timing_mode=args.timing)
-                      for x in asked]
-        else:
-            scored = [step_score(args.behaviour, x, args.height, distances[0], args.robot, max_face_contact_s=face,
-                                 start_speed_m_s=args.start_speed, min_final_speed_m_s=args.min_final_speed,
-                                 duration_s=args.duration, jump=args.jump,
-                                 graded_face=args.graded_face, timestep_s=args.timestep, timing_mode=args.timing)
-                      for x in asked]
+        scored = [score_candidate(search, x) for x in asked]
         opt.tell(asked, [s for s, _ in scored])
         for x, (s, m) in zip(asked, scored):
             if s > best[0]:
                 best = (s, dict(x), m)
-        print(json.dumps({"generation": g, "best_score": best[0], "scores": [round(s, 3) for s, _ in scored]}), flush=True)
+        if on_generation is not None:
+            on_generation({"generation": g, "best_score": best[0], "scores": [round(s, 3) for s, _ in scored]})
     score, values, m = best
-    sets = " ".join(f"--set {k}={v!r}" for k, v in values.items())   # full precision: runs can be that sensitive
-    scene = (f"--steps {args.steps} --step-rise {args.height} --step-tread {args.tread}" if args.steps
-             else f"--obstacle-height {args.height}")
-    preset = f"--preset {args.jump} " if args.jump != "optimized" else ""
-    line = (f"pawjump simulate --robot {args.robot} {preset}--behaviour {args.behaviour} {scene} "
-            f"--obstacle-distance {distances[0]:g} --start-speed {args.start_speed:g} {sets}"
-            + (f" --duration {args.duration:g}" if args.duration else "")
-            + (f" --timing {args.timing}" if args.timing != "run-up" else "") + " --json")
-    out = {"score": score, "values": values, "command": line,
-           **{k: m.get(k) for k in ("step_clearance_m", "obstacle_cleared", "landed_on_step", "steps_climbed",
-                                    "final_speed_m_s", "max_landing_impact_n", "wheel_off_face_contact_s",
-                                    "failure_reason", "scores_by_distance")}}
-    print(json.dumps(out, default=str))
-    return out
-
-
-if __name__ == "__main__":
-    main()
+    return {"score": score, "values": values, "command": rerun_command(search, values),
+            **{k: m.get(k) for k in REPORTED}}
