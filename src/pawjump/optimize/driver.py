@@ -1,4 +1,9 @@
-"""The driver: ask -> evaluate -> store -> tell, one generation (batch) at a time, resumable.
+"""The driver: ask -> evaluate -> tell -> store, one generation (batch) at a time, resumable.
+
+Each generation's new evaluations are stored in one transaction, on a writer thread, while the next
+generation evaluates (the optimizer needs only the heights; the store's commit would otherwise keep the
+workers waiting). The driver waits for a generation's write before submitting the next one and before it
+returns, and stores the finished part of a generation when the run is interrupted inside it.
 
 Resume rebuilds the optimizer by replaying the store: the optimizer is built afresh with the stored
 settings and seed; for each generation it asks a batch, takes every individual already stored for that
@@ -12,6 +17,7 @@ from __future__ import annotations
 
 import math
 import time
+from concurrent.futures import Future, ThreadPoolExecutor
 from dataclasses import dataclass, field
 from typing import Any, Callable, Mapping, Sequence
 
@@ -50,9 +56,10 @@ class Timings:
 
     ask_s: float = 0.0
     evaluate_s: float = 0.0
-    store_s: float = 0.0
+    store_s: float = 0.0      # waiting for the store (the writer thread's commits not overlapped by evaluation)
     tell_s: float = 0.0
     total_s: float = 0.0
+    store_write_s: float = 0.0   # the writer thread's time in the store's commits (mostly overlapped)
 
     @property
     def overhead_s(self) -> float:
@@ -110,7 +117,7 @@ def run(
 ) -> RunResult:
     """Run ``optimizer`` until it stops or ``budget`` evaluations are stored; resumes what ``study`` holds.
 
-    ``on_evaluations(n)`` is called as n new evaluations are stored; ``on_generation`` after each tell.
+    ``on_evaluations(n)`` is called as n new evaluations finish; ``on_generation`` after each tell.
     """
     if budget is not None and (int(budget) != budget or budget < 1):
         raise OptimizeError(f"evaluations: must be a positive integer, got {budget}")
@@ -119,74 +126,122 @@ def run(
                     on_evaluations=on_evaluations)
 
 
+class _GenerationWriter:
+    """Stores each generation's new evaluations in one transaction on a thread of its own, so that the
+    next generation evaluates meanwhile; one write in flight at a time, in generation order."""
+
+    def __init__(self, study: optuna.Study, bounds, held, clock: _Clock) -> None:
+        self._study, self._bounds, self._held, self._clock = study, bounds, held, clock
+        self._pool = ThreadPoolExecutor(max_workers=1, thread_name_prefix="pawjump-store")
+        self._pending: Future | None = None
+        self.write_s = 0.0
+
+    def submit(self, placed: list[Evaluation]) -> None:
+        """Queue ``placed`` (one generation's, in individual order) after the write in flight."""
+        self.wait()
+        if not placed:
+            return
+        self._held.check()
+        self._pending = self._pool.submit(self._write, placed)
+
+    def _write(self, placed: list[Evaluation]) -> None:
+        start = time.perf_counter()
+        try:
+            store.add_trials(self._study, placed, self._bounds)
+        finally:
+            self.write_s += time.perf_counter() - start
+
+    def wait(self) -> None:
+        """Block until the write in flight is committed (its error raises here)."""
+        pending, self._pending = self._pending, None
+        if pending is not None:
+            self._clock.timed("store", pending.result)
+
+    def close(self) -> None:
+        try:
+            self.wait()
+        finally:
+            self._pool.shutdown(wait=True)
+
+
 def _run(optimizer, evaluator, study, held, *, budget, on_generation, on_evaluations) -> RunResult:
     started = time.perf_counter()
     clock = _Clock()
     evaluations_stored = store.load_evaluations(study)
     _refuse_duplicate_slots(study.study_name, evaluations_stored)
     stored = store.group_by_generation(evaluations_stored)
-    bounds = optimizer.space.bounds
+    writer = _GenerationWriter(study, optimizer.space.bounds, held, clock)
     history: list[GenerationSummary] = []
     best_height, best_params = 0.0, None
     best_jump, best_jump_params = 0.0, None
     evaluations = new = replayed_total = 0
     simulated = 0.0
     reasons: dict[str, Any] = {}
-    while True:
-        reasons = dict(optimizer.stop())
-        if budget is not None and evaluations >= budget:
-            reasons["evaluations"] = budget
-        if reasons:
-            break
-        generation = optimizer.generation
-        batch = clock.timed("ask", optimizer.ask)
-        records, replayed = _replay(generation, batch, stored.get(generation, {}))
+    unsaved: list[Evaluation] = []   # this generation's finished evaluations, not yet handed to the writer
+    try:
+        while True:
+            reasons = dict(optimizer.stop())
+            if budget is not None and evaluations >= budget:
+                reasons["evaluations"] = budget
+            if reasons:
+                break
+            generation = optimizer.generation
+            batch = clock.timed("ask", optimizer.ask)
+            records, replayed = _replay(generation, batch, stored.get(generation, {}))
 
-        def on_chunk(indices: list[int], chunk_records: list[Evaluation]) -> None:
-            placed = [r.placed(params=batch[j], generation=generation, individual=j, optimizer=optimizer.name)
-                      for j, r in zip(indices, chunk_records)]
-            held.check()
-            clock.timed("store", store.add_trials, study, placed, bounds)
-            if on_evaluations is not None:
-                on_evaluations(len(indices))
+            def on_chunk(indices: list[int], chunk_records: list[Evaluation]) -> None:
+                unsaved.extend(r.placed(params=batch[j], generation=generation, individual=j, optimizer=optimizer.name)
+                               for j, r in zip(indices, chunk_records))
+                if on_evaluations is not None:
+                    on_evaluations(len(indices))
 
-        missing = [j for j in range(len(batch)) if records[j] is None]
-        if missing:
-            store_before = clock.totals["store"]
-            fresh = clock.timed("evaluate", evaluator.evaluate, [batch[j] for j in missing],
-                                lambda idx, recs: on_chunk([missing[i] for i in idx], recs))
-            clock.totals["evaluate"] -= clock.totals["store"] - store_before  # chunks are stored as they come
-            for j, record in zip(missing, fresh, strict=True):
-                records[j] = record
-                simulated += record.wall_time_s
-        heights = [r.score for r in records]
-        clock.timed("tell", optimizer.tell, batch, heights)
+            missing = [j for j in range(len(batch)) if records[j] is None]
+            if missing:
+                fresh = clock.timed("evaluate", evaluator.evaluate, [batch[j] for j in missing],
+                                    lambda idx, recs: on_chunk([missing[i] for i in idx], recs))
+                for j, record in zip(missing, fresh, strict=True):
+                    records[j] = record
+                    simulated += record.wall_time_s
+            heights = [r.score for r in records]
+            clock.timed("tell", optimizer.tell, batch, heights)
+            placed, unsaved[:] = sorted(unsaved, key=lambda r: r.individual), []
+            writer.submit(placed)
 
-        evaluations += len(batch)
-        new += len(missing)
-        replayed_total += replayed
-        for params, h, r in zip(batch, heights, records):
-            if best_params is None or h > best_height:
-                best_height, best_params = h, dict(params)
-            crossing = 0.0 if r.failed or not math.isfinite(r.height_m) else float(r.height_m)
-            if best_jump_params is None or crossing > best_jump:
-                best_jump, best_jump_params = crossing, dict(params)
-        summary = GenerationSummary(
-            generation=generation, evaluations=evaluations, batch_size=len(batch), replayed=replayed,
-            best_height_m=best_height, mean_height_m=_population_mean(optimizer, heights),
-            failed=sum(1 for r in records if r.failed), wall_time_s=time.perf_counter() - started,
-            best_jump_height_m=best_jump,
-        )
-        history.append(summary)
-        if on_generation is not None:
-            on_generation(summary)
+            evaluations += len(batch)
+            new += len(missing)
+            replayed_total += replayed
+            for params, h, r in zip(batch, heights, records):
+                if best_params is None or h > best_height:
+                    best_height, best_params = h, dict(params)
+                crossing = 0.0 if r.failed or not math.isfinite(r.height_m) else float(r.height_m)
+                if best_jump_params is None or crossing > best_jump:
+                    best_jump, best_jump_params = crossing, dict(params)
+            summary = GenerationSummary(
+                generation=generation, evaluations=evaluations, batch_size=len(batch), replayed=replayed,
+                best_height_m=best_height, mean_height_m=_population_mean(optimizer, heights),
+                failed=sum(1 for r in records if r.failed), wall_time_s=time.perf_counter() - started,
+                best_jump_height_m=best_jump,
+            )
+            history.append(summary)
+            if on_generation is not None:
+                on_generation(summary)
+    except BaseException:
+        if unsaved:   # interrupted inside a generation: keep what finished (a resume replays it)
+            try:
+                writer.submit(sorted(unsaved, key=lambda r: r.individual))
+            except Exception:   # the store or the lease failed too: the interruption is the error to report
+                pass
+        raise
+    finally:
+        writer.close()
     total = time.perf_counter() - started
     t = clock.totals
     return RunResult(
         best_height_m=best_height, best_params=best_params, evaluations=evaluations, new_evaluations=new,
         replayed_evaluations=replayed_total, generations=len(history), stop_reasons=reasons,
         history=tuple(history), simulated_s=simulated, best_jump_height_m=best_jump, best_jump_params=best_jump_params,
-        timings=Timings(ask_s=t["ask"], evaluate_s=t["evaluate"], store_s=t["store"], tell_s=t["tell"], total_s=total),
+        timings=Timings(ask_s=t["ask"], evaluate_s=t["evaluate"], store_s=t["store"], tell_s=t["tell"], total_s=total,
+                        store_write_s=writer.write_s),
     )
 
 

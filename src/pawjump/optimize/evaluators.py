@@ -7,8 +7,9 @@ as it finishes (so the driver can store it at once):
 
 - :class:`InlineEvaluator` (``workers=0``): in this process;
 - :class:`LocalThreadEvaluator` (``workers=N``, the default local backend): N threads in this process,
-  one chunk per worker (the co-simulation's time loop and path crossings run in numba with the GIL
-  released, so threads use every core without process start-up; docs/benchmarks.md measures both);
+  one individual per task, taken as threads come free (the co-simulation's time loop and path crossings
+  run in numba with the GIL released, so threads use every core without process start-up, and no thread
+  waits at the end of a batch for another's longer share; docs/benchmarks.md measures both);
 - :class:`LocalPoolEvaluator` (``workers=N, local="processes"``): a pool of N spawned processes, one
   chunk per worker (isolates a crashing objective);
 - :class:`DaskEvaluator` (``dask=ADDRESS``): chunks submitted to an existing dask.distributed cluster.
@@ -142,8 +143,10 @@ def retry_alone(objective: Objective, params: dict[str, float], first: str) -> E
 
 
 class LocalThreadEvaluator:
-    """``workers`` threads in this process; by default one chunk per worker per batch. A chunk that
-    raises has its individuals retried once, each on its own."""
+    """``workers`` threads in this process; by default one individual per task, handed to whichever
+    thread is free (a task costs a queue hand-off, not a process start, so the threads balance a batch
+    whose jumps last from 0.7 to 2.5 s to within one jump). A chunk that raises has its individuals
+    retried once, each on its own."""
 
     def __init__(self, objective: Objective, *, workers: int = 2, batch_size: int | None = None) -> None:
         if int(workers) != workers or workers < 1:
@@ -159,7 +162,7 @@ class LocalThreadEvaluator:
         if self._executor is None:
             self._executor = ThreadPoolExecutor(max_workers=self.workers)
         collector = _Collector(len(param_sets), on_chunk)
-        size = self.batch_size or max(1, math.ceil(len(param_sets) / self.workers))
+        size = self.batch_size or 1
         futures = {self._executor.submit(run_chunk, self.objective, [dict(param_sets[i]) for i in idx]): idx
                    for idx in chunk_indices(len(param_sets), size)}
         failed: dict[int, str] = {}
