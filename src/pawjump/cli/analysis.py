@@ -259,7 +259,7 @@ def energy_books(robot: Annotated[str, typer.Option("--robot", help="robot: a bu
                      "--set", help="a jump parameter, NAME=VALUE (repeatable)")] = None) -> None:
     """Where a jump's energy comes from and goes, from its trace: the run-time energy book of a preset (JSON)."""
     from pawjump.analysis.energy_books import preset_energy_book
-    from pawjump.cli.sim import parse_assignments
+    from pawjump.cli.options import parse_assignments
 
     book = preset_energy_book(robot, preset, parse_assignments(set_))
     typer.echo(json.dumps({k: round(v, 4) for k, v in book.items()}, indent=1))

@@ -52,7 +52,7 @@ def view_command(
 ) -> None:
     """Replay a simulated jump (or the stand-up) in MuJoCo's viewer, in real time; close the window to quit."""
     from pawjump.behaviours.presets import preset_entry
-    from pawjump.cli.sim import parse_assignments
+    from pawjump.cli.options import parse_assignments
     from pawjump.runs.request import behaviour_preset_run
     from pawjump.runs.replay import behaviour_replay, jump_replay, standup_replay
     from pawjump.robot.spec import load_robot

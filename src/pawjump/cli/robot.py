@@ -167,7 +167,7 @@ def robustness_command(
     by a uniform relative amount and the battery drawn in 36.5-38.5 V; the distribution of jump_height_m and
     step_clearance_m over the jumps that did not fail."""
     from pawjump.analysis.robustness import METRICS, robustness
-    from pawjump.cli.sim import parse_assignments
+    from pawjump.cli.options import parse_assignments
     from pawjump.runs.perturb import uncertain_fields
     from pawjump.robot.spec import load_robot
     from pawjump.robot.sources import robot_sources

@@ -7,7 +7,6 @@ loads no MuJoCo, numba or Optuna.
 from __future__ import annotations
 
 import json
-import math
 from pathlib import Path
 from typing import Any, Optional
 
@@ -16,6 +15,7 @@ from rich.console import Console
 from rich.table import Table
 
 from pawjump.cli import preflight
+from pawjump.cli.options import parse_assignments, scene_options_given
 from pawjump.cli.output import fail, jsonable, print_error, print_written
 from pawjump.behaviours.presets import BEHAVIOUR_PRESETS, jump_preset, presets_help
 from pawjump.parameters import PARAMETER_NAMES, ParameterError
@@ -30,24 +30,6 @@ PRESET_HELP = presets_help()
 ROBOT_HELP = "Robot: paw, paw-light-drive, wlq-light or a TOML file [default: paw]."
 ENGINE_HELP = ("Physics engine: mujoco (the numba kernel around MuJoCo) or drake (the same controller and "
                "drivetrain on Drake's MultibodyPlant, open ground only; pip install pawjump[drake]; docs/validation.md).")
-
-
-def parse_assignments(items: list[str] | None) -> dict[str, float]:
-    """Parse ``NAME=VALUE`` strings into floats; the error names the offending item."""
-    out: dict[str, float] = {}
-    for item in items or []:
-        name, sep, value = item.partition("=")
-        name = name.strip()
-        if not sep or not name:
-            raise ParameterError(f"--set {item!r}: expected NAME=VALUE")
-        try:
-            number = float(value)
-        except ValueError:
-            raise ParameterError(f"{name}: expected a number, got {value!r}") from None
-        if not math.isfinite(number):
-            raise ParameterError(f"{name}: must be finite, got {value}")
-        out[name] = number
-    return out
 
 
 def _robot_or_fail(robot: str | None):
@@ -72,14 +54,6 @@ def headlined(metrics: dict[str, Any], height_reference: str) -> dict[str, Any]:
 
     first = [k for k in HEIGHT_KEYS[height_reference] if k in metrics]
     return {**{k: metrics[k] for k in first}, **{k: v for k, v in metrics.items() if k not in first}}
-
-
-def scene_options_given(ctx: typer.Context, **values) -> dict:
-    """Those of the scene options ``values`` (`behaviour_presets.SCENE_OPTIONS` names) given on the
-    command line, with their values."""
-    # by name: Typer carries its own copy of click, whose ParameterSource is not click.core's
-    return {name: value for name, value in values.items()
-            if getattr(ctx.get_parameter_source(name), "name", None) == "COMMANDLINE"}
 
 
 def simulate_command(
