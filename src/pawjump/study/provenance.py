@@ -43,6 +43,34 @@ def run_provenance(robot: RobotSpec | None, *, timestep_s: float | None,
     return out
 
 
+def git_commit() -> str | None:
+    """The commit of the pawjump source tree, when it runs from a git checkout (None otherwise: an
+    installed wheel, no git, or a tree git cannot read)."""
+    import subprocess
+    from pathlib import Path
+
+    try:
+        out = subprocess.run(["git", "rev-parse", "HEAD"], cwd=Path(__file__).resolve().parent, capture_output=True,
+                             text=True, timeout=5, check=False)
+    except (OSError, subprocess.SubprocessError):
+        return None
+    sha = out.stdout.strip()
+    return sha if out.returncode == 0 and len(sha) == 40 else None
+
+
+def trace_provenance(robot: RobotSpec, *, preset: str | None, params: Mapping[str, float] | None,
+                     engine: str = "mujoco", timestep_s: float | None = None,
+                     now: _dt.datetime | None = None) -> dict[str, Any]:
+    """What a trace file records about its run: pawjump version, UTC time, robot (name and spec hash),
+    preset, the eight jump parameters, engine, step and the source's git commit (None outside a checkout)."""
+    stamp = (now or _dt.datetime.now(_dt.timezone.utc)).isoformat(timespec="seconds")
+    return {"pawjump_version": _version(), "created_utc": stamp, "robot_name": robot.name,
+            "robot_sha256": robot_sha256(robot), "preset": preset,
+            "params": None if params is None else {k: float(v) for k, v in params.items()},
+            "engine": engine, "timestep_s": None if timestep_s is None else float(timestep_s),
+            "git_sha": git_commit()}
+
+
 def robot_of(provenance: Mapping[str, Any]) -> RobotSpec | None:
     """The robot a provenance record holds (None when it holds none, e.g. a synthetic objective's run)."""
     spec = provenance.get("robot_spec")

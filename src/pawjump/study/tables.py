@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import json
 from pathlib import Path
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any, Mapping
 
 from pawjump.files import atomic_path
 
@@ -12,6 +12,8 @@ if TYPE_CHECKING:   # pandas loads only when a table is written or read (start-u
     import pandas as pd
 
 TABLE_SUFFIXES = (".csv", ".parquet")
+PROVENANCE_KEY = "pawjump_provenance"   # the Parquet schema's metadata key; in a CSV, its first line's tag
+CSV_PROVENANCE_PREFIX = f"# {PROVENANCE_KEY}: "
 
 
 def check_table_path(path: str | Path, option: str = "--out") -> Path:
@@ -22,17 +24,52 @@ def check_table_path(path: str | Path, option: str = "--out") -> Path:
     return p
 
 
-def write_table(frame: pd.DataFrame, path: str | Path, option: str = "--out") -> Path:
-    """Write ``frame`` to ``path`` (.csv without the index; .parquet through pyarrow); returns the path."""
+def write_table(frame: pd.DataFrame, path: str | Path, option: str = "--out", *,
+                provenance: Mapping[str, Any] | None = None) -> Path:
+    """Write ``frame`` to ``path`` (.csv without the index; .parquet through pyarrow); returns the path.
+
+    ``provenance`` (``pawjump.study.provenance.trace_provenance``: version, robot, preset, parameters,
+    engine, git commit) goes with the table: in a Parquet file as the schema's metadata under
+    :data:`PROVENANCE_KEY` (JSON), in a CSV as its first line, ``# pawjump_provenance: {...}``
+    (:func:`read_table` skips it; :func:`read_provenance` reads either back).
+    """
     p = check_table_path(path, option)
     p.parent.mkdir(parents=True, exist_ok=True)
+    text = None if provenance is None else json.dumps(dict(provenance), sort_keys=True, default=str)
     # written beside it and renamed into place: a full disk or a kill leaves the old file or none, never half a table
     with atomic_path(p) as tmp:
         if p.suffix.lower() == ".csv":
-            frame.to_csv(tmp, index=False)
+            with open(tmp, "w", newline="") as handle:
+                if text is not None:
+                    handle.write(CSV_PROVENANCE_PREFIX + text + "\n")
+                frame.to_csv(handle, index=False)
         else:
-            _flat(frame).to_parquet(tmp, index=False, engine="pyarrow")
+            _write_parquet(_flat(frame), tmp, text)
     return p
+
+
+def _write_parquet(frame: pd.DataFrame, path: Path, provenance_json: str | None) -> None:
+    import pyarrow as pa
+    import pyarrow.parquet as pq
+
+    table = pa.Table.from_pandas(frame, preserve_index=False)
+    if provenance_json is not None:
+        table = table.replace_schema_metadata({**(table.schema.metadata or {}),
+                                               PROVENANCE_KEY.encode(): provenance_json.encode()})
+    pq.write_table(table, path)
+
+
+def read_provenance(path: str | Path) -> dict[str, Any] | None:
+    """The provenance :func:`write_table` stored with a table (None for a table written without one)."""
+    p = check_table_path(path, "path")
+    if p.suffix.lower() == ".csv":
+        with p.open() as handle:
+            first = handle.readline()
+        return json.loads(first[len(CSV_PROVENANCE_PREFIX):]) if first.startswith(CSV_PROVENANCE_PREFIX) else None
+    import pyarrow.parquet as pq
+
+    raw = (pq.read_schema(p).metadata or {}).get(PROVENANCE_KEY.encode())
+    return None if raw is None else json.loads(raw)
 
 
 def _flat(frame: pd.DataFrame) -> pd.DataFrame:
@@ -49,4 +86,8 @@ def read_table(path: str | Path) -> pd.DataFrame:
     import pandas as pd
 
     p = check_table_path(path, "path")
-    return pd.read_csv(p) if p.suffix.lower() == ".csv" else pd.read_parquet(p, engine="pyarrow")
+    if p.suffix.lower() != ".csv":
+        return pd.read_parquet(p, engine="pyarrow")
+    with p.open() as handle:
+        skip = 1 if handle.readline().startswith(CSV_PROVENANCE_PREFIX) else 0
+    return pd.read_csv(p, skiprows=skip)
