@@ -118,3 +118,23 @@ def test_the_speed_conversion_is_rolling_without_slip():
     assert np.array_equal(robot.rolling_wheel_speed_rad_s(v), v / robot.wheel_radius_m)
     assert robot.rolling_ground_speed_m_s(40.0) == 40.0 * robot.wheel_radius_m
     assert robot.rolling_ground_speed_m_s(robot.rolling_wheel_speed_rad_s(0.5)) == pytest.approx(0.5, rel=1e-15)
+
+
+def test_a_calibrated_field_is_the_one_type_searched_on_a_log_scale():
+    from pawjump.optimize import calibrate as C
+    from pawjump.robot.sources import robot_sources
+
+    ranges = {"hip_rotor_inertia_kg_m2": (1e-6, 1e-5), "friction": (0.5, 1.1)}
+    dims, held = C.search_dimensions(default_robot(), robot_sources("paw"), ranges=ranges, free=list(ranges))
+    assert held == {} and all(type(d) is Parameter for d in dims)
+    by_name = {d.name: d for d in dims}
+    inertia, friction = by_name["hip_rotor_inertia_kg_m2"], by_name["friction"]
+    assert inertia.log and not friction.log and inertia.unit == "kg m^2"
+    assert inertia.search_bounds == (math.log10(inertia.lower), math.log10(inertia.upper))
+    assert inertia.from_search(inertia.to_search(3e-6)) == pytest.approx(3e-6, rel=1e-12)
+    assert friction.fraction(friction.lower) == 0.0 and friction.fraction(friction.upper) == 1.0
+
+
+def test_a_log_scale_needs_a_positive_lower_bound():
+    with pytest.raises(ParameterError, match="^bound x: a log-scaled parameter needs a lower bound above 0, got 0$"):
+        Parameter("x", "kg", 0.0, 1.0, log=True)

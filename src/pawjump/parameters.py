@@ -46,7 +46,8 @@ class Parameter:
     leave Table 5.4); None means the bounds. ``relative_to`` names the robot field whose value
     ``lower``, ``upper`` and ``default`` multiply (the design variables: bounds around the base robot).
     ``symbol`` is the display symbol (default: the name); ``optimized`` a published optimum, where one
-    exists (the jump parameters: Table 5.5).
+    exists (the jump parameters: Table 5.5); ``log``: searched on a log10 scale (a calibrated robot value
+    whose positive range spans a decade, `pawjump.optimize.calibrate`).
     """
 
     name: str
@@ -60,6 +61,7 @@ class Parameter:
     allowed: tuple[float, float] | None = None
     relative_to: str = ""
     optimized: float | None = None
+    log: bool = False
 
     def __post_init__(self) -> None:
         if not isinstance(self.name, str) or not self.name:
@@ -69,6 +71,9 @@ class Parameter:
         if not self.lower < self.upper:
             raise ParameterError(
                 f"bound {self.name}: lower bound {self.lower:g} must be below the upper bound {self.upper:g}")
+        if self.log and not self.lower > 0.0:
+            raise ParameterError(f"bound {self.name}: a log-scaled parameter needs a lower bound above 0, "
+                                 f"got {self.lower:g}")
         if self.allowed is not None:
             low, high = (_bound(self.name, "allowed", x) for x in self.allowed)
             object.__setattr__(self, "allowed", (low, high))
@@ -116,6 +121,24 @@ class Parameter:
             raise ParameterError(f"{self.name}: {value:g} {self.unit} is outside the allowed range "
                                  f"[{low:g}, {high:g}] {self.unit}")
         return value
+
+    def to_search(self, value: float) -> float:
+        """``value`` (in ``unit``) in the search scale: its log10 where ``log``, else itself."""
+        return math.log10(value) if self.log else float(value)
+
+    def from_search(self, u: float) -> float:
+        """A value in the search scale back in ``unit`` (10 ** u where ``log``)."""
+        return float(10.0 ** u) if self.log else float(u)
+
+    @property
+    def search_bounds(self) -> tuple[float, float]:
+        """The bounds in the search scale."""
+        return self.to_search(self.lower), self.to_search(self.upper)
+
+    def fraction(self, value: float) -> float:
+        """Where ``value`` sits between the bounds, 0 at the lower and 1 at the upper (in the search scale)."""
+        lo, hi = self.search_bounds
+        return (self.to_search(value) - lo) / (hi - lo)
 
     def with_bounds(self, lower: float, upper: float) -> "Parameter":
         """The same parameter searched between other bounds (its default dropped when outside them)."""

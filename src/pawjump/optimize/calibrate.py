@@ -50,7 +50,7 @@ import numpy as np
 from pawjump.optimize.base import StopRules
 from pawjump.optimize.cmaes import CMAES
 from pawjump.optimize.space import OptimizeError, SearchSpace, Variable
-from pawjump.parameters import JUMP_PARAMETERS, PRESETS, JumpParams, ParameterError
+from pawjump.parameters import JUMP_PARAMETERS, PRESETS, JumpParams, Parameter, ParameterError
 from pawjump.plant.legs import LEGS
 from pawjump.robot import tomlfile
 from pawjump.robot.sources import is_thesis_value, robot_sources, sources_from_text
@@ -383,28 +383,10 @@ def _belt_target(where: str, entry: Mapping[str, Any], folder: Path | None) -> B
 _META = {f.name: f.metadata for f in dc_fields(RobotSpec)}
 
 
-@dataclass(frozen=True)
-class Dimension:
-    name: str
-    lower: float
-    upper: float
-    log: bool
-    unit: str
-
-    def to_internal(self, value: float) -> float:
-        return math.log10(value) if self.log else float(value)
-
-    def from_internal(self, u: float) -> float:
-        return float(10.0 ** u) if self.log else float(u)
-
-    @property
-    def internal_bounds(self) -> tuple[float, float]:
-        return self.to_internal(self.lower), self.to_internal(self.upper)
-
-    def fraction(self, value: float) -> float:
-        """Where ``value`` sits in the range, 0 at the lower bound and 1 at the upper (in the search scale)."""
-        lo, hi = self.internal_bounds
-        return (self.to_internal(value) - lo) / (hi - lo)
+def Dimension(name: str, lower: float, upper: float, log: bool, unit: str) -> Parameter:   # noqa: N802 (the API's name)
+    """One searched robot field: a `pawjump.parameters.Parameter` (the one parameter type) without a
+    default, searched on a log10 scale where ``log``."""
+    return Parameter(name, unit, lower, upper, log=log)
 
 
 def allowed_range(name: str) -> tuple[float, float]:
@@ -454,7 +436,7 @@ def calibratable_fields(robot: RobotSpec, sources: Mapping[str, str]) -> tuple[s
 
 def search_dimensions(robot: RobotSpec, sources: Mapping[str, str], targets: Targets | None = None,
                       ranges: Mapping[str, tuple[float, float]] | None = None,
-                      free: Sequence[str] | None = None) -> tuple[list[Dimension], dict[str, float]]:
+                      free: Sequence[str] | None = None) -> tuple[list[Parameter], dict[str, float]]:
     """(the searched dimensions, the fields held at a value by a range LO = HI).
 
     Each uncertain field's allowed range, narrowed by the targets' ``[ranges]``, then by ``ranges``
@@ -691,12 +673,12 @@ class ScaledCMAES:
 
     name = "cmaes"
 
-    def __init__(self, dims: Sequence[Dimension], start: Mapping[str, float], *, population: int, seed: int,
+    def __init__(self, dims: Sequence[Parameter], start: Mapping[str, float], *, population: int, seed: int,
                  sigma0: float) -> None:
         self.dims = list(dims)
         self.space = SearchSpace(tuple(Variable(d.name, d.lower, d.upper) for d in self.dims))
-        internal = SearchSpace(tuple(Variable(d.name, *d.internal_bounds) for d in self.dims))
-        x0 = {d.name: d.to_internal(min(max(start[d.name], d.lower), d.upper)) for d in self.dims}
+        internal = SearchSpace(tuple(Variable(d.name, *d.search_bounds) for d in self.dims))
+        x0 = {d.name: d.to_search(min(max(start[d.name], d.lower), d.upper)) for d in self.dims}
         self._inner = CMAES(internal, population=population, seed=seed, start=x0, sigma0=sigma0,
                             stop_rules=StopRules(generations=None))
         self._asked_internal: list[dict[str, float]] | None = None
@@ -707,7 +689,7 @@ class ScaledCMAES:
 
     def ask(self) -> list[dict[str, float]]:
         self._asked_internal = self._inner.ask()
-        return [{d.name: min(max(d.from_internal(x[d.name]), d.lower), d.upper) for d in self.dims}
+        return [{d.name: min(max(d.from_search(x[d.name]), d.lower), d.upper) for d in self.dims}
                 for x in self._asked_internal]
 
     def tell(self, param_sets, heights) -> None:
@@ -791,7 +773,7 @@ class CalibrationResult:
     values: dict[str, float]              # the calibrated values (searched ones)
     start_values: dict[str, float]
     held: dict[str, float]
-    dims: tuple[Dimension, ...]
+    dims: tuple[Parameter, ...]
     loss: float                           # the best candidate's loss averaged over the perturbations
     nominal_loss: float                   # its loss at the nominal values (the written robot)
     rows: tuple[TargetRow, ...]
@@ -821,7 +803,7 @@ class CalibrationResult:
         }
 
 
-def at_bounds(values: Mapping[str, float], dims: Sequence[Dimension], fraction: float = AT_BOUND_FRACTION) -> dict[str, str]:
+def at_bounds(values: Mapping[str, float], dims: Sequence[Parameter], fraction: float = AT_BOUND_FRACTION) -> dict[str, str]:
     """Each value within ``fraction`` of its searched range (in the search scale) of a bound."""
     out = {}
     for d in dims:
