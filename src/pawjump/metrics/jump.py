@@ -42,7 +42,12 @@ def _crossings(px, ph, qx, qh, clear):
     """Points (k, 2) where the polylines (px, ph) and (qx, qh) cross, using only segments whose two ends
     are both above ``clear`` (so a path is never bridged across a touchdown). Bounding boxes first.
     Points come in the order of (segment of p, segment of q). Each row is (x, height, i, t): the point
-    lies on p's segment (i, i + 1), a fraction t along it."""
+    lies on p's segment (i, i + 1), a fraction t along it.
+
+    The q segments are sorted by their left end once; a p segment is tested only against those whose
+    left end lies within the longest q segment's width of its own x range (every other one fails the
+    bounding-box test), in q's order, so the points and their order are those of testing every pair:
+    O(n log n) for the paths of a jump instead of O(n m)."""
     out = []
     q_air = _airborne_segments(qh, clear)
     # bounding boxes of the airborne q segments, computed once
@@ -50,15 +55,23 @@ def _crossings(px, ph, qx, qh, clear):
     qx1 = np.empty(len(q_air))
     qy0 = np.empty(len(q_air))
     qy1 = np.empty(len(q_air))
+    width = 0.0
     for n in range(len(q_air)):
         j = q_air[n]
         qx0[n], qx1[n] = min(qx[j], qx[j + 1]), max(qx[j], qx[j + 1])
         qy0[n], qy1[n] = min(qh[j], qh[j + 1]), max(qh[j], qh[j + 1])
+        if qx1[n] - qx0[n] > width:
+            width = qx1[n] - qx0[n]
+    by_left = np.argsort(qx0, kind="mergesort")
+    left_sorted = qx0[by_left]
+    margin = width + 1e-9 * (1.0 + width)   # widened past rounding: a window too wide costs only a test
     for i in _airborne_segments(ph, clear):
         ax0, ax1 = min(px[i], px[i + 1]), max(px[i], px[i + 1])
         ay0, ay1 = min(ph[i], ph[i + 1]), max(ph[i], ph[i + 1])
         rx, ry = px[i + 1] - px[i], ph[i + 1] - ph[i]
-        for n in range(len(q_air)):
+        lo = np.searchsorted(left_sorted, ax0 - margin, side="left")
+        hi = np.searchsorted(left_sorted, ax1, side="right")
+        for n in np.sort(by_left[lo:hi]):
             if qx1[n] < ax0 or qx0[n] > ax1 or qy1[n] < ay0 or qy0[n] > ay1:
                 continue
             j = q_air[n]
