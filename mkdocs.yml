@@ -29,6 +29,7 @@ nav:
   - Testing: testing.md
   - Examples: examples.md
   - Command line reference: cli.md
+  - JSON output (--json): cli-json.md
   - API reference: api.md
   - Changelog: changelog.md
 plugins:

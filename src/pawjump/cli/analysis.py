@@ -16,7 +16,7 @@ from typing import Annotated, Any, Callable, Optional
 
 import typer
 
-from pawjump.cli.output import error_message, jsonable, print_written
+from pawjump.cli.output import error_message, print_written
 
 
 def _preflight():
@@ -59,8 +59,34 @@ def _fails_cleanly(func: Callable) -> Callable:
     return wrapper
 
 
-def _print_json(obj: Any) -> None:
-    typer.echo(json.dumps(jsonable(obj), allow_nan=False, indent=2))
+def _print_json(command: str, obj: Any) -> None:
+    """``command``'s one compact JSON line (pawjump.cli.contract: every documented key, null where absent)."""
+    from pawjump.cli.contract import emit
+
+    emit(command, obj)
+
+
+def _study_robot(storage: str, study: str) -> str | None:
+    """The robot a study recorded (its provenance), for the figures' titles; None when it recorded none."""
+    from pawjump.analysis.data import reader_url
+    from pawjump.study.store import study_metadata
+
+    try:
+        return (study_metadata(reader_url(storage), study).get("provenance") or {}).get("robot_name")
+    except (RuntimeError, ValueError, KeyError):
+        return None
+
+
+def _surrogate_warnings(comparison) -> list[str]:
+    """A warning when even the best surrogate predicts new trials poorly: its Sobol indices describe the fit."""
+    from pawjump.analysis.response_surface import MIN_CV_R2
+
+    best = comparison.r2_cv.get(comparison.best_name)
+    if best is None or best != best or best < MIN_CV_R2:
+        return [f"the best surrogate ({comparison.best_name}) has a cross-validated R^2 of {best:.3f}, under "
+                f"{MIN_CV_R2}: its Sobol indices describe a poor fit, not what the jump height depends on; "
+                "run more trials (or a narrower space)"]
+    return []
 
 
 def _names(params: str | None) -> list[str] | None:
@@ -113,9 +139,12 @@ def rsm(storage: StorageOpt, study: StudyOpt, params: ParamsOpt = None, folds: F
     data, res = study_response_surface(storage, study, _names(params), folds=folds, seed=seed,
                                        response=response_column(objective))
     warnings = fit_warnings(res)
-    written = [save_figure(figures.actual_vs_predicted(res), plot / "rsm_actual_vs_predicted.png")] if plot else []
+    named = {"robot": _study_robot(storage, study), "preset": f"study {study}"} if plot else {}
+    written = ([save_figure(figures.actual_vs_predicted(res, **named), plot / "rsm_actual_vs_predicted.png")]
+               if plot else [])
     if json_out:
-        _print_json({"response": data.response, **res.to_json_dict(), "warnings": warnings})
+        _print_json("analyze rsm", {"response": data.response, **res.to_json_dict(), "warnings": warnings,
+                                    "figures": [str(w.path) for w in written] if plot else None})
         for w in warnings:
             typer.echo(f"warning: {w}", err=True)
         print_written(written, as_json=True)
@@ -147,11 +176,18 @@ def surrogate(storage: StorageOpt, study: StudyOpt, params: ParamsOpt = None, fo
     data = load_study(storage, study, _names(params), response_column(objective))
     res = surrogate_sensitivity(data.X, data.y, data.names, models=_names(models) or (), folds=folds,
                                 seed=seed, sobol_n=sobol_n, gp_max_points=gp_max_points)
-    written = [save_figure(figures.sensitivity_bars(res.table), plot / "sensitivity.png")] if plot else []
+    named = {"robot": _study_robot(storage, study), "preset": f"study {study}"} if plot else {}
+    written = [save_figure(figures.sensitivity_bars(res.table, **named), plot / "sensitivity.png")] if plot else []
+    warnings = _surrogate_warnings(res.comparison)
     if json_out:
-        _print_json({"response": data.response, **res.to_json_dict()})
+        _print_json("analyze surrogate", {"response": data.response, **res.to_json_dict(), "warnings": warnings,
+                                          "figures": [str(w.path) for w in written] if plot else None})
+        for w in warnings:
+            typer.echo(f"warning: {w}", err=True)
         print_written(written, as_json=True)
         return
+    for w in warnings:
+        typer.echo(f"warning: {w}")
     _table(f"{folds}-fold CV R² (n = {data.y.size})", res.comparison.to_df(), ["model", "r2_cv", "best"])
     _table("Sobol (best surrogate) beside t ratios", res.table, ["parameter", "S1", "ST", "max_abs_t", "t_rank", "ST_rank"])
     print_written(written, as_json=False)
@@ -181,9 +217,11 @@ def sensitivity(vary: VaryOpt = None,
     spec = load_robot(robot or (entry.robot if entry.kind == "behaviour" else None))
     evaluate = preset_evaluator(entry.behaviour, entry.params) if entry.kind == "behaviour" else simulate_with_traces
     res = one_at_a_time(parse_vary(vary or []), base=entry.params, robot=spec, evaluate=evaluate)
-    written = [save_figure(figures.one_at_a_time(res), plot / "one_at_a_time.png")] if plot else []
+    written = ([save_figure(figures.one_at_a_time(res, robot=spec.name, preset=f"base {name}"),
+                            plot / "one_at_a_time.png")] if plot else [])
     if json_out:
-        _print_json({**res.to_json_dict(), "preset": name, "robot": spec.name})
+        _print_json("sensitivity", {**res.to_json_dict(), "preset": name, "robot": spec.name,
+                                    "figures": [str(w.path) for w in written] if plot else None})
         print_written(written, as_json=True)
         return
     typer.echo(f"base {name} on {spec.name}: {res.base_height_m * 1000:.1f} mm")
@@ -209,10 +247,15 @@ def battery(voltages: Annotated[str, typer.Option(help="comma-separated battery 
         volts = [float(v) for v in voltages.split(",") if v.strip()]
     except ValueError:
         raise AnalysisError(f"--voltages: expected comma-separated numbers, got {voltages!r}") from None
+    from pawjump.robot.spec import default_robot
+
     res = battery_sweep(volts, params=preset)
-    written = [save_figure(figures.battery(res), plot / "battery_voltage.png")] if plot else []
+    robot = default_robot().name   # battery_sweep runs the bundled PAW
+    written = ([save_figure(figures.battery(res, robot=robot, preset=preset), plot / "battery_voltage.png")]
+               if plot else [])
     if json_out:
-        _print_json(res.to_json_dict())
+        _print_json("analyze battery", {**res.to_json_dict(), "preset": preset, "robot": robot,
+                                        "figures": [str(w.path) for w in written] if plot else None})
         print_written(written, as_json=True)
         return
     _table("height vs battery voltage", res.to_df(), ["battery_voltage_v", "jump_height_m", "failed"])

@@ -5,13 +5,13 @@ Library imports sit inside the command (lazy, for start-up cost: ``pawjump --hel
 
 from __future__ import annotations
 
-import json
 import math
 from pathlib import Path
 from typing import List, Optional
 
 import typer
 
+from pawjump.cli.contract import emit
 from pawjump.cli.output import fail, print_error
 
 
@@ -69,7 +69,7 @@ def calibrate_command(
     except (CalibrationError, OptimizeError, StoreError, ValueError) as exc:
         fail(exc)
     if json_out:
-        typer.echo(json.dumps(result.as_dict(), default=str))
+        emit("calibrate", result.as_dict())
         return
     _print(result)
 

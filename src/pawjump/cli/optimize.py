@@ -7,7 +7,6 @@ loads no MuJoCo, numba or Optuna.
 
 from __future__ import annotations
 
-import json
 import math
 import time
 from pathlib import Path
@@ -16,6 +15,7 @@ from typing import Any, List, Optional
 import typer
 
 from pawjump.cli import preflight
+from pawjump.cli.contract import emit
 from pawjump.cli.output import print_error, print_written
 from pawjump.study.urls import mask_url
 
@@ -331,7 +331,7 @@ def _report(plan, result, *, json_out: bool, plot: Path | None) -> str | None:
         if files:
             summary["plot"] = [str(f.path) for f in files]
         summary["warnings"] = flat_scores_warnings(result)
-        typer.echo(json.dumps(summary, indent=2, default=str))
+        emit("optimize", summary)
         print_written(files, as_json=True)
         return plot_error
     out = Console(markup=False, emoji=False)   # study and robot names show as written

@@ -6,7 +6,6 @@ The library imports sit inside the commands (lazy, for start-up cost: `pawjump -
 from __future__ import annotations
 
 import csv
-import json
 import math
 from pathlib import Path
 from typing import Any, Optional
@@ -15,7 +14,8 @@ import typer
 from rich.console import Console
 from rich.table import Table
 
-from pawjump.cli.output import fail, jsonable, print_written
+from pawjump.cli.contract import emit
+from pawjump.cli.output import fail, print_written
 from pawjump.behaviours.presets import preset_entry, presets_help
 from pawjump.parameters import PARAMETER_NAMES, ParameterError
 from pawjump.robot.spec import RobotSpecError
@@ -48,10 +48,9 @@ def robot_command(
         fail(str(exc))
     derived = {k: v.as_dict() for k, v in derived_values(spec).items()}
     if as_json:   # "derived": plain numbers (name -> value); their units, ranges and meanings beside them
-        print(json.dumps(jsonable({"robot": spec.name, "file": str(robot) if robot else "bundled paw.toml",
-                                    "values": values, "derived": {k: d["value"] for k, d in derived.items()},
-                                    "derived_info": {k: {f: x for f, x in d.items() if f != "value"}
-                                                     for k, d in derived.items()}})))
+        emit("robot", {"robot": spec.name, "file": str(robot) if robot else "bundled paw.toml",
+                       "values": values, "derived": {k: d["value"] for k, d in derived.items()},
+                       "derived_info": {k: {f: x for f, x in d.items() if f != "value"} for k, d in derived.items()}})
         return
     table = Table(title=f"{spec.name} robot values")
     for col in ("field", "value", "unit", "source"):
@@ -132,7 +131,7 @@ def identify_belt_command(
         written = belt_figures(ident, plot)
         payload["figures"] = [str(w.path) for w in written]
     if as_json:
-        print(json.dumps(jsonable(payload)))
+        emit("identify-belt", payload)
         print_written(written, as_json=True)
         return
     table = Table(title=f"{spec.name} hip belt identification ({ident.source})")
@@ -196,7 +195,7 @@ def robustness_command(
         fail(str(exc))
     payload = {**result.as_dict(), "preset": preset_name, "params": params.as_dict(), "robot": spec.name}
     if as_json:
-        print(json.dumps(jsonable(payload)))
+        emit("robustness", payload)
         return
     table = Table(title=f"{spec.name} preset {preset_name}: {samples} samples, perturb +-{perturb:.1%}, "
                         f"battery {result.battery_range_v[0]}-{result.battery_range_v[1]} V, seed {seed}")

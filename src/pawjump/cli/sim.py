@@ -6,7 +6,6 @@ loads no MuJoCo, numba or Optuna.
 
 from __future__ import annotations
 
-import json
 from pathlib import Path
 from typing import Any, Optional
 
@@ -16,7 +15,8 @@ from rich.table import Table
 
 from pawjump.cli import preflight
 from pawjump.cli.options import parse_assignments, scene_options_given
-from pawjump.cli.output import fail, jsonable, print_error, print_written
+from pawjump.cli.contract import emit
+from pawjump.cli.output import fail, print_error, print_written
 from pawjump.behaviours.presets import BEHAVIOUR_PRESETS, jump_preset, presets_help
 from pawjump.parameters import PARAMETER_NAMES, ParameterError
 from pawjump.robot.spec import RobotSpecError, load_robot
@@ -147,19 +147,23 @@ def simulate_command(
         fail(str(exc))
     payload = {**result.metrics, "params": result.params.as_dict() if result.params is not None else None,
                "preset": preset_name, "robot": spec.name, "height_reference": height_reference}
+    label = preset_name if not set_ else f"{preset_name} with --set"   # what the figures and the trace name
     written = []
     try:   # checked before the run; a disk that fills meanwhile is still one line (the old file or none is left)
         if trace is not None:
-            payload["trace"] = str(write_table(result.to_dataframe(), trace, "--trace"))
+            from pawjump.study.provenance import trace_provenance
+
+            provenance = trace_provenance(spec, preset=label, params=payload["params"], engine=engine)
+            payload["trace"] = str(write_table(result.to_dataframe(), trace, "--trace", provenance=provenance))
         if plot is not None:
             from pawjump.viz.plots import jump_figures
 
-            written = jump_figures(result, plot, spec)
+            written = jump_figures(result, plot, spec, preset=label)
             payload["figures"] = [str(w.path) for w in written]
     except OSError as exc:
         fail(f"cannot write {getattr(exc, 'filename', None) or trace or plot!s}: {exc.strerror or exc}")
     if as_json:
-        print(json.dumps(jsonable(payload)))
+        emit("simulate", payload)
         print_written(written, as_json=True)
         return
     _print_metrics(f"{spec.name} running jump, preset {preset_name} (heights: {height_reference} convention)",
@@ -194,10 +198,10 @@ def standup_command(
     if plot is not None:
         from pawjump.viz.plots import standup_figures
 
-        written = standup_figures(result, plot)
+        written = standup_figures(result, plot, robot_name=spec.name)
         payload["figures"] = [str(w.path) for w in written]
     if as_json:
-        print(json.dumps(jsonable(payload)))
+        emit("standup", payload)
         print_written(written, as_json=True)
         return
     _print_metrics(f"{spec.name} stand-up", payload)
@@ -214,7 +218,7 @@ def standing_jump_command(
     spec = _robot_or_fail(robot)
     result = standing_jump(robot=spec)
     if as_json:
-        print(json.dumps(jsonable(result.metrics())))
+        emit("standing-jump", result.metrics())
         return
     _print_metrics(f"{spec.name} standing jump", result.metrics())
 
@@ -243,14 +247,16 @@ def animate_command(
         if preset_name in BEHAVIOUR_PRESETS:
             overrides = scene_options_given(ctx, obstacle_height=obstacle_height, obstacle_distance=obstacle_distance)
             run = behaviour_preset_run(preset_name, parse_assignments(set_), robot, None, None, scene_overrides=overrides)
-            used, _ = animate_behaviour(run, out, fps=fps, renderer=renderer)
+            used, _ = animate_behaviour(run, out, fps=fps, renderer=renderer,
+                                        preset=preset_name if not set_ else f"{preset_name} with --set")
             console.print(f"wrote {out}: side-view animation of the {preset_name} behaviour with its scene, {fps} "
                           f"frames per simulated second ({used} renderer)", highlight=False)
             return
         params = jump_preset(preset_name).replace(**parse_assignments(set_))
         spec = load_robot(robot)
         scenario = scenario_from_options(params, spec, None, obstacle_height, obstacle_distance, time_to_obstacle)
-        used = animate_jump(params, spec, out, fps=fps, renderer=renderer, scenario=scenario)
+        used = animate_jump(params, spec, out, fps=fps, renderer=renderer, scenario=scenario,
+                            preset=preset_name if not set_ else f"{preset_name} with --set")
     except (ParameterError, RobotSpecError, ValueError) as exc:
         fail(str(exc))
     except OSError as exc:   # checked before the run; a disk that fills while encoding (the old file or none is left)

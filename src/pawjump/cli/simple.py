@@ -14,7 +14,8 @@ from typing import Annotated, Optional
 
 import typer
 
-from pawjump.cli.output import fail, jsonable
+from pawjump.cli.contract import emit
+from pawjump.cli.output import fail
 
 SET_HELP = (
     "Override an input, NAME=VALUE in SI units and radians; repeatable. Names: l, m, k, I, d_e, g, "
@@ -56,7 +57,7 @@ def simple(
         fail(f"--set {exc}" if str(exc).split(":")[0] in INPUT_NAMES else str(exc))
     summary = {**result.to_dict(), "pi_groups": pi_groups_of(result).as_dict()}
     if as_json:
-        typer.echo(json.dumps({k: jsonable(v) for k, v in summary.items()}, indent=2))
+        emit("simple", summary)
     else:
         _print_result(result)
     if not result.took_off:
