@@ -54,6 +54,7 @@ def test_design_bounds_are_factors_of_the_base_robot():
     (dict(lower="low", upper=1.0), "bound x: lower must be a number, got 'low'"),
     (dict(lower=0.0, upper=1.0, default=2.0), "x: default 2 s is outside its allowed range [0, 1] s"),
     (dict(lower=0.0, upper=1.0, default=7.0, allowed=(0.0, 5.0)), "x: default 7 s is outside its allowed range [0, 5] s"),
+    (dict(lower=0.0, upper=6.0, allowed=(0.0, 5.0)), "bound x: bounds [0, 6] s must lie inside the allowed range [0, 5] s"),
 ])
 def test_a_bad_definition_names_the_field_and_the_range(kwargs, message):
     with pytest.raises(ParameterError) as exc:
@@ -81,13 +82,6 @@ def test_check_accepts_the_allowed_range_not_only_the_bounds():
     assert t_w.check(5.0) == 5.0 and t_w.check(0.0) == 0.0
     with pytest.raises(ParameterError, match=r"^t_w: 5.1 s is outside the allowed range \[0, 5\] s$"):
         t_w.check(5.1)
-
-
-def test_with_bounds_keeps_a_default_only_inside_them():
-    p = Parameter("x", "s", 0.0, 1.0, 0.5)
-    assert p.with_bounds(0.25, 0.75).default == 0.5
-    assert p.with_bounds(0.6, 0.9).default is None
-    assert p.with_bounds(0.6, 0.9).lower == 0.6
 
 
 def test_a_search_variable_raises_the_optimizers_error():

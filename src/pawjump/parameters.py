@@ -3,8 +3,8 @@
 
 `Parameter` (name, unit, bounds, default, source) is the one type of every parameter registry: the jump
 parameters here, the behaviours' parameters (`pawjump.behaviours.registry`), the design variables
-(`pawjump.robot.design`) and the optimizer's search space (`pawjump.optimize.space`); `Parameter.check`
-is the one path that validates a value. Every consumer (behaviour profiles, optimizers, sweeps,
+(`pawjump.robot.design`), the optimizer's search space (`pawjump.optimize.space`) and the calibrated
+robot fields (`pawjump.optimize.calibrate`); `Parameter.check` is the one path that validates a value. Every consumer (behaviour profiles, optimizers, sweeps,
 response surface, CLI, store) reads the jump parameters from here. SI units throughout; angles in
 radians.
 """
@@ -12,7 +12,7 @@ radians.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, fields, replace
+from dataclasses import dataclass, fields
 from typing import Iterable, Mapping
 
 import numpy as np
@@ -35,9 +35,10 @@ def _bound(name: str, attr: str, value: object) -> float:
 
 @dataclass(frozen=True)
 class Parameter:
-    """One named quantity of the toolkit's one parameter registry type: a jump parameter (below), a
-    behaviour parameter (`pawjump.behaviours.registry`), a design variable (`pawjump.robot.design`) or a
-    searched variable of the optimizer's space (`pawjump.optimize.space`).
+    """One named, bounded quantity, the toolkit's one parameter type: a jump parameter (below), a
+    behaviour parameter (`pawjump.behaviours.registry`), a design variable (`pawjump.robot.design`), a
+    searched variable of the optimizer's space (`pawjump.optimize.space`) or a calibrated robot field
+    (`pawjump.optimize.calibrate`).
 
     ``lower``/``upper`` are its bounds in ``unit`` (what is searched; a behaviour also accepts only
     these), ``default`` the value used when none is set (None: none, as in a search space),
@@ -76,6 +77,9 @@ class Parameter:
                                  f"got {self.lower:g}")
         if self.allowed is not None:
             low, high = (_bound(self.name, "allowed", x) for x in self.allowed)
+            if not (low <= self.lower and self.upper <= high):
+                raise ParameterError(f"bound {self.name}: bounds [{self.lower:g}, {self.upper:g}] {self.unit} must lie "
+                                     f"inside the allowed range [{low:g}, {high:g}] {self.unit}")
             object.__setattr__(self, "allowed", (low, high))
         for attr in ("default", "optimized"):
             if getattr(self, attr) is not None:
@@ -139,11 +143,6 @@ class Parameter:
         """Where ``value`` sits between the bounds, 0 at the lower and 1 at the upper (in the search scale)."""
         lo, hi = self.search_bounds
         return (self.to_search(value) - lo) / (hi - lo)
-
-    def with_bounds(self, lower: float, upper: float) -> "Parameter":
-        """The same parameter searched between other bounds (its default dropped when outside them)."""
-        default = self.default if self.default is not None and lower <= self.default <= upper else None
-        return replace(self, lower=lower, upper=upper, default=default)
 
 
 # What a jump parameter may be at all (wider than the Table 5.4 search bounds, which the unclipped GA
