@@ -1,0 +1,204 @@
+"""The jump model's step against a PAW-like reference model, microsecond by microsecond (issue 25 item 3).
+
+    python bench/step_cost.py [--repeats N]
+
+Prints, measured in the same run and on the same states (thread CPU time, the least of N repeats):
+- the reference model's bare ``mj_step``: one free body, 8 hinges (hip, wheel), 4 slides (the leg springs),
+  4 spheres on a plane, implicitfast at 0.5 ms, PAW's masses and geometry (``reference_model``);
+- the jump model's bare ``mj_step`` on the states of its own manual-preset run (every step's full
+  integration state recorded by the closed loop and set again before each timed step: the contacts,
+  stops and friction rows are the jump's);
+- the jump model with one of its features taken out at a time (the gearbox friction rows, the travel
+  stops, the touch sensors, the belt hinges, implicitfast -> Euler), each a difference against the whole
+  model on the same states;
+- the closed loop's own cost on top of ``mj_step`` (the numba controller, drivetrain, stop rule, tyre law
+  and the ``mj_comVel`` the tyre law needs), per step.
+
+No figure here is asserted anywhere; docs/benchmarks.md quotes one run of it.
+"""
+
+from __future__ import annotations
+
+import argparse
+import copy
+import sys
+import time
+from pathlib import Path
+
+import mujoco
+import numpy as np
+from mujoco import rollout
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from _machine import machine  # noqa: E402
+
+from pawjump.parameters import PRESETS  # noqa: E402
+from pawjump.plant.kernel import closed_loop, run_profile  # noqa: E402
+from pawjump.plant.model import build_spec  # noqa: E402
+from pawjump.robot.spec import default_robot  # noqa: E402
+from pawjump.runs import jump as S  # noqa: E402
+
+PHYSICS = int(mujoco.mjtState.mjSTATE_FULLPHYSICS)
+CONTROLS = int(mujoco.mjtState.mjSTATE_CTRL | mujoco.mjtState.mjSTATE_XFRC_APPLIED | mujoco.mjtState.mjSTATE_QFRC_APPLIED)
+
+
+def reference_model(robot) -> mujoco.MjModel:
+    """One free body, per leg a hip hinge, a spring slide (travel stop) and a wheel hinge with a sphere,
+    on a plane; implicitfast, 0.5 ms; PAW's masses, hip positions, leg length and wheel radius."""
+    half = [robot.body_length_m / 2, robot.body_front_width_m / 2, robot.body_height_m / 2]
+    x, y_front, y_rear = robot.hip_separation_m / 2, robot.body_front_width_m / 2, robot.body_rear_width_m / 2
+    r = robot.wheel_radius_m
+    legs = ""
+    for i, (hx, hy) in enumerate(((x, y_front), (x, -y_front), (-x, y_rear), (-x, -y_rear))):
+        legs += f"""
+      <body pos="{hx} {hy} 0">
+        <joint name="hip{i}" type="hinge" axis="0 1 0" armature="0.074" damping="0.05"/>
+        <inertial pos="0 0 -0.09" mass="0.9" diaginertia="0.004 0.004 0.0003"/>
+        <body pos="0 0 -{robot.leg_length_m - r:.4f}">
+          <joint name="spring{i}" type="slide" axis="0 0 1" stiffness="{robot.leg_stiffness_n_m}"
+                 range="0 {robot.leg_travel_m}" limited="true"/>
+          <inertial pos="0 0 0" mass="0.2" diaginertia="1e-4 1e-4 1e-4"/>
+          <body>
+            <joint name="wheel{i}" type="hinge" axis="0 1 0" armature="2e-4"/>
+            <geom type="sphere" size="{r}" mass="{robot.wheel_mass_kg}"/>
+          </body>
+        </body>
+      </body>"""
+    xml = f"""
+<mujoco model="reference">
+  <option timestep="0.0005" integrator="implicitfast"/>
+  <worldbody>
+    <geom name="floor" type="plane" size="20 5 0.1"/>
+    <body name="trunk" pos="0 0 {robot.leg_length_m:.4f}">
+      <freejoint/>
+      <geom type="box" size="{half[0]} {half[1]} {half[2]}" mass="{robot.body_mass_kg}"/>
+      {legs}
+    </body>
+  </worldbody>
+  <actuator>
+    {''.join(f'<motor joint="hip{i}"/><motor joint="wheel{i}"/>' for i in range(4))}
+  </actuator>
+</mujoco>"""
+    return mujoco.MjModel.from_xml_string(xml)
+
+
+def recorded_states(plant, profile, qpos0, stop) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(physics state, controls and applied forces, warm start) before every step of the closed loop's
+    run, one row a step."""
+    model = plant.model
+    steps = len(run_profile(plant, profile, qpos0, stop=stop).log)
+    data = mujoco.MjData(model)
+    data.qpos[:] = qpos0
+    mujoco.mj_forward(model, data)
+    loop = closed_loop(plant, profile, data, stop=stop)
+    states = np.empty((steps, mujoco.mj_stateSize(model, PHYSICS)))
+    controls = np.empty((steps, mujoco.mj_stateSize(model, CONTROLS)))
+    warm = np.empty((steps, model.nv))
+    for k in range(steps):
+        loop.step(k, k + 1)            # logs row k, applies the controls and the tyre forces, steps
+        # the step from the state before it: rebuild it by stepping back is not possible, so record the
+        # state the next step starts from and the controls the kernel set for the step just taken
+        mujoco.mj_getState(model, data, states[k], PHYSICS)
+        mujoco.mj_getState(model, data, controls[k], CONTROLS)
+        warm[k] = data.qacc_warmstart
+    return states, controls, warm
+
+
+def cpu_per_step(model, recorded, repeats: int) -> float:
+    """Thread CPU seconds per mj_step from each recorded state with its controls (MuJoCo's rollout:
+    the loop over states runs in C)."""
+    states, controls, warm = recorded
+    data = mujoco.MjData(model)
+    out = np.empty((len(states), 1, mujoco.mj_stateSize(model, PHYSICS)))
+    sensors = np.empty((len(states), 1, model.nsensordata))
+    times = []
+    for _ in range(repeats):
+        t0 = time.thread_time()
+        rollout.rollout(model, data, states, controls[:, None, :], control_spec=CONTROLS, nstep=1,
+                        initial_warmstart=warm, state=out, sensordata=sensors)
+        times.append(time.thread_time() - t0)
+    return min(times) / len(states)
+
+
+def from_rest_per_step(model, n: int, repeats: int) -> float:
+    data = mujoco.MjData(model)
+    times = []
+    for _ in range(repeats):
+        mujoco.mj_resetData(model, data)
+        mujoco.mj_forward(model, data)
+        t0 = time.thread_time()
+        mujoco.mj_step(model, data, nstep=n)
+        times.append(time.thread_time() - t0)
+    return min(times) / n
+
+
+def without_belts(robot) -> mujoco.MjModel:
+    spec = build_spec(robot)
+    for joint in list(spec.joints):
+        if joint.name.startswith("belt_"):
+            spec.delete(joint)
+    return spec.compile()
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--repeats", type=int, default=7)
+    args = ap.parse_args(argv)
+    print(machine())
+    robot = default_robot()
+    params = PRESETS["manual"]
+    scenario = S.Scenario()
+    plant, profile, qpos0 = S.jump_setup(params, S.robot_for_scenario(robot, scenario), scenario)
+    stop = S.jump_stop_rule(params, scenario)
+    states = recorded_states(plant, profile, qpos0, stop)
+    model = plant.model
+    ref = reference_model(robot)
+    ref_rest = from_rest_per_step(ref, len(states[0]), args.repeats)
+    jump_rest = from_rest_per_step(model, len(states[0]), args.repeats)
+    print(f"states: {len(states[0])} steps of the manual preset ({len(states[0]) * model.opt.timestep:.3f} s)")
+    print(f"reference model (nv {ref.nv}), bare mj_step from rest: {ref_rest * 1e6:.2f} us/step")
+    print(f"jump model (nv {model.nv}), bare mj_step from rest: {jump_rest * 1e6:.2f} us/step "
+          f"({jump_rest / ref_rest:.2f}x the reference)")
+
+    variants = {"gearbox friction rows (dof_frictionloss -> 0)": lambda m: m.dof_frictionloss.fill(0.0),
+                "travel stops (jnt_limited -> 0)": lambda m: m.jnt_limited.fill(0),
+                "touch sensors (disabled)": lambda m: setattr(m.opt, "disableflags",
+                                                             m.opt.disableflags | int(mujoco.mjtDisableBit.mjDSBL_SENSOR)),
+                "implicitfast -> Euler": lambda m: setattr(m.opt, "integrator", int(mujoco.mjtIntegrator.mjINT_EULER))}
+    models = {}
+    for label, change in variants.items():
+        models[label] = copy.deepcopy(model)
+        change(models[label])
+    best = {label: np.inf for label in ("whole", *variants)}
+    for _ in range(args.repeats):   # interleaved rounds: a load change hits every variant alike
+        best["whole"] = min(best["whole"], cpu_per_step(model, states, 1))
+        for label, m in models.items():
+            best[label] = min(best[label], cpu_per_step(m, states, 1))
+    whole = best["whole"]
+    print(f"jump model, bare mj_step on its own run's states: {whole * 1e6:.2f} us/step "
+          f"({whole / ref_rest:.2f}x the reference from rest)")
+    for label in variants:
+        print(f"  without {label}: {best[label] * 1e6:.2f} us/step, saves {(whole - best[label]) * 1e6:+.2f} us")
+    belt_rest = from_rest_per_step(without_belts(robot), len(states[0]), args.repeats)
+    print(f"  without the belt hinges (4 DOF; from rest): {belt_rest * 1e6:.2f} us/step, saves "
+          f"{(jump_rest - belt_rest) * 1e6:+.2f} us against the whole model from rest")
+    data = mujoco.MjData(model)
+    mujoco.mj_setState(model, data, states[0][len(states[0]) // 2], PHYSICS)
+    mujoco.mj_forward(model, data)
+    t0 = time.thread_time()
+    for _ in range(20000):
+        mujoco.mj_comVel(model, data)
+    print(f"mj_comVel (the tyre law's velocities, called before each mj_step): "
+          f"{(time.thread_time() - t0) / 20000 * 1e6:.2f} us")
+    kernel = []
+    for _ in range(args.repeats):
+        t0 = time.thread_time()
+        out = run_profile(plant, profile, qpos0, stop=stop)
+        kernel.append((time.thread_time() - t0) / len(out.log))
+    print(f"closed loop (kernel: control, drivetrain, stop rule, tyre law, mj_comVel, mj_step): "
+          f"{min(kernel) * 1e6:.2f} us/step, {(min(kernel) - whole) * 1e6:+.2f} us over the bare step")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
