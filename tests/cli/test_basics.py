@@ -52,7 +52,7 @@ def test_simulate_trace_round_trips_through_pandas(tmp_path, suffix):
     path = tmp_path / f"trace{suffix}"
     result = runner.invoke(app, ["simulate", "--preset", "manual", "--json", "--trace", str(path)])
     assert result.exit_code == 0, result.output
-    frame = pd.read_csv(path) if suffix == ".csv" else pd.read_parquet(path)
+    frame = pd.read_csv(path, comment="#") if suffix == ".csv" else pd.read_parquet(path)   # "#": the provenance line
     assert list(frame.columns) == list(LOG_COLUMNS)
     from pawjump.runs.jump import simulate
 

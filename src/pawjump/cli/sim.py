@@ -68,7 +68,7 @@ def simulate_command(
                                           help="Roll at omega1 until the jump's crossing point meets the edge."),
     as_json: bool = typer.Option(False, "--json", help="Print one JSON object."),
     plot: Optional[Path] = typer.Option(None, "--plot", help="Write the thesis-style figures to this folder."),
-    trace: Optional[Path] = typer.Option(None, "--trace", help="Write the run's time series to this .csv or .parquet file."),
+    trace: Optional[Path] = typer.Option(None, "--trace", help="Write the run's time series to this .csv or .parquet file, with its provenance (version, robot, preset, parameters, engine, git commit): Parquet schema metadata, or a CSV's first line '# pawjump_provenance: {...}' (pandas: read_csv(..., comment='#'))."),
     behaviour_name: str = typer.Option("jump", "--behaviour",
                                        help=BEHAVIOUR_HELP),
     obstacle_length: Optional[float] = typer.Option(None, "--obstacle-length", help="Length of the step's top, m [default: 3]."),
