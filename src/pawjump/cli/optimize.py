@@ -215,13 +215,13 @@ def optimize(
             raise ValueError(f"--study: {len(study)} characters; a study name may have at most {MAX_STUDY_NAME}")
         preflight.output_dir(plot, "--plot")
         with preflight.store_errors(opts["storage"] or "the default store"):
-            plan, evaluator = _prepare(opts)
+            plan, evaluator, storage = _prepare(opts)
     except (ValueError, RuntimeError) as exc:
         print_error(exc, console=err)
         raise typer.Exit(2) from None
     try:
         with preflight.store_errors(plan.storage_url):
-            result = _run(plan, evaluator, err, resume=opts["resume"], quiet=json_out)
+            result = _run(plan, evaluator, err, resume=opts["resume"], quiet=json_out, storage=storage)
     except KeyboardInterrupt:
         err.print(f"interrupted; stored evaluations are kept. Continue with the same command and --resume "
                   f"(study {plan.study_name!r} in {mask_url(plan.storage_url)}).", highlight=False, markup=False)
@@ -241,7 +241,8 @@ def optimize(
 
 
 def _prepare(opts: dict[str, Any]):
-    """Check what can be checked before any work: options, the storage, the Dask address."""
+    """Check what can be checked before any work: options, the storage, the Dask address; returns the plan,
+    the evaluator and the opened storage (the run uses it: opening an Optuna store costs ~0.3 s)."""
     from pawjump.study import store
     from pawjump.optimize.evaluators import check_options, make_evaluator
 
@@ -253,10 +254,10 @@ def _prepare(opts: dict[str, Any]):
     preflight.writable_store(storage)
     evaluator = make_evaluator(plan.objective, workers=opts["workers"], dask=opts["dask"], batch_size=opts["batch_size"],
                                dask_timeout_s=opts["dask_timeout"], local=opts["local_workers"])
-    return plan, evaluator
+    return plan, evaluator, storage
 
 
-def _run(plan, evaluator, console, *, resume: bool, quiet: bool):
+def _run(plan, evaluator, console, *, resume: bool, quiet: bool, storage=None):
     """``run_study`` with a progress bar, shown from the first report on (after the study has opened)."""
     from rich.progress import BarColumn, Progress, TextColumn, TimeRemainingColumn
 
@@ -296,7 +297,8 @@ def _run(plan, evaluator, console, *, resume: bool, quiet: bool):
         progress.update(task, gen=s.generation + 1, best=1e3 * s.best_height_m, mean=1e3 * s.mean_height_m)
 
     try:
-        return run_study(plan, evaluator, resume=resume, on_generation=on_generation, on_evaluations=on_evaluations)
+        return run_study(plan, evaluator, resume=resume, on_generation=on_generation, on_evaluations=on_evaluations,
+                         storage=storage)
     finally:
         if state["shown"]:
             progress.stop()

@@ -175,13 +175,17 @@ class Scoring:
 
 def run_study(plan: RunPlan, evaluator: Evaluator, *, resume: bool,
               on_generation: driver.GenerationCallback | None = None,
-              on_evaluations: driver.EvaluationCallback | None = None) -> driver.RunResult:
+              on_evaluations: driver.EvaluationCallback | None = None,
+              storage: Any = None) -> driver.RunResult:
     """Open the plan's study (``resume``: it must exist with the same configuration; otherwise it must not
     exist) and run the plan's optimizer on ``evaluator`` until it stops or the budget is stored.
 
+    ``storage``: the plan's storage already opened (an ``optuna`` RDBStorage of ``plan.storage_url``), or
+    None to open it here.
+
     Raises ``store.StoreError`` before any evaluation when the study cannot be opened as asked.
     """
-    study = store.open_study(plan.storage_url, plan.study_name, config=plan.resume_config(), resume=resume,
+    study = store.open_study(plan.storage_url if storage is None else storage, plan.study_name, config=plan.resume_config(), resume=resume,
                              objective_name=plan.objective_name, provenance=plan.provenance())
     return driver.run(make_optimizer(plan.settings, plan.space), evaluator, study, budget=plan.budget,
                       on_generation=on_generation, on_evaluations=on_evaluations)
