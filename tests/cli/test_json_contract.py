@@ -66,6 +66,11 @@ CASES = [
     ("identify-belt", ["identify-belt", "--json"]),
     ("robustness", ["robustness", "--samples", "2", "--json"]),
     ("analyze battery", ["analyze", "battery", "--voltages", "37,38", "--json"]),
+    ("animate", ["animate", "--preset", "physical-wide", "--out", "a.gif", "--fps", "5", "--renderer", "matplotlib",
+                 "--json"]),
+    ("export-mjcf", ["export-mjcf", "--out", "mjcf", "--json"]),
+    ("pi-sweep", ["pi-sweep", "--vary", "d_e", "--grid", "oat", "--out", "sweep", "--no-figures", "--workers", "1",
+                  "--json"]),
     ("calibrate", ["calibrate", "--targets", "thesis", "--evaluations", "2", "--population", "2", "--copies", "0",
                    "--workers", "0", "--out", "cal.toml", "--storage", "cal.db", "--json"]),
 ]
@@ -127,6 +132,26 @@ def test_analyze_json(tmp_path, study, command, extra):
         assert f"warning: {warning}" in result.stderr
 
 
+def test_export_trials_json_and_the_table_carries_the_study_provenance(tmp_path, study):
+    url, _ = study
+    result, cwd = _invoke(["export-trials", "--storage", url, "--study", "syn", "--out", "trials.parquet", "--json"],
+                          tmp_path)
+    obj = _check("export-trials", result)
+    assert obj["trials"] == 60 and obj["robot"] is None   # a synthetic study records no robot
+    assert "wrote trials.parquet (60 trials)" in result.stderr
+    provenance = read_provenance(cwd / "trials.parquet")
+    assert provenance["study"] == "syn" and "robot_spec" not in provenance and provenance["pawjump_version"]
+
+
+def test_report_json(tmp_path, study):
+    url, _ = study
+    result, _ = _invoke(["report", "--storage", url, "--study", "syn", "--out", "rep", "--no-best-jump",
+                         "--no-animation", "--sobol-n", "64", "--gp-max-points", "50", "--json"], tmp_path)
+    obj = _check("report", result)
+    assert obj["index"] == "rep/index.html" and "Convergence" in obj["sections"]
+    assert "wrote rep/index.html" in result.stderr
+
+
 def _json_commands() -> list[str]:
     root = typer.main.get_command(app)
     ctx = root.context_class(root, info_name="pawjump")
@@ -141,7 +166,7 @@ def _json_commands() -> list[str]:
 
 def test_every_command_with_json_has_a_schema_and_a_test():
     assert sorted(_json_commands()) == sorted(SCHEMAS)
-    tested = {c for c, _ in CASES} | {"optimize", "analyze rsm", "analyze surrogate"}
+    tested = {c for c, _ in CASES} | {"optimize", "analyze rsm", "analyze surrogate", "export-trials", "report"}
     assert tested == set(SCHEMAS)
 
 

@@ -276,7 +276,8 @@ def report(storage: StorageOpt, study: StudyOpt,
            renderer: Annotated[str, typer.Option(
                "--renderer", help="animation renderer: auto, mujoco or matplotlib")] = "auto",
            force: Annotated[bool, typer.Option(
-               "--force", help="write into a folder that is not empty and holds no earlier report")] = False) -> None:
+               "--force", help="write into a folder that is not empty and holds no earlier report")] = False,
+           json_out: JsonOpt = False) -> None:
     """One HTML page with every table and figure of the study, its provenance and the best jump."""
     _preflight().output_folder(out, "--out", force=force, markers=("index.html",))
     out = Path(out)
@@ -291,7 +292,10 @@ def report(storage: StorageOpt, study: StudyOpt,
                        renderer=renderer)
     for note in res.notes:
         typer.echo(f"note: {note}", err=True)
-    print_written(res.files, as_json=False)
+    if json_out:
+        _print_json("report", {"index": str(res.path), "study": study, "sections": list(res.sections),
+                               "notes": list(res.notes), "files": [str(f.path) for f in res.files]})
+    print_written(res.files, as_json=json_out)
 
 
 def energy_books(robot: Annotated[str, typer.Option("--robot", help="robot: a bundled name or a TOML file")]

@@ -234,6 +234,41 @@ SCHEMAS: dict[str, dict[str, Field]] = {
         "wall_time_s": (NUM, "wall time"),
         "notes": (ARR, "remarks on the calibration"),
     }),
+    "animate": _fields({
+        "file": (STR, "the animation written (.gif or .mp4)"),
+        "renderer": (STR, "mujoco (offscreen GL) or matplotlib"),
+        "fps": (INT, "frames per second of simulated time", "1/s"),
+        "preset": (STR, "the preset"),
+        "robot": (STR, "the robot's name"),
+    }),
+    "export-mjcf": _fields({
+        "robot": (STR, "the robot's name"),
+        "folder": (STR, "the folder written"),
+        "files": (ARR, "the files written (paw.xml, scene.xml, README.md)"),
+    }),
+    "export-trials": _fields({
+        "file": (STR, "the table written (.csv or .parquet, with the study's provenance)"),
+        "study": (STR, "the study's name"),
+        "trials": (INT, "rows (one per trial)"),
+        "robot": (STR_NULL, "the robot the study recorded; null when it recorded none"),
+        "columns": (ARR, "the table's columns"),
+    }),
+    "pi-sweep": _fields({
+        "runs": (INT, "simple-model runs"),
+        "took_off": (INT, "runs that took off"),
+        "upward": (INT, "runs whose takeoff velocity points up"),
+        "events": (OBJ, "takeoff event -> runs"),
+        "wall_time_s": (NUM, "wall time"),
+        "runs_file": (STR, "the runs table written"),
+        "figures": (ARR, "Figures 4.3-4.6 written (empty with --no-figures)"),
+    }),
+    "report": _fields({
+        "index": (STR, "the report's index.html"),
+        "study": (STR, "the study's name"),
+        "sections": (ARR, "the page's sections"),
+        "notes": (ARR, "sections that could not be built, and why"),
+        "files": (ARR, "index.html and the files beside it (tables, the animation)"),
+    }),
     "analyze rsm": _fields({
         "response": (STR, "the trial column fitted (jump_height_m or step_clearance_m)"),
         "r2": (NUM_NULL, "R^2 in sample (-)"),
@@ -296,7 +331,8 @@ def emit(command: str, payload: Mapping[str, Any]) -> None:
 def markdown() -> str:
     """docs/cli-json.md: each command's keys with their JSON type, unit and meaning."""
     lines = ["# The `--json` output of each command", "",
-             "Every command that takes `--json` prints **one compact JSON object on one line of stdout**; every "
+             "Every command that takes `--json` (all but `view`, which opens a window, and `step-search` and "
+             "`analyze energy-books`, which print JSON without the option) prints **one compact JSON object on one line of stdout**; every "
              "key below is always present (`null` where a run has no value: no takeoff, no step, no `--plot`). "
              "Warnings, progress and the `wrote PATH: CAPTION` lines of the files written go to stderr, so "
              "`pawjump simulate --json | jq .jump_height_m` reads the object alone. Units are SI, in the key's "

@@ -21,6 +21,7 @@ def export_mjcf_command(
     motor_model: Optional[str] = typer.Option(None, "--motor-model",
                                               help="kernel (torque servos) or mujoco (MuJoCo dcmotors with their "
                                                    "on-board PID) [default: the robot file's motor_model]."),
+    as_json: bool = typer.Option(False, "--json", help="Print one JSON object (the wrote lines go to stderr)."),
     force: bool = typer.Option(False, "--force", help="Write into an existing folder that is not empty and is not an "
                                                       "earlier export (its paw.xml, scene.xml and README.md are replaced)."),
 ) -> None:
@@ -39,8 +40,12 @@ def export_mjcf_command(
         folder = export_mjcf(out, spec, robot_toml_text=robot_source_text(robot), obstacle=obstacle)
     except (RobotSpecError, ValueError, OSError) as exc:
         fail(str(exc))
+    if as_json:
+        from pawjump.cli.contract import emit
+
+        emit("export-mjcf", {"robot": spec.name, "folder": str(out), "files": [str(p) for p in folder.files]})
     for path in folder.files:
-        print(f"wrote {path}")
+        typer.echo(f"wrote {path}", err=as_json)
 
 
 def view_command(
@@ -82,7 +87,9 @@ def view_command(
 def export_trials_command(
     storage: str = typer.Option(..., "--storage", help="Optuna storage: SQLAlchemy URL (sqlite:///file.db) or SQLite file."),
     study: str = typer.Option(..., "--study", help="Study name."),
-    out: Path = typer.Option(..., "--out", help="Table to write: .csv or .parquet."),
+    out: Path = typer.Option(..., "--out", help="Table to write: .csv or .parquet, with the study's provenance "
+                                                 "(Parquet metadata, or a CSV's first line '# pawjump_provenance: ...')."),
+    as_json: bool = typer.Option(False, "--json", help="Print one JSON object (the wrote line goes to stderr)."),
 ) -> None:
     """Write every trial of a study (parameters, height, state, failure reason, all metrics) as one table."""
     from pawjump.study.store import StoreError, trials_dataframe
@@ -95,12 +102,31 @@ def export_trials_command(
         preflight.output_file(out, "--out")
         with preflight.store_errors(storage):
             frame = trials_dataframe(storage, study)
-        path = write_table(frame, out)
+            provenance = _study_provenance(storage, study)
+        path = write_table(frame, out, provenance=provenance)
     except (StoreError, ValueError) as exc:
         fail(str(exc))
     except OSError as exc:
         fail(f"--out: cannot write {str(out)!r}: {exc.strerror or exc}")
-    print(f"wrote {path} ({len(frame)} trials)")
+    if as_json:
+        from pawjump.cli.contract import emit
+
+        emit("export-trials", {"file": str(path), "study": study, "trials": len(frame),
+                               "robot": provenance.get("robot_name"), "columns": [str(c) for c in frame.columns]})
+    typer.echo(f"wrote {path} ({len(frame)} trials)", err=as_json)
+
+
+def _study_provenance(storage: str, study: str) -> dict:
+    """What the exported table records: the study's provenance (version, date, robot name and hash, step;
+    the robot's whole spec left out) with the study's name and the exporting pawjump's version."""
+    from pawjump import __version__
+    from pawjump.analysis.data import reader_url
+    from pawjump.study.provenance import git_commit
+    from pawjump.study.store import study_metadata
+
+    stored = dict(study_metadata(reader_url(storage), study).get("provenance") or {})
+    stored.pop("robot_spec", None)
+    return {**stored, "study": study, "exported_by": __version__, "git_sha": git_commit()}
 
 
 def register(app: typer.Typer) -> None:

@@ -235,6 +235,7 @@ def animate_command(
     obstacle_distance: float = typer.Option(2.5, "--obstacle-distance", help="Its near edge, m ahead of the start."),
     time_to_obstacle: bool = typer.Option(True, "--time-to-obstacle/--no-time-to-obstacle",
                                           help="Roll at omega1 until the jump's crossing point meets the edge."),
+    as_json: bool = typer.Option(False, "--json", help="Print one JSON object (the wrote line goes to stderr)."),
 ) -> None:
     """Side-view animation of the jump: MuJoCo offscreen rendering where GL works, else a matplotlib side view."""
     from pawjump.runs.request import behaviour_preset_run, scenario_from_options
@@ -249,8 +250,8 @@ def animate_command(
             run = behaviour_preset_run(preset_name, parse_assignments(set_), robot, None, None, scene_overrides=overrides)
             used, _ = animate_behaviour(run, out, fps=fps, renderer=renderer,
                                         preset=preset_name if not set_ else f"{preset_name} with --set")
-            console.print(f"wrote {out}: side-view animation of the {preset_name} behaviour with its scene, {fps} "
-                          f"frames per simulated second ({used} renderer)", highlight=False)
+            _animation_written(out, used, fps, preset_name, run.robot.name, as_json,
+                               f"side-view animation of the {preset_name} behaviour with its scene")
             return
         params = jump_preset(preset_name).replace(**parse_assignments(set_))
         spec = load_robot(robot)
@@ -262,8 +263,16 @@ def animate_command(
     except OSError as exc:   # checked before the run; a disk that fills while encoding (the old file or none is left)
         print_error(f"--out: cannot write {str(out)!r}: {exc.strerror or exc}", console=err_console)
         raise typer.Exit(1) from None
-    console.print(f"wrote {out}: side-view animation of the {preset_name} jump, {fps} frames per simulated "
-                  f"second, time stamp and distance marks ({used} renderer)", highlight=False)
+    _animation_written(out, used, fps, preset_name, spec.name, as_json,
+                       f"side-view animation of the {preset_name} jump, time stamp and distance marks")
+
+
+def _animation_written(out: Path, renderer: str, fps: int, preset: str, robot: str, as_json: bool, what: str) -> None:
+    """The animation's JSON object (--json) and its wrote line (on stderr beside --json)."""
+    if as_json:
+        emit("animate", {"file": str(out), "renderer": renderer, "fps": fps, "preset": preset, "robot": robot})
+    (err_console if as_json else console).print(f"wrote {out}: {what}, {fps} frames per simulated second "
+                                                f"({renderer} renderer)", highlight=False)
 
 
 def register(app: typer.Typer) -> None:

@@ -102,6 +102,7 @@ def pi_sweep(
     workers: Annotated[Optional[int], typer.Option(help="Worker processes (default: all CPUs).")] = None,
     figures: Annotated[bool, typer.Option(help="Write Figures 4.3-4.6.")] = True,
     force: Annotated[bool, typer.Option(help="Write into a folder that is not empty and holds no earlier sweep.")] = False,
+    as_json: Annotated[bool, typer.Option("--json", help="Print one JSON object (the wrote lines go to stderr).")] = False,
 ) -> None:
     """Sweep the simple model over the Table 4.7 ranges; write runs, pi groups, trends and figures."""
     from rich.progress import Progress
@@ -124,7 +125,9 @@ def pi_sweep(
     if workers is not None and not 1 <= workers <= 1024:
         fail(f"--workers: must be in [1, 1024], got {workers}")
     start = time.perf_counter()
-    with Progress(transient=True) as bar:
+    from rich.console import Console
+
+    with Progress(transient=True, console=Console(stderr=True)) as bar:   # progress on stderr: stdout holds the results
         task = bar.add_task(f"{len(points)} runs", total=len(points))
         try:
             runs = run_sweep(points, workers=workers, progress=lambda n: bar.advance(task, n))
@@ -161,10 +164,12 @@ def pi_sweep(
         write_text(out / "summary.json", json.dumps(summary, indent=2))
     except OSError as exc:
         fail(f"--out: cannot write {str(out / 'summary.json')!r}: {exc.strerror or exc}", code=1)
+    if as_json:
+        emit("pi-sweep", summary)
     typer.echo(f"{len(runs)} runs in {wall_s:.1f} s ({summary['took_off']} took off, {summary['upward']} upward); "
-               f"wrote {runs_path}, trends.md, {len(written)} figures to {out}")
+               f"wrote {runs_path}, trends.md, {len(written)} figures to {out}", err=as_json)
     for w in written:
-        typer.echo(w.line())
+        typer.echo(w.line(), err=as_json)
 
 
 def register(app: typer.Typer) -> None:

@@ -39,10 +39,9 @@ def write_table(frame: pd.DataFrame, path: str | Path, option: str = "--out", *,
     # written beside it and renamed into place: a full disk or a kill leaves the old file or none, never half a table
     with atomic_path(p) as tmp:
         if p.suffix.lower() == ".csv":
-            with open(tmp, "w", newline="") as handle:
-                if text is not None:
-                    handle.write(CSV_PROVENANCE_PREFIX + text + "\n")
-                frame.to_csv(handle, index=False)
+            if text is not None:   # the provenance line first, the table appended below it
+                Path(tmp).write_text(CSV_PROVENANCE_PREFIX + text + "\n")
+            frame.to_csv(tmp, index=False, mode="w" if text is None else "a")
         else:
             _write_parquet(_flat(frame), tmp, text)
     return p
