@@ -369,18 +369,11 @@ def _report(plan, result, *, json_out: bool, plot: Path | None) -> str | None:
 
 
 def flat_scores_warnings(result) -> list[str]:
-    """A warning when every evaluation of the run scored the same (each generation's mean is the best so
-    far, and the best never moved): the search saw a flat landscape and its "best" is only the first."""
-    history = result.history
-    if not history or result.evaluations < 2:
-        return []
-    best = history[0].best_height_m
-    if all(h.best_height_m == best and h.mean_height_m == best for h in history):
-        return [f"all {result.evaluations} evaluations scored the same ({1e3 * best:.1f} mm): the search "
-                "had no slope to follow, so its best is just the first point tried; on the bundled PAW the "
-                "thesis's jump does not take off: try --bounds wide, --start physical-wide, or --robot "
-                "paw-light-drive"]
-    return []
+    """``pawjump.optimize.report.flat_scores_warnings`` with the command line's way out."""
+    from pawjump.optimize import report
+
+    return report.flat_scores_warnings(result, hint="on the bundled PAW the thesis's jump does not take off: try "
+                                                    "--bounds wide, --start physical-wide, or --robot paw-light-drive")
 
 
 def _design_json(design, best_params) -> dict[str, Any]:

@@ -114,6 +114,7 @@ def optimize_jump(
     from pawjump.optimize import driver
     from pawjump.optimize.evaluators import make_evaluator
     from pawjump.optimize.registry import make_optimizer
+    from pawjump.optimize.report import flat_scores_warnings
     from pawjump.study import store
 
     plan = _plan(optimizer=optimizer, evaluations=evaluations, generations=generations, population=population,
@@ -131,7 +132,8 @@ def optimize_jump(
         best_jump_height_m=result.best_jump_height_m, evaluations=result.evaluations,
         generations=result.generations, stop_reasons=dict(result.stop_reasons), optimizer=plan.settings.optimizer,
         robot=plan.robot.name, study=plan.study_name, storage=None if storage is None else plan.storage_url,
-        warnings=tuple(_flat_warnings(result)), run=result)
+        warnings=tuple(flat_scores_warnings(result, hint="try bounds='wide', start='physical-wide', or "
+                                                         "robot='paw-light-drive'")), run=result)
 
 
 def _plan(*, optimizer, evaluations, generations, population, seed, robot, bounds, start, objective, storage, study):
@@ -188,16 +190,3 @@ def _bounds(bounds: Bounds | str | None) -> dict[str, tuple[float, float]]:
             raise OptimizeError(f"bounds: {name}: expected (lower, upper), got {pair!r}") from None
         out[name] = (lower, upper)
     return out
-
-
-def _flat_warnings(result) -> list[str]:
-    """The command line's warning when every evaluation scored the same (no slope to follow)."""
-    history = result.history
-    if not history or result.evaluations < 2:
-        return []
-    best = history[0].best_height_m
-    if all(h.best_height_m == best and h.mean_height_m == best for h in history):
-        return [f"all {result.evaluations} evaluations scored the same ({1e3 * best:.1f} mm): the search had no "
-                "slope to follow, so its best is just the first point tried; try bounds='wide', "
-                "start='physical-wide', or robot='paw-light-drive'"]
-    return []

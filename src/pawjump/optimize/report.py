@@ -83,6 +83,20 @@ def comparison_rows(best_params: dict[str, float] | None, bounds: dict[str, tupl
     return rows
 
 
+def flat_scores_warnings(result: RunResult, *, hint: str) -> list[str]:
+    """A warning when every evaluation of the run scored the same (each generation's mean is the best so
+    far, and the best never moved): the search saw a flat landscape and its "best" is only the first.
+    ``hint`` says what to try instead."""
+    history = result.history
+    if not history or result.evaluations < 2:
+        return []
+    best = history[0].best_height_m
+    if all(h.best_height_m == best and h.mean_height_m == best for h in history):
+        return [f"all {result.evaluations} evaluations scored the same ({1e3 * best:.1f} mm): the search "
+                f"had no slope to follow, so its best is just the first point tried; {hint}"]
+    return []
+
+
 def convergence_figure(history: Sequence[GenerationSummary], *, robot: str | None = None,
                        preset: str | None = None):
     """Best and mean height per generation beside the thesis GA's best (a captioned Figure), titled with
