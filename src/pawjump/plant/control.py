@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Callable
 
 import numpy as np
 from pawjump.plant.jit import njit
@@ -138,15 +139,31 @@ class Profile:
     def packed(self) -> np.ndarray:
         """(n_steps, 4 x len(PROFILE_BLOCKS)): the four-leg blocks of PROFILE_BLOCKS side by side, as floats, for
         the kernel (the flight law's blocks zero where not given)."""
+        out, fill = self.packed_lazily()
+        fill(out.shape[0])
+        return out
+
+    def packed_lazily(self) -> tuple[np.ndarray, Callable[[int], None]]:
+        """(out, fill): `packed`'s array allocated but not written, and ``fill(k)``, which packs its rows
+        up to k (each row once). A run that ends early (most jumps stop at a third of the duration cap)
+        packs only the rows it steps through; the rows are those of `packed`."""
         shape = np.shape(self.hip_angle_rad)
         absent = np.zeros(shape)   # one array for every block not given (read, never written, by the packing)
         blocks = tuple(absent if getattr(self, name) is None else
                        _packed_block(getattr(self, name), shape, name.startswith("law_")) for name in PROFILE_BLOCKS)
         if any(b.shape != blocks[0].shape or b.ndim != 2 for b in blocks):
-            return np.ascontiguousarray(np.hstack(blocks))   # unusual shapes: numpy's own rules and errors
+            whole = np.ascontiguousarray(np.hstack(blocks))   # unusual shapes: numpy's own rules and errors
+            return whole, lambda k: None
         out = np.empty((blocks[0].shape[0], sum(b.shape[1] for b in blocks)))
-        _interleave(out, blocks)
-        return out
+        packed_rows = [0]
+
+        def fill(k: int) -> None:
+            k = min(int(k), out.shape[0])
+            if k > packed_rows[0]:
+                _interleave(out, blocks, packed_rows[0], k)
+                packed_rows[0] = k
+
+        return out, fill
 
 
 def _packed_block(value, shape: tuple, optional: bool) -> np.ndarray:
@@ -159,11 +176,12 @@ def _packed_block(value, shape: tuple, optional: bool) -> np.ndarray:
 
 
 @njit(cache=True, nogil=True)
-def _interleave(out, blocks):
-    """out[k] = the k-th rows of ``blocks`` (equal-shape 2-D float arrays) side by side, row by row: numpy's
-    column-block assignment of (n, 4) blocks costs ~10x more (a short inner loop per row)."""
+def _interleave(out, blocks, k0, k1):
+    """out[k] = the k-th rows of ``blocks`` (equal-shape 2-D float arrays) side by side, for k0 <= k < k1,
+    row by row: numpy's column-block assignment of (n, 4) blocks costs ~10x more (a short inner loop per
+    row)."""
     width = blocks[0].shape[1]
-    for k in range(out.shape[0]):
+    for k in range(k0, k1):
         at = 0
         for b in blocks:
             for j in range(width):

@@ -110,6 +110,6 @@ def apply_flight_law(k, prof, qvel, xmat, root, sc, ss, dt):
 
 def tracking_stop_constants():
     """Stop-machine constants that follow the takeoff and landing as the jump metrics define them (after
-    the acceleration phase, `pawjump.metrics.jump` contact force and minimum flight) and never stop the run:
+    the acceleration phase, `pawjump.metrics.flight` contact force and minimum flight) and never stop the run:
     what a run of a profile with the law needs (`pawjump.runs.scene`)."""
     return tracking_constants(ACCELERATION_TIME_S, CONTACT_FORCE_N, MIN_FLIGHT_S)

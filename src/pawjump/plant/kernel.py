@@ -15,6 +15,7 @@ import threading
 from collections import namedtuple
 from dataclasses import dataclass
 from functools import lru_cache
+from typing import Callable
 
 import mujoco
 import numpy as np
@@ -251,9 +252,11 @@ class ClosedLoop:
     frames: np.ndarray      # qpos every ``every`` steps
     every: int
     stop_state: np.ndarray  # the stop machine's state (pawjump.plant.stoprule)
+    fill_profile: Callable[[int], None] = lambda k: None   # packs the profile's rows up to k (Profile.packed_lazily)
 
     def step(self, k0: int, k1: int) -> tuple[int, int]:
         """Steps k0..k1-1 (control, tyre law, mj_step); returns _run_chunk's (next k, status)."""
+        self.fill_profile(k1)
         return _run_chunk(k0, k1, *self.args)
 
 
@@ -268,7 +271,7 @@ def closed_loop(plant: Plant, profile: Profile, data: mujoco.MjData, *, qpos_eve
     ``stop``: the stop machine's constants (None: never stop)."""
     model = plant.model
     n = len(profile.time_s)
-    prof = profile.packed()
+    prof, fill_profile = profile.packed_lazily()
     consts, ix, tyre = (a.copy() for a in plant_constants(plant, model.opt.timestep))
     state = initial_state()
     log = np.empty((n, len(LOG_COLUMNS)))   # every column of every step run is written by the kernel
@@ -279,7 +282,8 @@ def closed_loop(plant: Plant, profile: Profile, data: mujoco.MjData, *, qpos_eve
             data.subtree_com, data.ctrl, prof, consts, state, ix, log, frames, every, data.cvel, data.xfrc_applied, tyre,
             never_stop() if stop is None else np.ascontiguousarray(stop, dtype=np.float64), stop_state,
             data.warning.number, _act_view(data), data.qfrc_applied)
-    return ClosedLoop(args=args, state=state, log=log, frames=frames, every=every, stop_state=stop_state)
+    return ClosedLoop(args=args, state=state, log=log, frames=frames, every=every, stop_state=stop_state,
+                      fill_profile=fill_profile)
 
 
 @dataclass(frozen=True)
@@ -296,6 +300,7 @@ class RunOutcome:
 
 
 _THREAD_DATA = threading.local()
+FIRST_CHUNK_STEPS = 2400   # steps in the first call into the kernel (1.2 s at 0.5 ms: a GA jump's mean is 0.85 s)
 
 
 def _fresh_data(model: mujoco.MjModel) -> mujoco.MjData:
@@ -334,7 +339,9 @@ def run_profile(plant: Plant, profile: Profile, qpos0: np.ndarray, *, should_sto
     n = len(profile.time_s)
     loop = closed_loop(plant, profile, data, qpos_every=qpos_every, stop=stop)
     state, log, frames, every, stop_state = loop.state, loop.log, loop.frames, loop.every, loop.stop_state
-    chunk = check_every if should_stop is not None else n
+    # without a callback: the first chunk covers most jumps (they stop by then), so the profile's rows
+    # past it are packed only for the runs that go on
+    chunk = check_every if should_stop is not None else min(n, FIRST_CHUNK_STEPS)
     diverged = None
     reason = "cap"
     k = 0

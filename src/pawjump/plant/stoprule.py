@@ -16,7 +16,7 @@ A run ends as soon as its outcome is certain (issue 10 item 3, issue 13 item 1):
 
 and at the latest at the end of the profile (the scenario's duration cap). The rules read the row the
 kernel has just logged, with the same thresholds and comparisons as the metrics read the trace, so the
-takeoff and landing steps found here are those ``pawjump.metrics.jump`` finds in the returned trace.
+takeoff and landing steps found here are those ``pawjump.metrics.flight`` finds in the returned trace.
 
 ``STOP_CONSTANTS`` names the constants (``SC``) and ``STOP_STATE`` the state carried step to step
 (``SS``); both are float64 arrays the kernel indexes by name, like ``kernel.K`` and ``kernel.S``.

@@ -20,7 +20,7 @@ LOG_COLUMNS: tuple[str, ...] = tuple(
     + ["battery_voltage_v", "battery_current_a"] + _cols("wheel_normal_force_n") + ["body_normal_force_n"]
     + ["cg_x_m", "cg_y_m", "cg_z_m", "body_x_m", "body_y_m", "body_z_m", "body_pitch_rad", "body_up_z"]
     + [f"wheel_{a}_m_{leg}" for leg in LEGS for a in ("x", "y", "z")]
-    # drivetrain state for the energy books (tests/sim/test_energy_books.py)
+    # drivetrain state for the energy books (tests/plant/test_energy_books.py)
     + _cols("hip_shaft_rate_rad_s") + _cols("hip_motor_voltage_v") + _cols("hip_current_end_a") + _cols("wheel_duty")
 )
 COL = {name: i for i, name in enumerate(LOG_COLUMNS)}
