@@ -171,3 +171,12 @@ def test_the_rendered_minus_half_metre_label_is_not_clipped(monkeypatch):
     assert [t for t, _ in drawn] == ["-0.5 m", "0 m", "3.5 m"]
     for text, (left, _, right, _) in drawn:
         assert 0 <= left and right <= 768, (text, left, right)
+
+
+def test_belt_figures_name_the_robot_and_the_test():
+    from pawjump.analysis.belt_figures import ring_down_figure, stretch_figure
+    from pawjump.analysis.belt_sim import identify_belt_in_simulation
+
+    ident = identify_belt_in_simulation(PAW)
+    for fig in (stretch_figure(ident, robot_name="PAW"), ring_down_figure(ident, robot_name="PAW")):
+        assert fig.axes[0].get_title().endswith(f"(PAW, belt test: {ident.source})"), fig.axes[0].get_title()

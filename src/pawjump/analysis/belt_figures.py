@@ -8,7 +8,7 @@ from pathlib import Path
 import numpy as np
 
 from pawjump.analysis.belt import STRETCH_WINDOW, BeltIdentification, switch_off_indices
-from pawjump.viz.captions import WrittenFile, new_figure, save_figure, set_caption
+from pawjump.viz.captions import WrittenFile, new_figure, save_figure, set_caption, titled
 
 STRETCH_FILE = "belt_stretch_fig2_7.png"
 RING_DOWN_FILE = "belt_ring_down_fig2_8.png"
@@ -21,8 +21,9 @@ def _finish(fig, ax, caption: str, *, legend_size: int):
     return set_caption(fig, caption)
 
 
-def stretch_figure(ident: BeltIdentification):
-    """Figure 2.7: motor torque against shaft angle up to the switch-off, and the fitted line, per hip."""
+def stretch_figure(ident: BeltIdentification, *, robot_name: str | None = None):
+    """Figure 2.7: motor torque against shaft angle up to the switch-off, and the fitted line, per hip;
+    titled with ``robot_name`` and the test's source (the simulated belt test or a measured trace)."""
     fig, ax = new_figure(size=(6.5, 4.5))
     for j, (hip, fit) in enumerate(zip(ident.hips, ident.fits)):
         torque, angle = ident.torque_nm[:, j], ident.shaft_angle_rad[:, j]
@@ -34,13 +35,13 @@ def stretch_figure(ident: BeltIdentification):
         ax.plot(xs, fit.stretch_slope_nm_rad * xs + fit.stretch_intercept_nm, "-", color=line.get_color(), lw=1,
                 label=f"fit: K = {fit.k_belt_nm_rad:.1f} N m/rad")
     ax.set(xlabel="gearbox shaft angle (rad, at the leg)", ylabel="motor torque at the leg (N m)",
-           title="Hip belt stretch (thesis Figure 2.7, eq. 2.31)")
+           title=titled("Hip belt stretch (thesis Figure 2.7, eq. 2.31)", robot_name, f"belt test: {ident.source}"))
     return _finish(fig, ax, "Belt stretch: motor torque against gearbox shaft angle while the torque rises (dots) "
                             "and the straight line fitted over its upper part, whose slope is K_belt (eq. 2.31).",
                    legend_size=7)
 
 
-def ring_down_figure(ident: BeltIdentification, hip: int = 0):
+def ring_down_figure(ident: BeltIdentification, hip: int = 0, *, robot_name: str | None = None):
     """Figure 2.8: the shaft's ring-down after the switch-off, with A1, A2 and T of eq. 2.32 marked."""
     fit = ident.fits[hip]
     t, angle = ident.time_s, ident.shaft_angle_rad[:, hip]
@@ -58,15 +59,15 @@ def ring_down_figure(ident: BeltIdentification, hip: int = 0):
     ax.text(0.5 * (fit.t1_s + fit.t2_s), y_t, f"T = {fit.period_s * 1e3:.1f} ms", color="C2", ha="center",
             va="top", fontsize=8)
     ax.set(xlabel="time (s)", ylabel="shaft angle from rest (rad, stretch side positive)",
-           title=rf"Belt ring-down (thesis Figure 2.8): $\zeta$ = {fit.zeta:.3f}, "
-                 rf"$C$ = {fit.c_belt_nm_s_rad:.3g} N m s/rad")
+           title=titled(rf"Belt ring-down (thesis Figure 2.8): $\zeta$ = {fit.zeta:.3f}, "
+                        rf"$C$ = {fit.c_belt_nm_s_rad:.3g} N m s/rad", robot_name, f"belt test: {ident.source}"))
     return _finish(fig, ax, "Belt ring-down after the motor switches off: shaft angle from rest (stretch side "
                             "positive); the first two peaks A1, A2 and the period T give the damping ratio (eq. 2.32).",
                    legend_size=8)
 
 
-def belt_figures(ident: BeltIdentification, out_dir: Path) -> list[WrittenFile]:
-    """Write Figures 2.7 and 2.8 into ``out_dir``; returns each file with its caption."""
+def belt_figures(ident: BeltIdentification, out_dir: Path, *, robot_name: str | None = None) -> list[WrittenFile]:
+    """Write Figures 2.7 and 2.8 into ``out_dir``, titled with ``robot_name``; returns each file with its caption."""
     out_dir = Path(out_dir)
-    return [save_figure(stretch_figure(ident), out_dir / STRETCH_FILE),
-            save_figure(ring_down_figure(ident), out_dir / RING_DOWN_FILE)]
+    return [save_figure(stretch_figure(ident, robot_name=robot_name), out_dir / STRETCH_FILE),
+            save_figure(ring_down_figure(ident, robot_name=robot_name), out_dir / RING_DOWN_FILE)]

@@ -128,7 +128,7 @@ def identify_belt_command(
     if plot is not None:
         from pawjump.analysis.belt_figures import belt_figures
 
-        written = belt_figures(ident, plot)
+        written = belt_figures(ident, plot, robot_name=spec.name)
         payload["figures"] = [str(w.path) for w in written]
     if as_json:
         emit("identify-belt", payload)
