@@ -180,3 +180,14 @@ def test_belt_figures_name_the_robot_and_the_test():
     ident = identify_belt_in_simulation(PAW)
     for fig in (stretch_figure(ident, robot_name="PAW"), ring_down_figure(ident, robot_name="PAW")):
         assert fig.axes[0].get_title().endswith(f"(PAW, belt test: {ident.source})"), fig.axes[0].get_title()
+
+
+def test_simple_model_figures_name_the_model_and_the_sweep():
+    from pawjump.simple.figures import FIGURES, figure_of
+    from pawjump.simple.sweep import build_grid, parse_vary, run_sweep
+
+    runs = run_sweep(build_grid(parse_vary("d_e,d0,l"), "oat"), workers=1)
+    figures = [fig for fig in (figure_of(runs, spec) for spec in FIGURES) if fig is not None]
+    assert figures
+    for fig in figures:
+        assert fig.axes[0].get_title().endswith("(simple 2-DOF model, Table 4.7 sweep)")

@@ -15,7 +15,7 @@ from pathlib import Path
 
 import pandas as pd
 
-from pawjump.viz.captions import WrittenFile, new_figure, save_figure, set_caption
+from pawjump.viz.captions import WrittenFile, new_figure, save_figure, set_caption, titled
 from pawjump.simple.pi_groups import PI_GROUP_LABELS
 from pawjump.simple.sweep import TABLE_4_7
 from pawjump.simple.trends import SWEEP_COLUMNS, category_mask
@@ -100,7 +100,8 @@ def figure_of(runs: pd.DataFrame, spec: FigureSpec):
         ax.set_xscale("log")
     ax.set_xlabel(f"{PI_GROUP_MATH[spec.group]} (–)")
     ax.set_ylabel(f"{PI_GROUP_MATH['pi_v']} (–)")
-    ax.set_title(f"Figure {spec.number}: varying {', '.join(VARIABLE_MATH[v] for v in spec.varies)}")
+    ax.set_title(titled(f"Figure {spec.number}: varying {', '.join(VARIABLE_MATH[v] for v in spec.varies)}",
+                        "simple 2-DOF model", "Table 4.7 sweep"))   # no robot file: the thesis's model and ranges
     ax.grid(alpha=0.3)
     ax.legend(fontsize=7, loc="best")
     varied = " and ".join(spec.varies)
