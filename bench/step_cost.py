@@ -12,7 +12,10 @@ Prints, measured in the same run and on the same states (thread CPU time, the le
   stops, the touch sensors, the belt hinges, implicitfast -> Euler), each a difference against the whole
   model on the same states;
 - the closed loop's own cost on top of ``mj_step`` (the numba controller, drivetrain, stop rule, tyre law
-  and the ``mj_comVel`` the tyre law needs), per step.
+  and the ``mj_comVel`` the tyre law needs), per step;
+- MuJoCo's own stage timers (``mjData.timer``, with ``mjcb_time`` set to a Python clock) for both models
+  from rest: where inside ``mj_step`` the difference lies. The Python clock adds about 0.5 us to every
+  timed stage, so read these as shares, not as costs.
 
 No figure here is asserted anywhere; docs/benchmarks.md quotes one run of it.
 """
@@ -132,6 +135,27 @@ def from_rest_per_step(model, n: int, repeats: int) -> float:
     return min(times) / n
 
 
+STAGES = ("POSITION", "POS_KINEMATICS", "POS_INERTIA", "POS_COLLISION", "POS_MAKE", "POS_PROJECT", "VELOCITY",
+          "ACTUATION", "CONSTRAINT", "ADVANCE", "STEP")
+
+
+def stage_timers(model, n: int) -> dict[str, float]:
+    """us per step of each of MuJoCo's timed stages over n steps from rest (mjcb_time: a Python clock)."""
+    data = mujoco.MjData(model)
+    mujoco.mj_resetData(model, data)
+    mujoco.mj_forward(model, data)
+    mujoco.set_mjcb_time(lambda: time.perf_counter() * 1e6)
+    try:
+        mujoco.mj_step(model, data, nstep=n)
+    finally:
+        mujoco.set_mjcb_time(None)
+    timers = {}
+    for stage in STAGES:
+        t = data.timer[int(getattr(mujoco.mjtTimer, f"mjTIMER_{stage}"))]
+        timers[stage] = t.duration / max(t.number, 1)
+    return timers
+
+
 def without_belts(robot) -> mujoco.MjModel:
     spec = build_spec(robot)
     for joint in list(spec.joints):
@@ -197,6 +221,10 @@ def main(argv: list[str] | None = None) -> int:
         kernel.append((time.thread_time() - t0) / len(out.log))
     print(f"closed loop (kernel: control, drivetrain, stop rule, tyre law, mj_comVel, mj_step): "
           f"{min(kernel) * 1e6:.2f} us/step, {(min(kernel) - whole) * 1e6:+.2f} us over the bare step")
+    jump_t, ref_t = stage_timers(model, 2000), stage_timers(ref, 2000)
+    print("MuJoCo stage timers from rest (us/step, Python clock included): stage, jump model, reference, difference")
+    for stage in STAGES:
+        print(f"  {stage:15s} {jump_t[stage]:7.2f} {ref_t[stage]:7.2f} {jump_t[stage] - ref_t[stage]:+7.2f}")
     return 0
 
 
