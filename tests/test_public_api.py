@@ -50,6 +50,13 @@ def test_optimize_jump_docstring_names_every_argument():
         assert f"        {name}: " in doc, name
 
 
+def test_the_subpackages_load_on_first_use():
+    code = ("import sys, pawjump; assert 'pawjump.analysis' not in sys.modules; "
+            "print(pawjump.analysis.study_response_surface.__name__, pawjump.optimize.optimize_jump.__name__)")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert out.stdout.split() == ["study_response_surface", "optimize_jump"]
+
+
 def test_import_pawjump_loads_no_mujoco_numba_or_optuna():
     code = ("import sys, pawjump, pawjump.optimize; "
             "print(*sorted(m for m in ('mujoco', 'numba', 'optuna') if m in sys.modules))")

@@ -39,11 +39,16 @@ _LAZY = {
 }
 
 
-def __getattr__(name: str):
-    if name in _LAZY:
-        import importlib
+_SUBPACKAGES = ("optimize", "analysis")   # `import pawjump` then `pawjump.optimize.optimize_jump(...)` works
 
+
+def __getattr__(name: str):
+    import importlib
+
+    if name in _LAZY:
         return getattr(importlib.import_module(_LAZY[name]), name)
+    if name in _SUBPACKAGES:
+        return importlib.import_module(f"pawjump.{name}")
     raise AttributeError(f"module 'pawjump' has no attribute {name!r}")
 
 
