@@ -63,3 +63,13 @@ def test_a_non_finite_point_breaks_no_segment_but_its_own():
     qx[20] = np.nan
     for clear in (CLEAR_OF_GROUND_M, -math.inf):
         np.testing.assert_array_equal(_crossings(px, ph, qx, qh, clear), every_pair(px, ph, qx, qh, clear))
+
+
+def test_first_only_is_the_first_point_of_the_whole_search():
+    rng = np.random.default_rng(11)
+    for _ in range(200):
+        px, ph, qx, qh = _paths(rng, "scattered", 30, 30)
+        for clear in (CLEAR_OF_GROUND_M, -math.inf):
+            whole = _crossings(px, ph, qx, qh, clear)
+            first = _crossings(px, ph, qx, qh, clear, True)
+            np.testing.assert_array_equal(first, whole[:1])

@@ -38,7 +38,7 @@ def _airborne_segments(h, clear):
 
 
 @njit(cache=True, nogil=True)
-def _crossings(px, ph, qx, qh, clear):
+def _crossings(px, ph, qx, qh, clear, first_only=False):
     """Points (k, 2) where the polylines (px, ph) and (qx, qh) cross, using only segments whose two ends
     are both above ``clear`` (so a path is never bridged across a touchdown). Bounding boxes first.
     Points come in the order of (segment of p, segment of q). Each row is (x, height, i, t): the point
@@ -47,7 +47,8 @@ def _crossings(px, ph, qx, qh, clear):
     The q segments are sorted by their left end once; a p segment is tested only against those whose
     left end lies within the longest q segment's width of its own x range (every other one fails the
     bounding-box test), in q's order, so the points and their order are those of testing every pair:
-    O(n log n) for the paths of a jump instead of O(n m)."""
+    O(n log n) for the paths of a jump instead of O(n m). ``first_only``: stop at the first point (the
+    question is whether the paths cross at all)."""
     out = []
     q_air = _airborne_segments(qh, clear)
     # bounding boxes of the airborne q segments, computed once
@@ -84,6 +85,10 @@ def _crossings(px, ph, qx, qh, clear):
             u = (dx * ry - dy * rx) / cross
             if 0.0 <= t <= 1.0 and 0.0 <= u <= 1.0:
                 out.append((px[i] + t * rx, ph[i] + t * ry, float(i), t))
+                if first_only:
+                    break
+        if first_only and len(out):
+            break
     result = np.empty((len(out), 4))
     for k in range(len(out)):
         result[k, 0], result[k, 1], result[k, 2], result[k, 3] = out[k]
@@ -382,9 +387,9 @@ def zero_height_reason(height: float, reason: str | None, takeoff_index: int | N
     words = []
     for side, (f, b) in (("left", (0, 2)), ("right", (1, 3))):
         paths = [np.ascontiguousarray(a, dtype=np.float64) for a in (wheel_x[:, f], low[:, f], wheel_x[:, b], low[:, b])]
-        if len(_crossings(*paths, CLEAR_OF_GROUND_M)):
+        if len(_crossings(*paths, CLEAR_OF_GROUND_M, True)):
             continue
-        if len(_crossings(*paths, -np.inf)):
+        if len(_crossings(*paths, -np.inf, True)):
             words.append(f"the {side} front and rear wheel paths cross only within {CLEAR_OF_GROUND_M * 1e3:g} mm "
                          "of the ground (in contact, not in flight)")
         else:
