@@ -14,7 +14,7 @@ import yaml
 from typer.testing import CliRunner
 
 from pawjump.cli import app
-from pawjump.cli.contract import SCHEMAS, markdown, shaped, undocumented
+from pawjump.cli.contract import JSON_ONLY, SCHEMAS, markdown, shaped, undocumented
 from pawjump.study.tables import read_provenance
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -66,6 +66,7 @@ CASES = [
     ("identify-belt", ["identify-belt", "--json"]),
     ("robustness", ["robustness", "--samples", "2", "--json"]),
     ("analyze battery", ["analyze", "battery", "--voltages", "37,38", "--json"]),
+    ("analyze energy-books", ["analyze", "energy-books"]),
     ("animate", ["animate", "--preset", "physical-wide", "--out", "a.gif", "--fps", "5", "--renderer", "matplotlib",
                  "--json"]),
     ("export-mjcf", ["export-mjcf", "--out", "mjcf", "--json"]),
@@ -165,7 +166,7 @@ def _json_commands() -> list[str]:
 
 
 def test_every_command_with_json_has_a_schema_and_a_test():
-    assert sorted(_json_commands()) == sorted(SCHEMAS)
+    assert sorted([*_json_commands(), *JSON_ONLY]) == sorted(SCHEMAS)
     tested = {c for c, _ in CASES} | {"optimize", "analyze rsm", "analyze surrogate", "export-trials", "report"}
     assert tested == set(SCHEMAS)
 

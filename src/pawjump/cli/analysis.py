@@ -9,7 +9,6 @@ loads no MuJoCo, numba or Optuna.
 
 from __future__ import annotations
 
-import json
 from functools import wraps
 from pathlib import Path
 from typing import Annotated, Any, Callable, Optional
@@ -309,7 +308,7 @@ def energy_books(robot: Annotated[str, typer.Option("--robot", help="robot: a bu
     from pawjump.cli.options import parse_assignments
 
     book = preset_energy_book(robot, preset, parse_assignments(set_))
-    typer.echo(json.dumps({k: round(v, 4) for k, v in book.items()}, indent=1))
+    _print_json("analyze energy-books", {k: round(v, 4) for k, v in book.items()})
 
 
 def register(app: typer.Typer) -> None:

@@ -296,6 +296,33 @@ SCHEMAS: dict[str, dict[str, Field]] = {
         "warnings": (ARR, "sentences about the fit"),
         **_FILES,
     }),
+    "analyze energy-books": _fields({
+        "mass_kg": (NUM, "the robot's total mass"),
+        "run_up_speed_m_s": (NUM, "forward speed at the end of the run-up"),
+        "run_up_kinetic_j": (NUM, "kinetic energy at the end of the run-up"),
+        "takeoff_vx_m_s": (NUM, "CG forward speed at takeoff"),
+        "takeoff_vz_m_s": (NUM, "CG vertical speed at takeoff"),
+        "takeoff_kinetic_j": (NUM, "translational kinetic energy at takeoff"),
+        "takeoff_pitch_rate_rad_s": (NUM, "body pitch rate at takeoff"),
+        "takeoff_rotation_j": (NUM, "rotational kinetic energy at takeoff"),
+        "apex_cg_rise_m": (NUM, "CG rise from takeoff to the apex"),
+        "apex_potential_j": (NUM, "potential energy of that rise"),
+        "hip_rotor_j": (NUM, "energy through the hip rotors"),
+        "hip_shaft_j": (NUM, "net work of the hip shafts"),
+        "hip_shaft_positive_j": (NUM, "positive work of the hip shafts"),
+        "hip_copper_j": (NUM, "hip motor copper loss"),
+        "wheel_rotor_j": (NUM, "energy through the wheel rotors"),
+        "wheel_shaft_j": (NUM, "net work of the wheel shafts"),
+        "wheel_electrical_loss_j": (NUM, "wheel motor electrical loss"),
+        "tyre_slip_j": (NUM, "energy lost to tyre slip"),
+        "tyre_slip_run_up_j": (NUM, "of it, during the run-up"),
+        "battery_j": (NUM, "battery energy drawn"),
+        "battery_run_up_j": (NUM, "of it, during the run-up"),
+        "spring_peak_rear_j": (NUM, "peak energy in the rear springs"),
+        "spring_peak_front_j": (NUM, "peak energy in the front springs"),
+        "hip_peak_current_a": (NUM, "largest hip motor current"),
+        "hip_voltage_saturated_share": (NUM, "share of the thrust the hip drive is voltage-saturated (-)"),
+    }),
     "analyze battery": _fields({
         "params": (OBJ, "the eight jump parameters"),
         "preset": (STR, "the preset"),
@@ -304,6 +331,11 @@ SCHEMAS: dict[str, dict[str, Field]] = {
         **_FILES,
     }),
 }
+
+
+# Commands whose output is JSON without a --json option. (`step-search` prints JSON Lines instead: one
+# object per generation as it runs, then the best.)
+JSON_ONLY = ("analyze energy-books",)
 
 
 def undocumented(command: str, payload: Mapping[str, Any]) -> list[str]:
@@ -331,8 +363,8 @@ def emit(command: str, payload: Mapping[str, Any]) -> None:
 def markdown() -> str:
     """docs/cli-json.md: each command's keys with their JSON type, unit and meaning."""
     lines = ["# The `--json` output of each command", "",
-             "Every command that takes `--json` (all but `view`, which opens a window, and `step-search` and "
-             "`analyze energy-books`, which print JSON without the option) prints **one compact JSON object on one line of stdout**; every "
+             "Every command that takes `--json` (all but `view`, which opens a window), and `analyze energy-books`, "
+             "whose output is JSON without the option, prints **one compact JSON object on one line of stdout**; every "
              "key below is always present (`null` where a run has no value: no takeoff, no step, no `--plot`). "
              "Warnings, progress and the `wrote PATH: CAPTION` lines of the files written go to stderr, so "
              "`pawjump simulate --json | jq .jump_height_m` reads the object alone. Units are SI, in the key's "
