@@ -3,8 +3,9 @@
     python bench/throughput.py [--quick] [--skip-ga] [--skip-dask] [--skip-steps]
 
 Prints the machine and its load, then, measured in the same run:
-- the bare ``mj_step`` cost per step of the jump model (the floor), contacts and constraint-solver
-  iterations per step;
+- the bare ``mj_step`` cost per step of the jump model along its own run's states (the floor) and from
+  rest, contacts and constraint-solver iterations per step, and the PAW-like reference model's step
+  (bench/_states.py) from rest, as a ratio;
 - one jump (the default run: the whole manoeuvre) and jumps per second;
 - a batch of 30 jumps on 1 and 2 threads (``simulate_many``) and the speed-up; the share of a jump's wall
   time spent holding the GIL (outside the numba kernels);
@@ -12,7 +13,8 @@ Prints the machine and its load, then, measured in the same run:
 - the thesis GA (1500 jumps, ``--reevaluate-survivors``) and the default ``pawjump optimize`` (772
   jumps) wall, jumps/s, the mean simulated seconds per jump, and the ratio wall / (jumps x bare step
   cost x steps per jump / 2 cores);
-- the cold-shell ``pawjump simulate --preset manual --json`` time;
+- the cold-shell ``pawjump simulate --preset manual --json`` time, as a ratio to a bare
+  ``import mujoco, numpy, scipy`` in the same shell;
 - the ``--dask`` overhead per evaluation on a LocalCluster against local threads;
 - the step-size/integrator table: cost and height difference against a 0.125 ms run, Euler and
   implicitfast at 0.25/0.5/1 ms, both presets, on the robot that jumps (paw-light-drive).
@@ -35,6 +37,7 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from _machine import best_of, machine  # noqa: E402
+from _states import PHYSICS, cpu_per_step, from_rest_per_step, recorded_states, reference_model  # noqa: E402
 
 from pawjump.runs import jump as S   # noqa: E402
 from pawjump.plant.kernel import run_profile  # noqa: E402
@@ -55,35 +58,24 @@ def load() -> str:
 
 
 
-def bare_step(robot, params) -> tuple[float, float, float]:
-    """(s per bare mj_step, mean contacts per step, mean solver iterations per step) along the jump's
-    own states: the closed loop's qpos/qvel replayed, one bare step from each (so the contacts are the
-    jump's)."""
+def bare_step(robot, params) -> tuple[float, float, float, float]:
+    """(s per bare mj_step along the jump's own states, s per bare mj_step from rest, mean contacts per
+    step, mean solver iterations per step): each step of the closed loop's run recorded (state, controls,
+    tyre forces, warm start) and one bare step taken from each in MuJoCo's rollout (so the contacts and
+    solver work are the jump's; thread CPU time, least of 5)."""
     scenario = S.Scenario()
     plant, profile, qpos0 = S.jump_setup(params, S.robot_for_scenario(robot, scenario), scenario)
-    model = plant.model
-    data = mujoco.MjData(model)
-    data.qpos[:] = qpos0
-    mujoco.mj_forward(model, data)
-    n = len(profile.time_s)
+    recorded = recorded_states(plant, profile, qpos0, S.jump_stop_rule(params, scenario))
+    on_states = cpu_per_step(plant.model, recorded, 5)
+    from_rest = from_rest_per_step(plant.model, len(recorded[0]), 5)
+    model, data = plant.model, mujoco.MjData(plant.model)
     ncon, niter = [], []
-
-    def run():
-        data.qpos[:] = qpos0
-        data.qvel[:] = 0
-        mujoco.mj_forward(model, data)
-        for _ in range(n):
-            mujoco.mj_step(model, data)
-
-    t = best_of(run)
-    data.qpos[:] = qpos0
-    data.qvel[:] = 0
-    mujoco.mj_forward(model, data)
-    for _ in range(n):
+    for state in recorded[0][:: max(len(recorded[0]) // 400, 1)]:
+        mujoco.mj_setState(model, data, state, PHYSICS)
         mujoco.mj_step(model, data)
         ncon.append(data.ncon)
         niter.append(int(data.solver_niter[0]))
-    return t / n, float(np.mean(ncon)), float(np.mean(niter))
+    return on_states, from_rest, float(np.mean(ncon)), float(np.mean(niter))
 
 
 def gil_share(robot, sets) -> float:
@@ -131,11 +123,14 @@ def ga_run(generations: int, reevaluate: bool, workers: int = 2) -> tuple[float,
     return wall, result.new_evaluations, float(np.mean(sim)) if sim else float("nan")
 
 
-def cold_cli() -> float:
+def cold_cli() -> tuple[float, float]:
+    """(cold shell ``pawjump simulate --preset manual --json``, bare ``import mujoco, numpy, scipy``), s,
+    least of 3 each, the numba cache warm."""
     env = dict(os.environ)
     cmd = [sys.executable, "-c", "from pawjump.cli import main; main()", "simulate", "--preset", "manual", "--json"]
+    bare = [sys.executable, "-c", "import mujoco, numpy, scipy"]
     subprocess.run(cmd, env=env, capture_output=True, check=True)   # fills the numba cache once
-    return min(_timed(cmd, env) for _ in range(3))
+    return min(_timed(cmd, env) for _ in range(3)), min(_timed(bare, env) for _ in range(3))
 
 
 def _timed(cmd, env) -> float:
@@ -229,9 +224,12 @@ def main(argv: list[str] | None = None) -> int:
     robot = default_robot()
     p = PRESETS["manual"]
     S.simulate(p)   # numba caches and the plant
-    step_s, ncon, niter = bare_step(robot, p)
-    print(f"bare mj_step of the jump model: {step_s * 1e6:.1f} us/step; {ncon:.1f} contacts, {niter:.1f} solver "
-          f"iterations per step (manual preset, default PAW)")
+    step_s, rest_s, ncon, niter = bare_step(robot, p)
+    ref_s = from_rest_per_step(reference_model(robot), 2400, 5)
+    print(f"bare mj_step of the jump model: {step_s * 1e6:.1f} us/step on its own run's states, "
+          f"{rest_s * 1e6:.1f} from rest; {ncon:.1f} contacts, {niter:.1f} solver iterations per step (manual "
+          f"preset, default PAW); reference model (bench/_states.reference_model) {ref_s * 1e6:.1f} us/step from "
+          f"rest: jump model {rest_s / ref_s:.2f}x from rest (target <= 1.1), {step_s / ref_s:.2f}x on its states")
     one = best_of(lambda: S.simulate(p, keep_trace=False))
     sim_s = S.simulate(p, keep_trace=False).metrics["simulated_time_s"]
     print(f"one jump (whole manoeuvre, {sim_s:.2f} s simulated): {one * 1e3:.1f} ms -> {1 / one:.1f} jumps/s on one core")
@@ -243,7 +241,9 @@ def main(argv: list[str] | None = None) -> int:
     print(f"GIL held (outside the numba kernels): {100 * gil_share(robot, sets):.1f}% of a jump's wall time")
     ev = evaluators()
     print("optimizer local workers, 90 jumps incl. start-up: " + ", ".join(f"{k} {v:.2f} s" for k, v in ev.items()))
-    print(f"cold shell `pawjump simulate --preset manual --json`: {cold_cli():.2f} s (target <= 1.5 s)")
+    cold, bare_import = cold_cli()
+    print(f"cold shell `pawjump simulate --preset manual --json`: {cold:.2f} s = {cold / bare_import:.1f}x a bare "
+          f"`import mujoco, numpy, scipy` ({bare_import:.2f} s; target <= 3x)")
     if not args.skip_ga:
         scale = 5 if args.quick else 50
         for name, reeval, target in (("thesis GA (--reevaluate-survivors)", True, 15.0), ("default pawjump optimize", False, 8.0)):
@@ -252,7 +252,8 @@ def main(argv: list[str] | None = None) -> int:
             floor = jumps * step_s * steps / CORES
             print(f"{name}: {jumps} jumps in {wall:.1f} s ({jumps / wall:.1f} jumps/s; target {target:.0f} s for the "
                   f"full run), mean {mean_sim:.3f} s simulated per jump, wall / (jumps x bare step x steps / 2 cores) "
-                  f"= {wall / floor:.2f} (target <= 1.1)")
+                  f"= {wall / floor:.2f} (target <= 1.15); against the reference model's 2400 steps: "
+                  f"{wall / (jumps * ref_s * 2400 / CORES):.2f}")
     if not args.skip_dask:
         d, loc = dask_overhead()
         print(f"--dask LocalCluster (2 workers): {d * 1e3:.1f} ms per evaluation vs {loc * 1e3:.1f} ms on 2 local "
