@@ -440,6 +440,11 @@ def _bulk_insert(storage: optuna.storages.RDBStorage, study_id: int, records: Se
 
 def _jsonable(value: Any) -> Any:
     """JSON-able, with NaN and infinities as None (no NaN is written to the store)."""
+    kind = type(value)
+    if kind is str or kind is int or kind is bool or value is None:   # most metrics: no checks below apply
+        return value
+    if kind is float:
+        return value if math.isfinite(value) else None
     if isinstance(value, np.generic):
         value = value.item()
     if isinstance(value, float) and not math.isfinite(value):
