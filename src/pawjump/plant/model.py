@@ -2,7 +2,7 @@
 
 Per leg: body -> gearbox shaft (hip hinge, motor rotor reflected as armature, gearbox Coulomb and
 viscous loss as the joint's frictionloss and damping) -> leg (belt hinge,
-K_belt/C_belt as joint stiffness and damping, eq. 2.30; implicitfast integrates only the damping
+K_belt/C_belt as joint stiffness and damping, eq. 2.30; the integrator treats only the damping
 implicitly, the stiffness is explicit) -> spring carriage (slide joint,
 positive = compression, stiffness k, range [0, travel]) -> wheel (hinge, sphere tyre).
 World frame: x forward, y left, z up; hip angles are rotations about +y, positive sweeps the leg back.
@@ -165,6 +165,19 @@ def set_wheel_drive(act, robot: RobotSpec) -> None:
     act.gear = [robot.wheel_reduction, 0, 0, 0, 0, 0]
 
 
+def integrator_for(robot: RobotSpec) -> int:
+    """MuJoCo's Euler for the kernel's torque motors, implicitfast for MuJoCo's dcmotors.
+
+    With torque motors the only velocity-dependent forces MuJoCo sees are the joints' dampers, and its
+    Euler integrator already treats joint damping implicitly: implicitfast factors the same matrix
+    (M + h D) and gives bit-identical runs (tests/plant/test_integrator.py), at the extra cost of
+    assembling the velocity derivatives (about 0.5 us of a 17-19 us step, bench/step_cost.py). A dcmotor's
+    back-emf is an actuator damping only implicitfast integrates implicitly."""
+    if robot.motor_model == "kernel":
+        return int(mujoco.mjtIntegrator.mjINT_EULER)
+    return int(mujoco.mjtIntegrator.mjINT_IMPLICITFAST)
+
+
 def build_spec(robot: RobotSpec, *, timestep_s: float = DEFAULT_TIMESTEP_S,
                obstacle: Obstacle | Scene | None = None) -> mujoco.MjSpec:
     """The editable MuJoCo spec: floor, light, optional obstacle, the robot (module docstring) with torque
@@ -172,13 +185,13 @@ def build_spec(robot: RobotSpec, *, timestep_s: float = DEFAULT_TIMESTEP_S,
 
     Args:
         robot: The robot description.
-        timestep_s: Integration step, s (implicit-fast integrator, pyramidal friction cones).
+        timestep_s: Integration step, s (`integrator_for`'s integrator, pyramidal friction cones).
         obstacle: A step to place ahead of the robot, a `pawjump.plant.scene.Scene`, or None for open ground.
     """
     spec = mujoco.MjSpec()
     spec.modelname = robot.name
     spec.option.timestep = timestep_s
-    spec.option.integrator = mujoco.mjtIntegrator.mjINT_IMPLICITFAST
+    spec.option.integrator = integrator_for(robot)
     spec.option.cone = mujoco.mjtCone.mjCONE_PYRAMIDAL
     spec.worldbody.add_geom(name="floor", type=mujoco.mjtGeom.mjGEOM_PLANE, size=[20, 5, 0.1], condim=1,
                             contype=_FLOOR_BITS, conaffinity=_WHEEL_BITS | _BODY_BITS,
