@@ -59,9 +59,9 @@ def main() -> None:
     for name in args.names:
         run = preset_run(BEHAVIOUR_PRESETS[name])
         used, result = animate_behaviour(run, args.out / f"capability_{name}.gif", fps=args.fps, width_px=640,
-                                         height_px=300, progress=False)
+                                         height_px=300, progress=False, preset=name)
         times = still_times_s(run, result.metrics, result.trace)
-        snapshot_strip(run, args.out / f"capability_{name}.png", times, width_px=640, height_px=260)
+        snapshot_strip(run, args.out / f"capability_{name}.png", times, width_px=640, height_px=260, preset=name)
         m = result.metrics
         print(f"{name}: {used} renderer, stills at {', '.join(f'{t:.2f}' for t in times)} s; "
               f"landed_on_step {m.get('landed_on_step')}, final speed {m['final_speed_m_s']:.2f} m/s")

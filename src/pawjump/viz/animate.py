@@ -420,15 +420,16 @@ def animate_behaviour(run: BehaviourRun, out: str | Path, *, fps: int = 50, rend
 
 
 def snapshot_strip(run: BehaviourRun, out: str | Path, times_s: Sequence[float], *, renderer: str = "auto",
-                   width_px: int = 640, height_px: int = 360) -> tuple[str, JumpResult]:
+                   width_px: int = 640, height_px: int = 360, preset: str | None = None) -> tuple[str, JumpResult]:
     """A still for the docs: the side-view frames at ``times_s`` (s of simulated time, each clipped to the
-    run) stacked top to bottom into one PNG, the scene drawn; returns (renderer used, the measured result)."""
+    run) stacked top to bottom into one PNG, the scene drawn, titled with the robot and ``preset`` (default:
+    the behaviour's name); returns (renderer used, the measured result)."""
     if Path(out).suffix.lower() != ".png":
         raise ValueError(f"out: the still must be a .png file, got {Path(out).name!r}")
     replay, result = behaviour_replay(run, fps=50)
     framing = frame_the_run(replay, run.robot, run.scene, _even(width_px), _even(height_px))
     wanted = [min(int(round(t / replay.frame_dt_s)), len(replay.qpos_frames) - 1) for t in times_s]
-    title = f"{run.robot.name} {run.behaviour.name}"
+    title = f"{run.robot.name}, {preset or run.behaviour.name}: {run.behaviour.name}"
     used = "mujoco" if renderer in ("auto", "mujoco") else "matplotlib"
     try:
         frames = _frames_at(mujoco_frames(replay, run.robot, run.scene, framing, title), wanted) if used == "mujoco" else None
