@@ -13,6 +13,7 @@ from pawjump.runs import jump as S
 from pawjump.study import store
 from pawjump.study.record import Evaluation
 from pawjump.metrics.jump import finite_metrics, jump_metrics
+from pawjump.plant.kernel import run_profile
 from pawjump.plant.model import MUJOCO_WARNINGS, mujoco_warning
 from pawjump.parameters import PRESETS, JumpParams, ParameterError
 from pawjump.robot.spec import default_robot
@@ -32,7 +33,7 @@ def test_a_bad_position_reset_is_a_divergence_not_a_jump():
     plant, profile, qpos0 = S.jump_setup(PRESETS["optimized"], default_robot(), scenario)
     bad = qpos0.copy()
     bad[plant.index.wheel_qpos[0]] = 1e11   # above mjMAXVAL: mjWARN_BADQPOS at the first step
-    outcome = S.run_profile(plant, profile, bad, stop=S.jump_stop_rule(PRESETS["optimized"], scenario))
+    outcome = run_profile(plant, profile, bad, stop=S.jump_stop_rule(PRESETS["optimized"], scenario))
     assert outcome.diverged is not None and "bad position" in outcome.diverged and "mjWARN_BADQPOS" in outcome.diverged
     _, reason, metrics = jump_metrics(Trace(outcome.log), plant.robot, outcome.energy_j, outcome.diverged)
     assert reason == outcome.diverged and metrics["failed"]

@@ -40,6 +40,26 @@ def brake_start_s(params: JumpParams, rolling_s: float = 0.0, approach_s: float 
     return params.t_w + rolling_s + approach_s
 
 
+@dataclass(frozen=True, eq=False)
+class RunningJump:
+    """The running jump as a run needs it, computed once: the desired ``profile``, the crouch it starts
+    from (``initial_hip_angles_rad``, LEGS order) and the brake start the metrics read (``brake_start_s``,
+    the profile's switch from omega2 to omega3)."""
+
+    profile: Profile
+    initial_hip_angles_rad: tuple[float, ...]
+    brake_start_s: float
+
+
+def running_jump(params: JumpParams, time_s: np.ndarray, dt_s: float, timing: JumpTiming | None = None) -> RunningJump:
+    """`running_jump_profile` with its start crouch and its brake start (computed once, for the profile's
+    switch and for the metrics)."""
+    timing = timing or JumpTiming()
+    t_brake = brake_start_s(params, timing.rolling_s)
+    return RunningJump(_running_jump_profile(params, time_s, dt_s, timing, t_brake),
+                       tuple(initial_hip_angles(params)), t_brake)
+
+
 def running_jump_profile(params: JumpParams, time_s: np.ndarray, dt_s: float,
                          timing: JumpTiming | None = None) -> Profile:
     """Figures 5.1/5.2/5.4/5.5 reconstructed from the text.
@@ -50,10 +70,15 @@ def running_jump_profile(params: JumpParams, time_s: np.ndarray, dt_s: float,
     until 0.7 s (amplifier off) and afterwards track omega1 again; the rear wheels step to omega2 at tau
     and to omega3 at t_w. ``timing`` adds steady rolling before the jump and rolling away after it.
     """
-    p, tau = params, ACCELERATION_TIME_S
     timing = timing or JumpTiming()
+    return _running_jump_profile(params, time_s, dt_s, timing, brake_start_s(params, timing.rolling_s))
+
+
+def _running_jump_profile(params: JumpParams, time_s: np.ndarray, dt_s: float, timing: JumpTiming,
+                          t_brake: float) -> Profile:
+    """`running_jump_profile` with its brake start ``t_brake`` (s) given."""
+    p, tau = params, ACCELERATION_TIME_S
     s = timing.rolling_s
-    t_brake = brake_start_s(p, s)
     end = max(time_s[-1], p.t_r2 + s, p.t_f + s, t_brake) + 1.0
     front_hip = piecewise_linear(time_s, [0, tau + s, p.t_f + s, end],
                                  [FRONT_ANGLE_INITIAL_RAD] * 2 + [FRONT_ANGLE_FINAL_RAD] * 2)

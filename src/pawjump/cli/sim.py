@@ -193,7 +193,7 @@ def standup_command(
         result = stand_up(robot=spec, engine=engine)
     except ValueError as exc:   # a robot the engine does not run (Drake: torque motors only)
         fail(str(exc))
-    payload = result.metrics()
+    payload = dict(result.metrics)
     written = []
     if plot is not None:
         from pawjump.viz.plots import standup_figures
@@ -218,9 +218,9 @@ def standing_jump_command(
     spec = _robot_or_fail(robot)
     result = standing_jump(robot=spec)
     if as_json:
-        emit("standing-jump", result.metrics())
+        emit("standing-jump", dict(result.metrics))
         return
-    _print_metrics(f"{spec.name} standing jump", result.metrics())
+    _print_metrics(f"{spec.name} standing jump", result.metrics)
 
 
 def animate_command(

@@ -3,8 +3,8 @@
 The robot lies on its belly, held down, with every leg and wheel clamped so that no external part moves:
 only the four gearbox shafts (the hip hinges, carrying the rotor and gearbox inertia as armature) turn,
 against the belts' spring-damper (K_belt, C_belt). The legs are commanded to stand up at a steady speed, so
-the normal closed loop (hip PID -> amplifier -> RL motor, the kernel of ``run_profile``) ramps the motors'
-torque and stretches the belts; at a torque threshold the motors are switched off (zero current) and the
+the normal closed loop (hip PID -> amplifier -> RL motor, stepped by the one runner,
+`pawjump.runs.runner.execute`) ramps the motors' torque and stretches the belts; at a torque threshold the motors are switched off (zero current) and the
 shafts ring down. The result is the trace the thesis measured (time, motor torque, shaft angle per hip),
 which ``pawjump.analysis.belt`` fits with eqs. 2.31-2.33.
 
@@ -25,8 +25,8 @@ from pawjump.plant.drivetrain import motor_limits
 from pawjump.plant.legs import FRONT, LEGS
 from pawjump.plant.model import DEFAULT_TIMESTEP_S, Plant, build_spec, plant_from_spec
 from pawjump.robot.spec import RobotSpec
-from pawjump.plant.kernel import run_profile
 from pawjump.runs.jump import time_grid
+from pawjump.runs.runner import RunOptions, RunSetup, execute
 from pawjump.plant.trace import C_HIP_T, Trace
 
 CLAMP_TIMECONST_STEPS = 2.0   # clamp constraints' solref time constant, in time steps (MuJoCo's stiffest advised)
@@ -166,7 +166,8 @@ def run_belt_test(robot: RobotSpec, params: BeltTestParams | None = None) -> Bel
 
     qpos0 = plant.model.qpos0.copy()
     qpos0[plant.index.shaft_qpos] = start
-    ramp = run_profile(plant, stand_up_ramp(p, ramp_t), qpos0, should_stop=reached, check_every=1, qpos_every=1)
+    ramp = execute(RunSetup(plant, stand_up_ramp(p, ramp_t), qpos0, should_stop=reached, check_every_steps=1),
+                   RunOptions(record_every_steps=1))   # the last frame is the ring-down's start
     if ramp.diverged:
         raise BeltTestError(f"belt test: the stretch phase {ramp.diverged}")
     ramp_trace = Trace(ramp.log)
@@ -176,7 +177,7 @@ def run_belt_test(robot: RobotSpec, params: BeltTestParams | None = None) -> Bel
                             f"{threshold:.2f} N m")
     off_t = time_grid(p.ring_down_s, p.timestep_s)
     off_plant = Plant(robot=_motors_off(robot), model=plant.model, index=plant.index)
-    ring = run_profile(off_plant, _hold(off_t, start), ramp.qpos_frames[-1])
+    ring = execute(RunSetup(off_plant, _hold(off_t, start), ramp.qpos_frames[-1]))
     if ring.diverged:
         raise BeltTestError(f"belt test: the ring-down {ring.diverged}")
     ring_trace = Trace(ring.log)

@@ -1,8 +1,9 @@
 """Simulation: the running jump as a pure function of (jump parameters, robot, scenario) to a JumpResult.
 
-``simulate(params)`` runs the closed loop of ``pawjump.plant.kernel`` along the jump's profile and measures the
-trace with ``pawjump.metrics.jump``; the optimizers, analyses and the CLI are built on it. One MjModel is
-built per (robot, timestep, obstacle) and process; every run gets a fresh MjData.
+``simulate(params)`` runs the jump's setup (`jump_run_setup`: plant, profile, crouch, stop rule, brake start)
+through the one runner (`pawjump.runs.runner.run`) and measures the trace with ``pawjump.metrics.jump``;
+the optimizers, analyses and the CLI are built on it. One MjModel is built per (robot, timestep,
+obstacle) and process; every run gets a fresh MjData.
 """
 
 from __future__ import annotations
@@ -20,17 +21,18 @@ import numpy as np
 
 from pawjump.metrics import flight as F
 from pawjump.metrics import jump as M
-from pawjump.behaviours.profiles import JumpTiming, brake_start_s, initial_hip_angles, running_jump_profile
+from pawjump.behaviours.profiles import JumpTiming, running_jump
 from pawjump.plant.control import Profile
 from pawjump.runs.edge_timing import solve_rolling_s
-from pawjump.plant.drake_engine import check_engine, run_profile_drake
-from pawjump.plant.kernel import plant_for, run_profile, static_crouch
+from pawjump.plant.drake_engine import check_engine
+from pawjump.plant.kernel import RunOutcome, plant_for, static_crouch
 from pawjump.metrics.jump import crossing_and_obstacle_metrics, jump_metrics
 from pawjump.plant.model import DEFAULT_TIMESTEP_S, Obstacle, Plant
 from pawjump.parameters import ACCELERATION_TIME_S, JumpParams, ParameterError
 from pawjump.robot.spec import MOTOR_MODELS, RobotSpec, load_robot
 from pawjump.plant.stoprule import stop_constants
-from pawjump.plant.trace import Trace
+from pawjump.runs import runner
+from pawjump.runs.runner import RunOptions, RunResult, RunSetup
 
 
 @dataclass(frozen=True)
@@ -93,9 +95,10 @@ def robot_for_scenario(robot: RobotSpec | str | os.PathLike | None, scenario: Sc
     return spec
 
 
-@dataclass(frozen=True)
-class JumpResult:
-    """The outcome of one running jump, as `simulate` returns it.
+@dataclass(frozen=True, kw_only=True)
+class JumpResult(RunResult):
+    """The outcome of one running jump, as `simulate` returns it: the runner's `RunResult` (``failed``,
+    ``failure_reason``, ``metrics``, ``trace``, ``recording``) with the jump's parameters and height.
 
     Attributes:
         params: The eight jump parameters simulated.
@@ -109,24 +112,11 @@ class JumpResult:
             ``landing_time_s``, ``max_rear_wheel_speed_rad_s``, ``min_battery_voltage_v``, ...), SI units in
             the names; the JSON that ``pawjump simulate --json`` prints.
         trace: The time series of the run (`pawjump.plant.trace.Trace`), or None with ``keep_trace=False``.
+        recording: The qpos frames of a replay (`pawjump.runs.runner.Recording`), None unless asked.
     """
 
     params: JumpParams | None
     jump_height_m: float
-    failed: bool
-    failure_reason: str | None
-    metrics: dict[str, Any]
-    trace: Trace | None = field(default=None, repr=False)
-
-    def to_dataframe(self):
-        """The trace as a pandas DataFrame, one row per time step and one column per logged signal.
-
-        Raises:
-            ValueError: The result was computed with ``keep_trace=False``.
-        """
-        if self.trace is None:
-            raise ValueError("this result was computed without its trace (keep_trace=False)")
-        return self.trace.to_dataframe()
 
 
 def takeoff_deadline_s(params: JumpParams, scenario: Scenario) -> float:
@@ -171,13 +161,66 @@ def time_grid(duration_s: float, dt_s: float) -> np.ndarray:
     return np.arange(int(round(duration_s / dt_s))) * dt_s
 
 
-def jump_setup(params: JumpParams, robot: RobotSpec, scenario: Scenario) -> tuple[Plant, Profile, np.ndarray]:
-    """The plant, desired profile and initial crouch of a running jump."""
+def jump_run_setup(params: JumpParams, robot: RobotSpec, scenario: Scenario) -> RunSetup:
+    """The `RunSetup` of a running jump: the plant, the desired profile, the initial crouch, the stop rule
+    (`jump_stop_rule`) and the brake start, the profile's and the brake start from one call into
+    `pawjump.behaviours.profiles.running_jump`."""
     plant = plant_for(robot, scenario.timestep_s, scenario.obstacle)
     rolling = scenario.timing.rolling_s if scenario.timing is not None else 0.0
     t = time_grid(scenario.duration_s + rolling, scenario.timestep_s)
-    profile = running_jump_profile(params, t, scenario.timestep_s, scenario.timing)
-    return plant, profile, static_crouch(plant, tuple(initial_hip_angles(params)))
+    jump = running_jump(params, t, scenario.timestep_s, scenario.timing)
+    return RunSetup(plant, jump.profile, static_crouch(plant, jump.initial_hip_angles_rad),
+                    stop=jump_stop_rule(params, scenario), brake_start_s=jump.brake_start_s)
+
+
+def jump_setup(params: JumpParams, robot: RobotSpec, scenario: Scenario) -> tuple[Plant, Profile, np.ndarray]:
+    """The plant, desired profile and initial crouch of a running jump (`jump_run_setup`'s first three)."""
+    setup = jump_run_setup(params, robot, scenario)
+    return setup.plant, setup.profile, setup.qpos0
+
+
+def measure_jump(outcome: RunOutcome, setup: RunSetup, params: JumpParams, robot: RobotSpec,
+                 scenario: Scenario) -> JumpResult:
+    """The `JumpResult` of a running jump stepped to ``outcome``: the thesis metrics
+    (`pawjump.metrics.jump.jump_metrics`, the chatter window from ``setup.brake_start_s``), the wheel-path
+    crossing and any obstacle, the stop reason; a non-finite height or metric fails the jump."""
+    trace = outcome.trace
+    height, reason, metrics = jump_metrics(trace, robot, outcome.energy_j, outcome.diverged, setup.brake_start_s,
+                                           takeoff_deadline_s(params, scenario))
+    if not math.isfinite(height):
+        height, reason = 0.0, reason or "non-finite jump height"
+    metrics.update(crossing_and_obstacle_metrics(trace, robot, scenario.obstacle, reason is not None,
+                                                 metrics["jump_end_time_s"]))
+    metrics["stop_reason"] = outcome.stop_reason
+    return JumpResult(params=params, jump_height_m=height, failed=reason is not None, failure_reason=reason,
+                      metrics=metrics, trace=trace)
+
+
+def _with_run_facts(result: JumpResult, engine: str, scenario: Scenario) -> JumpResult:
+    """``result`` with the engine (when not MuJoCo) and the rolling time in its metrics, every metric
+    finite (a non-finite one fails the jump with a height of 0)."""
+    metrics, height, reason = dict(result.metrics), result.jump_height_m, result.failure_reason
+    if engine != "mujoco":
+        metrics["engine"] = engine
+    if scenario.timing is not None:
+        metrics["rolling_s"] = scenario.timing.rolling_s
+    metrics, not_finite = M.finite_metrics(metrics)
+    if not_finite and reason is None:
+        height, reason = 0.0, f"non-finite metric(s): {', '.join(not_finite)}"
+        metrics.update(jump_height_m=0.0, jump_height_hub_m=0.0, failed=True, failure_reason=reason)
+    return replace(result, jump_height_m=height, failed=reason is not None, failure_reason=reason, metrics=metrics)
+
+
+def run_jump(params: JumpParams, robot: RobotSpec, scenario: Scenario, options: RunOptions = RunOptions()) -> JumpResult:
+    """The running jump of ``params`` on ``robot`` (a spec, the scenario's battery and motor model applied)
+    in ``scenario``, through the runner with ``options`` (engine, recording, keep_trace), measured."""
+    setup = jump_run_setup(params, robot, scenario)
+    try:
+        result = runner.run(setup, lambda outcome: measure_jump(outcome, setup, params, robot, scenario), options)
+    except mujoco.FatalError as exc:   # pragma: no cover - MuJoCo aborts only on corrupt models
+        return JumpResult(params=params, jump_height_m=0.0, failed=True, failure_reason=f"simulation diverged: {exc}",
+                          metrics={"failed": True, "failure_reason": str(exc)})
+    return _with_run_facts(result, options.engine, scenario)
 
 
 def simulate(params: JumpParams | Mapping[str, float], *, robot: RobotSpec | str | None = None,
@@ -225,32 +268,8 @@ def simulate(params: JumpParams | Mapping[str, float], *, robot: RobotSpec | str
     """
     p = _coerce_params(params)
     scenario = _coerce_scenario(scenario)
-    check_engine(engine, obstacle=scenario.obstacle)
-    spec = robot_for_scenario(robot, scenario)
-    plant, profile, qpos0 = jump_setup(p, spec, scenario)
-    run = run_profile if engine == "mujoco" else run_profile_drake
-    try:
-        outcome = run(plant, profile, qpos0, stop=jump_stop_rule(p, scenario))
-    except mujoco.FatalError as exc:   # pragma: no cover - MuJoCo aborts only on corrupt models
-        return JumpResult(p, 0.0, True, f"simulation diverged: {exc}", {"failed": True, "failure_reason": str(exc)})
-    trace = outcome.trace
-    rolling = scenario.timing.rolling_s if scenario.timing is not None else 0.0
-    height, reason, metrics = jump_metrics(trace, spec, outcome.energy_j, outcome.diverged, brake_start_s(p, rolling),
-                                           takeoff_deadline_s(p, scenario))
-    if not math.isfinite(height):
-        height, reason = 0.0, reason or "non-finite jump height"
-    metrics.update(crossing_and_obstacle_metrics(trace, spec, scenario.obstacle, reason is not None,
-                                                 metrics["jump_end_time_s"]))
-    metrics["stop_reason"] = outcome.stop_reason
-    if engine != "mujoco":
-        metrics["engine"] = engine
-    if scenario.timing is not None:
-        metrics["rolling_s"] = scenario.timing.rolling_s
-    metrics, not_finite = M.finite_metrics(metrics)
-    if not_finite and reason is None:
-        height, reason = 0.0, f"non-finite metric(s): {', '.join(not_finite)}"
-        metrics.update(jump_height_m=0.0, jump_height_hub_m=0.0, failed=True, failure_reason=reason)
-    return JumpResult(p, height, reason is not None, reason, metrics, trace if keep_trace else None)
+    options = RunOptions(engine=check_engine(engine, obstacle=scenario.obstacle), keep_trace=keep_trace)
+    return run_jump(p, robot_for_scenario(robot, scenario), scenario, options)
 
 
 def plan_for_obstacle(params: JumpParams | Mapping[str, float], obstacle: Obstacle, *,

@@ -23,7 +23,7 @@ from pawjump.behaviours.profiles import JumpTiming, brake_start_s, concat_profil
 from pawjump.runs.edge_timing import MAX_ROLLING_S, solve_rolling_s
 from pawjump.plant.control import Profile
 from pawjump.plant.flight_law import REARM, tracking_stop_constants
-from pawjump.plant.kernel import RunOutcome, plant_for, run_profile, static_crouch
+from pawjump.plant.kernel import RunOutcome, plant_for, static_crouch
 from pawjump.plant.model import Plant
 from pawjump.parameters import PRESETS, JumpParams, ParameterError
 from pawjump.robot.spec import RobotSpec
@@ -31,6 +31,8 @@ from pawjump.behaviours.registry import (BEHAVIOURS, Behaviour, SecondJumpStart,
                               split_values)
 from pawjump.plant.scene import Scene, box_scene, drop_scene, stairs_scene
 from pawjump.runs.jump import JumpResult, Scenario, robot_for_scenario, time_grid
+from pawjump.runs import runner
+from pawjump.runs.runner import RunOptions, RunSetup
 from pawjump.plant.trace import C_PITCH, C_UP
 
 
@@ -100,11 +102,11 @@ def run_behaviour(name: str = "jump", values: Mapping[str, float] | None = None,
     return simulate_run(run, keep_trace=keep_trace)
 
 
-def simulate_run(run: "BehaviourRun", *, keep_trace: bool = True) -> JumpResult:
-    """Simulate a `BehaviourRun` (ended early only if the body flips) and measure it."""
-    outcome = run_profile(run.plant, run.profile, run.qpos0, qvel0=run.qvel0, should_stop=flip_stop,
-                          stop=run_stop(run))
-    return measure_behaviour(run, outcome, keep_trace=keep_trace)
+def simulate_run(run: "BehaviourRun", *, keep_trace: bool = True, options: RunOptions | None = None) -> JumpResult:
+    """Simulate a `BehaviourRun` (ended early only if the body flips) through the runner and measure it;
+    ``options`` (`pawjump.runs.runner.RunOptions`: recording, keep_trace) replace ``keep_trace`` when given."""
+    options = options or RunOptions(keep_trace=keep_trace)
+    return runner.run(run.setup, lambda outcome: measure_behaviour(run, outcome), options)
 
 
 def run_stop(run: "BehaviourRun") -> np.ndarray | None:
@@ -130,6 +132,14 @@ class BehaviourRun:
     qpos0: np.ndarray
     qvel0: np.ndarray | None
     approach_s: float = 0.0   # steady rolling at the start speed before the behaviour (`with_approach`), s
+    brake_start_s: float | None = None   # the jump's brake start (t_w + rolling + approach), s; None: no jump
+
+    @property
+    def setup(self) -> RunSetup:
+        """What the runner steps: the plant, profile and start, the flip stop (`flip_stop`), the stop
+        machine's constants (`run_stop`) and the brake start."""
+        return RunSetup(self.plant, self.profile, self.qpos0, self.qvel0, stop=run_stop(self), should_stop=flip_stop,
+                        brake_start_s=self.brake_start_s)
 
 
 def behaviour_run(name: str = "jump", values: Mapping[str, float] | None = None, *, jump: JumpParams | None = None,
@@ -155,8 +165,11 @@ def behaviour_run(name: str = "jump", values: Mapping[str, float] | None = None,
     steps = int(round(approach_s / scenario.timestep_s))
     profile = with_approach(b.profile(setting), steps, spec.rolling_wheel_speed_rad_s(setting.start_speed_m_s),
                             scenario.timestep_s)
+    approach = round(steps * scenario.timestep_s, 9)
+    rolling = setting.timing.rolling_s if setting.timing is not None else 0.0
+    brake = brake_start_s(setting.jump, rolling, approach) if setting.jump is not None else None
     return BehaviourRun(b, setting, spec, scene, scenario, allow_body_contact, plant, profile, qpos0,
-                        rolling_qvel(plant, setting.start_speed_m_s), round(steps * scenario.timestep_s, 9))
+                        rolling_qvel(plant, setting.start_speed_m_s), approach, brake)
 
 
 def check_approach(b, start_speed_m_s: float, approach_s: float, second=None) -> None:
@@ -181,13 +194,13 @@ def check_rolls_to_approach(b, start_speed_m_s: float) -> None:
 
 
 def measure_behaviour(run: BehaviourRun, outcome: RunOutcome, *, keep_trace: bool = True) -> JumpResult:
-    """The JumpResult of a `BehaviourRun` simulated to ``outcome``: jump metrics + outcome metrics."""
+    """The JumpResult of a `BehaviourRun` simulated to ``outcome``: jump metrics (the chatter window from
+    the run's brake start) + outcome metrics."""
     b, setting, spec, scene = run.behaviour, run.setting, run.robot, run.scene
     trace = outcome.trace
     allowed = O.body_contact_allowed(trace, spec, run.allow_body_contact, scene)
     rolling = setting.timing.rolling_s if setting.timing is not None else 0.0
-    brake = brake_start_s(setting.jump, rolling, run.approach_s) if setting.jump is not None else None
-    height, reason, metrics = M.jump_metrics(trace, spec, outcome.energy_j, outcome.diverged, brake,
+    height, reason, metrics = M.jump_metrics(trace, spec, outcome.energy_j, outcome.diverged, run.brake_start_s,
                                              allowed_body_contact=allowed)
     if not math.isfinite(height):
         height, reason = 0.0, reason or "non-finite jump height"
@@ -206,7 +219,8 @@ def measure_behaviour(run: BehaviourRun, outcome: RunOutcome, *, keep_trace: boo
     metrics.update(jump_height_m=height, failed=reason is not None, failure_reason=reason)
     if height == 0.0:   # a height zeroed here (non-finite) is zero in the hub convention too
         metrics["jump_height_hub_m"] = 0.0
-    return JumpResult(setting.jump, height, reason is not None, reason, metrics, trace if keep_trace else None)
+    return JumpResult(params=setting.jump, jump_height_m=height, failed=reason is not None, failure_reason=reason,
+                      metrics=metrics, trace=trace if keep_trace else None)
 
 
 def plan_rolling_s(name: str, values: Mapping[str, float] | None, edge_x_m: float, *, jump: JumpParams | None = None,
@@ -298,8 +312,7 @@ def approach_stairs_run(name: str, values: Mapping[str, float] | None, scene: Sc
     profile = first.profile
     for i, face in enumerate(faces[1:], start=1):
         profile = concat_profiles(profile, slow_down_profile(profile, pose, wheel, STAIRS_SLOW_S, STAIRS_SETTLE_S, dt), dt)
-        probe = run_profile(first.plant, profile, first.qpos0, qvel0=first.qvel0, should_stop=flip_stop,
-                            stop=run_stop(replace(first, profile=profile)))
+        probe = runner.execute(replace(first, profile=profile).setup)
         x_now = float(probe.trace["cg_x_m"][-1])
         approach_s = (face - x_now - reach_m) / start_speed_m_s
         if approach_s < 0.0:
