@@ -39,21 +39,14 @@ def rear_force_at(trace, t_s: float, window_s: float = 0.005) -> float:
 
 
 def drake_tyre_law(params):
-    """The thesis jump on Drake with the MuJoCo plant's tyre law (a diagnostic: `run_profile_drake`'s friction)."""
-    from types import SimpleNamespace
-
-    from pawjump.metrics.jump import jump_metrics
-    from pawjump.plant.drake_engine import run_profile_drake
-    from pawjump.runs.jump import Scenario, jump_setup, jump_stop_rule, robot_for_scenario, takeoff_deadline_s
+    """The thesis jump on Drake with the MuJoCo plant's tyre law (a diagnostic: the runner's
+    ``RunOptions(drake_friction="tyre-law")``), measured as `simulate` measures it."""
+    from pawjump.runs.jump import Scenario, robot_for_scenario, run_jump
+    from pawjump.runs.runner import RunOptions
 
     scenario = Scenario()
-    spec = robot_for_scenario(None, scenario)
-    plant, profile, qpos0 = jump_setup(params, spec, scenario)
-    outcome = run_profile_drake(plant, profile, qpos0, stop=jump_stop_rule(params, scenario), friction="tyre-law")
-    height, reason, metrics = jump_metrics(outcome.trace, spec, outcome.energy_j, outcome.diverged, params.t_w,
-                                           takeoff_deadline_s(params, scenario))
-    metrics["stop_reason"] = outcome.stop_reason
-    return SimpleNamespace(jump_height_m=height, failure_reason=reason, metrics=metrics, trace=outcome.trace)
+    return run_jump(params, robot_for_scenario(None, scenario), scenario,
+                    RunOptions(engine="drake", drake_friction="tyre-law"))
 
 
 def jump_row(name: str, engine: str) -> tuple[dict, object]:

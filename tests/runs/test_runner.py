@@ -131,3 +131,10 @@ def test_no_warning_on_the_dict_spelling(up):
     with warnings.catch_warnings():
         warnings.simplefilter("error", DeprecationWarning)
         assert dict(up.metrics)["failed"] is up.failed
+
+
+def test_drake_friction_is_an_option_of_the_drake_engine_only():
+    with pytest.raises(ValueError, match="drake_friction: must be one of"):
+        runner.RunOptions(drake_friction="ice")
+    with pytest.raises(ValueError, match="is Drake's"):
+        runner.RunOptions(engine="mujoco", drake_friction="tyre-law")

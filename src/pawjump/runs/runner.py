@@ -20,7 +20,7 @@ from typing import Any, Callable
 import numpy as np
 
 from pawjump.plant.control import Profile
-from pawjump.plant.drake_engine import EngineUnavailable, check_engine, run_profile_drake
+from pawjump.plant.drake_engine import FRICTION_MODELS, EngineUnavailable, check_engine, run_profile_drake
 from pawjump.plant.kernel import RunOutcome, run_profile
 from pawjump.plant.model import Plant
 from pawjump.plant.trace import Trace
@@ -56,15 +56,22 @@ class RunSetup:
 @dataclass(frozen=True)
 class RunOptions:
     """How a run is stepped and what it keeps: the ``engine`` ("mujoco" or "drake", `pawjump.plant.drake_engine`),
-    the full qpos recorded every ``record_every_steps`` steps (0: none; for replay and rendering), and
-    whether the result keeps its trace (``keep_trace=False`` in large batches, to save memory)."""
+    the full qpos recorded every ``record_every_steps`` steps (0: none; for replay and rendering),
+    whether the result keeps its trace (``keep_trace=False`` in large batches, to save memory), and on
+    Drake its tyre friction (``drake_friction``: SAP's "coulomb", or the MuJoCo plant's "tyre-law", a
+    diagnostic, docs/validation.md)."""
 
     engine: str = "mujoco"
     record_every_steps: int = 0
     keep_trace: bool = True
+    drake_friction: str = "coulomb"
 
     def __post_init__(self) -> None:
         check_engine(self.engine)
+        if self.drake_friction not in FRICTION_MODELS:
+            raise ValueError(f"drake_friction: must be one of {', '.join(FRICTION_MODELS)}, got {self.drake_friction!r}")
+        if self.drake_friction != "coulomb" and self.engine != "drake":
+            raise ValueError(f"drake_friction: {self.drake_friction!r} is Drake's; the {self.engine} engine has its own")
         if isinstance(self.record_every_steps, bool) or not isinstance(self.record_every_steps, int) \
                 or self.record_every_steps < 0:
             raise ValueError(f"record_every_steps: must be a whole number of steps >= 0, got {self.record_every_steps!r}")
@@ -135,7 +142,7 @@ def execute(setup: RunSetup, options: RunOptions = RunOptions()) -> RunOutcome:
     if setup.should_stop is not None:
         raise EngineUnavailable(f"engine {options.engine}: no Python stop callback; run this on mujoco")
     return run_profile_drake(setup.plant, setup.profile, setup.qpos0, qvel0=setup.qvel0, stop=setup.stop,
-                             qpos_every=options.record_every_steps)
+                             qpos_every=options.record_every_steps, friction=options.drake_friction)
 
 
 def recording_of(setup: RunSetup, outcome: RunOutcome, options: RunOptions) -> Recording | None:
