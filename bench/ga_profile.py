@@ -9,11 +9,11 @@ on the default PAW, a fresh SQLite store) in this process and accounts for every
   first generation (a ``pawjump optimize`` process pays the same, plus the CLI's parsing);
 - per worker thread, the CPU time (``time.thread_time``) of each part of a jump, by wrapping the
   functions the co-simulation calls: the plant lookup, the desired profile, the static crouch, the
-  kernel (`pawjump.plant.kernel.run_profile`: the numba loop around ``mj_step``; the first call also loads
+  kernel (`pawjump.plant.kernel.run_profile`, as the runner calls it: the numba loop around ``mj_step``; the first call also loads
   the kernels' machine code from numba's cache), the metrics on the trace, the record for the store, and
   what is left of the objective;
 - on the driver's thread: the optimizer's ask and tell, the time spent waiting for the store's writer
-  thread, and that thread's own CPU time in the commits;
+  thread, and the wall time that thread spends in its commits (overlapped with the next generation);
 - **idle**: core-seconds of the evaluation phase when a worker had nothing to do (the generation's last
   jumps, the main thread's hand-offs): workers x evaluation wall - the workers' CPU.
 
@@ -62,11 +62,12 @@ def wrapped(module, name: str, label: str) -> None:
 def instrument() -> None:
     from pawjump.optimize import evaluators, objectives
     from pawjump.runs import jump as S
+    from pawjump.runs import runner
 
     wrapped(S, "plant_for", "plant lookup (one model per process)")
-    wrapped(S, "running_jump_profile", "desired profile")
+    wrapped(S, "running_jump", "desired profile")
     wrapped(S, "static_crouch", "static crouch pose")
-    wrapped(S, "run_profile", "kernel (numba loop + mj_step)")
+    wrapped(runner, "run_profile", "kernel (numba loop + mj_step)")
     wrapped(S, "jump_metrics", "metrics")
     wrapped(S, "crossing_and_obstacle_metrics", "metrics")
     wrapped(objectives, "record_from_result", "record for the store")
@@ -146,7 +147,7 @@ def main(argv: list[str] | None = None) -> int:
         f"(ask {t.ask_s:.3f}, tell {t.tell_s:.3f}, store wait {t.store_s:.3f} s wall)")
     rest = total_lane_s - startup * lanes - task - idle - serial * lanes
     row("the rest (first-generation hand-off, summaries, close)", max(rest, 0.0))
-    print(f"store writer thread CPU (overlapped with evaluation): {t.store_write_s:.2f} s")
+    print(f"store writer thread busy (wall, in its commits, overlapped with evaluation): {t.store_write_s:.2f} s")
     if per_generation:
         first_wall, first_cpu = per_generation[0][0] - ready, per_generation[0][1]
         rest_wall = per_generation[-1][0] - per_generation[0][0]

@@ -9,8 +9,9 @@ Prints, measured in the same run and on the same states (thread CPU time, the le
   integration state recorded by the closed loop and set again before each timed step: the contacts,
   stops and friction rows are the jump's);
 - the jump model with one of its features taken out at a time (the gearbox friction rows, the travel
-  stops, the touch sensors, the belt hinges, implicitfast -> Euler), each a difference against the whole
-  model on the same states;
+  stops, the touch sensors, the belt hinges; and the other integrator: the model is built with Euler
+  for torque motors, so that row shows what implicitfast would add), each a difference against the
+  whole model on the same states;
 - the closed loop's own cost on top of ``mj_step`` (the numba controller, drivetrain, stop rule, tyre law
   and the ``mj_comVel`` the tyre law needs), per step;
 - MuJoCo's own stage timers (``mjData.timer``, with ``mjcb_time`` set to a Python clock) for both models
@@ -96,7 +97,9 @@ def main(argv: list[str] | None = None) -> int:
                 "travel stops (jnt_limited -> 0)": lambda m: m.jnt_limited.fill(0),
                 "touch sensors (disabled)": lambda m: setattr(m.opt, "disableflags",
                                                              m.opt.disableflags | int(mujoco.mjtDisableBit.mjDSBL_SENSOR)),
-                "implicitfast -> Euler": lambda m: setattr(m.opt, "integrator", int(mujoco.mjtIntegrator.mjINT_EULER))}
+                "the other integrator (Euler <-> implicitfast)": lambda m: setattr(
+                    m.opt, "integrator", int(mujoco.mjtIntegrator.mjINT_IMPLICITFAST)
+                    if m.opt.integrator == mujoco.mjtIntegrator.mjINT_EULER else int(mujoco.mjtIntegrator.mjINT_EULER))}
     models = {}
     for label, change in variants.items():
         models[label] = copy.deepcopy(model)
@@ -110,7 +113,8 @@ def main(argv: list[str] | None = None) -> int:
     print(f"jump model, bare mj_step on its own run's states: {whole * 1e6:.2f} us/step "
           f"({whole / ref_rest:.2f}x the reference from rest)")
     for label in variants:
-        print(f"  without {label}: {best[label] * 1e6:.2f} us/step, saves {(whole - best[label]) * 1e6:+.2f} us")
+        print(f"  {'with' if label.startswith('the other') else 'without'} {label}: {best[label] * 1e6:.2f} us/step, "
+              f"saves {(whole - best[label]) * 1e6:+.2f} us")
     belt_rest = from_rest_per_step(without_belts(robot), len(states[0]), args.repeats)
     print(f"  without the belt hinges (4 DOF; from rest): {belt_rest * 1e6:.2f} us/step, saves "
           f"{(jump_rest - belt_rest) * 1e6:+.2f} us against the whole model from rest")
