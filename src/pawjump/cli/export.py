@@ -7,6 +7,7 @@ from typing import Optional
 
 import typer
 
+from pawjump.cli.options import ROBOT_HELP
 from pawjump.cli.output import fail
 from pawjump.behaviours.presets import presets_help
 from pawjump.parameters import ParameterError
@@ -15,7 +16,7 @@ from pawjump.robot.spec import RobotSpecError
 
 def export_mjcf_command(
     out: str = typer.Option(..., "--out", help="Folder to write paw.xml, scene.xml and README.md into (new or empty; --force for another)."),
-    robot: Optional[Path] = typer.Option(None, "--robot", help="Robot description TOML (default: bundled PAW)."),
+    robot: Optional[str] = typer.Option(None, "--robot", help=ROBOT_HELP),
     obstacle_height: Optional[float] = typer.Option(None, "--obstacle-height", help="Put a step of this height (m) in the scene."),
     obstacle_distance: float = typer.Option(2.5, "--obstacle-distance", help="Its near edge, m ahead of the start."),
     motor_model: Optional[str] = typer.Option(None, "--motor-model",
@@ -52,7 +53,7 @@ def view_command(
     preset_name: str = typer.Option("optimized", "--preset", help=presets_help()),
     set_: Optional[list[str]] = typer.Option(None, "--set", help="Override a parameter, NAME=VALUE (SI, radians)."),
     standup: bool = typer.Option(False, "--standup", help="Replay the stand-up (thesis section 2.6) instead of the jump."),
-    robot: Optional[Path] = typer.Option(None, "--robot", help="Robot description TOML (default: bundled PAW)."),
+    robot: Optional[str] = typer.Option(None, "--robot", help=ROBOT_HELP),
     fps: float = typer.Option(60.0, "--fps", help="Frames per second of simulated time shown."),
 ) -> None:
     """Replay a simulated jump (or the stand-up) in MuJoCo's viewer, in real time; close the window to quit."""

@@ -8,6 +8,8 @@ import typer
 
 from pawjump.parameters import ParameterError
 
+ROBOT_HELP = "Robot: paw, paw-light-drive, wlq-light or a TOML file [default: paw]."
+
 
 def parse_assignments(items: list[str] | None) -> dict[str, float]:
     """Parse ``NAME=VALUE`` strings into floats; the error names the offending item."""

@@ -14,6 +14,7 @@ import typer
 from rich.console import Console
 from rich.table import Table
 
+from pawjump.cli.options import ROBOT_HELP
 from pawjump.cli.contract import emit
 from pawjump.cli.output import fail, print_written
 from pawjump.behaviours.presets import preset_entry, presets_help
@@ -32,7 +33,7 @@ def _fmt(value: Any) -> str:
 
 
 def robot_command(
-    robot: Optional[Path] = typer.Option(None, "--robot", help="Robot description TOML (default: bundled PAW)."),
+    robot: Optional[str] = typer.Option(None, "--robot", help=ROBOT_HELP),
     as_json: bool = typer.Option(False, "--json", help="Print one JSON object."),
 ) -> None:
     """Every value of the robot spec with its unit, allowed range and source, and the derived quantities
@@ -67,7 +68,7 @@ def robot_command(
 
 
 def identify_belt_command(
-    robot: Optional[Path] = typer.Option(None, "--robot", help="Robot description TOML (default: bundled PAW)."),
+    robot: Optional[str] = typer.Option(None, "--robot", help=ROBOT_HELP),
     trace: Optional[Path] = typer.Option(None, "--trace", help="Fit a measured CSV (time_s, torque_nm, "
                                                                  "shaft_angle_rad) instead of simulating the test."),
     inertia: Optional[float] = typer.Option(None, "--inertia", help="I_belt in kg m^2 at the leg for --trace "
@@ -159,7 +160,7 @@ def robustness_command(
     seed: int = typer.Option(0, "--seed", help="Random seed (same seed, same samples)."),
     field: Optional[list[str]] = typer.Option(None, "--field", help="Perturb only these robot fields "
                                                                      "(default: every value not from a thesis table)."),
-    robot: Optional[Path] = typer.Option(None, "--robot", help="Robot description TOML (default: bundled PAW)."),
+    robot: Optional[str] = typer.Option(None, "--robot", help=ROBOT_HELP),
     as_json: bool = typer.Option(False, "--json", help="Print one JSON object."),
 ) -> None:
     """The jump under small perturbations: every uncertain robot value (source not a thesis table T2.x) scaled

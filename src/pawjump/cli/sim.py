@@ -14,7 +14,7 @@ from rich.console import Console
 from rich.table import Table
 
 from pawjump.cli import preflight
-from pawjump.cli.options import parse_assignments, scene_options_given
+from pawjump.cli.options import ROBOT_HELP, parse_assignments, scene_options_given
 from pawjump.cli.contract import emit
 from pawjump.cli.output import fail, print_error, print_written
 from pawjump.behaviours.presets import BEHAVIOUR_PRESETS, jump_preset, presets_help
@@ -27,7 +27,6 @@ err_console = Console(stderr=True, markup=False, emoji=False)
 BEHAVIOUR_HELP = ("Behaviour: jump, landing-jump, rolling-jump, flight-law-jump, rolling-flight-law-jump, stairs-jump, "
                   "step-down (pawjump.behaviours.registry; --set sets its parameters).")
 PRESET_HELP = presets_help()
-ROBOT_HELP = "Robot: paw, paw-light-drive, wlq-light or a TOML file [default: paw]."
 ENGINE_HELP = ("Physics engine: mujoco (the numba kernel around MuJoCo) or drake (the same controller and "
                "drivetrain on Drake's MultibodyPlant, open ground only; pip install pawjump[drake]; docs/validation.md).")
 
