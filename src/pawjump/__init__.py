@@ -14,7 +14,7 @@ if "NUMBA_CACHE_DIR" not in _os.environ and not _os.access(_os.path.dirname(__fi
     _os.environ["NUMBA_CACHE_DIR"] = _os.path.join(
         _os.environ.get("XDG_CACHE_HOME") or _os.path.join(_os.path.expanduser("~"), ".cache"), "pawjump", "numba")
 
-from pawjump.parameters import JUMP_PARAMETERS, PARAMETER_NAMES, JumpParams, ParameterError
+from pawjump.parameters import JUMP_PARAMETERS, PARAMETER_NAMES, JumpParams, Parameter, ParameterError
 from pawjump.parameters import PRESETS as JUMP_PRESETS
 # One preset namespace: the jump-parameter presets (PRESETS["manual"] is a JumpParams) and the behaviour
 # presets (PRESETS["paw-step70"], with its robot and scene); PRESETS.entry(name) describes either.
@@ -22,7 +22,7 @@ from pawjump.behaviours.presets import PRESETS
 
 __version__ = "0.1.0"
 
-__all__ = ["JUMP_PARAMETERS", "JUMP_PRESETS", "PARAMETER_NAMES", "PRESETS", "JumpParams", "ParameterError",
+__all__ = ["JUMP_PARAMETERS", "JUMP_PRESETS", "PARAMETER_NAMES", "PRESETS", "JumpParams", "Parameter", "ParameterError",
            "JumpResult", "Obstacle", "RobotSpec", "RobotSpecError", "Scenario", "load_robot", "optimize_jump",
            "OptimizationResult", "one_at_a_time", "plan_for_obstacle", "simulate", "simulate_many",
            "study_response_surface"]

@@ -16,6 +16,7 @@ import pandas as pd
 
 from pawjump.analysis.errors import AnalysisError, UnknownParameterError, UnknownStudyError
 from pawjump.parameters import PARAMETER_NAMES
+from pawjump.robot.design import DESIGN_NAMES
 from pawjump.study.store import StoreError, storage_url
 from pawjump.study.store import trials_dataframe as store_trials_dataframe
 from pawjump.study.urls import mask_url
@@ -29,7 +30,7 @@ def response_column(objective: str) -> str:
     if objective not in RESPONSE_COLUMNS:
         raise AnalysisError(f"objective: unknown {objective!r}; allowed: {', '.join(RESPONSE_COLUMNS)}")
     return RESPONSE_COLUMNS[objective]
-DESIGN_VARIABLES = ("d", "l", "k", "m")  # design runs of the generalized model (thesis Table 6.3)
+DESIGN_VARIABLES = DESIGN_NAMES   # design runs of the generalized model (thesis Table 6.3): d, l, k, m
 
 
 @dataclass(frozen=True)
