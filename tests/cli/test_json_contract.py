@@ -72,6 +72,7 @@ CASES = [
     ("export-mjcf", ["export-mjcf", "--out", "mjcf", "--json"]),
     ("pi-sweep", ["pi-sweep", "--vary", "d_e", "--grid", "oat", "--out", "sweep", "--no-figures", "--workers", "1",
                   "--json"]),
+    ("step-search", ["step-search", "--population", "2", "--generations", "1", "--duration", "1.2"]),
     ("calibrate", ["calibrate", "--targets", "thesis", "--evaluations", "2", "--population", "2", "--copies", "0",
                    "--workers", "0", "--out", "cal.toml", "--storage", "cal.db", "--json"]),
 ]

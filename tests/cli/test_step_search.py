@@ -28,7 +28,7 @@ def test_step_search_prints_each_generation_then_the_best_with_its_rerun_line(mo
     monkeypatch.setattr(step_search, "step_score", _fake_score(scored))
     out = CliRunner().invoke(app, ["step-search", "--population", "4", "--generations", "2", "--height", "0.12"])
     assert out.exit_code == 0, out.output
-    *generations, best = _lines(out.stdout)
+    generations, (best,) = _lines(out.stderr), _lines(out.stdout)
     assert [g["generation"] for g in generations] == [0, 1]
     assert all(len(g["scores"]) == 4 for g in generations)
     assert best["score"] == generations[-1]["best_score"] == best["values"]["t_w"]

@@ -296,6 +296,20 @@ SCHEMAS: dict[str, dict[str, Field]] = {
         "warnings": (ARR, "sentences about the fit"),
         **_FILES,
     }),
+    "step-search": _fields({
+        "score": (NUM, "the best candidate's score (the mean over the distances)"),
+        "values": (OBJ, "the best candidate's behaviour and jump parameters searched, by name"),
+        "command": (STR, "the `pawjump simulate` line that re-runs the best candidate"),
+        "step_clearance_m": (NUM_NULL, "its step clearance, m"),
+        "obstacle_cleared": (BOOL_NULL, "whether it cleared the box"),
+        "landed_on_step": (BOOL_NULL, "whether it landed on the box's top"),
+        "steps_climbed": (INT_NULL, "stairs: steps climbed"),
+        "final_speed_m_s": (NUM_NULL, "forward speed at the end of the run, m/s"),
+        "max_landing_impact_n": (NUM_NULL, "largest wheel normal force after the landing, N"),
+        "wheel_off_face_contact_s": (NUM_NULL, "time the wheels touched a face or an edge, s"),
+        "failure_reason": (STR_NULL, "why the best candidate failed, or null"),
+        "scores_by_distance": (OBJ_NULL, "the score at each distance (several --distance values)"),
+    }),
     "analyze energy-books": _fields({
         "mass_kg": (NUM, "the robot's total mass"),
         "run_up_speed_m_s": (NUM, "forward speed at the end of the run-up"),
@@ -333,9 +347,9 @@ SCHEMAS: dict[str, dict[str, Field]] = {
 }
 
 
-# Commands whose output is JSON without a --json option. (`step-search` prints JSON Lines instead: one
-# object per generation as it runs, then the best.)
-JSON_ONLY = ("analyze energy-books",)
+# Commands whose output is JSON without a --json option (`step-search` also writes one JSON line per
+# generation to stderr as it runs, its progress).
+JSON_ONLY = ("analyze energy-books", "step-search")
 
 
 def undocumented(command: str, payload: Mapping[str, Any]) -> list[str]:

@@ -7,10 +7,12 @@ numba or Optuna.
 from __future__ import annotations
 
 import json
+import sys
 from typing import Optional
 
 import typer
 
+from pawjump.cli.contract import emit
 from pawjump.cli.output import fail
 from pawjump.parameters import PRESETS, ParameterError
 from pawjump.robot.spec import RobotSpecError
@@ -54,8 +56,8 @@ def step_search_command(
     start: Optional[str] = typer.Option(None, "--start",
                                         help="JSON file whose 'values' (a search's printed result) or top level start the search."),
 ) -> None:
-    """Search a behaviour that lands on a step (CMA-ES): one JSON line per generation, then the best set as
-    JSON with the `pawjump simulate` line that re-runs it."""
+    """Search a behaviour that lands on a step (CMA-ES): one JSON line per generation on stderr as it runs,
+    then the best set as one JSON object on stdout, with the `pawjump simulate` line that re-runs it."""
     from pawjump.optimize.step_search import StepSearch, parse_distances, run_step_search
 
     try:
@@ -67,12 +69,12 @@ def step_search_command(
                             frozen=tuple(n for n in freeze.split(",") if n), timing=_one_of("--timing", timing, TIMINGS),
                             jump=_one_of("--jump", jump, sorted(PRESETS)),
                             wide=_one_of("--bounds", bounds, BOUNDS) == "wide", start=start)
-        best = run_step_search(search, on_generation=lambda line: print(json.dumps(line), flush=True))
+        best = run_step_search(search, on_generation=lambda line: print(json.dumps(line), file=sys.stderr, flush=True))
     except (ParameterError, RobotSpecError, ValueError) as exc:
         fail(str(exc))
     except OSError as exc:   # --start names a file that cannot be read
         fail(f"--start: cannot read {start!r}: {exc.strerror or exc}")
-    print(json.dumps(best, default=str))
+    emit("step-search", best)
 
 
 def register(app: typer.Typer) -> None:
