@@ -392,10 +392,17 @@ def _rdb_storage(study: optuna.Study) -> optuna.storages.RDBStorage | None:
 
 
 def _bulk_ok(storage: optuna.storages.RDBStorage) -> bool:
+    """Whether the store's schema is one the bulk insert writes; asked once per storage object (a schema
+    does not change under an open storage; the question costs a query, 2.5 ms, per generation)."""
+    known = getattr(storage, "_pawjump_bulk_ok", None)
+    if known is not None:
+        return known
     try:
-        return storage.get_current_version() in _BULK_SCHEMA_VERSIONS
+        ok = storage.get_current_version() in _BULK_SCHEMA_VERSIONS
     except Exception:
-        return False
+        return False   # not cached: a transient failure is asked again next time
+    storage._pawjump_bulk_ok = ok
+    return ok
 
 
 def _bulk_insert(storage: optuna.storages.RDBStorage, study_id: int, records: Sequence[Evaluation],
