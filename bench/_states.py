@@ -9,7 +9,7 @@ import mujoco
 import numpy as np
 from mujoco import rollout
 
-from pawjump.plant.kernel import closed_loop, run_profile
+from pawjump.plant.kernel import closed_loop
 
 PHYSICS = int(mujoco.mjtState.mjSTATE_FULLPHYSICS)
 CONTROLS = int(mujoco.mjtState.mjSTATE_CTRL | mujoco.mjtState.mjSTATE_XFRC_APPLIED | mujoco.mjtState.mjSTATE_QFRC_APPLIED)
@@ -56,25 +56,27 @@ def reference_model(robot) -> mujoco.MjModel:
 
 
 def recorded_states(plant, profile, qpos0, stop) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """(physics state, controls and applied forces, warm start) before every step of the closed loop's
-    run, one row a step."""
+    """(physics state, controls and applied forces, warm start) of every step of the closed loop's run,
+    one row a step: the state and warm start before the step, the controls and tyre forces the kernel
+    applied in it. The run is stepped once, one step a call, until its stop rule ends it."""
     model = plant.model
-    steps = len(run_profile(plant, profile, qpos0, stop=stop).log)
     data = mujoco.MjData(model)
     data.qpos[:] = qpos0
     mujoco.mj_forward(model, data)
     loop = closed_loop(plant, profile, data, stop=stop)
-    states = np.empty((steps, mujoco.mj_stateSize(model, PHYSICS)))
-    controls = np.empty((steps, mujoco.mj_stateSize(model, CONTROLS)))
-    warm = np.empty((steps, model.nv))
-    for k in range(steps):
-        loop.step(k, k + 1)            # logs row k, applies the controls and the tyre forces, steps
-        # the step from the state before it: rebuild it by stepping back is not possible, so record the
-        # state the next step starts from and the controls the kernel set for the step just taken
-        mujoco.mj_getState(model, data, states[k], PHYSICS)
-        mujoco.mj_getState(model, data, controls[k], CONTROLS)
-        warm[k] = data.qacc_warmstart
-    return states, controls, warm
+    states, controls, warm = [], [], []
+    for k in range(len(profile.time_s)):
+        state = np.empty(mujoco.mj_stateSize(model, PHYSICS))
+        mujoco.mj_getState(model, data, state, PHYSICS)
+        warm.append(data.qacc_warmstart.copy())
+        _, status = loop.step(k, k + 1)   # logs row k, sets the controls and the tyre forces, steps
+        control = np.empty(mujoco.mj_stateSize(model, CONTROLS))
+        mujoco.mj_getState(model, data, control, CONTROLS)
+        states.append(state)
+        controls.append(control)
+        if status != 0:
+            break
+    return np.array(states), np.array(controls), np.array(warm)
 
 
 def cpu_per_step(model, recorded, repeats: int) -> float:

@@ -137,12 +137,12 @@ class _GenerationWriter:
         self.write_s = 0.0
 
     def submit(self, placed: list[Evaluation]) -> None:
-        """Queue ``placed`` (one generation's, in individual order) after the write in flight."""
+        """Queue ``placed`` (one generation's) after the write in flight; stored in individual order."""
         self.wait()
         if not placed:
             return
         self._held.check()
-        self._pending = self._pool.submit(self._write, placed)
+        self._pending = self._pool.submit(self._write, sorted(placed, key=lambda r: r.individual))
 
     def _write(self, placed: list[Evaluation]) -> None:
         start = time.perf_counter()
@@ -204,8 +204,8 @@ def _run(optimizer, evaluator, study, held, *, budget, on_generation, on_evaluat
                     simulated += record.wall_time_s
             heights = [r.score for r in records]
             clock.timed("tell", optimizer.tell, batch, heights)
-            placed, unsaved[:] = sorted(unsaved, key=lambda r: r.individual), []
-            writer.submit(placed)
+            writer.submit(unsaved)
+            unsaved = []
 
             evaluations += len(batch)
             new += len(missing)
@@ -228,7 +228,7 @@ def _run(optimizer, evaluator, study, held, *, budget, on_generation, on_evaluat
     except BaseException:
         if unsaved:   # interrupted inside a generation: keep what finished (a resume replays it)
             try:
-                writer.submit(sorted(unsaved, key=lambda r: r.individual))
+                writer.submit(unsaved)
             except Exception:   # the store or the lease failed too: the interruption is the error to report
                 pass
         raise
