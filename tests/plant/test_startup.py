@@ -69,3 +69,55 @@ def test_a_read_only_install_caches_in_the_user_cache(tmp_path):
     cache = Path(out.stdout.strip())
     assert cache == tmp_path / "home" / ".cache" / "pawjump" / "numba"
     assert any(cache.rglob("*.nbi"))
+
+
+_COLD_SIMULATE = """
+import sys
+from pawjump.cli import main
+sys.argv = ["pawjump", "simulate", "--preset", "manual", "--json"]
+try:
+    main()
+except SystemExit:
+    pass
+watched = ("scipy.linalg", "numba.np.polynomial.polynomial_core", "numba.typed.typeddict", "pydantic")
+print("LOADED", *sorted(m for m in watched if m in sys.modules), file=sys.stderr)
+import numpy as np
+from numba import njit
+
+@njit
+def dot(a, b):   # compiled now, after kernels were loaded without numba's target refresh
+    return np.dot(a, b)
+
+a = np.arange(6.0).reshape(2, 3); b = np.arange(3.0)
+print("DOT", float(np.abs(dot(a, b) - a @ b).max()), file=sys.stderr)
+"""
+
+
+def test_a_cold_simulate_loads_its_kernels_without_numbas_compiler_registries(tmp_path):
+    """A cached kernel loads with the runtime (NRT) initialised only: no typing and lowering registries
+    (`numba.np.polynomial`, `numba.typed`), no `scipy.linalg` for numba's BLAS question, no pydantic
+    (Typer 0.29's parameter coercion). A kernel compiled afterwards in the same process still gets the
+    registries and BLAS (numba's compiler refreshes its target itself)."""
+    subprocess.run([sys.executable, "-c", _COLD_SIMULATE], capture_output=True, cwd=tmp_path, check=True)  # warm
+    out = subprocess.run([sys.executable, "-c", _COLD_SIMULATE], capture_output=True, text=True, cwd=tmp_path,
+                         check=True)
+    lines = {ln.split()[0]: ln.split()[1:] for ln in out.stderr.splitlines() if ln.startswith(("LOADED", "DOT"))}
+    assert lines["LOADED"] == []
+    assert float(lines["DOT"][0]) == 0.0
+
+
+def test_numbas_blas_question_is_answered_from_the_file_system(monkeypatch):
+    import numba.np.linalg as numba_linalg
+
+    from pawjump.plant import jit
+
+    assert numba_linalg.ensure_blas.__qualname__.startswith("_ensure_blas_from_disk")
+    assert jit._cython_blas_on_disk()
+    numba_linalg.ensure_blas()                       # SciPy's cython BLAS is there: no error
+    monkeypatch.setattr(jit, "_cython_blas_on_disk", lambda: False)
+    try:
+        numba_linalg.ensure_blas()
+    except ImportError as exc:
+        assert "scipy" in str(exc)
+    else:
+        raise AssertionError("ensure_blas passed without SciPy's cython BLAS")

@@ -11,12 +11,16 @@ unchanged install always loads. Import ``njit`` from here, not from numba, in ev
 
 from __future__ import annotations
 
+import importlib.abc
+import importlib.util
 import os
 import re
+import sys
 from functools import lru_cache
 
 from numba import njit
 from numba.core import caching
+from numba.core.runtime import rtsys
 
 __all__ = ["njit"]
 
@@ -96,8 +100,79 @@ def _package_wide(base):
     return Locator
 
 
+def _cython_blas_on_disk() -> bool:
+    """Whether SciPy ships ``scipy.linalg.cython_blas``, asked of the file system: importing it to find out
+    loads all of ``scipy.linalg`` (~0.35 s of a cold ``pawjump simulate``)."""
+    scipy_spec = importlib.util.find_spec("scipy")
+    for folder in (scipy_spec.submodule_search_locations or []) if scipy_spec else []:
+        linalg = os.path.join(folder, "linalg")
+        if os.path.isdir(linalg) and any(name.startswith("cython_blas.") for name in os.listdir(linalg)):
+            return True
+    return False
+
+
+def _ensure_blas_from_disk(numba_linalg):
+    """numba's ``ensure_blas`` with the same outcome (ImportError without SciPy's cython BLAS, then the
+    Fortran integer width check) but without importing ``scipy.linalg``: numba imports it only to ask.
+    numba's C helpers import ``scipy.linalg.cython_blas`` themselves when a kernel first calls BLAS."""
+    def ensure_blas() -> None:
+        if not _cython_blas_on_disk():
+            raise ImportError("scipy 0.16+ is required for linear algebra")
+        numba_linalg._check_lapack_int_width()
+    return ensure_blas
+
+
+class _PatchNumbaLinalgOnImport(importlib.abc.MetaPathFinder):
+    """Replaces ``numba.np.linalg.ensure_blas`` when numba imports that module. numba imports it
+    (through ``numba.np.arraymath``, which asks for BLAS at import) whenever a cached kernel's
+    environment names an array function, so the question must be answered before anything calls it."""
+
+    def find_spec(self, name, path, target=None):
+        if name != "numba.np.linalg":
+            return None
+        sys.meta_path.remove(self)
+        try:
+            spec = importlib.util.find_spec(name)
+        finally:
+            sys.meta_path.insert(0, self)
+        if spec is None or spec.loader is None:
+            return spec
+        numba_exec = spec.loader.exec_module
+
+        def exec_module(module):
+            numba_exec(module)
+            module.ensure_blas = _ensure_blas_from_disk(module)
+            if self in sys.meta_path:
+                sys.meta_path.remove(self)
+        spec.loader.exec_module = exec_module
+        return spec
+
+
+if "numba.np.linalg" in sys.modules:
+    sys.modules["numba.np.linalg"].ensure_blas = _ensure_blas_from_disk(sys.modules["numba.np.linalg"])
+elif not any(isinstance(f, _PatchNumbaLinalgOnImport) for f in sys.meta_path):
+    sys.meta_path.insert(0, _PatchNumbaLinalgOnImport())
+
 _LOCATORS = [_package_wide(c) for c in (caching.UserProvidedCacheLocator, caching.InTreeCacheLocator,
                                          caching.UserWideCacheLocator)]
 for _locator in reversed(_LOCATORS):
     if not any(c.__name__ == _locator.__name__ for c in caching.CacheImpl._locator_classes):
         caching.CacheImpl._locator_classes.insert(0, _locator)
+
+
+def _load_pawjump_kernel(self, sig, target_context):
+    """``Cache.load_overload`` for pawjump's kernels: numba refreshes its whole target before loading a
+    cached function (every typing and lowering registry: ~0.4 s of a cold ``pawjump simulate``), which
+    only compiling needs, and numba's compiler refreshes by itself before it compiles. Loading machine
+    code needs the runtime's symbols (NRT) only, so those are what is initialised here."""
+    if not isinstance(self._impl.locator, _PAWJUMP_LOCATORS):
+        return _numba_load_overload(self, sig, target_context)
+    rtsys.initialize(target_context)
+    with self._guard_against_spurious_io_errors():
+        return self._load_overload(sig, target_context)
+
+
+_PAWJUMP_LOCATORS = tuple(c for c in caching.CacheImpl._locator_classes if c.__name__.startswith("Pawjump"))
+if getattr(caching.Cache.load_overload, "__name__", "") != _load_pawjump_kernel.__name__:
+    _numba_load_overload = caching.Cache.load_overload
+    caching.Cache.load_overload = _load_pawjump_kernel
