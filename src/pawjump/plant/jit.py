@@ -166,13 +166,13 @@ def _load_pawjump_kernel(self, sig, target_context):
     only compiling needs, and numba's compiler refreshes by itself before it compiles. Loading machine
     code needs the runtime's symbols (NRT) only, so those are what is initialised here."""
     if not isinstance(self._impl.locator, _PAWJUMP_LOCATORS):
-        return _numba_load_overload(self, sig, target_context)
+        return caching.Cache._numba_load_overload(self, sig, target_context)
     rtsys.initialize(target_context)
     with self._guard_against_spurious_io_errors():
         return self._load_overload(sig, target_context)
 
 
 _PAWJUMP_LOCATORS = tuple(c for c in caching.CacheImpl._locator_classes if c.__name__.startswith("Pawjump"))
-if getattr(caching.Cache.load_overload, "__name__", "") != _load_pawjump_kernel.__name__:
-    _numba_load_overload = caching.Cache.load_overload
+if not hasattr(caching.Cache, "_numba_load_overload"):   # once per process, also if this module is reloaded
+    caching.Cache._numba_load_overload = caching.Cache.load_overload
     caching.Cache.load_overload = _load_pawjump_kernel
