@@ -242,3 +242,24 @@ def test_simulate_prints_both_conventions_and_headlines_the_chosen_one():
     rows = [line for line in table.output.splitlines() if "_m " in line or "_m│" in line]
     assert "jump_height_hub_m" in rows[0] and "step_clearance_hub_m" in rows[1]
     assert "hub convention" in table.output
+
+
+def test_the_jump_metrics_four_heights_are_the_four_functions_on_each_side():
+    """`side_heights_m` (what `jump_metrics` reads, each search done once per side) gives exactly the lower
+    side's `obstacle_height_m`, `obstacle_height_hub_m`, `step_clearance_m` and `step_clearance_hub_m`:
+    300 random jumps of four wheels (arcs of random apex, width and delay, sometimes never leaving the
+    ground), bit for bit."""
+    from pawjump.metrics.jump import SIDES, side_heights_m
+
+    rng = np.random.default_rng(7)
+    radius = 0.0762
+    for _ in range(300):
+        n = int(rng.integers(50, 400))
+        x = np.sort(rng.uniform(0.0, 1.0, (n, 4)), axis=0) + rng.uniform(-0.3, 0.0, 4)
+        s = np.linspace(0.0, 1.0, n)[:, None]
+        delay, width, apex = rng.uniform(0, 0.5, 4), rng.uniform(0.1, 0.6, 4), rng.uniform(-0.02, 0.25, 4)
+        low = np.clip(apex * (1 - ((s - delay - width / 2) / (width / 2)) ** 2), 0.0, None)
+        expected = [min(f(x[:, a], low[:, a], x[:, b], low[:, b], *extra) for a, b in SIDES)
+                    for f, extra in ((obstacle_height_m, ()), (obstacle_height_hub_m, (radius,)),
+                                     (step_clearance_m, ()), (step_clearance_hub_m, (radius,)))]
+        assert side_heights_m(x, low, radius) == tuple(float(v) for v in expected)

@@ -288,14 +288,35 @@ def rear_contact_chatter_fraction(time_s: np.ndarray, wheel_touch_n: np.ndarray,
 SIDES = ((0, 2), (1, 3))   # (front, rear) wheel columns of the left and the right side, LEGS order
 
 
-def hub_heights_m(wheel_x: np.ndarray, tyre_low_m: np.ndarray, wheel_radius_m: float) -> tuple[float, float]:
-    """(jump_height_hub_m, step_clearance_hub_m) of a jump: the lower side's hub crossing
-    (`obstacle_height_hub_m`) and the lower side's hub step clearance (`step_clearance_hub_m`), from the
-    wheels' x and tyre lowest points above the ground, (n, 4) in LEGS order."""
+def _side_heights_m(front_x: np.ndarray, front_low_m: np.ndarray, rear_x: np.ndarray, rear_low_m: np.ndarray,
+                    wheel_radius_m: float) -> tuple[float, float, float, float]:
+    """One side's (obstacle_height_m, obstacle_height_hub_m, step_clearance_m, step_clearance_hub_m), each
+    search done once: the hub crossing is read at the tyre crossing, and the hub clearance is 0 where the
+    tyre clearance is (the same values as the four functions, without repeating the tyre searches)."""
+    best = _highest_crossing(front_x, front_low_m, rear_x, rear_low_m)
+    if best is None:
+        height, height_hub = 0.0, 0.0
+    else:
+        height = float(best[1])
+        i, t = int(best[2]), float(best[3])
+        hub_m = np.asarray(front_low_m[i:i + 2], dtype=np.float64) + wheel_radius_m
+        height_hub = float(hub_m[0] + t * (hub_m[1] - hub_m[0]))
+    peak = _lower_path_peak_m(front_x, front_low_m, rear_x, rear_low_m)
+    clearance = peak if peak > CLEAR_OF_GROUND_M else 0.0
+    clearance_hub = 0.0
+    if clearance != 0.0:
+        clearance_hub = _lower_path_peak_m(front_x, np.asarray(front_low_m, dtype=np.float64) + wheel_radius_m,
+                                           rear_x, np.asarray(rear_low_m, dtype=np.float64) + wheel_radius_m)
+    return height, height_hub, clearance, clearance_hub
+
+
+def side_heights_m(wheel_x: np.ndarray, tyre_low_m: np.ndarray, wheel_radius_m: float) -> tuple[float, float, float, float]:
+    """(jump_height_m, jump_height_hub_m, step_clearance_m, step_clearance_hub_m) of a jump: each the lower
+    side's (`obstacle_height_m`, `obstacle_height_hub_m`, `step_clearance_m`, `step_clearance_hub_m`), from
+    the wheels' x and tyre lowest points above the ground, (n, 4) in LEGS order."""
     x, low = wheel_x, tyre_low_m
-    height = min(obstacle_height_hub_m(x[:, f], low[:, f], x[:, b], low[:, b], wheel_radius_m) for f, b in SIDES)
-    clearance = min(step_clearance_hub_m(x[:, f], low[:, f], x[:, b], low[:, b], wheel_radius_m) for f, b in SIDES)
-    return float(height), float(clearance)
+    sides = [_side_heights_m(x[:, f], low[:, f], x[:, b], low[:, b], wheel_radius_m) for f, b in SIDES]
+    return tuple(float(min(values)) for values in zip(*sides))
 
 
 def jump_metrics(trace: Trace, robot: RobotSpec, energy_j: float, diverged: str | None,
@@ -329,10 +350,7 @@ def jump_metrics(trace: Trace, robot: RobotSpec, energy_j: float, diverged: str 
     clearance = 0.0
     height_hub, clearance_hub = 0.0, 0.0
     if reason is None and flight.takeoff_index is not None:
-        sides = [obstacle_height_m(wx[:, f], low[:, f], wx[:, b], low[:, b]) for f, b in ((0, 2), (1, 3))]
-        height = float(min(sides))
-        clearance = min(step_clearance_m(wx[:, f], low[:, f], wx[:, b], low[:, b]) for f, b in ((0, 2), (1, 3)))
-        height_hub, clearance_hub = hub_heights_m(wx, low, r)
+        height, height_hub, clearance, clearance_hub = side_heights_m(wx, low, r)
     metrics: dict[str, Any] = {
         "jump_height_m": height,
         "jump_height_hub_m": height_hub,
