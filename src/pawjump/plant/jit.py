@@ -7,6 +7,12 @@ sources: every module that compiles a kernel (imports ``njit`` from here) and ev
 import, transitively (a kernel can only call or freeze into its code what its module imports). An edit
 there recompiles (once); an edit elsewhere (the CLI, the optimizers, the analyses) does not, and an
 unchanged install always loads. Import ``njit`` from here, not from numba, in every module of the package.
+
+Two start-up measures (issue 25, docs/benchmarks.md "Cold start"): a cached pawjump kernel loads with
+numba's runtime initialised, not its whole target refreshed (only compiling needs the registries, and
+numba's compiler refreshes before it compiles), and numba's import-time "is there a BLAS?" is answered
+from the file system instead of by importing ``scipy.linalg``. Where a numba release lacks the internals
+used, numba's own behaviour is kept.
 """
 
 from __future__ import annotations
@@ -118,7 +124,9 @@ def _ensure_blas_from_disk(numba_linalg):
     def ensure_blas() -> None:
         if not _cython_blas_on_disk():
             raise ImportError("scipy 0.16+ is required for linear algebra")
-        numba_linalg._check_lapack_int_width()
+        int_width_check = getattr(numba_linalg, "_check_lapack_int_width", None)   # numba >= 0.68
+        if int_width_check is not None:
+            int_width_check()
     return ensure_blas
 
 
@@ -173,6 +181,7 @@ def _load_pawjump_kernel(self, sig, target_context):
 
 
 _PAWJUMP_LOCATORS = tuple(c for c in caching.CacheImpl._locator_classes if c.__name__.startswith("Pawjump"))
-if not hasattr(caching.Cache, "_numba_load_overload"):   # once per process, also if this module is reloaded
+_NUMBA_HAS_LOAD_PARTS = all(hasattr(caching.Cache, name) for name in ("_load_overload", "_guard_against_spurious_io_errors"))
+if _NUMBA_HAS_LOAD_PARTS and not hasattr(caching.Cache, "_numba_load_overload"):   # once, also across reloads
     caching.Cache._numba_load_overload = caching.Cache.load_overload
     caching.Cache.load_overload = _load_pawjump_kernel
