@@ -102,6 +102,7 @@ def main(argv: list[str] | None = None) -> int:
         storage = store.open_storage(plan.storage_url)
         evaluator = make_evaluator(objective, workers=args.workers)
         ready = time.perf_counter()
+        ready_cpu = time.process_time()
         profiler = None
         if args.cprofile:
             import cProfile
@@ -115,6 +116,7 @@ def main(argv: list[str] | None = None) -> int:
                 profiler.disable()
                 profiler.dump_stats(args.cprofile)
         done = time.perf_counter()
+        run_cpu = time.process_time() - ready_cpu
     t = result.timings
     wall = done - STARTED
     startup = ready - STARTED
@@ -158,6 +160,9 @@ def main(argv: list[str] | None = None) -> int:
     kernel = workers.get("kernel (numba loop + mj_step)", 0.0)
     print(f"kernel share of the workers' CPU: {100 * kernel / max(task, 1e-9):.1f} %; "
           f"mean jump {1e3 * task / max(result.new_evaluations, 1):.1f} ms of worker CPU")
+    print(f"cross-check: the process's CPU over the run, every thread (time.process_time): {run_cpu:.2f} s; the workers' "
+          f"task CPU above {task:.2f} s, the store's writer and the driver the rest (per-thread clocks and "
+          f"the wrappers attribute; the process clock is the one to compare runs with)")
     return 0
 
 
