@@ -133,9 +133,12 @@ def obstacle_height_hub_m(front_x: np.ndarray, front_low_m: np.ndarray, rear_x: 
     tyre crossing plus the radius (to rounding), and 0 where the tyre paths do not cross.
     """
     best = _highest_crossing(front_x, front_low_m, rear_x, rear_low_m)
-    if best is None:
-        return 0.0
-    i, t = int(best[2]), float(best[3])
+    return 0.0 if best is None else _hub_height_at(best, front_low_m, wheel_radius_m)
+
+
+def _hub_height_at(crossing: np.ndarray, front_low_m: np.ndarray, wheel_radius_m: float) -> float:
+    """The front hub path's height (m) at a tyre-path ``crossing`` row (x, height, i, t) of `_crossings`."""
+    i, t = int(crossing[2]), float(crossing[3])
     hub_m = np.asarray(front_low_m[i:i + 2], dtype=np.float64) + wheel_radius_m
     return float(hub_m[0] + t * (hub_m[1] - hub_m[0]))
 
@@ -154,8 +157,12 @@ def step_clearance_m(front_x: np.ndarray, front_h: np.ndarray, rear_x: np.ndarra
     with the paths (a near-tangent touch cannot add or remove a crossing), and it is non-zero when the
     rear path stays below the front one (the rear apex is then the edge height).
     """
-    best = _lower_path_peak_m(front_x, front_h, rear_x, rear_h)
-    return best if best > CLEAR_OF_GROUND_M else 0.0
+    return _clear_of_ground(_lower_path_peak_m(front_x, front_h, rear_x, rear_h))
+
+
+def _clear_of_ground(peak_m: float) -> float:
+    """The step clearance's ground rule: ``peak_m`` where the lower wheel clears CLEAR_OF_GROUND_M, else 0."""
+    return peak_m if peak_m > CLEAR_OF_GROUND_M else 0.0
 
 
 def step_clearance_hub_m(front_x: np.ndarray, front_low_m: np.ndarray, rear_x: np.ndarray, rear_low_m: np.ndarray,
@@ -165,6 +172,12 @@ def step_clearance_hub_m(front_x: np.ndarray, front_low_m: np.ndarray, rear_x: n
     0 where the tyre clearance is 0 (the same ground rule: the lower tyre must clear CLEAR_OF_GROUND_M)."""
     if step_clearance_m(front_x, front_low_m, rear_x, rear_low_m) == 0.0:
         return 0.0
+    return _hub_lower_path_peak_m(front_x, front_low_m, rear_x, rear_low_m, wheel_radius_m)
+
+
+def _hub_lower_path_peak_m(front_x: np.ndarray, front_low_m: np.ndarray, rear_x: np.ndarray, rear_low_m: np.ndarray,
+                           wheel_radius_m: float) -> float:
+    """`_lower_path_peak_m` of the hub paths: the tyre paths raised by ``wheel_radius_m``."""
     front_hub_m = np.asarray(front_low_m, dtype=np.float64) + wheel_radius_m
     rear_hub_m = np.asarray(rear_low_m, dtype=np.float64) + wheel_radius_m
     return _lower_path_peak_m(front_x, front_hub_m, rear_x, rear_hub_m)
@@ -294,19 +307,10 @@ def _side_heights_m(front_x: np.ndarray, front_low_m: np.ndarray, rear_x: np.nda
     search done once: the hub crossing is read at the tyre crossing, and the hub clearance is 0 where the
     tyre clearance is (the same values as the four functions, without repeating the tyre searches)."""
     best = _highest_crossing(front_x, front_low_m, rear_x, rear_low_m)
-    if best is None:
-        height, height_hub = 0.0, 0.0
-    else:
-        height = float(best[1])
-        i, t = int(best[2]), float(best[3])
-        hub_m = np.asarray(front_low_m[i:i + 2], dtype=np.float64) + wheel_radius_m
-        height_hub = float(hub_m[0] + t * (hub_m[1] - hub_m[0]))
-    peak = _lower_path_peak_m(front_x, front_low_m, rear_x, rear_low_m)
-    clearance = peak if peak > CLEAR_OF_GROUND_M else 0.0
-    clearance_hub = 0.0
-    if clearance != 0.0:
-        clearance_hub = _lower_path_peak_m(front_x, np.asarray(front_low_m, dtype=np.float64) + wheel_radius_m,
-                                           rear_x, np.asarray(rear_low_m, dtype=np.float64) + wheel_radius_m)
+    height, height_hub = (0.0, 0.0) if best is None else (float(best[1]), _hub_height_at(best, front_low_m, wheel_radius_m))
+    clearance = _clear_of_ground(_lower_path_peak_m(front_x, front_low_m, rear_x, rear_low_m))
+    clearance_hub = (0.0 if clearance == 0.0 else
+                     _hub_lower_path_peak_m(front_x, front_low_m, rear_x, rear_low_m, wheel_radius_m))
     return height, height_hub, clearance, clearance_hub
 
 
@@ -346,9 +350,7 @@ def jump_metrics(trace: Trace, robot: RobotSpec, energy_j: float, diverged: str 
     chatter = (None if brake_start_s is None else
                rear_contact_chatter_fraction(t[:end], touch[:end], low, brake_start_s, flight.takeoff_index))
     low = low - low[0]
-    height = 0.0
-    clearance = 0.0
-    height_hub, clearance_hub = 0.0, 0.0
+    height, height_hub, clearance, clearance_hub = 0.0, 0.0, 0.0, 0.0
     if reason is None and flight.takeoff_index is not None:
         height, height_hub, clearance, clearance_hub = side_heights_m(wx, low, r)
     metrics: dict[str, Any] = {
@@ -403,7 +405,7 @@ def zero_height_reason(height: float, reason: str | None, takeoff_index: int | N
     if takeoff_index is None:
         return "no takeoff: the rear wheels never left the ground after the front wheels did"
     words = []
-    for side, (f, b) in (("left", (0, 2)), ("right", (1, 3))):
+    for side, (f, b) in zip(("left", "right"), SIDES):
         paths = [np.ascontiguousarray(a, dtype=np.float64) for a in (wheel_x[:, f], low[:, f], wheel_x[:, b], low[:, b])]
         if len(_crossings(*paths, CLEAR_OF_GROUND_M, True)):
             continue

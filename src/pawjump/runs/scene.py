@@ -193,9 +193,9 @@ def check_rolls_to_approach(b, start_speed_m_s: float) -> None:
                              f"got {b.name!r} at {start_speed_m_s:g} m/s")
 
 
-def measure_behaviour(run: BehaviourRun, outcome: RunOutcome, *, keep_trace: bool = True) -> JumpResult:
+def measure_behaviour(run: BehaviourRun, outcome: RunOutcome) -> JumpResult:
     """The JumpResult of a `BehaviourRun` simulated to ``outcome``: jump metrics (the chatter window from
-    the run's brake start) + outcome metrics."""
+    the run's brake start) + outcome metrics, with the trace (the runner drops it without ``keep_trace``)."""
     b, setting, spec, scene = run.behaviour, run.setting, run.robot, run.scene
     trace = outcome.trace
     allowed = O.body_contact_allowed(trace, spec, run.allow_body_contact, scene)
@@ -220,7 +220,7 @@ def measure_behaviour(run: BehaviourRun, outcome: RunOutcome, *, keep_trace: boo
     if height == 0.0:   # a height zeroed here (non-finite) is zero in the hub convention too
         metrics["jump_height_hub_m"] = 0.0
     return JumpResult(params=setting.jump, jump_height_m=height, failed=reason is not None, failure_reason=reason,
-                      metrics=metrics, trace=trace if keep_trace else None)
+                      metrics=metrics, trace=trace)
 
 
 def plan_rolling_s(name: str, values: Mapping[str, float] | None, edge_x_m: float, *, jump: JumpParams | None = None,
